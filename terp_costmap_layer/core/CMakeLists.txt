@@ -1,0 +1,45 @@
+# terp_costmap_core: the ROS-free perception chain (cloud -> elevation map -> E_N -> A -> C).
+add_library(terp_costmap_core
+  src/params.cpp
+  src/terrain_features.cpp
+  src/elevation_mapper.cpp
+  src/attention_model.cpp
+  src/cost_map.cpp
+  src/terrain_costmap.cpp
+  src/scan_simulator.cpp)
+target_include_directories(terp_costmap_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(terp_costmap_core SYSTEM PUBLIC
+  ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(terp_costmap_core PUBLIC Eigen3::Eigen ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_compile_options(terp_costmap_core PRIVATE -Wall -Wextra)
+
+# libtorch stays behind one door: only this file includes it, and only this target links it.
+if(TERP_TORCH_FOUND)
+  target_sources(terp_costmap_core PRIVATE src/torch_attention_model.cpp)
+  target_link_libraries(terp_costmap_core PRIVATE ${TORCH_LIBRARIES})
+  set_source_files_properties(src/torch_attention_model.cpp PROPERTIES COMPILE_FLAGS
+    "${TORCH_CXX_FLAGS}")
+else()
+  target_sources(terp_costmap_core PRIVATE src/no_torch_attention_model.cpp)
+endif()
+
+if(TERP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  add_executable(test_costmap_core
+    test/test_params.cpp
+    test/test_terrain_features.cpp
+    test/test_elevation_mapper.cpp
+    test/test_cost_map.cpp
+    test/test_attention_model.cpp)
+  target_link_libraries(test_costmap_core PRIVATE terp_costmap_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_costmap_core PRIVATE
+    TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
+    TERP_TORCH_FOUND=$<BOOL:${TERP_TORCH_FOUND}>)
+  add_test(NAME test_costmap_core COMMAND test_costmap_core --gtest_color=no)
+endif()
+
+if(TERP_BUILD_BENCHMARKS)
+  add_executable(bench_costmap bench/bench_costmap.cpp)
+  target_link_libraries(bench_costmap PRIVATE terp_costmap_core)
+endif()

@@ -1,0 +1,85 @@
+// Point clouds -> persistent OctoMap in the world-fixed frame -> robot-centred elevation map E
+// (paper Sec. IV-A: "we use Octomap ... to obtain the elevation map E^t of size 40 x 40").
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "terp_costmap_layer/grid.h"
+#include "terp_costmap_layer/params.h"
+
+namespace terp_costmap_layer {
+
+class ElevationOcTree;  // an OctoMap occupancy tree whose voxels also keep their highest point
+
+/// What happened to the points of one insertCloud() call.
+struct InsertStats {
+  std::size_t input_points = 0;     ///< points handed in
+  std::size_t non_finite = 0;       ///< dropped: a NaN or infinite coordinate
+  std::size_t out_of_limits = 0;    ///< dropped: outside [min_relative_z, max_relative_z]
+  std::size_t self_filtered = 0;    ///< dropped: within self_filter_radius of the robot
+  std::size_t after_voxel_filter = 0;  ///< points left by the PCL voxel filter = OctoMap updates
+  double filter_ms = 0.0;           ///< time spent in point checks and the voxel filter
+  double insert_ms = 0.0;           ///< time spent in OctoMap updates and forgetting far regions
+};
+
+/// A robot-centred, heading-aligned elevation map (indexing: grid.h).
+struct ElevationMap {
+  GridGeometry geometry;
+  RobotPose pose;         ///< the pose it was extracted at
+  double reference_z = 0; ///< [m] world height of the ground below the robot: pose.z - frame height
+  Grid elevation;         ///< E [m]: max height per cell minus reference_z, NN-filled
+  MaskGrid observed;      ///< true where at least one occupied voxel fell in the cell
+  double extract_ms = 0;  ///< time spent reading the OctoMap
+  double fill_ms = 0;     ///< time spent in the nearest-neighbour fill
+};
+
+/// Accumulates clouds in an OctoMap OcTree that lives in the world-fixed (odom) frame and
+/// persists across calls, and reads robot-centred maximum-elevation grids from it.
+///
+/// Call order: construct, then any interleaving of insertCloud() and extract(). Not thread-safe.
+/// Each insertCloud() marks the voxel of every filtered point occupied (endpoints only: no ray
+/// casting, so free space is not cleared) and deletes the map farther than keep_radius from the
+/// robot, which bounds memory. Every voxel also keeps the highest point that fell into it, so
+/// heights are not quantised to the voxel size: E(cell) is the highest point of the occupied
+/// voxels whose centres fall in the cell.
+class ElevationMapper {
+ public:
+  /// Throws ParameterError if `params` is invalid.
+  explicit ElevationMapper(const ElevationMapParams& params);
+  ~ElevationMapper();
+  ElevationMapper(const ElevationMapper&) = delete;
+  ElevationMapper& operator=(const ElevationMapper&) = delete;
+
+  /// Inserts N x 3 points [m] given in the world-fixed frame, observed from `pose`.
+  /// Non-finite points are dropped and counted. Throws std::invalid_argument for a
+  /// non-finite pose.
+  InsertStats insertCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose);
+  /// Same, for a PCL cloud (as the ROS adapter receives it).
+  InsertStats insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose);
+
+  /// The n x n grid of maximum occupied height per cell around `pose`, heading-aligned, relative
+  /// to the ground below the robot, with unobserved cells filled from their nearest observed
+  /// neighbour. With nothing observed, E is all zero and `observed` all false.
+  ElevationMap extract(const RobotPose& pose) const;
+
+  /// Forgets everything.
+  void clear();
+  /// Number of OctoMap leaves currently stored (memory indicator).
+  std::size_t numLeaves() const;
+  const ElevationMapParams& params() const { return params_; }
+  GridGeometry geometry() const { return {params_.grid_size, params_.resolution}; }
+
+ private:
+  InsertStats insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept, InsertStats stats,
+                             const RobotPose& pose, double filter_start_ms);
+  void forgetFarRegions(const RobotPose& pose);
+
+  ElevationMapParams params_;
+  std::unique_ptr<ElevationOcTree> tree_;
+};
+
+}  // namespace terp_costmap_layer

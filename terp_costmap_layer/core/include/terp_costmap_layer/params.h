@@ -1,0 +1,110 @@
+// Parameters of the TERP cost-map core, one struct per component. Each field is declared once in
+// forEachField() with its unit and inclusive range; defaults are the in-class initialisers.
+// ROS parameters, dynamic_reconfigure and the Python bindings all map onto these structs.
+#pragma once
+
+#include <string>
+
+#include "terp_costmap_layer/param_fields.h"
+
+namespace terp_costmap_layer {
+
+/// ElevationMapper: point cloud -> OctoMap -> robot-centred, heading-aligned max-elevation grid.
+struct ElevationMapParams {
+  int grid_size = 40;               ///< n [cells], even; the paper's 40 x 40
+  double resolution = 0.5;          ///< [m/cell] of the n x n grid; authors 0.5 (20 m x 20 m)
+  double voxel_leaf_size = 0.1;     ///< [m] PCL voxel-grid leaf applied before OctoMap insertion
+  double octree_resolution = 0.1;   ///< [m] OctoMap voxel edge; also the height quantum
+  double min_relative_z = -5.0;     ///< [m] points lower than this below the robot are dropped
+  double max_relative_z = 5.0;      ///< [m] points higher than this above the robot are dropped
+  double self_filter_radius = 0.0;  ///< [m] points horizontally closer to the robot are dropped
+  double keep_radius = 30.0;        ///< [m] OctoMap content farther away than this is deleted
+  double robot_frame_height = 0.0;  ///< [m] height of the pose frame above the ground below it
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"grid_size", "cells", 8, 1024, "side n of the robot-centred grid (even)"},
+      s.grid_size);
+    f(ParamField{"resolution", "m/cell", 0.02, 10.0, "edge of one grid cell"}, s.resolution);
+    f(ParamField{"voxel_leaf_size", "m", 0.01, 2.0, "PCL voxel filter leaf size"},
+      s.voxel_leaf_size);
+    f(ParamField{"octree_resolution", "m", 0.01, 2.0, "OctoMap voxel size (<= resolution)"},
+      s.octree_resolution);
+    f(ParamField{"min_relative_z", "m", -100.0, 0.0, "lowest kept point, relative to the robot"},
+      s.min_relative_z);
+    f(ParamField{"max_relative_z", "m", 0.0, 100.0, "highest kept point, relative to the robot"},
+      s.max_relative_z);
+    f(ParamField{"self_filter_radius", "m", 0.0, 10.0, "drop points this close (robot body)"},
+      s.self_filter_radius);
+    f(ParamField{"keep_radius", "m", 1.0, 10000.0, "forget the map beyond this distance"},
+      s.keep_radius);
+    f(ParamField{"robot_frame_height", "m", -10.0, 10.0, "pose frame height above the ground"},
+      s.robot_frame_height);
+  }
+  /// Throws ParameterError naming the first invalid field.
+  void validate() const;
+};
+
+/// How cells that no point ever fell into are written to costmap_2d.
+enum class UnknownCellPolicy {
+  kFilled,         ///< use the nearest-neighbour filled cost (authors; default)
+  kNoInformation,  ///< write costmap_2d NO_INFORMATION (255)
+};
+
+/// Cost-map: C = E_N (element-wise) A, scaled to 0..100, C > C_max -> lethal (paper Eq. 11-12).
+struct CostParams {
+  double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
+  double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
+  double min_cost_span = 0.0;      ///< [units of E_N * A] floor of max(C) - min(C); 0 = authors
+  std::string unknown_cells = "filled";  ///< "filled" or "no_information"
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"ground_clearance", "m", 0.0, 2.0, "robot ground clearance c (Eq. 3)"},
+      s.ground_clearance);
+    f(ParamField{"c_max", "", 0.0, 100.0, "cells with scaled cost above this are lethal"},
+      s.c_max);
+    f(ParamField{"min_cost_span", "", 0.0, kUnbounded,
+                 "lower bound of the min-max scaling span; keeps near-flat maps from being "
+                 "stretched to lethal (0 = pure per-frame min-max as the authors)"},
+      s.min_cost_span);
+    f(ParamField{"unknown_cells", "", 0, 0, "\"filled\" (NN-filled cost) or \"no_information\""},
+      s.unknown_cells);
+  }
+  void validate() const;
+  UnknownCellPolicy unknownCellPolicy() const;  ///< parsed unknown_cells (validate() first)
+};
+
+/// AttentionModel selection.
+struct AttentionParams {
+  /// "uniform" (A = 1: TERP without attention) or the path of a TorchScript file E_N -> A.
+  std::string attention_model = "uniform";
+  int attention_threads = 1;  ///< libtorch intra-op threads [1, 64] (process-wide setting)
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"attention_model", "", 0, 0, "\"uniform\" or a TorchScript file path"},
+      s.attention_model);
+    f(ParamField{"attention_threads", "threads", 1, 64, "libtorch intra-op threads"},
+      s.attention_threads);
+  }
+  void validate() const;
+};
+
+/// Everything the TerrainCostmap pipeline needs. Field names are unique across the three
+/// components, so a flat ParamMap addresses them without prefixes.
+struct TerrainCostmapParams {
+  ElevationMapParams elevation;
+  CostParams cost;
+  AttentionParams attention;
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    ElevationMapParams::forEachField(s.elevation, f);
+    CostParams::forEachField(s.cost, f);
+    AttentionParams::forEachField(s.attention, f);
+  }
+  void validate() const;
+};
+
+}  // namespace terp_costmap_layer

@@ -1,0 +1,71 @@
+// The whole TERP perception chain in one object (paper Sec. IV-A to IV-C):
+// cloud -> ElevationMapper -> E -> E_N (Eq. 3), G, h (Eq. 4) -> A (Eq. 7) -> C (Eq. 11-12).
+// The ROS layer, the standalone node and the Python simulator all drive this class.
+#pragma once
+
+#include <memory>
+
+#include "terp_costmap_layer/attention_model.h"
+#include "terp_costmap_layer/cost_map.h"
+#include "terp_costmap_layer/elevation_mapper.h"
+#include "terp_costmap_layer/params.h"
+
+namespace terp_costmap_layer {
+
+/// Milliseconds spent per stage of one frame.
+struct StageTimings {
+  double filter_ms = 0;     ///< point checks + PCL voxel filter
+  double insert_ms = 0;     ///< OctoMap updates + forgetting far regions
+  double extract_ms = 0;    ///< reading the max-elevation grid from the OctoMap
+  double fill_ms = 0;       ///< nearest-neighbour fill of unobserved cells
+  double features_ms = 0;   ///< E_N, G and h
+  double attention_ms = 0;  ///< attention model forward pass
+  double cost_ms = 0;       ///< C, scaling, lethal cells and costmap_2d values
+  double total() const {
+    return filter_ms + insert_ms + extract_ms + fill_ms + features_ms + attention_ms + cost_ms;
+  }
+};
+
+/// Everything one frame produces, on the robot-centred heading-aligned grid (grid.h).
+struct TerrainFrame {
+  ElevationMap elevation;      ///< E [m] and the observed mask
+  Grid normalized_elevation;   ///< E_N [m]
+  Grid gradient;               ///< G [m/m]
+  Eigen::VectorXf heading_gradient;  ///< h, n/2 values nearest first [m/m]
+  Grid attention;              ///< A
+  CostMap cost;                ///< C raw, scaled 0..100, lethal
+  CostGrid costmap_values;     ///< costmap_2d encoding (0..252, 254, 255 only if configured)
+  StageTimings timings;
+};
+
+class TerrainCostmap {
+ public:
+  /// Validates `params` (throws ParameterError) and builds the model they name (throws
+  /// ModelLoadError). A non-null `attention` replaces the model named in the parameters.
+  explicit TerrainCostmap(const TerrainCostmapParams& params,
+                          std::unique_ptr<AttentionModel> attention = nullptr);
+
+  /// Inserts a cloud given in the world-fixed frame, observed at `pose`. Returns the filter
+  /// statistics; timings of the filter and insert stages go into the next frame's timings.
+  InsertStats addCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose);
+  InsertStats addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose);
+
+  /// Computes a frame at `pose` from everything inserted so far.
+  TerrainFrame compute(const RobotPose& pose);
+
+  /// E -> E_N, G, h, A, C for an elevation map computed elsewhere (tests, replay, training).
+  TerrainFrame computeFromElevation(ElevationMap elevation);
+
+  const TerrainCostmapParams& params() const { return params_; }
+  const ElevationMapper& mapper() const { return mapper_; }
+  const AttentionModel& attentionModel() const { return *attention_; }
+  void clear() { mapper_.clear(); }
+
+ private:
+  TerrainCostmapParams params_;
+  ElevationMapper mapper_;
+  std::unique_ptr<AttentionModel> attention_;
+  StageTimings pending_;  ///< insert-side timings since the last compute()
+};
+
+}  // namespace terp_costmap_layer

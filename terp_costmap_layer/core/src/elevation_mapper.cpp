@@ -1,0 +1,231 @@
+#include "terp_costmap_layer/elevation_mapper.h"
+
+#include <octomap/OccupancyOcTreeBase.h>
+#include <octomap/OcTreeNode.h>
+#include <pcl/filters/voxel_grid.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "terp_costmap_layer/terrain_features.h"
+
+namespace terp_costmap_layer {
+
+/// An occupancy voxel that remembers the highest point inserted into it [m].
+class ElevationOcTreeNode : public octomap::OcTreeNode {
+ public:
+  float max_z = -std::numeric_limits<float>::infinity();
+
+  void copyData(const ElevationOcTreeNode& from) {
+    OcTreeNode::copyData(from);
+    max_z = from.max_z;
+  }
+  bool operator==(const ElevationOcTreeNode& rhs) const {
+    return OcTreeNode::operator==(rhs) && max_z == rhs.max_z;
+  }
+  /// Frees the (empty) child pointer array, as OctoMap's node destructor requires.
+  void releaseChildArray() {
+    delete[] children;
+    children = nullptr;
+  }
+};
+
+/// OctoMap occupancy tree of ElevationOcTreeNode. Always updated lazily (never pruned), so every
+/// leaf is one voxel of `resolution` and keeps its own max_z.
+class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode> {
+ public:
+  explicit ElevationOcTree(double resolution) : OccupancyOcTreeBase(resolution) {}
+  ElevationOcTree* create() const override { return new ElevationOcTree(resolution); }
+  std::string getTreeType() const override { return "terp::ElevationOcTree"; }
+
+  /// Deletes every voxel whose horizontal box lies wholly farther than `radius` [m] from (x, y).
+  /// Written here because OcTreeBaseImpl::deleteNode() frees inner nodes that still hold their
+  /// child array, which trips OctoMap's own destructor assertion.
+  void deleteFartherThan(double x, double y, double radius) {
+    if (root == nullptr) return;
+    const double size = resolution * double(1u << tree_depth);
+    if (forgetRecurs(root, 0.0, 0.0, size, x, y, radius)) root->releaseChildArray();
+  }
+
+ private:
+  // Returns true if `node` (centre (cx, cy), edge `size`) has lost all its children.
+  bool forgetRecurs(ElevationOcTreeNode* node, double cx, double cy, double size, double x,
+                    double y, double radius) {
+    if (!nodeHasChildren(node)) return false;
+    const double q = size / 4.0;
+    for (unsigned i = 0; i < 8; ++i) {
+      if (!nodeChildExists(node, i)) continue;
+      ElevationOcTreeNode* child = getNodeChild(node, i);
+      const double ccx = cx + ((i & 1) ? q : -q), ccy = cy + ((i & 2) ? q : -q);
+      const double gap_x = std::max(0.0, std::abs(ccx - x) - size / 4.0);
+      const double gap_y = std::max(0.0, std::abs(ccy - y) - size / 4.0);
+      if (std::hypot(gap_x, gap_y) > radius) {
+        deleteSubtree(node, i);
+      } else if (forgetRecurs(child, ccx, ccy, size / 2.0, x, y, radius)) {
+        child->releaseChildArray();
+        deleteNodeChild(node, i);
+      }
+    }
+    return !nodeHasChildren(node);
+  }
+
+  void deleteSubtree(ElevationOcTreeNode* parent, unsigned index) {
+    ElevationOcTreeNode* node = getNodeChild(parent, index);
+    for (unsigned i = 0; i < 8; ++i) {
+      if (nodeHasChildren(node) && nodeChildExists(node, i)) deleteSubtree(node, i);
+    }
+    node->releaseChildArray();
+    deleteNodeChild(parent, index);
+  }
+};
+
+namespace {
+
+double nowMs() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+}
+
+void requireFinite(const RobotPose& pose) {
+  if (!pose.isFinite()) throw std::invalid_argument("ElevationMapper: the robot pose is not finite");
+}
+
+}  // namespace
+
+ElevationMapper::ElevationMapper(const ElevationMapParams& params) : params_(params) {
+  params_.validate();
+  tree_ = std::make_unique<ElevationOcTree>(params_.octree_resolution);
+}
+
+ElevationMapper::~ElevationMapper() = default;
+
+InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
+                                         const RobotPose& pose) {
+  requireFinite(pose);
+  const double start = nowMs();
+  InsertStats stats;
+  stats.input_points = static_cast<std::size_t>(points_world.rows());
+  const double ground = pose.z - params_.robot_frame_height;
+  const double self_r2 = params_.self_filter_radius * params_.self_filter_radius;
+
+  auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  kept->reserve(stats.input_points);
+  for (Eigen::Index i = 0; i < points_world.rows(); ++i) {
+    const float x = points_world(i, 0), y = points_world(i, 1), z = points_world(i, 2);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+      ++stats.non_finite;
+      continue;
+    }
+    const double rel_z = z - ground;
+    if (rel_z < params_.min_relative_z || rel_z > params_.max_relative_z) {
+      ++stats.out_of_limits;
+      continue;
+    }
+    const double dx = x - pose.x, dy = y - pose.y;
+    if (dx * dx + dy * dy < self_r2) {
+      ++stats.self_filtered;
+      continue;
+    }
+    kept->push_back(pcl::PointXYZ(x, y, z));
+  }
+  return insertFiltered(std::move(kept), stats, pose, start);
+}
+
+InsertStats ElevationMapper::insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
+                                         const RobotPose& pose) {
+  // One filtering path: view the PCL points (x, y, z, padding) as an N x 3 strided matrix.
+  using Stride = Eigen::Stride<Eigen::Dynamic, 1>;
+  const Eigen::Index stride = sizeof(pcl::PointXYZ) / sizeof(float);
+  Eigen::Map<const PointMatrix, 0, Stride> view(
+      cloud_world.empty() ? nullptr : &cloud_world.points[0].x,
+      static_cast<Eigen::Index>(cloud_world.size()), 3, Stride(stride, 1));
+  return insertCloud(view, pose);
+}
+
+InsertStats ElevationMapper::insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept,
+                                            InsertStats stats, const RobotPose& pose,
+                                            double filter_start_ms) {
+  pcl::PointCloud<pcl::PointXYZ> filtered;
+  if (!kept->empty()) {
+    pcl::VoxelGrid<pcl::PointXYZ> voxel;
+    const float leaf = static_cast<float>(params_.voxel_leaf_size);
+    voxel.setLeafSize(leaf, leaf, leaf);
+    voxel.setInputCloud(kept);
+    voxel.filter(filtered);
+  }
+  stats.after_voxel_filter = filtered.size();
+  const double insert_start = nowMs();
+  stats.filter_ms = insert_start - filter_start_ms;
+
+  for (const auto& p : filtered.points) {
+    octomap::OcTreeKey key;
+    if (!tree_->coordToKeyChecked(p.x, p.y, p.z, key)) continue;
+    ElevationOcTreeNode* node = tree_->updateNode(key, true, true);
+    node->max_z = std::max(node->max_z, p.z);
+  }
+  forgetFarRegions(pose);
+  stats.insert_ms = nowMs() - insert_start;
+  return stats;
+}
+
+void ElevationMapper::forgetFarRegions(const RobotPose& pose) {
+  tree_->deleteFartherThan(pose.x, pose.y, params_.keep_radius);
+}
+
+ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
+  requireFinite(pose);
+  const double start = nowMs();
+  ElevationMap map;
+  map.geometry = geometry();
+  map.pose = pose;
+  const double res = tree_->getResolution();
+  map.reference_z = pose.z - params_.robot_frame_height;
+  const int n = map.geometry.size;
+
+  constexpr float kNone = -std::numeric_limits<float>::infinity();
+  Grid top = Grid::Constant(n, n, kNone);
+  if (tree_->size() > 0) {
+    const double r = map.geometry.halfDiagonal();
+    const octomap::point3d lo(pose.x - r, pose.y - r, map.reference_z + params_.min_relative_z);
+    const octomap::point3d hi(pose.x + r, pose.y + r, map.reference_z + params_.max_relative_z);
+    const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
+    const auto deposit = [&](double x, double y, float z) {
+      const double dx = x - pose.x, dy = y - pose.y;
+      const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
+      const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
+      if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
+    };
+    for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it) {
+      if (!tree_->isNodeOccupied(*it)) continue;
+      const double size = it.getSize();
+      const float z = static_cast<float>(it->max_z - map.reference_z);
+      if (size < 1.5 * res) {
+        deposit(it.getX(), it.getY(), z);
+        continue;
+      }
+      // A merged node (only if someone pruned the tree): deposit each of its voxel columns.
+      const int k = static_cast<int>(std::lround(size / res));
+      const double x0 = it.getX() - size / 2.0 + res / 2.0, y0 = it.getY() - size / 2.0 + res / 2.0;
+      for (int i = 0; i < k; ++i) {
+        for (int j = 0; j < k; ++j) deposit(x0 + i * res, y0 + j * res, z);
+      }
+    }
+  }
+  map.observed = top.array() > kNone;
+  map.elevation = map.observed.select(top, Grid::Zero(n, n));
+  const double fill_start = nowMs();
+  map.extract_ms = fill_start - start;
+  nearestNeighbourFill(map.elevation, map.observed);
+  map.fill_ms = nowMs() - fill_start;
+  return map;
+}
+
+void ElevationMapper::clear() { tree_->clear(); }
+
+std::size_t ElevationMapper::numLeaves() const { return tree_->getNumLeafNodes(); }
+
+}  // namespace terp_costmap_layer

@@ -1,0 +1,58 @@
+#include "terp_costmap_layer/params.h"
+
+#include "terp_costmap_layer/grid.h"
+
+#include <sstream>
+
+namespace terp_costmap_layer {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& name, double value, const std::string& why) {
+  std::ostringstream s;
+  s << "parameter '" << name << "' = " << value << ": " << why;
+  throw ParameterError(s.str());
+}
+
+}  // namespace
+
+void ElevationMapParams::validate() const {
+  checkRanges(*this);
+  if (grid_size % 2 != 0) fail("grid_size", grid_size, "must be even (robot at cell n/2, n/2)");
+  if (octree_resolution > resolution) {
+    fail("octree_resolution", octree_resolution, "must not exceed resolution");
+  }
+  const double half_diagonal = GridGeometry{grid_size, resolution}.halfDiagonal();
+  if (keep_radius < half_diagonal) {
+    fail("keep_radius", keep_radius,
+         "must cover the grid (>= " + std::to_string(half_diagonal) + " m for this grid)");
+  }
+}
+
+void CostParams::validate() const {
+  checkRanges(*this);
+  if (unknown_cells != "filled" && unknown_cells != "no_information") {
+    throw ParameterError("parameter 'unknown_cells' = \"" + unknown_cells +
+                         "\": must be \"filled\" or \"no_information\"");
+  }
+}
+
+UnknownCellPolicy CostParams::unknownCellPolicy() const {
+  return unknown_cells == "no_information" ? UnknownCellPolicy::kNoInformation
+                                           : UnknownCellPolicy::kFilled;
+}
+
+void AttentionParams::validate() const {
+  checkRanges(*this);
+  if (attention_model.empty()) {
+    throw ParameterError("parameter 'attention_model' is empty: use \"uniform\" or a file path");
+  }
+}
+
+void TerrainCostmapParams::validate() const {
+  elevation.validate();
+  cost.validate();
+  attention.validate();
+}
+
+}  // namespace terp_costmap_layer

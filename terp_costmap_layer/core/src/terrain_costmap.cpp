@@ -1,0 +1,84 @@
+#include "terp_costmap_layer/terrain_costmap.h"
+
+#include <chrono>
+
+#include "terp_costmap_layer/terrain_features.h"
+
+namespace terp_costmap_layer {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+const TerrainCostmapParams& validated(const TerrainCostmapParams& params) {
+  params.validate();
+  return params;
+}
+
+}  // namespace
+
+TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
+                               std::unique_ptr<AttentionModel> attention)
+    : params_(validated(params)),
+      mapper_(params_.elevation),
+      attention_(attention ? std::move(attention)
+                           : makeAttentionModel(params_.attention, params_.elevation.grid_size)) {}
+
+InsertStats TerrainCostmap::addCloud(const Eigen::Ref<const PointMatrix>& points_world,
+                                     const RobotPose& pose) {
+  const InsertStats stats = mapper_.insertCloud(points_world, pose);
+  pending_.filter_ms += stats.filter_ms;
+  pending_.insert_ms += stats.insert_ms;
+  return stats;
+}
+
+InsertStats TerrainCostmap::addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
+                                     const RobotPose& pose) {
+  const InsertStats stats = mapper_.insertCloud(cloud_world, pose);
+  pending_.filter_ms += stats.filter_ms;
+  pending_.insert_ms += stats.insert_ms;
+  return stats;
+}
+
+TerrainFrame TerrainCostmap::compute(const RobotPose& pose) {
+  TerrainFrame frame = computeFromElevation(mapper_.extract(pose));
+  frame.timings.filter_ms = pending_.filter_ms;
+  frame.timings.insert_ms = pending_.insert_ms;
+  pending_ = StageTimings{};
+  return frame;
+}
+
+TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
+  const int n = params_.elevation.grid_size;
+  if (elevation.elevation.rows() != n || elevation.elevation.cols() != n ||
+      elevation.observed.rows() != n || elevation.observed.cols() != n) {
+    throw std::invalid_argument("TerrainCostmap: elevation map is not " + std::to_string(n) +
+                                " x " + std::to_string(n));
+  }
+  TerrainFrame frame;
+  frame.timings.extract_ms = elevation.extract_ms;
+  frame.timings.fill_ms = elevation.fill_ms;
+  frame.elevation = std::move(elevation);
+
+  auto start = std::chrono::steady_clock::now();
+  const Grid& e = frame.elevation.elevation;
+  frame.normalized_elevation = normalizedElevation(e, params_.cost.ground_clearance);
+  frame.gradient = elevationGradient(e, params_.elevation.resolution);
+  frame.heading_gradient = headingGradientVector(frame.gradient);
+  frame.timings.features_ms = msSince(start);
+
+  start = std::chrono::steady_clock::now();
+  frame.attention = attention_->compute(frame.normalized_elevation);
+  frame.timings.attention_ms = msSince(start);
+
+  start = std::chrono::steady_clock::now();
+  frame.cost = computeCostMap(frame.normalized_elevation, frame.attention, params_.cost);
+  frame.costmap_values = toCostmapValues(frame.cost, frame.elevation.observed, params_.cost);
+  frame.timings.cost_ms = msSince(start);
+  return frame;
+}
+
+}  // namespace terp_costmap_layer

@@ -1,0 +1,166 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "grid_io.h"
+#include "terp_costmap_layer/cost_map.h"
+
+namespace terp_costmap_layer {
+namespace {
+
+namespace cv = costmap_values;
+
+Grid row(std::initializer_list<float> values) {
+  Grid g(1, static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (float v : values) g(0, i++) = v;
+  return g;
+}
+
+TEST(CostMap, ScalesToHundredAndThresholdsAboveCMax) {
+  CostParams p;  // c_max 80
+  const Grid en = row({0.f, 4.f, 5.f, 2.f});
+  const CostMap c = computeCostMap(en, Grid::Ones(1, 4), p);
+  EXPECT_FLOAT_EQ(c.scaled(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(c.scaled(0, 1), 80.f);  // exactly C_max: not lethal (Eq. 12 is strict)
+  EXPECT_FLOAT_EQ(c.scaled(0, 2), 100.f);
+  EXPECT_FLOAT_EQ(c.scaled(0, 3), 40.f);
+  EXPECT_FALSE(c.lethal(0, 1));
+  EXPECT_TRUE(c.lethal(0, 2));
+  EXPECT_EQ(c.lethal.count(), 1);
+  p.c_max = 30.0;
+  EXPECT_EQ(computeCostMap(en, Grid::Ones(1, 4), p).lethal.count(), 3);
+}
+
+TEST(CostMap, AttentionWeightsTheElevationElementWise) {
+  const Grid en = row({1.f, 1.f, -0.13f});
+  const Grid a = row({0.f, 2.f, 1.f});
+  const CostMap c = computeCostMap(en, a, CostParams{});
+  EXPECT_FLOAT_EQ(c.raw(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(c.raw(0, 1), 2.f);
+  EXPECT_FLOAT_EQ(c.raw(0, 2), -0.13f);
+  EXPECT_TRUE(c.lethal(0, 1));
+}
+
+TEST(CostMap, FlatMapsAreFreeAndMinSpanKeepsNearFlatOnesFree) {
+  const CostMap flat = computeCostMap(Grid::Constant(3, 3, -0.13f), Grid::Ones(3, 3), CostParams{});
+  EXPECT_TRUE(flat.scaled.isZero());
+  EXPECT_FALSE(flat.lethal.any());
+
+  const Grid pebble = row({0.f, 0.f, 0.01f});  // 1 cm of unevenness
+  EXPECT_TRUE(computeCostMap(pebble, Grid::Ones(1, 3), CostParams{}).lethal(0, 2))
+      << "per-frame min-max (authors) stretches any bump to 100";
+  CostParams floor;
+  floor.min_cost_span = 1.0;
+  const CostMap c = computeCostMap(pebble, Grid::Ones(1, 3), floor);
+  EXPECT_FLOAT_EQ(c.scaled(0, 2), 1.f);
+  EXPECT_FALSE(c.lethal.any());
+}
+
+TEST(CostMap, BadInputThrows) {
+  EXPECT_THROW(computeCostMap(Grid::Zero(2, 2), Grid::Ones(3, 3), CostParams{}),
+               std::invalid_argument);
+  Grid nan = Grid::Zero(2, 2);
+  nan(1, 1) = std::nanf("");
+  EXPECT_THROW(computeCostMap(nan, Grid::Ones(2, 2), CostParams{}), std::invalid_argument);
+}
+
+TEST(CostmapValues, LinearUpToCMaxLethalAndUnknownPolicies) {
+  CostParams p;
+  const CostMap c = computeCostMap(row({0.f, 4.f, 5.f, 2.f}), Grid::Ones(1, 4), p);
+  MaskGrid observed = MaskGrid::Constant(1, 4, true);
+  observed(0, 3) = false;
+  const CostGrid filled = toCostmapValues(c, observed, p);
+  EXPECT_EQ(filled(0, 0), cv::kFree);
+  EXPECT_EQ(filled(0, 1), cv::kMaxTraversable);  // scaled 80 = C_max -> 252
+  EXPECT_EQ(filled(0, 2), cv::kLethal);
+  EXPECT_EQ(filled(0, 3), 126);  // unobserved, filled cost 40 -> 252 * 40 / 80
+  p.unknown_cells = "no_information";
+  const CostGrid no_info = toCostmapValues(c, observed, p);
+  EXPECT_EQ(no_info(0, 3), cv::kNoInformation);
+  EXPECT_EQ(no_info(0, 2), cv::kLethal);
+}
+
+TEST(CostmapValues, ObservedCellsAreNeverNoInformationOrInscribed) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> height(0.f, 1.f);
+  CostParams p;
+  p.unknown_cells = "no_information";
+  for (int trial = 0; trial < 50; ++trial) {
+    Grid en(20, 20), a(20, 20);
+    for (int i = 0; i < 400; ++i) {
+      en.data()[i] = height(rng);
+      a.data()[i] = std::abs(height(rng));
+    }
+    p.c_max = 100.0 * trial / 49.0;
+    const CostGrid v = toCostmapValues(computeCostMap(en, a, p), MaskGrid::Constant(20, 20, true), p);
+    EXPECT_FALSE((v.array() == cv::kNoInformation).any());
+    EXPECT_FALSE((v.array() == cv::kInscribed).any());
+  }
+}
+
+TEST(CostMap, MatchesTheNumpyGoldenFiles) {
+  using test::fixturePath;
+  using test::readGrid;
+  const Grid en = readGrid(fixturePath("terrain_normalized_elevation.txt"));
+  const Grid a = readGrid(fixturePath("attention_fixture.golden_output.txt"));
+  const CostMap c = computeCostMap(en, a, CostParams{});
+  const Grid scaled = readGrid(fixturePath("terrain_cost_scaled.txt"));
+  EXPECT_LT((c.scaled - scaled).cwiseAbs().maxCoeff(), 1e-3f);
+  const CostGrid v = toCostmapValues(c, MaskGrid::Constant(40, 40, true), CostParams{});
+  const Grid golden = readGrid(fixturePath("terrain_costmap_values.txt"));
+  EXPECT_EQ((golden.array() == 254.f).count(), (v.array() == cv::kLethal).count());
+  EXPECT_LE((v.cast<float>() - golden).cwiseAbs().maxCoeff(), 1.f);  // rounding ties only
+}
+
+CostGrid randomValues(int n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> d(0, 252);
+  CostGrid v(n, n);
+  for (int i = 0; i < n * n; ++i) v.data()[i] = static_cast<std::uint8_t>(d(rng));
+  return v;
+}
+
+TEST(ResampleToWorld, IdentityAtZeroYawOnAMatchingGrid) {
+  const GridGeometry g{40, 0.5};
+  const CostGrid v = randomValues(40, 1);
+  // The square spans forward/left in [-9.75, 10.25]; a target origin at -9.75 aligns the cells.
+  const WorldCostWindow w = resampleToWorld(v, g, RobotPose{}, -9.75, -9.75, 0.5);
+  ASSERT_EQ(w.size_x, 40);
+  ASSERT_EQ(w.size_y, 40);
+  EXPECT_EQ(w.min_ix, 0);
+  EXPECT_EQ(w.max_iy, 40);
+  for (int iy = 0; iy < 40; ++iy) {
+    for (int ix = 0; ix < 40; ++ix) {
+      ASSERT_EQ(w.data[iy * 40 + ix], v(39 - ix, 39 - iy)) << ix << "," << iy;
+    }
+  }
+}
+
+TEST(ResampleToWorld, QuarterTurnRotatesTheGrid) {
+  const GridGeometry g{40, 0.5};
+  const CostGrid v = randomValues(40, 2);
+  // Facing +y: forward = world y, left = -world x.
+  const WorldCostWindow w = resampleToWorld(v, g, RobotPose{0, 0, 0, M_PI / 2}, -10.25, -9.75, 0.5);
+  ASSERT_EQ(w.size_x, 40);
+  ASSERT_EQ(w.size_y, 40);
+  for (int iy = 0; iy < 40; ++iy) {
+    for (int ix = 0; ix < 40; ++ix) ASSERT_EQ(w.data[iy * 40 + ix], v(39 - iy, ix)) << ix << "," << iy;
+  }
+}
+
+TEST(ResampleToWorld, DiagonalHeadingLeavesCornersUncoveredAndOffsetsIndices) {
+  const GridGeometry g{40, 0.5};
+  const CostGrid v = CostGrid::Constant(40, 40, 7);
+  const WorldCostWindow w = resampleToWorld(v, g, RobotPose{50, 20, 0, M_PI / 4}, 0.0, 0.0, 0.25);
+  EXPECT_NEAR(w.origin_x, 50 - 10.25 * std::sqrt(2.0), 0.25 + 1e-9);
+  EXPECT_EQ(w.min_ix, static_cast<int>(std::floor(w.origin_x / 0.25)));
+  EXPECT_EQ(w.data.front(), cv::kNoInformation);  // a corner of the bounding box
+  EXPECT_EQ(w.data[(w.size_y / 2) * w.size_x + w.size_x / 2], 7);
+  const auto covered = std::count(w.data.begin(), w.data.end(), 7);
+  // The square has 20 m x 20 m = 6400 cells of 0.25 m; its bounding box about twice that.
+  EXPECT_NEAR(static_cast<double>(covered), 6400.0, 200.0);
+}
+
+}  // namespace
+}  // namespace terp_costmap_layer

@@ -1,0 +1,201 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "terp_costmap_layer/elevation_mapper.h"
+
+namespace terp_costmap_layer {
+namespace {
+
+// A synthetic scene sampled on a 0.1 m lattice offset by 0.02 m (so no sample lies on a cell
+// boundary of the 0.5 m grid): flat ground z = 0 over [-10, 10]^2, a 0.8 m box on
+// x in [2.75, 4.25], y in [-0.75, 0.75] (three cells ahead of the robot at the origin), and a ramp
+// z = 0.25 (x + 8.25) on x in [-8.25, -3.75], y in [3.75, 8.25]; both aligned to cell boundaries.
+constexpr double kBoxTop = 0.8;
+
+bool inBox(double x, double y) { return x > 2.75 && x < 4.25 && y > -0.75 && y < 0.75; }
+bool inRamp(double x, double y) { return x > -8.25 && x < -3.75 && y > 3.75 && y < 8.25; }
+
+PointMatrix scene(double radius = 1e9, double cx = 0, double cy = 0) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 200; ++i) {
+    for (int j = 0; j < 200; ++j) {
+      const double x = -10 + 0.02 + 0.1 * i, y = -10 + 0.02 + 0.1 * j;
+      if (std::hypot(x - cx, y - cy) > radius) continue;
+      double z = 0;
+      if (inBox(x, y)) z = kBoxTop;
+      if (inRamp(x, y)) z = 0.25 * (x + 8.25);
+      pts.emplace_back(x, y, z);
+    }
+  }
+  PointMatrix m(pts.size(), 3);
+  for (std::size_t i = 0; i < pts.size(); ++i) m.row(i) = pts[i];
+  return m;
+}
+
+ElevationMapParams testParams() {
+  ElevationMapParams p;  // 40 x 40 at 0.5 m
+  // Voxels are binned into cells by their centres. With 5 cm voxels every cell boundary
+  // (0.25 m + k 0.5 m) is a voxel boundary, so no voxel straddles two cells in these tests.
+  p.octree_resolution = 0.05;
+  p.voxel_leaf_size = 0.05;
+  return p;
+}
+
+TEST(ElevationMapper, BoxesAndRampThroughOctoMap) {
+  ElevationMapper mapper(testParams());
+  const InsertStats stats = mapper.insertCloud(scene(), RobotPose{});
+  EXPECT_EQ(stats.input_points, 40000u);
+  EXPECT_EQ(stats.non_finite, 0u);
+  EXPECT_GT(stats.after_voxel_filter, 30000u);
+  const ElevationMap map = mapper.extract(RobotPose{});
+  const GridGeometry& g = map.geometry;
+  EXPECT_TRUE(map.observed.all());  // the scene covers the whole 20 m x 20 m grid
+  for (int r = 0; r < g.size; ++r) {
+    for (int c = 0; c < g.size; ++c) {
+      const double x = g.rowToForward(r), y = g.colToLeft(c);
+      const float e = map.elevation(r, c);
+      if (inBox(x, y)) {
+        EXPECT_NEAR(e, kBoxTop, 1e-5) << "box cell " << r << "," << c;  // highest point, exact
+      } else if (inRamp(x, y)) {
+        // max over the cell: the last sample before its far edge x + 0.25 (samples 0.1 m apart)
+        EXPECT_NEAR(e, 0.25 * (x + 0.25 + 8.25), 0.026) << "ramp cell " << r << "," << c;
+      } else {
+        EXPECT_NEAR(e, 0.0f, 1e-6) << "ground cell " << r << "," << c;
+      }
+    }
+  }
+  // The box is three cells straight ahead: rows 14, 13, 12 (forward 3, 3.5, 4 m), columns 19-21.
+  EXPECT_NEAR(map.elevation(13, 20), kBoxTop, 0.1);
+  EXPECT_NEAR(map.elevation(15, 20), 0.0f, 1e-6);
+}
+
+TEST(ElevationMapper, GridIsHeadingAligned) {
+  ElevationMapper mapper(testParams());
+  mapper.insertCloud(scene(), RobotPose{});
+  // Facing +y, the box (at +x in the world) is on the robot's right: left = -x.
+  const ElevationMap map = mapper.extract(RobotPose{0, 0, 0, M_PI / 2});
+  const GridGeometry& g = map.geometry;
+  EXPECT_NEAR(map.elevation(g.forwardToRow(0.0), g.leftToCol(-3.5)), kBoxTop, 0.1);
+  EXPECT_NEAR(map.elevation(g.forwardToRow(3.5), g.leftToCol(0.0)), 0.0f, 1e-6);
+}
+
+TEST(ElevationMapper, ObservationsPersistWhileTheRobotMoves) {
+  ElevationMapper mapper(testParams());
+  // Frame 1 at the origin sees the scene within 6 m; frame 2 at (6, 0) sees only 2 m around it.
+  mapper.insertCloud(scene(6.0), RobotPose{});
+  const RobotPose moved{6.0, 0.0, 0.0, 0.0};
+  mapper.insertCloud(scene(2.0, 6.0, 0.0), moved);
+  const ElevationMap map = mapper.extract(moved);
+  const GridGeometry& g = map.geometry;
+  // The box, 2.25-3.25 m behind the new pose, comes from frame 1 and stays where it was.
+  const int row = g.forwardToRow(3.5 - 6.0), col = g.leftToCol(0.0);
+  EXPECT_TRUE(map.observed(row, col));
+  EXPECT_NEAR(map.elevation(row, col), kBoxTop, 0.1);
+  // 9 m ahead of the new pose (15 m in the world) was never seen: unobserved, filled.
+  EXPECT_FALSE(map.observed(g.forwardToRow(9.0), col));
+  // A cell seen only in frame 1 (world (-3, 0), 9 m behind) is observed too.
+  EXPECT_TRUE(map.observed(g.forwardToRow(-9.0), col));
+}
+
+TEST(ElevationMapper, ElevationIsRelativeToTheGroundBelowTheRobot) {
+  ElevationMapParams p = testParams();
+  p.robot_frame_height = 0.3;  // pose frame 0.3 m above the ground
+  ElevationMapper mapper(p);
+  PointMatrix cloud = scene();
+  cloud.col(2).array() += 2.0f;  // the whole scene 2 m higher
+  const RobotPose pose{0, 0, 2.3, 0};
+  mapper.insertCloud(cloud, pose);
+  const ElevationMap map = mapper.extract(pose);
+  EXPECT_DOUBLE_EQ(map.reference_z, 2.0);
+  EXPECT_NEAR(map.elevation(20, 20), 0.0f, 1e-6);
+  EXPECT_NEAR(map.elevation(13, 20), kBoxTop, 1e-5);
+}
+
+TEST(ElevationMapper, NonFinitePointsAreDroppedAndCounted) {
+  ElevationMapper mapper(testParams());
+  PointMatrix cloud = scene();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  cloud(0, 0) = nan;
+  cloud(1, 1) = nan;
+  cloud(2, 2) = nan;
+  cloud(3, 0) = inf;
+  cloud(4, 2) = -inf;
+  const InsertStats stats = mapper.insertCloud(cloud, RobotPose{});
+  EXPECT_EQ(stats.non_finite, 5u);
+  const ElevationMap map = mapper.extract(RobotPose{});
+  EXPECT_TRUE(map.elevation.allFinite());
+  EXPECT_NEAR(map.elevation(13, 20), kBoxTop, 0.1);
+}
+
+TEST(ElevationMapper, OutOfLimitsAndSelfPointsAreDroppedAndCounted) {
+  ElevationMapParams p = testParams();
+  p.self_filter_radius = 0.6;
+  ElevationMapper mapper(p);
+  PointMatrix cloud(4, 3);
+  cloud << 0.2f, 0.1f, 0.5f,  // on the robot body
+      5.0f, 5.0f, 9.0f,       // 9 m up: above max_relative_z
+      5.0f, 5.0f, -7.0f,      // below min_relative_z
+      3.0f, 0.0f, 0.4f;       // kept
+  const InsertStats stats = mapper.insertCloud(cloud, RobotPose{});
+  EXPECT_EQ(stats.self_filtered, 1u);
+  EXPECT_EQ(stats.out_of_limits, 2u);
+  EXPECT_EQ(stats.after_voxel_filter, 1u);
+  const ElevationMap map = mapper.extract(RobotPose{});
+  EXPECT_EQ(map.observed.count(), 1);
+  EXPECT_TRUE(map.elevation.isApproxToConstant(map.elevation(14, 20)));  // NN fill from one cell
+}
+
+TEST(ElevationMapper, EmptyCloudGivesAnAllUnobservedFlatMap) {
+  ElevationMapper mapper(testParams());
+  const InsertStats stats = mapper.insertCloud(PointMatrix(0, 3), RobotPose{});
+  EXPECT_EQ(stats.input_points, 0u);
+  const ElevationMap map = mapper.extract(RobotPose{});
+  EXPECT_EQ(map.elevation.rows(), 40);
+  EXPECT_FALSE(map.observed.any());
+  EXPECT_TRUE(map.elevation.isZero());
+}
+
+TEST(ElevationMapper, FarRegionsAreForgotten) {
+  ElevationMapParams p = testParams();
+  p.keep_radius = 20.0;
+  ElevationMapper mapper(p);
+  mapper.insertCloud(scene(), RobotPose{});
+  const std::size_t before = mapper.numLeaves();
+  EXPECT_GT(before, 30000u);
+  const RobotPose far{200.0, 0.0, 0.0, 0.0};
+  PointMatrix one(1, 3);
+  one << 201.0f, 0.0f, 0.0f;
+  mapper.insertCloud(one, far);
+  EXPECT_LT(mapper.numLeaves(), 10u) << "the scene 200 m away should be deleted";
+  EXPECT_FALSE(mapper.extract(RobotPose{}).observed.any());
+}
+
+TEST(ElevationMapper, PclCloudAndMatrixGiveTheSameMap) {
+  const PointMatrix m = scene(8.0);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) cloud.push_back({m(i, 0), m(i, 1), m(i, 2)});
+  ElevationMapper a(testParams()), b(testParams());
+  a.insertCloud(m, RobotPose{});
+  b.insertCloud(cloud, RobotPose{});
+  EXPECT_EQ(a.extract(RobotPose{}).elevation, b.extract(RobotPose{}).elevation);
+}
+
+TEST(ElevationMapper, NonFinitePoseIsRejected) {
+  ElevationMapper mapper(testParams());
+  const RobotPose bad{std::nan(""), 0, 0, 0};
+  EXPECT_THROW(mapper.insertCloud(scene(1.0), bad), std::invalid_argument);
+  EXPECT_THROW(mapper.extract(bad), std::invalid_argument);
+}
+
+TEST(ElevationMapper, InvalidParametersAreRejected) {
+  ElevationMapParams p;
+  p.grid_size = 7;
+  EXPECT_THROW(ElevationMapper{p}, ParameterError);
+}
+
+}  // namespace
+}  // namespace terp_costmap_layer

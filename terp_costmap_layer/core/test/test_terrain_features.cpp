@@ -1,0 +1,138 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "grid_io.h"
+#include "terp_costmap_layer/terrain_features.h"
+
+namespace terp_costmap_layer {
+namespace {
+
+TEST(NormalizedElevation, Equation3ByHand) {
+  Grid e(2, 2);
+  e << 0.0f, 0.13f, 0.5f, -0.2f;  // e_max - e_min = 0.7, so the offset is 0.07
+  const Grid en = normalizedElevation(e, 0.13);
+  EXPECT_NEAR(en(0, 0), -0.13f, 1e-6);         // below c: E - c
+  EXPECT_FLOAT_EQ(en(0, 1), 0.0f);              // exactly at c: "otherwise" branch, no offset
+  EXPECT_NEAR(en(1, 0), 0.37f + 0.07f, 1e-6);  // above c: E - c + 0.1 (e_max - e_min)
+  EXPECT_NEAR(en(1, 1), -0.33f, 1e-6);
+}
+
+TEST(NormalizedElevation, FlatGridHasNoOffset) {
+  const Grid en = normalizedElevation(Grid::Constant(4, 4, 0.5f), 0.13);
+  EXPECT_TRUE(en.isApproxToConstant(0.37f, 1e-6f));  // span 0: E - c only
+}
+
+TEST(ElevationGradient, PlaneHasConstantMagnitudeEverywhere) {
+  const int n = 12;
+  const double res = 0.5;
+  const GridGeometry g{n, res};
+  Grid e(n, n);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) e(r, c) = 0.3f * g.rowToForward(r) + 0.4f * g.colToLeft(c);
+  }
+  const Grid grad = elevationGradient(e, res);
+  EXPECT_TRUE(grad.isApproxToConstant(0.5f, 1e-5f)) << grad;  // |(0.3, 0.4)|, borders included
+}
+
+TEST(ElevationGradient, StepIsSeenByTheTwoCellsAroundIt) {
+  Grid e = Grid::Zero(10, 10);
+  e.rightCols(5).setConstant(1.0f);  // a 1 m step between columns 4 and 5
+  const Grid grad = elevationGradient(e, 0.5);
+  for (int r = 0; r < 10; ++r) {
+    for (int c = 0; c < 10; ++c) {
+      // central difference over 2 x 0.5 m: 1 m / 1 m on both sides of the step, 0 elsewhere
+      EXPECT_FLOAT_EQ(grad(r, c), (c == 4 || c == 5) ? 1.0f : 0.0f) << r << "," << c;
+    }
+  }
+}
+
+TEST(HeadingGradientVector, QuadraticSlopeAheadNearestFirst) {
+  const int n = 40;
+  const double res = 0.5, k = 0.05;
+  const GridGeometry g{n, res};
+  Grid e(n, n);
+  for (int r = 0; r < n; ++r) {
+    const double x = g.rowToForward(r);
+    e.row(r).setConstant(static_cast<float>(k * x * x));
+  }
+  const Eigen::VectorXf h = headingGradientVector(elevationGradient(e, res));
+  ASSERT_EQ(h.size(), n / 2);
+  for (int j = 1; j < n / 2; ++j) {
+    EXPECT_NEAR(h(j - 1), 2 * k * j * res, 1e-5) << "cell " << j << " ahead";  // exact: quadratic
+  }
+  // Row 0 is the border: one-sided difference k ((n/2)^2 - (n/2 - 1)^2) res^2 / res.
+  EXPECT_NEAR(h(n / 2 - 1), k * (n - 1) * res, 1e-5);
+}
+
+TEST(NearestNeighbourFill, SmallCaseByHand) {
+  Grid v = Grid::Zero(3, 3);
+  MaskGrid obs = MaskGrid::Constant(3, 3, false);
+  v(0, 0) = 1;
+  v(2, 2) = 9;
+  obs(0, 0) = obs(2, 2) = true;
+  nearestNeighbourFill(v, obs);
+  EXPECT_EQ(v(0, 1), 1);  // distance 1 vs sqrt(5)
+  EXPECT_EQ(v(1, 0), 1);
+  EXPECT_EQ(v(2, 1), 9);
+  EXPECT_EQ(v(1, 2), 9);
+  EXPECT_EQ(v(0, 0), 1);  // observed cells keep their values
+  EXPECT_EQ(v(2, 2), 9);
+}
+
+TEST(NearestNeighbourFill, MatchesBruteForceOnRandomMasks) {
+  std::mt19937 rng(42);
+  for (const double density : {0.01, 0.05, 0.3}) {
+    const int rows = 31, cols = 37;
+    Grid v(rows, cols);
+    MaskGrid obs(rows, cols);
+    std::bernoulli_distribution keep(density);
+    for (int i = 0; i < rows * cols; ++i) {
+      v.data()[i] = static_cast<float>(i);  // a unique value identifies the source cell
+      obs.data()[i] = keep(rng);
+    }
+    obs(5, 7) = true;  // at least one
+    const Grid source = v;
+    nearestNeighbourFill(v, obs);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        int best = std::numeric_limits<int>::max();
+        for (int rr = 0; rr < rows; ++rr) {
+          for (int cc = 0; cc < cols; ++cc) {
+            if (obs(rr, cc)) best = std::min(best, (rr - r) * (rr - r) + (cc - c) * (cc - c));
+          }
+        }
+        const int src = static_cast<int>(v(r, c));
+        const int sr = src / cols, sc = src % cols;
+        ASSERT_TRUE(obs(sr, sc)) << "filled from an unobserved cell at " << r << "," << c;
+        EXPECT_EQ((sr - r) * (sr - r) + (sc - c) * (sc - c), best) << r << "," << c;
+        if (obs(r, c)) EXPECT_EQ(v(r, c), source(r, c));
+      }
+    }
+  }
+}
+
+TEST(NearestNeighbourFill, NothingObservedLeavesValuesAndShapeMismatchThrows) {
+  Grid v = Grid::Constant(4, 4, 2.0f);
+  nearestNeighbourFill(v, MaskGrid::Constant(4, 4, false));
+  EXPECT_TRUE(v.isApproxToConstant(2.0f));
+  EXPECT_THROW(nearestNeighbourFill(v, MaskGrid::Constant(3, 4, true)), std::invalid_argument);
+}
+
+TEST(TerrainFeatures, MatchTheNumpyGoldenFiles) {
+  using test::fixturePath;
+  using test::readGrid;
+  const Grid e = readGrid(fixturePath("terrain_elevation.txt"));
+  const Grid en = normalizedElevation(e, 0.13);
+  EXPECT_LT((en - readGrid(fixturePath("terrain_normalized_elevation.txt"))).cwiseAbs().maxCoeff(),
+            1e-6f);
+  const Grid grad = elevationGradient(e, 0.5);
+  EXPECT_LT((grad - readGrid(fixturePath("terrain_gradient.txt"))).cwiseAbs().maxCoeff(), 1e-5f);
+  const Grid h = readGrid(fixturePath("terrain_heading_gradient.txt"));
+  const Eigen::VectorXf heading = headingGradientVector(grad);
+  ASSERT_EQ(h.size(), heading.size());
+  for (int i = 0; i < heading.size(); ++i) EXPECT_NEAR(heading(i), h.data()[i], 1e-5f);
+}
+
+}  // namespace
+}  // namespace terp_costmap_layer

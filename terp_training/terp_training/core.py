@@ -1,0 +1,44 @@
+"""The C++ cores, as seen from Python (numpy in, numpy out).
+
+Everything here is implemented in C++ (``terp_costmap_layer/core``) and bound with pybind11, so
+the simulator, training, evaluation and the robot run one implementation. Grids are n x n,
+row-major, with the robot at cell (n/2, n/2), row index decreasing straight ahead and column
+index decreasing to the robot's left.
+"""
+
+from terp_training._terp_core import (
+    ModelLoadError,
+    ParameterError,
+    TerrainCostmap,
+    TerrainFrame,
+    compute_cost_map,
+    elevation_gradient,
+    heading_gradient_vector,
+    nearest_neighbour_fill,
+    normalized_elevation,
+    param_fields,
+    resample_to_world,
+    simulate_scan,
+    torchscript_supported,
+)
+
+__all__ = [
+    "ModelLoadError",
+    "ParameterError",
+    "TerrainCostmap",
+    "TerrainFrame",
+    "compute_cost_map",
+    "elevation_gradient",
+    "heading_gradient_vector",
+    "nearest_neighbour_fill",
+    "normalized_elevation",
+    "param_fields",
+    "resample_to_world",
+    "simulate_scan",
+    "torchscript_supported",
+]
+
+
+def default_params() -> dict[str, object]:
+    """Every cost-map parameter with its default value."""
+    return {field["name"]: field["default"] for field in param_fields()}
