@@ -20,7 +20,9 @@ namespace {
 
 // ---- numpy <-> Eigen, with errors that say what was expected -------------------------------
 
-std::string dtypeName(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+std::string dtypeName(const py::array& a) {
+  return py::str(a.dtype()).cast<std::string>();
+}
 
 std::string shapeOf(const py::array& a) {
   std::string s = "(";
@@ -74,7 +76,8 @@ py::array_t<Scalar> toNumpy(const Matrix& m) {
 }
 
 py::array_t<float> toNumpy(const Eigen::VectorXf& v) {
-  py::array_t<float> out(v.size());
+  // An explicit shape: pybind11 2.10's array_t(count) constructor leaves a zero stride.
+  py::array_t<float> out(py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
   std::memcpy(out.mutable_data(), v.data(), sizeof(float) * static_cast<std::size_t>(v.size()));
   return out;
 }
@@ -129,6 +132,7 @@ py::dict statsToDict(const InsertStats& s) {
   d["out_of_limits"] = s.out_of_limits;
   d["self_filtered"] = s.self_filtered;
   d["after_voxel_filter"] = s.after_voxel_filter;
+  d["voxels_updated"] = s.voxels_updated;
   d["filter_ms"] = s.filter_ms;
   d["insert_ms"] = s.insert_ms;
   return d;
@@ -150,8 +154,9 @@ py::dict timingsToDict(const StageTimings& t) {
 }  // namespace
 
 PYBIND11_MODULE(_terp_core, m) {
-  m.doc() = "TERP C++ cores (cost-map). Grids are n x n, row-major, robot at cell (n/2, n/2), "
-            "row index decreasing straight ahead and column index decreasing to the left.";
+  m.doc() =
+      "TERP C++ cores (cost-map). Grids are n x n, row-major, robot at cell (n/2, n/2), "
+      "row index decreasing straight ahead and column index decreasing to the left.";
 
   py::register_exception<ParameterError>(m, "ParameterError", PyExc_ValueError);
   py::register_exception<ModelLoadError>(m, "ModelLoadError", PyExc_RuntimeError);
@@ -181,12 +186,16 @@ PYBIND11_MODULE(_terp_core, m) {
   // ---- single operations -------------------------------------------------------------------
   m.def(
       "normalized_elevation",
-      [](const py::array& e, double clearance) { return toNumpy<float>(normalizedElevation(toGrid(e, "elevation"), clearance)); },
+      [](const py::array& e, double clearance) {
+        return toNumpy<float>(normalizedElevation(toGrid(e, "elevation"), clearance));
+      },
       py::arg("elevation"), py::arg("ground_clearance"),
       "E_N of paper Eq. 3 [m] for E [m] relative to the robot and ground clearance c [m].");
   m.def(
       "elevation_gradient",
-      [](const py::array& e, double res) { return toNumpy<float>(elevationGradient(toGrid(e, "elevation"), res)); },
+      [](const py::array& e, double res) {
+        return toNumpy<float>(elevationGradient(toGrid(e, "elevation"), res));
+      },
       py::arg("elevation"), py::arg("resolution"),
       "G = |grad E| [m/m] with numpy.gradient's differences at spacing `resolution` [m].");
   m.def(
@@ -206,7 +215,8 @@ PYBIND11_MODULE(_terp_core, m) {
       "compute_cost_map",
       [](const py::array& e_n, const py::array& a, const py::dict& params) {
         const CostParams p = paramsFromDict<CostParams>(params);
-        const CostMap c = computeCostMap(toGrid(e_n, "normalized_elevation"), toGrid(a, "attention"), p);
+        const CostMap c =
+            computeCostMap(toGrid(e_n, "normalized_elevation"), toGrid(a, "attention"), p);
         py::dict d;
         d["raw"] = toNumpy<float>(c.raw);
         d["scaled"] = toNumpy<float>(c.scaled);
@@ -225,10 +235,11 @@ PYBIND11_MODULE(_terp_core, m) {
                                dtypeName(values) + " " + shapeOf(values));
         }
         const auto v = py::array_t<std::uint8_t, py::array::c_style>::ensure(values);
-        const CostGrid grid = Eigen::Map<const CostGrid>(v.data(), values.shape(0), values.shape(1));
-        const WorldCostWindow w = resampleToWorld(
-            grid, GridGeometry{static_cast<int>(values.shape(0)), resolution}, toPose(pose),
-            origin_x, origin_y, target_resolution);
+        const CostGrid grid =
+            Eigen::Map<const CostGrid>(v.data(), values.shape(0), values.shape(1));
+        const WorldCostWindow w =
+            resampleToWorld(grid, GridGeometry{static_cast<int>(values.shape(0)), resolution},
+                            toPose(pose), origin_x, origin_y, target_resolution);
         py::array_t<std::uint8_t> data({w.size_y, w.size_x});
         std::memcpy(data.mutable_data(), w.data.data(), w.data.size());
         py::dict d;
@@ -269,26 +280,45 @@ PYBIND11_MODULE(_terp_core, m) {
       },
       py::arg("heights"), py::arg("origin_x"), py::arg("origin_y"), py::arg("resolution"),
       py::arg("sensor_pose"), py::arg("rings") = 16, py::arg("azimuth_samples") = 1875,
-      py::arg("min_elevation") = -15.0, py::arg("max_elevation") = 15.0,
-      py::arg("min_range") = 0.5, py::arg("max_range") = 30.0, py::arg("range_noise") = 0.0,
-      py::arg("seed") = 0,
+      py::arg("min_elevation") = -15.0, py::arg("max_elevation") = 15.0, py::arg("min_range") = 0.5,
+      py::arg("max_range") = 30.0, py::arg("range_noise") = 0.0, py::arg("seed") = 0,
       "A VLP-16-like scan (N x 3 float32, world frame) of the height grid heights[iy, ix] at "
       "world (origin_x + ix * resolution, origin_y + iy * resolution). Test and demo support.");
 
   // ---- the whole chain ---------------------------------------------------------------------
   py::class_<TerrainFrame>(m, "TerrainFrame", "One frame of the cost-map chain (numpy copies).")
-      .def_property_readonly("elevation", [](const TerrainFrame& f) { return toNumpy<float>(f.elevation.elevation); }, "E [m], NN-filled")
-      .def_property_readonly("observed", [](const TerrainFrame& f) { return toNumpy<bool>(f.elevation.observed); })
-      .def_property_readonly("reference_z", [](const TerrainFrame& f) { return f.elevation.reference_z; })
-      .def_property_readonly("normalized_elevation", [](const TerrainFrame& f) { return toNumpy<float>(f.normalized_elevation); }, "E_N [m]")
-      .def_property_readonly("gradient", [](const TerrainFrame& f) { return toNumpy<float>(f.gradient); }, "G [m/m]")
-      .def_property_readonly("heading_gradient", [](const TerrainFrame& f) { return toNumpy(f.heading_gradient); }, "h [m/m]")
-      .def_property_readonly("attention", [](const TerrainFrame& f) { return toNumpy<float>(f.attention); }, "A")
-      .def_property_readonly("cost_raw", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.raw); }, "C = E_N * A")
-      .def_property_readonly("cost_scaled", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.scaled); }, "C on 0..100")
-      .def_property_readonly("lethal", [](const TerrainFrame& f) { return toNumpy<bool>(f.cost.lethal); })
-      .def_property_readonly("costmap_values", [](const TerrainFrame& f) { return toNumpy<std::uint8_t>(f.costmap_values); }, "costmap_2d values")
-      .def_property_readonly("timings", [](const TerrainFrame& f) { return timingsToDict(f.timings); }, "milliseconds per stage");
+      .def_property_readonly(
+          "elevation", [](const TerrainFrame& f) { return toNumpy<float>(f.elevation.elevation); },
+          "E [m], NN-filled")
+      .def_property_readonly(
+          "observed", [](const TerrainFrame& f) { return toNumpy<bool>(f.elevation.observed); })
+      .def_property_readonly("reference_z",
+                             [](const TerrainFrame& f) { return f.elevation.reference_z; })
+      .def_property_readonly(
+          "normalized_elevation",
+          [](const TerrainFrame& f) { return toNumpy<float>(f.normalized_elevation); }, "E_N [m]")
+      .def_property_readonly(
+          "gradient", [](const TerrainFrame& f) { return toNumpy<float>(f.gradient); }, "G [m/m]")
+      .def_property_readonly(
+          "heading_gradient", [](const TerrainFrame& f) { return toNumpy(f.heading_gradient); },
+          "h [m/m]")
+      .def_property_readonly(
+          "attention", [](const TerrainFrame& f) { return toNumpy<float>(f.attention); }, "A")
+      .def_property_readonly(
+          "cost_raw", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.raw); },
+          "C = E_N * A")
+      .def_property_readonly(
+          "cost_scaled", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.scaled); },
+          "C on 0..100")
+      .def_property_readonly("lethal",
+                             [](const TerrainFrame& f) { return toNumpy<bool>(f.cost.lethal); })
+      .def_property_readonly(
+          "costmap_values",
+          [](const TerrainFrame& f) { return toNumpy<std::uint8_t>(f.costmap_values); },
+          "costmap_2d values")
+      .def_property_readonly(
+          "timings", [](const TerrainFrame& f) { return timingsToDict(f.timings); },
+          "milliseconds per stage");
 
   py::class_<TerrainCostmap>(m, "TerrainCostmap",
                              "Cloud -> OctoMap -> E -> E_N -> A -> C (paper Sec. IV-A to IV-C).")
@@ -335,7 +365,11 @@ PYBIND11_MODULE(_terp_core, m) {
           py::arg("elevation"), py::arg("observed") = py::none(),
           "The chain from a given E [m] (n x n); `observed` defaults to all true.")
       .def("clear", &TerrainCostmap::clear, "Forgets the OctoMap.")
-      .def_property_readonly("num_octree_leaves", [](const TerrainCostmap& self) { return self.mapper().numLeaves(); })
-      .def_property_readonly("attention_description", [](const TerrainCostmap& self) { return self.attentionModel().description(); })
-      .def_property_readonly("params", [](const TerrainCostmap& self) { return paramsToDict(self.params()); });
+      .def_property_readonly("num_octree_leaves",
+                             [](const TerrainCostmap& self) { return self.mapper().numLeaves(); })
+      .def_property_readonly(
+          "attention_description",
+          [](const TerrainCostmap& self) { return self.attentionModel().description(); })
+      .def_property_readonly(
+          "params", [](const TerrainCostmap& self) { return paramsToDict(self.params()); });
 }

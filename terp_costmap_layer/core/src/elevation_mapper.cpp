@@ -1,13 +1,14 @@
 #include "terp_costmap_layer/elevation_mapper.h"
 
-#include <octomap/OccupancyOcTreeBase.h>
 #include <octomap/OcTreeNode.h>
+#include <octomap/OccupancyOcTreeBase.h>
 #include <pcl/filters/voxel_grid.h>
 
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -61,9 +62,9 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
       if (!nodeChildExists(node, i)) continue;
       ElevationOcTreeNode* child = getNodeChild(node, i);
       const double ccx = cx + ((i & 1) ? q : -q), ccy = cy + ((i & 2) ? q : -q);
-      const double gap_x = std::max(0.0, std::abs(ccx - x) - size / 4.0);
-      const double gap_y = std::max(0.0, std::abs(ccy - y) - size / 4.0);
-      if (std::hypot(gap_x, gap_y) > radius) {
+      const double dx = std::abs(ccx - x), dy = std::abs(ccy - y);
+      if (std::hypot(dx + q, dy + q) <= radius) continue;  // wholly inside: keep all of it
+      if (std::hypot(std::max(0.0, dx - q), std::max(0.0, dy - q)) > radius) {
         deleteSubtree(node, i);
       } else if (forgetRecurs(child, ccx, ccy, size / 2.0, x, y, radius)) {
         child->releaseChildArray();
@@ -91,7 +92,8 @@ double nowMs() {
 }
 
 void requireFinite(const RobotPose& pose) {
-  if (!pose.isFinite()) throw std::invalid_argument("ElevationMapper: the robot pose is not finite");
+  if (!pose.isFinite())
+    throw std::invalid_argument("ElevationMapper: the robot pose is not finite");
 }
 
 }  // namespace
@@ -161,12 +163,21 @@ InsertStats ElevationMapper::insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr 
   const double insert_start = nowMs();
   stats.filter_ms = insert_start - filter_start_ms;
 
+  // One occupancy update per voxel and scan (as OctoMap's own insertPointCloud does), carrying
+  // the highest point that fell into the voxel.
+  std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> voxels;
+  voxels.reserve(filtered.size());
   for (const auto& p : filtered.points) {
     octomap::OcTreeKey key;
     if (!tree_->coordToKeyChecked(p.x, p.y, p.z, key)) continue;
-    ElevationOcTreeNode* node = tree_->updateNode(key, true, true);
-    node->max_z = std::max(node->max_z, p.z);
+    const auto [it, inserted] = voxels.try_emplace(key, p.z);
+    if (!inserted) it->second = std::max(it->second, p.z);
   }
+  for (const auto& [key, z] : voxels) {
+    ElevationOcTreeNode* node = tree_->updateNode(key, true, true);
+    node->max_z = std::max(node->max_z, z);
+  }
+  stats.voxels_updated = voxels.size();
   forgetFarRegions(pose);
   stats.insert_ms = nowMs() - insert_start;
   return stats;
@@ -224,8 +235,12 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   return map;
 }
 
-void ElevationMapper::clear() { tree_->clear(); }
+void ElevationMapper::clear() {
+  tree_->clear();
+}
 
-std::size_t ElevationMapper::numLeaves() const { return tree_->getNumLeafNodes(); }
+std::size_t ElevationMapper::numLeaves() const {
+  return tree_->getNumLeafNodes();
+}
 
 }  // namespace terp_costmap_layer

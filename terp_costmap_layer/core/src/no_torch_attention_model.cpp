@@ -3,7 +3,9 @@
 
 namespace terp_costmap_layer {
 
-bool torchScriptSupported() { return false; }
+bool torchScriptSupported() {
+  return false;
+}
 
 std::unique_ptr<AttentionModel> loadTorchScriptAttention(const std::string& path, int, int) {
   throw ModelLoadError("cannot load attention model '" + path +

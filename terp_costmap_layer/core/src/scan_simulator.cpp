@@ -21,9 +21,10 @@ PointMatrix simulateScan(const HeightField& terrain, const RobotPose& sensor,
   hits.reserve(static_cast<std::size_t>(pattern.rings) * pattern.azimuth_samples);
   for (int ring = 0; ring < pattern.rings; ++ring) {
     const double elevation =
-        pattern.rings == 1 ? pattern.min_elevation
-                           : pattern.min_elevation + (pattern.max_elevation - pattern.min_elevation) *
-                                                         ring / (pattern.rings - 1);
+        pattern.rings == 1
+            ? pattern.min_elevation
+            : pattern.min_elevation +
+                  (pattern.max_elevation - pattern.min_elevation) * ring / (pattern.rings - 1);
     const double ce = std::cos(elevation * kDeg), se = std::sin(elevation * kDeg);
     for (int k = 0; k < pattern.azimuth_samples; ++k) {
       const double azimuth = sensor.yaw + 2.0 * M_PI * k / pattern.azimuth_samples;

@@ -114,12 +114,14 @@ Grid elevationGradient(const Grid& elevation, double resolution) {
   const double h = resolution;
   for (Eigen::Index r = 0; r < rows; ++r) {
     for (Eigen::Index c = 0; c < cols; ++c) {
-      const float dr = r == 0          ? derivative(elevation(0, c), elevation(1, c), h)
-                       : r == rows - 1 ? derivative(elevation(r - 1, c), elevation(r, c), h)
-                                       : derivative(elevation(r - 1, c), elevation(r + 1, c), 2 * h);
-      const float dc = c == 0          ? derivative(elevation(r, 0), elevation(r, 1), h)
-                       : c == cols - 1 ? derivative(elevation(r, c - 1), elevation(r, c), h)
-                                       : derivative(elevation(r, c - 1), elevation(r, c + 1), 2 * h);
+      const float dr = r == 0 ? derivative(elevation(0, c), elevation(1, c), h)
+                       : r == rows - 1
+                           ? derivative(elevation(r - 1, c), elevation(r, c), h)
+                           : derivative(elevation(r - 1, c), elevation(r + 1, c), 2 * h);
+      const float dc = c == 0 ? derivative(elevation(r, 0), elevation(r, 1), h)
+                       : c == cols - 1
+                           ? derivative(elevation(r, c - 1), elevation(r, c), h)
+                           : derivative(elevation(r, c - 1), elevation(r, c + 1), 2 * h);
       out(r, c) = std::sqrt(dr * dr + dc * dc);
     }
   }

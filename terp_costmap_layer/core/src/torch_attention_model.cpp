@@ -19,7 +19,9 @@ std::string contract(int n) {
   return s.str();
 }
 
-std::string firstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
+std::string firstLine(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
 
 class TorchScriptAttention : public AttentionModel {
  public:
@@ -61,11 +63,12 @@ class TorchScriptAttention : public AttentionModel {
   Grid run(const Grid& input) {
     c10::InferenceMode guard;
     // from_blob does not copy: `input` outlives the forward pass.
-    const at::Tensor x = torch::from_blob(const_cast<float*>(input.data()), {1, 1, n_, n_},
-                                          torch::kFloat32);
+    const at::Tensor x =
+        torch::from_blob(const_cast<float*>(input.data()), {1, 1, n_, n_}, torch::kFloat32);
     const c10::IValue out = module_.forward({x});
     if (!out.isTensor()) {
-      throw ModelLoadError("attention model '" + path_ + "' returned a non-tensor; " + contract(n_));
+      throw ModelLoadError("attention model '" + path_ + "' returned a non-tensor; " +
+                           contract(n_));
     }
     const at::Tensor a = out.toTensor().to(torch::kFloat32).contiguous();
     const auto sizes = a.sizes();
@@ -85,7 +88,9 @@ class TorchScriptAttention : public AttentionModel {
 
 }  // namespace
 
-bool torchScriptSupported() { return true; }
+bool torchScriptSupported() {
+  return true;
+}
 
 std::unique_ptr<AttentionModel> loadTorchScriptAttention(const std::string& path, int grid_size,
                                                          int threads) {

@@ -14,7 +14,7 @@ namespace {
 using test::fixturePath;
 using test::readGrid;
 
-#define REQUIRE_TORCH()                                                     \
+#define REQUIRE_TORCH()                                                  \
   if (!torchScriptSupported()) GTEST_SKIP() << "built without libtorch"; \
   static_assert(true, "")
 
@@ -39,7 +39,8 @@ TEST(AttentionModel, UniformIsOnesAndFixedReturnsItsMask) {
 TEST(AttentionModel, BuildWithoutTorchSaysSo) {
   EXPECT_EQ(torchScriptSupported(), static_cast<bool>(TERP_TORCH_FOUND));
   if (!torchScriptSupported()) {
-    EXPECT_NE(loadError(fixturePath("attention_fixture.pt")).find("no libtorch"), std::string::npos);
+    EXPECT_NE(loadError(fixturePath("attention_fixture.pt")).find("no libtorch"),
+              std::string::npos);
   }
 }
 
@@ -69,7 +70,8 @@ TEST(TorchScriptAttention, CorruptFileErrorNamesFile) {
   std::ofstream(path) << "this is not a TorchScript archive";
   const std::string msg = loadError(path);
   std::remove(path.c_str());
-  EXPECT_NE(msg.find("'" + path + "' is not a loadable TorchScript file"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'" + path + "' is not a loadable TorchScript file"), std::string::npos)
+      << msg;
   EXPECT_NE(msg.find("(1, 1, 40, 40)"), std::string::npos) << msg;
 }
 
@@ -92,8 +94,9 @@ TEST(TerrainCostmap, GoldenElevationThroughTheWholeChain) {
   e.observed = MaskGrid::Constant(40, 40, true);
   const TerrainFrame f = costmap.computeFromElevation(e);
   const auto maxDiff = [](const Grid& a, const Grid& b) { return (a - b).cwiseAbs().maxCoeff(); };
-  EXPECT_LT(maxDiff(f.normalized_elevation, readGrid(fixturePath("terrain_normalized_elevation.txt"))),
-            1e-6f);
+  EXPECT_LT(
+      maxDiff(f.normalized_elevation, readGrid(fixturePath("terrain_normalized_elevation.txt"))),
+      1e-6f);
   EXPECT_LT(maxDiff(f.gradient, readGrid(fixturePath("terrain_gradient.txt"))), 1e-5f);
   EXPECT_LT(maxDiff(f.attention, readGrid(fixturePath("attention_fixture.golden_output.txt"))),
             1e-5f);

@@ -93,7 +93,8 @@ TEST(CostmapValues, ObservedCellsAreNeverNoInformationOrInscribed) {
       a.data()[i] = std::abs(height(rng));
     }
     p.c_max = 100.0 * trial / 49.0;
-    const CostGrid v = toCostmapValues(computeCostMap(en, a, p), MaskGrid::Constant(20, 20, true), p);
+    const CostGrid v =
+        toCostmapValues(computeCostMap(en, a, p), MaskGrid::Constant(20, 20, true), p);
     EXPECT_FALSE((v.array() == cv::kNoInformation).any());
     EXPECT_FALSE((v.array() == cv::kInscribed).any());
   }
@@ -145,7 +146,8 @@ TEST(ResampleToWorld, QuarterTurnRotatesTheGrid) {
   ASSERT_EQ(w.size_x, 40);
   ASSERT_EQ(w.size_y, 40);
   for (int iy = 0; iy < 40; ++iy) {
-    for (int ix = 0; ix < 40; ++ix) ASSERT_EQ(w.data[iy * 40 + ix], v(39 - iy, ix)) << ix << "," << iy;
+    for (int ix = 0; ix < 40; ++ix)
+      ASSERT_EQ(w.data[iy * 40 + ix], v(39 - iy, ix)) << ix << "," << iy;
   }
 }
 

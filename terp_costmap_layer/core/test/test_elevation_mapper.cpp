@@ -15,8 +15,12 @@ namespace {
 // z = 0.25 (x + 8.25) on x in [-8.25, -3.75], y in [3.75, 8.25]; both aligned to cell boundaries.
 constexpr double kBoxTop = 0.8;
 
-bool inBox(double x, double y) { return x > 2.75 && x < 4.25 && y > -0.75 && y < 0.75; }
-bool inRamp(double x, double y) { return x > -8.25 && x < -3.75 && y > 3.75 && y < 8.25; }
+bool inBox(double x, double y) {
+  return x > 2.75 && x < 4.25 && y > -0.75 && y < 0.75;
+}
+bool inRamp(double x, double y) {
+  return x > -8.25 && x < -3.75 && y > 3.75 && y < 8.25;
+}
 
 PointMatrix scene(double radius = 1e9, double cx = 0, double cy = 0) {
   std::vector<Eigen::Vector3f> pts;

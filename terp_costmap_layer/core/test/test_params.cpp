@@ -62,9 +62,13 @@ TEST(Params, UnknownKeyIsAnErrorNamingTheKey) {
 
 TEST(Params, WrongTypeIsAnError) {
   TerrainCostmapParams p;
-  EXPECT_NE(errorOf([&] { applyParams(p, {{"grid_size", 40.5}}); }).find("'grid_size'"),
+  EXPECT_NE(errorOf([&] {
+              applyParams(p, {{"grid_size", 40.5}});
+            }).find("'grid_size'"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { applyParams(p, {{"attention_model", 3.0}}); }).find("a string"),
+  EXPECT_NE(errorOf([&] {
+              applyParams(p, {{"attention_model", 3.0}});
+            }).find("a string"),
             std::string::npos);
 }
 
@@ -101,8 +105,7 @@ TEST(Params, CrossFieldRulesAreChecked) {
 
   AttentionParams empty_model;
   empty_model.attention_model = "";
-  EXPECT_NE(errorOf([&] { empty_model.validate(); }).find("'attention_model'"),
-            std::string::npos);
+  EXPECT_NE(errorOf([&] { empty_model.validate(); }).find("'attention_model'"), std::string::npos);
 }
 
 }  // namespace

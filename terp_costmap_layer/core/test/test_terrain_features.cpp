@@ -13,7 +13,7 @@ TEST(NormalizedElevation, Equation3ByHand) {
   e << 0.0f, 0.13f, 0.5f, -0.2f;  // e_max - e_min = 0.7, so the offset is 0.07
   const Grid en = normalizedElevation(e, 0.13);
   EXPECT_NEAR(en(0, 0), -0.13f, 1e-6);         // below c: E - c
-  EXPECT_FLOAT_EQ(en(0, 1), 0.0f);              // exactly at c: "otherwise" branch, no offset
+  EXPECT_FLOAT_EQ(en(0, 1), 0.0f);             // exactly at c: "otherwise" branch, no offset
   EXPECT_NEAR(en(1, 0), 0.37f + 0.07f, 1e-6);  // above c: E - c + 0.1 (e_max - e_min)
   EXPECT_NEAR(en(1, 1), -0.33f, 1e-6);
 }

@@ -24,7 +24,7 @@ from terp_training.gridio import save_grid
 
 
 @contextmanager
-def _torchscript_without_deprecation_noise() -> Iterator[None]:
+def torchscript_quietly() -> Iterator[None]:
     """torch 2.13 marks torch.jit.script/save/load as deprecated in favour of torch.export.
 
     TorchScript is still what libtorch loads from C++ (torch.export artefacts need AOTInductor
@@ -38,7 +38,7 @@ def _torchscript_without_deprecation_noise() -> Iterator[None]:
 
 def load_torchscript(path: str | Path) -> torch.jit.ScriptModule:
     """Loads a TorchScript file on the CPU, in eval mode."""
-    with _torchscript_without_deprecation_noise():
+    with torchscript_quietly():
         module = torch.jit.load(str(path), map_location="cpu")
     module.eval()
     return module
@@ -61,14 +61,16 @@ def export_attention_mask(
         raise ValueError(f"golden_input must be an n x n grid, got shape {e_n.shape}")
     n = e_n.shape[0]
     module = module.eval()
-    with _torchscript_without_deprecation_noise():
+    with torchscript_quietly():
         scripted = torch.jit.script(module)
         scripted.save(str(path))
     reloaded = load_torchscript(path)
     with torch.inference_mode():
         attention = reloaded(torch.from_numpy(e_n)[None, None]).numpy()
     if attention.shape != (1, n, n):
-        raise ValueError(f"the module maps (1, 1, {n}, {n}) to {attention.shape}, not (1, {n}, {n})")
+        raise ValueError(
+            f"the module maps (1, 1, {n}, {n}) to {attention.shape}, not (1, {n}, {n})"
+        )
     stem = path.with_suffix("")
     save_grid(f"{stem}.golden_input.txt", e_n, f"E_N input of {path.name} (1 x 1 x {n} x {n})")
     save_grid(f"{stem}.golden_output.txt", attention[0], f"A output of {path.name} (1 x {n} x {n})")

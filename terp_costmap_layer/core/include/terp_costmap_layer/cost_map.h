@@ -20,9 +20,9 @@ constexpr std::uint8_t kNoInformation = 255;
 
 /// One frame's cost-map on the robot-centred heading-aligned grid.
 struct CostMap {
-  Grid raw;        ///< C = E_N (element-wise) A, in [m] x [units of A] (Eq. 11)
-  Grid scaled;     ///< C min-max scaled to 0..100 (authors' scale)
-  MaskGrid lethal; ///< scaled > c_max (Eq. 12: "infinite" cost)
+  Grid raw;         ///< C = E_N (element-wise) A, in [m] x [units of A] (Eq. 11)
+  Grid scaled;      ///< C min-max scaled to 0..100 (authors' scale)
+  MaskGrid lethal;  ///< scaled > c_max (Eq. 12: "infinite" cost)
 };
 
 /// Eq. 11-12: C = E_N * A; scaled = 100 (C - min C) / max(max C - min C, min_cost_span), or all

@@ -17,20 +17,22 @@ class ElevationOcTree;  // an OctoMap occupancy tree whose voxels also keep thei
 
 /// What happened to the points of one insertCloud() call.
 struct InsertStats {
-  std::size_t input_points = 0;     ///< points handed in
-  std::size_t non_finite = 0;       ///< dropped: a NaN or infinite coordinate
-  std::size_t out_of_limits = 0;    ///< dropped: outside [min_relative_z, max_relative_z]
-  std::size_t self_filtered = 0;    ///< dropped: within self_filter_radius of the robot
-  std::size_t after_voxel_filter = 0;  ///< points left by the PCL voxel filter = OctoMap updates
-  double filter_ms = 0.0;           ///< time spent in point checks and the voxel filter
-  double insert_ms = 0.0;           ///< time spent in OctoMap updates and forgetting far regions
+  std::size_t input_points = 0;        ///< points handed in
+  std::size_t non_finite = 0;          ///< dropped: a NaN or infinite coordinate
+  std::size_t out_of_limits = 0;       ///< dropped: outside [min_relative_z, max_relative_z]
+  std::size_t self_filtered = 0;       ///< dropped: within self_filter_radius of the robot
+  std::size_t after_voxel_filter = 0;  ///< points left by the PCL voxel filter
+  std::size_t voxels_updated = 0;      ///< distinct OctoMap voxels they fell into (one update each)
+  double filter_ms = 0.0;              ///< time spent in point checks and the voxel filter
+  double insert_ms = 0.0;              ///< time spent in OctoMap updates and forgetting far regions
 };
 
 /// A robot-centred, heading-aligned elevation map (indexing: grid.h).
 struct ElevationMap {
   GridGeometry geometry;
-  RobotPose pose;         ///< the pose it was extracted at
-  double reference_z = 0; ///< [m] world height of the ground below the robot: pose.z - frame height
+  RobotPose pose;  ///< the pose it was extracted at
+  double reference_z =
+      0;                  ///< [m] world height of the ground below the robot: pose.z - frame height
   Grid elevation;         ///< E [m]: max height per cell minus reference_z, NN-filled
   MaskGrid observed;      ///< true where at least one occupied voxel fell in the cell
   double extract_ms = 0;  ///< time spent reading the OctoMap

@@ -1,7 +1,8 @@
 // Generic machinery behind the `...Params` structs: every field is declared once, in the struct's
-// static `template <class Self, class F> static void forEachField(Self& self, F&& f)`, with its name, unit, range and documentation. Setting by name, listing the
-// defaults and range validation are derived from that single declaration, so a parameter cannot
-// have a default in one place and a range in another.
+// static `template <class Self, class F> static void forEachField(Self& self, F&& f)`, with its
+// name, unit, range and documentation. Setting by name, listing the defaults and range validation
+// are derived from that single declaration, so a parameter cannot have a default in one place and a
+// range in another.
 #pragma once
 
 #include <limits>

@@ -14,7 +14,7 @@ struct ElevationMapParams {
   int grid_size = 40;               ///< n [cells], even; the paper's 40 x 40
   double resolution = 0.5;          ///< [m/cell] of the n x n grid; authors 0.5 (20 m x 20 m)
   double voxel_leaf_size = 0.1;     ///< [m] PCL voxel-grid leaf applied before OctoMap insertion
-  double octree_resolution = 0.1;   ///< [m] OctoMap voxel edge; also the height quantum
+  double octree_resolution = 0.2;   ///< [m] OctoMap voxel edge (heights are kept exactly per voxel)
   double min_relative_z = -5.0;     ///< [m] points lower than this below the robot are dropped
   double max_relative_z = 5.0;      ///< [m] points higher than this above the robot are dropped
   double self_filter_radius = 0.0;  ///< [m] points horizontally closer to the robot are dropped
@@ -62,8 +62,7 @@ struct CostParams {
   static void forEachField(Self& s, F&& f) {
     f(ParamField{"ground_clearance", "m", 0.0, 2.0, "robot ground clearance c (Eq. 3)"},
       s.ground_clearance);
-    f(ParamField{"c_max", "", 0.0, 100.0, "cells with scaled cost above this are lethal"},
-      s.c_max);
+    f(ParamField{"c_max", "", 0.0, 100.0, "cells with scaled cost above this are lethal"}, s.c_max);
     f(ParamField{"min_cost_span", "", 0.0, kUnbounded,
                  "lower bound of the min-max scaling span; keeps near-flat maps from being "
                  "stretched to lethal (0 = pure per-frame min-max as the authors)"},

@@ -14,15 +14,15 @@ namespace terp_costmap_layer {
 using HeightField = std::function<double(double x, double y)>;
 
 struct ScanPattern {
-  int rings = 16;                 ///< laser rings, evenly spread over [min_elevation, max_elevation]
-  int azimuth_samples = 1875;     ///< samples per revolution (16 x 1875 = 30 000 rays)
-  double min_elevation = -15.0;   ///< [deg]
-  double max_elevation = 15.0;    ///< [deg]
-  double min_range = 0.5;         ///< [m]
-  double max_range = 30.0;        ///< [m]
-  double march_step = 0.1;        ///< [m] ray-marching step before bisection refinement
-  double range_noise = 0.0;       ///< [m] standard deviation of Gaussian range noise
-  std::uint32_t seed = 0;         ///< noise seed (deterministic)
+  int rings = 16;                ///< laser rings, evenly spread over [min_elevation, max_elevation]
+  int azimuth_samples = 1875;    ///< samples per revolution (16 x 1875 = 30 000 rays)
+  double min_elevation = -15.0;  ///< [deg]
+  double max_elevation = 15.0;   ///< [deg]
+  double min_range = 0.5;        ///< [m]
+  double max_range = 30.0;       ///< [m]
+  double march_step = 0.1;       ///< [m] ray-marching step before bisection refinement
+  double range_noise = 0.0;      ///< [m] standard deviation of Gaussian range noise
+  std::uint32_t seed = 0;        ///< noise seed (deterministic)
 };
 
 /// Casts every ray of `pattern` from `sensor` (world x, y, z [m], yaw [rad]; horizontal sensor) and

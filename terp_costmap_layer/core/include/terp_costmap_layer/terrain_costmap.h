@@ -28,13 +28,13 @@ struct StageTimings {
 
 /// Everything one frame produces, on the robot-centred heading-aligned grid (grid.h).
 struct TerrainFrame {
-  ElevationMap elevation;      ///< E [m] and the observed mask
-  Grid normalized_elevation;   ///< E_N [m]
-  Grid gradient;               ///< G [m/m]
+  ElevationMap elevation;            ///< E [m] and the observed mask
+  Grid normalized_elevation;         ///< E_N [m]
+  Grid gradient;                     ///< G [m/m]
   Eigen::VectorXf heading_gradient;  ///< h, n/2 values nearest first [m/m]
-  Grid attention;              ///< A
-  CostMap cost;                ///< C raw, scaled 0..100, lethal
-  CostGrid costmap_values;     ///< costmap_2d encoding (0..252, 254, 255 only if configured)
+  Grid attention;                    ///< A
+  CostMap cost;                      ///< C raw, scaled 0..100, lethal
+  CostGrid costmap_values;           ///< costmap_2d encoding (0..252, 254, 255 only if configured)
   StageTimings timings;
 };
 

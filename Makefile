@@ -1,0 +1,51 @@
+# The README's commands. Each target installs what is missing first (tools/setup.sh), so both
+# work on a fresh Debian 12 machine as root and are idempotent.
+#   make test       every test: lint, C++ gtests (ctest), pytest
+#   make demo       the main job (for now: the cost-map chain on a synthetic terrain, with a figure)
+#   make benchmark  per-stage timings of the cost-map chain, JSON in out/
+SHELL := /bin/bash
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+BUILD := $(ROOT)/build
+JOBS ?= 2
+CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
+
+.PHONY: all setup build test lint demo benchmark clean
+
+all: build
+
+setup:
+	@$(ROOT)/tools/setup.sh
+
+# Plain CMake build (no ROS): cores, gtests, benchmarks and the Python module, then an editable
+# install of terp_training into the venv (once).
+build: setup
+	@cmake -S $(ROOT) -B $(BUILD) -DTERP_WITH_ROS=OFF -DCMAKE_BUILD_TYPE=Release \
+	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_PYTHON=$(PY) > $(BUILD).configure.log 2>&1 \
+	  || { cat $(BUILD).configure.log; exit 1; }
+	@cmake --build $(BUILD) -j$(JOBS)
+	@$(PY) -c "import terp_training" 2>/dev/null || \
+	  $(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
+	    -e $(ROOT)/terp_training
+
+lint: setup
+	@$(VENV)/bin/ruff check $(ROOT)
+	@$(VENV)/bin/ruff format --check $(ROOT)
+	@clang-format --dry-run --Werror $(addprefix $(ROOT)/,$(CXX_SOURCES))
+	@echo "lint: ok"
+
+test: build lint
+	@ctest --test-dir $(BUILD) --output-on-failure
+	@cd $(ROOT) && $(PY) -m pytest -q terp_training/tests
+
+demo: build
+	@cd $(ROOT) && $(PY) -m terp_training.demo --out out/demo
+
+benchmark: build
+	@mkdir -p $(ROOT)/out
+	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
+	  | tee $(ROOT)/out/bench_costmap.json
+
+clean:
+	rm -rf $(BUILD) $(BUILD).configure.log

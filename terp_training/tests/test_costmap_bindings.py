@@ -1,0 +1,191 @@
+"""The cost-map core through the bindings: golden files, numpy oracles and input errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from terp_training import core
+
+N = 40
+RES = 0.5
+
+
+def test_whole_chain_matches_the_golden_files(fixtures, golden):
+    costmap = core.TerrainCostmap({"attention_model": str(fixtures / "attention_fixture.pt")})
+    frame = costmap.compute_from_elevation(golden("terrain_elevation"))
+    np.testing.assert_allclose(
+        frame.normalized_elevation, golden("terrain_normalized_elevation"), atol=1e-6
+    )
+    np.testing.assert_allclose(frame.gradient, golden("terrain_gradient"), atol=1e-5)
+    np.testing.assert_allclose(
+        frame.heading_gradient, golden("terrain_heading_gradient"), atol=1e-5
+    )
+    np.testing.assert_allclose(
+        frame.attention, golden("attention_fixture.golden_output"), atol=1e-5
+    )
+    np.testing.assert_allclose(frame.cost_scaled, golden("terrain_cost_scaled"), atol=1e-3)
+    values = golden("terrain_costmap_values")
+    assert frame.costmap_values.dtype == np.uint8
+    np.testing.assert_array_equal(frame.costmap_values == 254, values == 254)
+    assert np.abs(frame.costmap_values.astype(int) - values).max() <= 1  # rounding ties only
+    assert frame.observed.all() and frame.lethal.sum() == (values == 254).sum()
+
+
+def test_single_operations_match_the_golden_files(golden):
+    e = golden("terrain_elevation")
+    e_n = core.normalized_elevation(e, 0.13)
+    np.testing.assert_allclose(e_n, golden("terrain_normalized_elevation"), atol=1e-6)
+    g = core.elevation_gradient(e.astype(np.float64), RES)  # float64 input is accepted
+    np.testing.assert_allclose(g, golden("terrain_gradient"), atol=1e-5)
+    np.testing.assert_allclose(
+        core.heading_gradient_vector(g), golden("terrain_heading_gradient"), atol=1e-5
+    )
+    cost = core.compute_cost_map(e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0})
+    np.testing.assert_allclose(cost["scaled"], golden("terrain_cost_scaled"), atol=1e-3)
+
+
+def test_heading_vector_is_the_column_ahead_nearest_first():
+    g = np.arange(64, dtype=np.float32).reshape(8, 8)
+    np.testing.assert_array_equal(core.heading_gradient_vector(g), [28, 20, 12, 4])
+
+
+def test_gradient_matches_numpy_on_random_grids():
+    rng = np.random.default_rng(0)
+    e = rng.normal(size=(24, 24)).astype(np.float32)
+    expected = np.hypot(*np.gradient(e.astype(np.float64), 0.25))
+    np.testing.assert_allclose(core.elevation_gradient(e, 0.25), expected, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("density", [0.005, 0.05, 0.4])
+def test_nearest_neighbour_fill_matches_scipy_distances(density):
+    rng = np.random.default_rng(1)
+    shape = (33, 41)
+    observed = rng.random(shape) < density
+    observed[3, 4] = True
+    values = np.arange(observed.size, dtype=np.float32).reshape(shape)  # identifies the source
+    filled = core.nearest_neighbour_fill(values, observed)
+    source = filled.astype(int)
+    rows, cols = np.divmod(source, shape[1])
+    assert observed[rows, cols].all(), "every cell is filled from an observed cell"
+    here_r, here_c = np.indices(shape)
+    distance = np.hypot(rows - here_r, cols - here_c)
+    expected = ndimage.distance_transform_edt(~observed)
+    np.testing.assert_allclose(distance, expected, atol=1e-9)
+    np.testing.assert_array_equal(filled[observed], values[observed])
+
+
+def test_scan_points_lie_on_the_terrain():
+    world = np.arange(-20.0, 20.0, 0.5)  # heights[iy, ix] at world (world[ix], world[iy])
+    heights = np.add.outer(0.05 * world, 0.1 * world).astype(np.float32)  # z = 0.1 x + 0.05 y
+    pts = core.simulate_scan(heights, -20.0, -20.0, 0.5, (0.0, 0.0, 0.7, 0.3), azimuth_samples=360)
+    assert pts.dtype == np.float32 and pts.shape[1] == 3 and len(pts) > 2000
+    inside = (np.abs(pts[:, 0]) < 19) & (np.abs(pts[:, 1]) < 19)
+    expected = 0.1 * pts[inside, 0] + 0.05 * pts[inside, 1]
+    np.testing.assert_allclose(pts[inside, 2], expected, atol=2e-3)
+    again = core.simulate_scan(
+        heights, -20.0, -20.0, 0.5, (0.0, 0.0, 0.7, 0.3), azimuth_samples=360
+    )
+    np.testing.assert_array_equal(pts, again)
+
+
+def test_cloud_to_cost_map_marks_a_wall_lethal_and_counts_bad_points():
+    heights = np.zeros((400, 400), np.float32)  # 40 m x 40 m at 0.1 m, origin (-20, -20)
+    heights[:, 260:270] = 1.5  # a wall across x in [6, 7) m
+    pts = core.simulate_scan(heights, -20.0, -20.0, 0.1, (0.0, 0.0, 0.6, 0.0), max_range=25.0)
+    pts[:7] = np.nan
+    costmap = core.TerrainCostmap()
+    stats = costmap.add_cloud(pts, (0.0, 0.0, 0.0, 0.0))
+    assert stats["non_finite"] == 7
+    assert stats["input_points"] == len(pts)
+    frame = costmap.compute((0.0, 0.0, 0.0, 0.0))
+    wall_row = N // 2 - 12  # forward 6 m = 12 cells ahead
+    assert frame.lethal[wall_row, N // 2]
+    assert frame.costmap_values[wall_row, N // 2] == 254
+    assert not frame.lethal[N // 2 + 4, :].any(), "flat ground behind the robot is not lethal"
+    assert set(frame.timings) >= {"filter_ms", "insert_ms", "attention_ms", "total_ms"}
+
+
+def test_empty_cloud_gives_an_unobserved_flat_map():
+    costmap = core.TerrainCostmap({"unknown_cells": "no_information"})
+    costmap.add_cloud(np.zeros((0, 3), np.float32), (0.0, 0.0, 0.0, 0.0))
+    frame = costmap.compute((0.0, 0.0, 0.0, 0.0))
+    assert not frame.observed.any()
+    assert (frame.costmap_values == 255).all()
+    assert not frame.lethal.any()
+
+
+@pytest.mark.parametrize(
+    ("points", "error", "message"),
+    [
+        (np.zeros((5, 2), np.float32), ValueError, r"shape \(N, 3\), got \(5, 2\)"),
+        (np.zeros((5, 3), np.int64), TypeError, "float32 or float64 array, got dtype int64"),
+        (np.zeros(3, np.float32), ValueError, r"shape \(N, 3\), got \(3,\)"),
+    ],
+)
+def test_bad_point_arrays_raise_clear_errors(points, error, message):
+    with pytest.raises(error, match=message):
+        core.TerrainCostmap().add_cloud(points, (0.0, 0.0, 0.0, 0.0))
+
+
+def test_bad_grids_and_poses_raise_clear_errors():
+    with pytest.raises(ValueError, match=r"n x n array, got shape \(4, 5\)"):
+        core.normalized_elevation(np.zeros((4, 5), np.float32), 0.13)
+    with pytest.raises(TypeError, match="got dtype int32"):
+        core.elevation_gradient(np.zeros((4, 4), np.int32), 0.5)
+    with pytest.raises(TypeError, match="observed must be a bool array"):
+        core.nearest_neighbour_fill(np.zeros((4, 4), np.float32), np.zeros((4, 4)))
+    with pytest.raises(ValueError, match=r"observed must have shape \(4, 4\)"):
+        core.nearest_neighbour_fill(np.zeros((4, 4), np.float32), np.zeros((3, 4), bool))
+    with pytest.raises(ValueError, match=r"pose must be \(x, y, z, yaw\)"):
+        core.TerrainCostmap().compute((0.0, 0.0))
+    with pytest.raises(ValueError, match="not finite"):
+        core.TerrainCostmap().compute((float("nan"), 0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match=r"elevation must be a 2-D n x n array"):
+        core.TerrainCostmap().compute_from_elevation(np.zeros((40,), np.float32))
+
+
+def test_parameters_are_validated_by_name():
+    with pytest.raises(core.ParameterError, match="unknown parameter 'grid_sise'"):
+        core.TerrainCostmap({"grid_sise": 40})
+    with pytest.raises(ValueError, match=r"'c_max' = 120 is out of range \[0, 100\]"):
+        core.TerrainCostmap({"c_max": 120.0})
+    with pytest.raises(ValueError, match="'grid_size' = 41: must be even"):
+        core.TerrainCostmap({"grid_size": 41})
+    params = core.TerrainCostmap({"grid_size": 20, "ground_clearance": 0.2}).params
+    assert params["grid_size"] == 20 and params["ground_clearance"] == 0.2
+
+
+def test_param_fields_document_every_default():
+    fields = {f["name"]: f for f in core.param_fields()}
+    assert core.default_params() == core.TerrainCostmap().params
+    assert fields["resolution"]["unit"] == "m/cell" and fields["resolution"]["default"] == 0.5
+    assert fields["ground_clearance"]["default"] == pytest.approx(0.13)
+    assert all(f["doc"] for f in fields.values())
+
+
+def test_model_file_errors_name_the_file_and_the_shapes(tmp_path, fixtures):
+    if not core.torchscript_supported():
+        pytest.fail("this build has no libtorch, but the project requires it")
+    missing = tmp_path / "missing.pt"
+    with pytest.raises(core.ModelLoadError, match=r"missing\.pt' does not exist.*\(1, 1, 40, 40\)"):
+        core.TerrainCostmap({"attention_model": str(missing)})
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"\x00not a zip archive")
+    with pytest.raises(core.ModelLoadError, match=r"corrupt\.pt' is not a loadable TorchScript"):
+        core.TerrainCostmap({"attention_model": str(corrupt)})
+    with pytest.raises(
+        core.ModelLoadError, match=r"returned shape \[1, 8, 40, 40\].*\(1, 40, 40\)"
+    ):
+        core.TerrainCostmap({"attention_model": str(fixtures / "wrong_shape_model.pt")})
+
+
+def test_resample_to_world_is_the_identity_on_a_matching_grid():
+    values = np.random.default_rng(3).integers(0, 253, size=(N, N), dtype=np.uint8)
+    window = core.resample_to_world(values, RES, (0.0, 0.0, 0.0, 0.0), -9.75, -9.75, RES)
+    assert window["index_bounds"] == (0, 0, N, N)
+    # data[iy, ix] is world (x, y); heading row = 39 - ix (forward = x), column = 39 - iy (left = y)
+    np.testing.assert_array_equal(window["data"], values[::-1, ::-1].T)
+    with pytest.raises(TypeError, match="uint8"):
+        core.resample_to_world(values.astype(np.int32), RES, (0, 0, 0, 0), 0.0, 0.0, RES)

@@ -1,0 +1,54 @@
+"""Export is a tested contract: the TorchScript file, its golden pair, and the C++ side agree."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import torch
+
+from terp_training import core
+from terp_training.export import export_attention_mask, load_torchscript
+from terp_training.gridio import load_grid
+from terp_training.models import AttentionMask, MapAttentionBranch
+
+
+def test_committed_fixture_reproduces_its_golden_pair(fixtures):
+    module = load_torchscript(fixtures / "attention_fixture.pt")
+    e_n = load_grid(fixtures / "attention_fixture.golden_input.txt")
+    with torch.inference_mode():
+        a = module(torch.from_numpy(e_n)[None, None])[0].numpy()
+    np.testing.assert_allclose(
+        a, load_grid(fixtures / "attention_fixture.golden_output.txt"), atol=1e-5
+    )
+
+
+def test_export_round_trip_in_python_and_in_cpp(tmp_path, golden):
+    torch.manual_seed(5)
+    branch = MapAttentionBranch()
+    e_n = golden("terrain_normalized_elevation")
+    path = export_attention_mask(AttentionMask(branch), tmp_path / "mask.pt", e_n, {"run": "test"})
+    meta = json.loads((tmp_path / "mask.json").read_text())
+    assert meta["input_shape"] == [1, 1, 40, 40] and meta["output_shape"] == [1, 40, 40]
+    assert meta["run"] == "test"
+    expected = load_grid(tmp_path / "mask.golden_output.txt")
+    np.testing.assert_array_equal(load_grid(tmp_path / "mask.golden_input.txt"), e_n)
+    with torch.inference_mode():
+        direct = AttentionMask(branch).eval()(torch.from_numpy(e_n)[None, None])[0].numpy()
+    np.testing.assert_allclose(direct, expected, atol=1e-5)
+    # The C++ core loads the same file through libtorch and gives the same mask.
+    costmap = core.TerrainCostmap({"attention_model": str(path)})
+    frame = costmap.compute_from_elevation(golden("terrain_elevation"))
+    np.testing.assert_allclose(frame.attention, expected, atol=1e-5)
+    assert "mask.pt" in costmap.attention_description
+
+
+def test_attention_mask_is_the_channel_sum_of_f_ref():
+    torch.manual_seed(0)
+    branch = MapAttentionBranch().eval()
+    x = torch.randn(2, 1, 16, 16)
+    with torch.inference_mode():
+        f_ref = branch(x)
+        a = AttentionMask(branch)(x)
+    assert f_ref.shape == (2, 8, 16, 16) and (f_ref >= 0).all()
+    torch.testing.assert_close(a, f_ref.sum(dim=1))
