@@ -25,7 +25,7 @@ build: setup
 	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_PYTHON=$(PY) > $(BUILD).configure.log 2>&1 \
 	  || { cat $(BUILD).configure.log; exit 1; }
 	@cmake --build $(BUILD) -j$(JOBS)
-	@$(PY) -c "import terp_training" 2>/dev/null || \
+	@cd / && $(PY) -c "import terp_training.core" 2>/dev/null || \
 	  $(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
 	    -e $(ROOT)/terp_training
 
