@@ -31,7 +31,8 @@ if(TERP_BUILD_TESTS)
     test/test_terrain_features.cpp
     test/test_elevation_mapper.cpp
     test/test_cost_map.cpp
-    test/test_attention_model.cpp)
+    test/test_attention_model.cpp
+    test/test_terrain_costmap.cpp)
   target_link_libraries(test_costmap_core PRIVATE terp_costmap_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_costmap_core PRIVATE
     TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"

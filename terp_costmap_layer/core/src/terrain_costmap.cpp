@@ -29,15 +29,15 @@ TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
 
 InsertStats TerrainCostmap::addCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                      const RobotPose& pose) {
-  const InsertStats stats = mapper_.insertCloud(points_world, pose);
-  pending_.filter_ms += stats.filter_ms;
-  pending_.insert_ms += stats.insert_ms;
-  return stats;
+  return recordInsert(mapper_.insertCloud(points_world, pose));
 }
 
 InsertStats TerrainCostmap::addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
                                      const RobotPose& pose) {
-  const InsertStats stats = mapper_.insertCloud(cloud_world, pose);
+  return recordInsert(mapper_.insertCloud(cloud_world, pose));
+}
+
+InsertStats TerrainCostmap::recordInsert(const InsertStats& stats) {
   pending_.filter_ms += stats.filter_ms;
   pending_.insert_ms += stats.insert_ms;
   return stats;

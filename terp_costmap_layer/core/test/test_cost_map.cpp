@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "grid_io.h"
 #include "terp_costmap_layer/cost_map.h"
+#include "test_support.h"
 
 namespace terp_costmap_layer {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "grid_io.h"
 #include "terp_costmap_layer/terrain_features.h"
+#include "test_support.h"
 
 namespace terp_costmap_layer {
 namespace {

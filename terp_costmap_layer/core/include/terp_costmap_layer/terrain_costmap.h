@@ -62,6 +62,8 @@ class TerrainCostmap {
   void clear() { mapper_.clear(); }
 
  private:
+  InsertStats recordInsert(const InsertStats& stats);  ///< adds its timings to pending_
+
   TerrainCostmapParams params_;
   ElevationMapper mapper_;
   std::unique_ptr<AttentionModel> attention_;

@@ -1,4 +1,5 @@
-// Reads the plain-text golden grids written by terp_training.gridio.save_grid().
+// Shared by the gtests: fixture paths, the plain-text golden grids written by
+// terp_training.gridio.save_grid(), and skipping tests that need libtorch.
 #pragma once
 
 #include <fstream>
@@ -7,7 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "terp_costmap_layer/attention_model.h"
 #include "terp_costmap_layer/grid.h"
+
+/// Skips the current test when the core was built without libtorch.
+#define REQUIRE_TORCH()                                                                        \
+  if (!::terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch"; \
+  static_assert(true, "")
 
 namespace terp_costmap_layer::test {
 

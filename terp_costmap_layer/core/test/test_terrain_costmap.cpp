@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "terp_costmap_layer/scan_simulator.h"
+#include "terp_costmap_layer/terrain_costmap.h"
+#include "test_support.h"
+
+namespace terp_costmap_layer {
+namespace {
+
+using test::fixturePath;
+using test::readGrid;
+
+TEST(TerrainCostmap, GoldenElevationThroughTheWholeChain) {
+  REQUIRE_TORCH();
+  TerrainCostmapParams p;
+  p.attention.attention_model = fixturePath("attention_fixture.pt");
+  TerrainCostmap costmap(p);
+  ElevationMap e;
+  e.geometry = {40, 0.5};
+  e.elevation = readGrid(fixturePath("terrain_elevation.txt"));
+  e.observed = MaskGrid::Constant(40, 40, true);
+  const TerrainFrame f = costmap.computeFromElevation(e);
+  const auto maxDiff = [](const Grid& a, const Grid& b) { return (a - b).cwiseAbs().maxCoeff(); };
+  EXPECT_LT(
+      maxDiff(f.normalized_elevation, readGrid(fixturePath("terrain_normalized_elevation.txt"))),
+      1e-6f);
+  EXPECT_LT(maxDiff(f.gradient, readGrid(fixturePath("terrain_gradient.txt"))), 1e-5f);
+  EXPECT_LT(maxDiff(f.attention, readGrid(fixturePath("attention_fixture.golden_output.txt"))),
+            1e-5f);
+  EXPECT_LT(maxDiff(f.cost.scaled, readGrid(fixturePath("terrain_cost_scaled.txt"))), 1e-3f);
+  EXPECT_EQ(f.heading_gradient.size(), 20);
+}
+
+TEST(TerrainCostmap, ScanOfABoxMakesItLethalAndLeavesFlatGroundFree) {
+  // Flat ground with a 1 m box 5-6 m ahead; uniform attention (TERP without attention).
+  const HeightField terrain = [](double x, double y) {
+    return (x > 5.0 && x < 6.0 && std::abs(y) < 1.0) ? 1.0 : 0.0;
+  };
+  TerrainCostmap costmap(TerrainCostmapParams{});
+  const RobotPose pose{0, 0, 0, 0};
+  const PointMatrix scan = simulateScan(terrain, RobotPose{0, 0, 0.6, 0});
+  EXPECT_GT(scan.rows(), 5000);
+  costmap.addCloud(scan, pose);
+  const TerrainFrame f = costmap.compute(pose);
+  const GridGeometry& g = f.elevation.geometry;
+  // The sensor (0.6 m) sees the box's front face at x = 5 m, not its top: the cell of the face is
+  // observed, with the highest face hit within one ring spacing (2 deg at 5 m) of the top edge.
+  const int box_row = g.forwardToRow(5.05), box_col = g.leftToCol(0.0);
+  EXPECT_TRUE(f.elevation.observed(box_row, box_col));
+  EXPECT_NEAR(f.elevation.elevation(box_row, box_col), 1.0, 0.18);
+  EXPECT_FALSE(f.elevation.observed(g.forwardToRow(5.7), box_col)) << "occluded behind the face";
+  EXPECT_TRUE(f.cost.lethal(box_row, box_col));
+  EXPECT_EQ(f.costmap_values(box_row, box_col), costmap_values::kLethal);
+  EXPECT_FALSE(f.elevation.observed(g.centre(), g.centre())) << "VLP-16 blind spot at the robot";
+  EXPECT_FALSE(f.cost.lethal(g.centre(), g.centre()));
+  EXPECT_EQ(f.costmap_values(g.forwardToRow(-5.0), box_col), costmap_values::kFree);
+  EXPECT_GT(f.timings.total(), 0.0);
+}
+
+TEST(TerrainCostmap, EmptyCloudIsAllUnobservedAndNothingLethal) {
+  TerrainCostmapParams p;
+  p.cost.unknown_cells = "no_information";
+  TerrainCostmap costmap(p);
+  costmap.addCloud(PointMatrix(0, 3), RobotPose{});
+  const TerrainFrame f = costmap.compute(RobotPose{});
+  EXPECT_FALSE(f.elevation.observed.any());
+  EXPECT_FALSE(f.cost.lethal.any());
+  EXPECT_TRUE((f.costmap_values.array() == costmap_values::kNoInformation).all());
+}
+
+TEST(TerrainCostmap, BadModelPathFailsAtConstruction) {
+  REQUIRE_TORCH();
+  TerrainCostmapParams p;
+  p.attention.attention_model = "/nonexistent/attention.pt";
+  EXPECT_THROW(TerrainCostmap{p}, ModelLoadError);
+}
+
+}  // namespace
+}  // namespace terp_costmap_layer
