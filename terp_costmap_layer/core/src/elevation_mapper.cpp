@@ -43,6 +43,17 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
   ElevationOcTree* create() const override { return new ElevationOcTree(resolution); }
   std::string getTreeType() const override { return "terp::ElevationOcTree"; }
 
+  /// Calls visit(x, y, size, node) for every occupied leaf whose box meets the axis-aligned box
+  /// [x0 - r, x0 + r] x [y0 - r, y0 + r] x [z_lo, z_hi] [m]; (x, y) is the leaf's centre.
+  /// A recursive walk that skips whole subtrees outside the box (faster than leaf_bbx_iterator).
+  template <class Visit>
+  void forEachOccupiedLeaf(double x0, double y0, double r, double z_lo, double z_hi,
+                           const Visit& visit) const {
+    if (root == nullptr || !nodeHasChildren(root)) return;  // a childless root is an empty tree
+    const Box box{x0 - r, x0 + r, y0 - r, y0 + r, z_lo, z_hi};
+    visitRecurs(root, 0.0, 0.0, 0.0, resolution * double(1u << tree_depth), box, visit);
+  }
+
   /// Deletes every voxel whose horizontal box lies wholly farther than `radius` [m] from (x, y).
   /// Written here because OcTreeBaseImpl::deleteNode() frees inner nodes that still hold their
   /// child array, which trips OctoMap's own destructor assertion.
@@ -53,6 +64,30 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
   }
 
  private:
+  struct Box {
+    double x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
+  };
+
+  template <class Visit>
+  void visitRecurs(const ElevationOcTreeNode* node, double cx, double cy, double cz, double size,
+                   const Box& box, const Visit& visit) const {
+    const double h = size / 2.0;
+    if (cx + h < box.x_lo || cx - h > box.x_hi || cy + h < box.y_lo || cy - h > box.y_hi ||
+        cz + h < box.z_lo || cz - h > box.z_hi) {
+      return;
+    }
+    if (!nodeHasChildren(node)) {
+      if (isNodeOccupied(node)) visit(cx, cy, size, *node);
+      return;
+    }
+    const double q = size / 4.0;
+    for (unsigned i = 0; i < 8; ++i) {
+      if (!nodeChildExists(node, i)) continue;
+      visitRecurs(getNodeChild(node, i), cx + ((i & 1) ? q : -q), cy + ((i & 2) ? q : -q),
+                  cz + ((i & 4) ? q : -q), h, box, visit);
+    }
+  }
+
   // Returns true if `node` (centre (cx, cy), edge `size`) has lost all its children.
   bool forgetRecurs(ElevationOcTreeNode* node, double cx, double cy, double size, double x,
                     double y, double radius) {
@@ -199,33 +234,29 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
 
   constexpr float kNone = -std::numeric_limits<float>::infinity();
   Grid top = Grid::Constant(n, n, kNone);
-  if (tree_->size() > 0) {
-    const double r = map.geometry.halfDiagonal();
-    const octomap::point3d lo(pose.x - r, pose.y - r, map.reference_z + params_.min_relative_z);
-    const octomap::point3d hi(pose.x + r, pose.y + r, map.reference_z + params_.max_relative_z);
-    const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
-    const auto deposit = [&](double x, double y, float z) {
-      const double dx = x - pose.x, dy = y - pose.y;
-      const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
-      const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
-      if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
-    };
-    for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it) {
-      if (!tree_->isNodeOccupied(*it)) continue;
-      const double size = it.getSize();
-      const float z = static_cast<float>(it->max_z - map.reference_z);
-      if (size < 1.5 * res) {
-        deposit(it.getX(), it.getY(), z);
-        continue;
-      }
-      // A merged node (only if someone pruned the tree): deposit each of its voxel columns.
-      const int k = static_cast<int>(std::lround(size / res));
-      const double x0 = it.getX() - size / 2.0 + res / 2.0, y0 = it.getY() - size / 2.0 + res / 2.0;
-      for (int i = 0; i < k; ++i) {
-        for (int j = 0; j < k; ++j) deposit(x0 + i * res, y0 + j * res, z);
-      }
-    }
-  }
+  const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
+  const auto deposit = [&](double x, double y, float z) {
+    const double dx = x - pose.x, dy = y - pose.y;
+    const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
+    const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
+    if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
+  };
+  tree_->forEachOccupiedLeaf(
+      pose.x, pose.y, map.geometry.halfDiagonal(), map.reference_z + params_.min_relative_z,
+      map.reference_z + params_.max_relative_z,
+      [&](double x, double y, double size, const ElevationOcTreeNode& node) {
+        const float z = static_cast<float>(node.max_z - map.reference_z);
+        if (size < 1.5 * res) {
+          deposit(x, y, z);
+          return;
+        }
+        // A merged node (only if someone pruned the tree): deposit each of its voxel columns.
+        const int k = static_cast<int>(std::lround(size / res));
+        const double x0 = x - size / 2.0 + res / 2.0, y0 = y - size / 2.0 + res / 2.0;
+        for (int i = 0; i < k; ++i) {
+          for (int j = 0; j < k; ++j) deposit(x0 + i * res, y0 + j * res, z);
+        }
+      });
   map.observed = top.array() > kNone;
   map.elevation = map.observed.select(top, Grid::Zero(n, n));
   const double fill_start = nowMs();
