@@ -28,6 +28,9 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PCL 1.10 REQUIRED COMPONENTS common filters)
 find_package(octomap REQUIRED)
 include(cmake/TerpTorch.cmake)
+if(TERP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 
 if(catkin_FOUND)
   catkin_package(
@@ -40,6 +43,7 @@ else()
 endif()
 
 add_subdirectory(terp_costmap_layer)
+add_subdirectory(terp_local_planner)
 if(TERP_BUILD_PYTHON)
   add_subdirectory(terp_training)
 endif()

@@ -25,7 +25,6 @@ else()
 endif()
 
 if(TERP_BUILD_TESTS)
-  find_package(GTest REQUIRED)
   add_executable(test_costmap_core
     test/test_params.cpp
     test/test_terrain_features.cpp

@@ -1,0 +1,43 @@
+// Dijkstra's algorithm on an 8-connected cost grid: the cumulative cost of reaching each cell
+// from the robot (paper Sec. IV-D, "cost((i, j)) ... by trajectories computed by Dijkstra").
+#pragma once
+
+#include <vector>
+
+#include "terp_costmap_layer/grid.h"
+
+namespace terp_local_planner {
+
+using terp_costmap_layer::Grid;
+using terp_costmap_layer::MaskGrid;
+
+struct Cell {
+  int row = 0;
+  int col = 0;
+  bool operator==(const Cell& o) const { return row == o.row && col == o.col; }
+  bool operator!=(const Cell& o) const { return !(*this == o); }
+};
+
+/// Cumulative costs from one source cell. `cost(r, c)` is +inf where unreachable.
+struct DijkstraResult {
+  Cell source;
+  Eigen::MatrixXd cost;       ///< [cost x m] row-major indexing as the input grid
+  std::vector<int> previous;  ///< flat index (row * cols + col) of the predecessor, -1 if none
+  /// The cells from the source to `target`, both included; empty if unreachable.
+  std::vector<Cell> pathTo(const Cell& target) const;
+};
+
+/// Runs Dijkstra from `source` over the 8-connected grid. Moving between neighbours a and b costs
+///   step * ((C(a) + C(b)) / 2 + distance_weight),  step = resolution or resolution * sqrt(2),
+/// so a path's cost is the line integral of (C + distance_weight) along it [cost x m].
+/// Lethal cells are never entered (the source itself may be lethal: the robot can leave it), and
+/// a diagonal step is not taken past a lethal cell (no cutting the corner of a lethal region).
+/// If `targets` is not empty, the search stops once all of them are settled: their costs are
+/// exact, other cells hold upper bounds or +inf.
+/// Throws std::invalid_argument for mismatched shapes, negative or non-finite costs, or a source
+/// outside the grid.
+DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
+                            double resolution, double distance_weight,
+                            const std::vector<Cell>& targets = {});
+
+}  // namespace terp_local_planner

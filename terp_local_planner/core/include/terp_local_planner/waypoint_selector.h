@@ -1,0 +1,59 @@
+// Least-cost waypoints on the exploration arc (paper Sec. IV-D, Eq. 13-15).
+//
+// The grid is any cost grid with square cells of `resolution` metres (TERP's heading-aligned
+// cost-map, or a costmap_2d window). Positions are given in cell coordinates (row, col); the
+// goal may be fractional and may lie outside the grid. Angles are measured in the (row, col)
+// plane, so the same code serves grids of either handedness.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "terp_local_planner/grid_dijkstra.h"
+#include "terp_local_planner/params.h"
+
+namespace terp_local_planner {
+
+enum class WaypointStatus {
+  kArc,             ///< the least-cost cell of the arc A1 (Eq. 13-14)
+  kWidenedArc,      ///< every A1 cell was unreachable: the least-cost cell of A2 \ A1
+  kGoal,            ///< the goal lies inside the grid and is reachable: planned to directly
+  kNoSafeWaypoint,  ///< nothing reachable on A1 or A2: stop (never a made-up waypoint)
+  kInvalidInput,    ///< see message
+};
+const char* toString(WaypointStatus status);
+
+struct WaypointResult {
+  WaypointStatus status = WaypointStatus::kInvalidInput;
+  std::string message;           ///< why, for kNoSafeWaypoint and kInvalidInput
+  Cell waypoint;                 ///< valid when ok()
+  double path_cost = 0;          ///< [cost x m] Dijkstra cost of `path`
+  std::vector<Cell> path;        ///< least-cost path, robot cell first, waypoint last
+  double r_explore = 0;          ///< [m] radius used (Eq. 15, clamped)
+  double mean_cost = 0;          ///< mean C over the largest exploration disc (Eq. 15 input)
+  std::vector<Cell> candidates;  ///< the candidate cells of the last arc tried
+  bool ok() const {
+    return status == WaypointStatus::kArc || status == WaypointStatus::kWidenedArc ||
+           status == WaypointStatus::kGoal;
+  }
+};
+
+/// The exploration radius of Eq. 15: k1 + k2 / mean(C over the disc of radius max_radius),
+/// clamped to [min_radius, max_radius] and to `sensing_radius` [m]. A zero mean gives the maximum.
+double explorationRadius(double mean_cost, double sensing_radius, const WaypointParams& params);
+
+/// Cells whose centres lie within half a cell of the circle of `radius` [m] around `robot` and
+/// whose direction differs from the goal direction by more than `min_angle` and at most
+/// `max_angle` [rad] (A1: 0 .. gamma/2; A2 \ A1: gamma/2 .. gamma). Cells outside the grid are
+/// left out. Ordered by row, then column.
+std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::Vector2d& goal,
+                           double radius, double resolution, double min_angle, double max_angle);
+
+/// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells,
+/// `robot` the robot's cell, `goal` the goal in (fractional) cell coordinates. Never throws for
+/// bad data: it returns kInvalidInput with a message (the caller stops the robot).
+WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double resolution,
+                              const Cell& robot, const Eigen::Vector2d& goal,
+                              const WaypointParams& params);
+
+}  // namespace terp_local_planner

@@ -1,0 +1,95 @@
+#include "terp_local_planner/grid_dijkstra.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+#include <utility>
+
+namespace terp_local_planner {
+
+std::vector<Cell> DijkstraResult::pathTo(const Cell& target) const {
+  std::vector<Cell> path;
+  const int cols = static_cast<int>(cost.cols());
+  if (target.row < 0 || target.row >= cost.rows() || target.col < 0 || target.col >= cols ||
+      !std::isfinite(cost(target.row, target.col))) {
+    return path;
+  }
+  for (int i = target.row * cols + target.col; i >= 0; i = previous[i]) {
+    path.push_back({i / cols, i % cols});
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
+                            double resolution, double distance_weight,
+                            const std::vector<Cell>& targets) {
+  const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
+  if (lethal.rows() != rows || lethal.cols() != cols) {
+    throw std::invalid_argument("gridDijkstra: cost and lethal mask differ in shape");
+  }
+  if (source.row < 0 || source.row >= rows || source.col < 0 || source.col >= cols) {
+    throw std::invalid_argument("gridDijkstra: the source cell lies outside the grid");
+  }
+  if (!cost.allFinite() || (cost.size() > 0 && cost.minCoeff() < 0.f)) {
+    throw std::invalid_argument("gridDijkstra: costs must be finite and non-negative");
+  }
+  if (!(resolution > 0) || !(distance_weight >= 0)) {
+    throw std::invalid_argument("gridDijkstra: resolution must be > 0, distance_weight >= 0");
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  DijkstraResult out;
+  out.source = source;
+  out.cost = Eigen::MatrixXd::Constant(rows, cols, kInf);
+  out.previous.assign(static_cast<std::size_t>(rows) * cols, -1);
+
+  std::vector<char> settled(out.previous.size(), 0);
+  std::vector<char> wanted(out.previous.size(), 0);
+  std::size_t remaining = 0;
+  for (const Cell& t : targets) {
+    if (t.row < 0 || t.row >= rows || t.col < 0 || t.col >= cols) continue;
+    char& w = wanted[t.row * cols + t.col];
+    if (!w) ++remaining;
+    w = 1;
+  }
+  const bool stop_early = remaining > 0;
+
+  using Entry = std::pair<double, int>;  // (cost, flat index)
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  const int s = source.row * cols + source.col;
+  out.cost(source.row, source.col) = 0.0;
+  open.push({0.0, s});
+  const double diagonal = resolution * std::sqrt(2.0);
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (settled[i]) continue;
+    settled[i] = 1;
+    if (stop_early && wanted[i] && --remaining == 0) break;
+    const int r = i / cols, c = i % cols;
+    const double here = cost(r, c);
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int nr = r + dr, nc = c + dc;
+        if ((dr == 0 && dc == 0) || nr < 0 || nr >= rows || nc < 0 || nc >= cols) continue;
+        if (lethal(nr, nc)) continue;
+        const bool is_diagonal = dr != 0 && dc != 0;
+        if (is_diagonal && (lethal(r + dr, c) || lethal(r, c + dc))) continue;  // no corner cutting
+        const int j = nr * cols + nc;
+        if (settled[j]) continue;
+        const double step = is_diagonal ? diagonal : resolution;
+        const double next = d + step * (0.5 * (here + cost(nr, nc)) + distance_weight);
+        if (next < out.cost(nr, nc)) {
+          out.cost(nr, nc) = next;
+          out.previous[j] = i;
+          open.push({next, j});
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace terp_local_planner

@@ -1,0 +1,166 @@
+#include "terp_local_planner/waypoint_selector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace terp_local_planner {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+WaypointResult invalid(const std::string& why) {
+  WaypointResult r;
+  r.status = WaypointStatus::kInvalidInput;
+  r.message = why;
+  return r;
+}
+
+// Mean of C over the cells whose centres lie within `radius` cells of the robot.
+double discMean(const Grid& cost, const Cell& robot, double radius_cells) {
+  double sum = 0;
+  int count = 0;
+  const int reach = static_cast<int>(std::ceil(radius_cells));
+  for (int r = std::max(0, robot.row - reach);
+       r <= std::min<int>(cost.rows() - 1, robot.row + reach); ++r) {
+    for (int c = std::max(0, robot.col - reach);
+         c <= std::min<int>(cost.cols() - 1, robot.col + reach); ++c) {
+      if (std::hypot(r - robot.row, c - robot.col) <= radius_cells) {
+        sum += cost(r, c);
+        ++count;
+      }
+    }
+  }
+  return count ? sum / count : 0.0;
+}
+
+// Eq. 13-14 over one candidate set: the minimum-cost reachable cells, then the one nearest the
+// goal (then the smallest (row, col)). Returns false if none is reachable.
+bool leastCost(const DijkstraResult& d, const std::vector<Cell>& candidates,
+               const Eigen::Vector2d& goal, double tie_tolerance, Cell& best) {
+  double min_cost = std::numeric_limits<double>::infinity();
+  for (const Cell& c : candidates) min_cost = std::min(min_cost, d.cost(c.row, c.col));
+  if (!std::isfinite(min_cost)) return false;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const Cell& c : candidates) {  // candidates are ordered, so ties keep the first
+    if (d.cost(c.row, c.col) > min_cost + tie_tolerance) continue;
+    const double distance = std::hypot(goal.x() - c.row, goal.y() - c.col);
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = c;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* toString(WaypointStatus status) {
+  switch (status) {
+    case WaypointStatus::kArc:
+      return "arc";
+    case WaypointStatus::kWidenedArc:
+      return "widened_arc";
+    case WaypointStatus::kGoal:
+      return "goal";
+    case WaypointStatus::kNoSafeWaypoint:
+      return "no_safe_waypoint";
+    case WaypointStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+double explorationRadius(double mean_cost, double sensing_radius, const WaypointParams& params) {
+  const double upper = std::min(params.max_radius, sensing_radius);
+  const double r = mean_cost > 0 ? params.k1 + params.k2 / mean_cost : upper;
+  return std::clamp(r, std::min(params.min_radius, upper), upper);
+}
+
+std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::Vector2d& goal,
+                           double radius, double resolution, double min_angle, double max_angle) {
+  std::vector<Cell> out;
+  const double radius_cells = radius / resolution;
+  const Eigen::Vector2d g(goal.x() - robot.row, goal.y() - robot.col);
+  const int reach = static_cast<int>(std::ceil(radius_cells + 0.5));
+  for (int r = std::max(0, robot.row - reach); r <= std::min(rows - 1, robot.row + reach); ++r) {
+    for (int c = std::max(0, robot.col - reach); c <= std::min(cols - 1, robot.col + reach); ++c) {
+      const Eigen::Vector2d v(r - robot.row, c - robot.col);
+      const double d = v.norm();
+      if (d < radius_cells - 0.5 || d >= radius_cells + 0.5) continue;
+      const double angle = std::abs(std::atan2(g.x() * v.y() - g.y() * v.x(), g.dot(v)));
+      if (angle > min_angle && angle <= max_angle) out.push_back({r, c});
+    }
+  }
+  return out;
+}
+
+WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double resolution,
+                              const Cell& robot, const Eigen::Vector2d& goal,
+                              const WaypointParams& params) {
+  const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
+  if (rows == 0 || cols == 0) return invalid("the cost-map is empty");
+  if (lethal.rows() != rows || lethal.cols() != cols) {
+    return invalid("the cost-map and its lethal mask differ in shape");
+  }
+  if (!(resolution > 0)) return invalid("the resolution must be positive");
+  if (!goal.allFinite()) return invalid("the goal is not finite");
+  if (robot.row < 0 || robot.row >= rows || robot.col < 0 || robot.col >= cols) {
+    return invalid("the robot lies outside the cost-map");
+  }
+  if (!cost.allFinite() || cost.minCoeff() < 0.f) {
+    return invalid("the cost-map has negative or non-finite costs");
+  }
+  try {
+    params.validate();
+  } catch (const ParameterError& e) {
+    return invalid(e.what());
+  }
+
+  WaypointResult result;
+  const int edge = std::min({robot.row, robot.col, rows - 1 - robot.row, cols - 1 - robot.col});
+  const double sensing_radius = edge * resolution;  // r_sense: the farthest full circle in the map
+  if (sensing_radius < resolution) return invalid("the robot is on the edge of the cost-map");
+  const double largest = std::min(params.max_radius, sensing_radius);
+  result.mean_cost = discMean(cost, robot, largest / resolution);
+  result.r_explore = explorationRadius(result.mean_cost, sensing_radius, params);
+
+  const double half_gamma = 0.5 * params.gamma_explore * kDeg;
+  const std::vector<Cell> a1 =
+      arcCells(rows, cols, robot, goal, result.r_explore, resolution, -1.0, half_gamma);
+  const std::vector<Cell> a2 =
+      arcCells(rows, cols, robot, goal, result.r_explore, resolution, half_gamma, 2 * half_gamma);
+  const Cell goal_cell{static_cast<int>(std::lround(goal.x())),
+                       static_cast<int>(std::lround(goal.y()))};
+  const bool goal_inside =
+      goal_cell.row >= 0 && goal_cell.row < rows && goal_cell.col >= 0 && goal_cell.col < cols;
+  std::vector<Cell> targets = a1;
+  targets.insert(targets.end(), a2.begin(), a2.end());
+  if (goal_inside) targets.push_back(goal_cell);
+  const DijkstraResult d =
+      gridDijkstra(cost, lethal, robot, resolution, params.distance_weight, targets);
+
+  const auto finish = [&](WaypointStatus status, const Cell& cell) {
+    result.status = status;
+    result.waypoint = cell;
+    result.path = d.pathTo(cell);
+    result.path_cost = d.cost(cell.row, cell.col);
+    return result;
+  };
+  if (goal_inside && std::isfinite(d.cost(goal_cell.row, goal_cell.col))) {
+    return finish(WaypointStatus::kGoal, goal_cell);
+  }
+  Cell best;
+  result.candidates = a1;
+  if (leastCost(d, a1, goal, params.tie_tolerance, best)) return finish(WaypointStatus::kArc, best);
+  result.candidates = a2;
+  if (leastCost(d, a2, goal, params.tie_tolerance, best)) {
+    return finish(WaypointStatus::kWidenedArc, best);
+  }
+  result.status = WaypointStatus::kNoSafeWaypoint;
+  result.message = "no cell of the exploration arc (nor of the widened arc) is reachable";
+  return result;
+}
+
+}  // namespace terp_local_planner

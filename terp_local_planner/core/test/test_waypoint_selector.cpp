@@ -1,0 +1,243 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "terp_local_planner/waypoint_selector.h"
+
+namespace terp_local_planner {
+namespace {
+
+constexpr int kN = 41;
+constexpr double kRes = 0.5;
+const Cell kRobot{20, 20};
+
+// Straight ahead is decreasing row (the TERP grid convention); far away, so outside the map.
+Eigen::Vector2d goalAt(double angle_deg, double distance_cells = 1000) {
+  const double a = angle_deg * M_PI / 180.0;  // positive: towards increasing column
+  return {kRobot.row - distance_cells * std::cos(a), kRobot.col + distance_cells * std::sin(a)};
+}
+
+double angleFromAhead(const Cell& c) {
+  return std::atan2(c.col - kRobot.col, kRobot.row - c.row) * 180.0 / M_PI;
+}
+
+WaypointParams fixedRadius(double radius) {
+  WaypointParams p;
+  p.min_radius = p.max_radius = radius;
+  return p;
+}
+
+void expectConnected(const std::vector<Cell>& path, const MaskGrid& lethal) {
+  ASSERT_FALSE(path.empty());
+  EXPECT_EQ(path.front(), kRobot);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    EXPECT_LE(std::abs(path[i].row - path[i - 1].row), 1);
+    EXPECT_LE(std::abs(path[i].col - path[i - 1].col), 1);
+    EXPECT_FALSE(lethal(path[i].row, path[i].col)) << "path enters a lethal cell";
+  }
+}
+
+TEST(GridDijkstra, SmallCaseByHand) {
+  // . 2 .      costs, with the centre cell lethal (L) and the source S at (1, 0);
+  // S L .      resolution 1 m, distance_weight 1: an edge costs step * (mean C + 1).
+  // . . .
+  Grid cost = Grid::Zero(3, 3);
+  cost(0, 1) = 2.0f;
+  MaskGrid lethal = MaskGrid::Constant(3, 3, false);
+  lethal(1, 1) = true;
+  const DijkstraResult d = gridDijkstra(cost, lethal, {1, 0}, 1.0, 1.0);
+  EXPECT_DOUBLE_EQ(d.cost(1, 0), 0.0);
+  EXPECT_DOUBLE_EQ(d.cost(0, 0), 1.0);        // one straight step
+  EXPECT_DOUBLE_EQ(d.cost(0, 1), 1.0 + 2.0);  // via (0, 0): the diagonal would cut L's corner
+  EXPECT_DOUBLE_EQ(d.cost(2, 1), 2.0);        // via (2, 0), for the same reason
+  EXPECT_DOUBLE_EQ(d.cost(2, 2), 3.0);
+  EXPECT_DOUBLE_EQ(d.cost(0, 2), 5.0);    // 1 + 2 + 2 over the top, or 5 x 1 below
+  EXPECT_TRUE(std::isinf(d.cost(1, 1)));  // lethal: never entered
+  const std::vector<Cell> path = d.pathTo({2, 2});
+  ASSERT_EQ(path.size(), 4u);
+  EXPECT_EQ(path[1], (Cell{2, 0}));
+  EXPECT_TRUE(d.pathTo({1, 1}).empty());
+}
+
+TEST(GridDijkstra, EarlyStopIsExactForItsTargets) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.f, 100.f);
+  Grid cost(30, 30);
+  for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+  const MaskGrid lethal = cost.array() > 90.f;
+  const Cell source{15, 15};
+  const DijkstraResult full = gridDijkstra(cost, lethal, source, 0.5, 1.0);
+  const std::vector<Cell> targets{{3, 4}, {25, 27}, {15, 29}};
+  const DijkstraResult early = gridDijkstra(cost, lethal, source, 0.5, 1.0, targets);
+  for (const Cell& t : targets) EXPECT_DOUBLE_EQ(early.cost(t.row, t.col), full.cost(t.row, t.col));
+}
+
+TEST(GridDijkstra, BadInputThrows) {
+  const Grid cost = Grid::Zero(4, 4);
+  const MaskGrid lethal = MaskGrid::Constant(4, 4, false);
+  EXPECT_THROW(gridDijkstra(cost, lethal, {4, 0}, 1.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(gridDijkstra(cost, MaskGrid::Constant(3, 4, false), {0, 0}, 1.0, 1.0),
+               std::invalid_argument);
+  Grid negative = cost;
+  negative(1, 1) = -1.f;
+  EXPECT_THROW(gridDijkstra(negative, lethal, {0, 0}, 1.0, 1.0), std::invalid_argument);
+}
+
+TEST(ArcCells, LieOnTheCircleWithinTheAngle) {
+  const std::vector<Cell> a1 = arcCells(kN, kN, kRobot, goalAt(0), 4.5, kRes, -1.0, M_PI / 4);
+  ASSERT_FALSE(a1.empty());
+  for (const Cell& c : a1) {
+    EXPECT_NEAR(std::hypot(c.row - kRobot.row, c.col - kRobot.col), 9.0, 0.5 + 1e-9);
+    EXPECT_LE(std::abs(angleFromAhead(c)), 45.0 + 1e-9);
+  }
+  const std::vector<Cell> a2 = arcCells(kN, kN, kRobot, goalAt(0), 4.5, kRes, M_PI / 4, M_PI / 2);
+  for (const Cell& c : a2) {
+    EXPECT_GT(std::abs(angleFromAhead(c)), 45.0);
+    EXPECT_LE(std::abs(angleFromAhead(c)), 90.0 + 1e-9);
+  }
+  EXPECT_NEAR(static_cast<double>(a2.size()), static_cast<double>(a1.size()), 4.0);
+}
+
+TEST(WaypointSelector, WallWithOneGapIsPassedThroughTheGap) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  lethal.row(15).setConstant(true);  // a wall 5 cells ahead ...
+  lethal(15, 27) = false;            // ... with one gap, 7 cells to the right
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  ASSERT_EQ(w.status, WaypointStatus::kArc) << w.message;
+  expectConnected(w.path, lethal);
+  EXPECT_NE(std::find(w.path.begin(), w.path.end(), Cell{15, 27}), w.path.end())
+      << "the least-cost path crosses the wall at its gap";
+  EXPECT_LT(w.waypoint.row, 15) << "the waypoint lies beyond the wall";
+  EXPECT_GT(w.waypoint.col, kRobot.col) << "on the side of the gap";
+  EXPECT_NEAR(std::hypot(w.waypoint.row - 20, w.waypoint.col - 20), 9.0, 0.5 + 1e-9);
+}
+
+// Cost 80 everywhere but two mirror-image zero-cost corridors at +-30 degrees: their arc cells
+// tie in cost, and the distance to the goal (Eq. 14) decides.
+Grid twoCorridors() {
+  Grid cost = Grid::Constant(kN, kN, 80.f);
+  for (int r = 0; r < kN; ++r) {
+    for (int c = 0; c < kN; ++c) {
+      const double ahead = kRobot.row - r, right = c - kRobot.col;
+      for (const double a : {30.0, -30.0}) {
+        const double s = std::sin(a * M_PI / 180), co = std::cos(a * M_PI / 180);
+        const double along = ahead * co + right * s, across = -ahead * s + right * co;
+        if (along >= -1 && std::abs(across) <= 1.0) cost(r, c) = 0.f;
+      }
+    }
+  }
+  return cost;
+}
+
+TEST(WaypointSelector, EqualCostArcsAreDecidedByTheDistanceToTheGoal) {
+  const Grid cost = twoCorridors();
+  const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  const WaypointResult right =
+      selectWaypoint(cost, lethal, kRes, kRobot, goalAt(3), fixedRadius(4.5));
+  const WaypointResult left =
+      selectWaypoint(cost, lethal, kRes, kRobot, goalAt(-3), fixedRadius(4.5));
+  ASSERT_EQ(right.status, WaypointStatus::kArc);
+  ASSERT_EQ(left.status, WaypointStatus::kArc);
+  EXPECT_DOUBLE_EQ(right.path_cost, left.path_cost) << "mirror images cost the same";
+  EXPECT_NEAR(angleFromAhead(right.waypoint), 30.0, 7.0);
+  EXPECT_NEAR(angleFromAhead(left.waypoint), -30.0, 7.0);
+  EXPECT_EQ(right.waypoint.row, left.waypoint.row);
+  EXPECT_EQ(right.waypoint.col - kRobot.col, kRobot.col - left.waypoint.col);
+}
+
+TEST(WaypointSelector, BlockedArcFallsBackToTheWidenedArcOnly) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  for (int r = 0; r < kN; ++r) {  // a lethal cone over +-50 degrees ahead, from 3 cells out
+    for (int c = 0; c < kN; ++c) {
+      const Cell cell{r, c};
+      if (std::hypot(r - 20, c - 20) >= 3 && std::abs(angleFromAhead(cell)) <= 50) {
+        lethal(r, c) = true;
+      }
+    }
+  }
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  ASSERT_EQ(w.status, WaypointStatus::kWidenedArc) << w.message;
+  const double angle = std::abs(angleFromAhead(w.waypoint));
+  EXPECT_GT(angle, 45.0);
+  EXPECT_LE(angle, 90.0);
+  expectConnected(w.path, lethal);
+  for (const Cell& c : w.candidates) EXPECT_GT(std::abs(angleFromAhead(c)), 45.0);
+}
+
+TEST(WaypointSelector, EnclosedRobotHasNoSafeWaypoint) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  for (int r = 0; r < kN; ++r) {
+    for (int c = 0; c < kN; ++c) {
+      const double d = std::hypot(r - 20, c - 20);
+      if (d >= 3 && d < 4.5) lethal(r, c) = true;  // a closed lethal ring
+    }
+  }
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  EXPECT_EQ(w.status, WaypointStatus::kNoSafeWaypoint);
+  EXPECT_FALSE(w.ok());
+  EXPECT_TRUE(w.path.empty());
+  EXPECT_FALSE(w.message.empty());
+  const WaypointResult all = selectWaypoint(cost, MaskGrid::Constant(kN, kN, true), kRes, kRobot,
+                                            goalAt(0), WaypointParams{});
+  EXPECT_EQ(all.status, WaypointStatus::kNoSafeWaypoint);
+}
+
+TEST(WaypointSelector, GoalInsideTheMapIsPlannedToDirectly) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  const Eigen::Vector2d goal(8.0, 25.2);
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goal, WaypointParams{});
+  ASSERT_EQ(w.status, WaypointStatus::kGoal);
+  EXPECT_EQ(w.waypoint, (Cell{8, 25}));
+  expectConnected(w.path, lethal);
+  // Enclose the goal: it becomes unreachable and the arc is used instead.
+  for (int r = 6; r <= 10; ++r) {
+    for (int c = 23; c <= 27; ++c) lethal(r, c) = (r == 6 || r == 10 || c == 23 || c == 27);
+  }
+  EXPECT_EQ(selectWaypoint(cost, lethal, kRes, kRobot, goal, WaypointParams{}).status,
+            WaypointStatus::kArc);
+}
+
+TEST(WaypointSelector, AdaptiveRadiusGrowsOnFlatGroundAndShrinksOnRoughGround) {
+  const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  WaypointParams p;  // k1 2 m, k2 50, radius in [2, 4.5] m
+  const WaypointResult flat =
+      selectWaypoint(Grid::Constant(kN, kN, 5.f), lethal, kRes, kRobot, goalAt(0), p);
+  const WaypointResult rough =
+      selectWaypoint(Grid::Constant(kN, kN, 100.f), lethal, kRes, kRobot, goalAt(0), p);
+  EXPECT_DOUBLE_EQ(flat.r_explore, 4.5);   // 2 + 50 / 5 = 12, clamped
+  EXPECT_DOUBLE_EQ(rough.r_explore, 2.5);  // 2 + 50 / 100
+  EXPECT_DOUBLE_EQ(rough.mean_cost, 100.0);
+  EXPECT_DOUBLE_EQ(explorationRadius(0.0, 10.0, p), 4.5);  // zero mean: the largest circle
+  EXPECT_DOUBLE_EQ(explorationRadius(50.0, 3.0, p), 3.0);  // never beyond the sensing radius
+  EXPECT_NEAR(std::hypot(rough.waypoint.row - 20, rough.waypoint.col - 20), 5.0, 0.5 + 1e-9);
+}
+
+TEST(WaypointSelector, BadInputGivesAStatusNotACrash) {
+  const Grid cost = Grid::Zero(kN, kN);
+  const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  const WaypointParams p;
+  EXPECT_EQ(selectWaypoint(cost, lethal, kRes, kRobot, {std::nan(""), 0.0}, p).status,
+            WaypointStatus::kInvalidInput);
+  EXPECT_EQ(selectWaypoint(cost, lethal, kRes, {50, 3}, goalAt(0), p).status,
+            WaypointStatus::kInvalidInput);
+  EXPECT_EQ(selectWaypoint(Grid(0, 0), MaskGrid(0, 0), kRes, kRobot, goalAt(0), p).status,
+            WaypointStatus::kInvalidInput);
+  Grid nan_cost = cost;
+  nan_cost(3, 3) = std::nanf("");
+  const WaypointResult w = selectWaypoint(nan_cost, lethal, kRes, kRobot, goalAt(0), p);
+  EXPECT_EQ(w.status, WaypointStatus::kInvalidInput);
+  EXPECT_NE(w.message.find("non-finite"), std::string::npos);
+  WaypointParams bad;
+  bad.min_radius = 5.0;  // > max_radius
+  EXPECT_NE(selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), bad).message.find("min_radius"),
+            std::string::npos);
+  EXPECT_STREQ(toString(WaypointStatus::kNoSafeWaypoint), "no_safe_waypoint");
+}
+
+}  // namespace
+}  // namespace terp_local_planner
