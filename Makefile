@@ -2,7 +2,7 @@
 # work on a fresh Debian 12 machine as root and are idempotent.
 #   make test       every test: lint, C++ gtests (ctest), pytest
 #   make demo       the main job (for now: the cost-map chain on a synthetic terrain, with a figure)
-#   make benchmark  per-stage timings of the cost-map chain, JSON in out/
+#   make benchmark  cost-map chain per stage, and waypoint selection vs skimage MCP (JSON in out/)
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
@@ -46,6 +46,7 @@ benchmark: build
 	@mkdir -p $(ROOT)/out
 	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
 	  | tee $(ROOT)/out/bench_costmap.json
+	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log

@@ -3,6 +3,6 @@
 find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 2.6 CONFIG REQUIRED)
 pybind11_add_module(_terp_core bindings/terp_core.cpp)
-target_link_libraries(_terp_core PRIVATE terp_costmap_core)
+target_link_libraries(_terp_core PRIVATE terp_costmap_core terp_planner_core)
 set_target_properties(_terp_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/terp_training")

@@ -12,6 +12,7 @@
 #include "terp_costmap_layer/scan_simulator.h"
 #include "terp_costmap_layer/terrain_costmap.h"
 #include "terp_costmap_layer/terrain_features.h"
+#include "terp_local_planner/waypoint_selector.h"
 
 namespace py = pybind11;
 using namespace terp_costmap_layer;
@@ -123,6 +124,21 @@ py::dict paramsToDict(const P& p) {
     std::visit([&](const auto& x) { d[py::str(k)] = x; }, v);
   }
   return d;
+}
+
+terp_local_planner::Cell toCell(const py::sequence& s, const char* name) {
+  if (py::len(s) != 2) throw py::value_error(std::string(name) + " must be (row, col)");
+  return {s[0].cast<int>(), s[1].cast<int>()};
+}
+
+py::array_t<int> cellsToNumpy(const std::vector<terp_local_planner::Cell>& cells) {
+  py::array_t<int> out({static_cast<py::ssize_t>(cells.size()), py::ssize_t{2}});
+  auto m = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    m(i, 0) = cells[i].row;
+    m(i, 1) = cells[i].col;
+  }
+  return out;
 }
 
 py::dict statsToDict(const InsertStats& s) {
@@ -284,6 +300,82 @@ PYBIND11_MODULE(_terp_core, m) {
       py::arg("max_range") = 30.0, py::arg("range_noise") = 0.0, py::arg("seed") = 0,
       "A VLP-16-like scan (N x 3 float32, world frame) of the height grid heights[iy, ix] at "
       "world (origin_x + ix * resolution, origin_y + iy * resolution). Test and demo support.");
+
+  // ---- planner core: least-cost waypoints ---------------------------------------------------
+  m.def(
+      "grid_dijkstra",
+      [](const py::array& cost, const py::array& lethal, const py::sequence& source,
+         double resolution, double distance_weight) {
+        const Grid c = toGrid(cost, "cost", false);
+        const MaskGrid l = toMask(lethal, "lethal", c.rows(), c.cols());
+        const auto cell = toCell(source, "source");
+        terp_local_planner::DijkstraResult d;
+        {
+          py::gil_scoped_release release;
+          d = terp_local_planner::gridDijkstra(c, l, cell, resolution, distance_weight);
+        }
+        py::array_t<double> out({d.cost.rows(), d.cost.cols()});
+        auto o = out.mutable_unchecked<2>();
+        for (Eigen::Index r = 0; r < d.cost.rows(); ++r) {
+          for (Eigen::Index k = 0; k < d.cost.cols(); ++k) o(r, k) = d.cost(r, k);
+        }
+        return out;
+      },
+      py::arg("cost"), py::arg("lethal"), py::arg("source"), py::arg("resolution"),
+      py::arg("distance_weight"),
+      "Cumulative Dijkstra cost [cost x m] from source (row, col) over the 8-connected grid; "
+      "inf where unreachable. Edge cost: step * (mean C of the two cells + distance_weight).");
+  m.def(
+      "waypoint_param_fields",
+      [] {
+        py::list out;
+        const py::dict defaults = paramsToDict(terp_local_planner::WaypointParams{});
+        for (const ParamField& f : paramFields<terp_local_planner::WaypointParams>()) {
+          py::dict d;
+          d["name"] = f.name;
+          d["unit"] = f.unit;
+          d["min"] = f.min;
+          d["max"] = f.max;
+          d["doc"] = f.doc;
+          d["default"] = defaults[f.name];
+          out.append(d);
+        }
+        return out;
+      },
+      "Every waypoint-selection parameter: name, unit, inclusive range, documentation, default.");
+  m.def(
+      "select_waypoint",
+      [](const py::array& cost, const py::array& lethal, double resolution,
+         const py::sequence& robot, const py::sequence& goal, const py::dict& params) {
+        const Grid c = toGrid(cost, "cost", false);
+        const MaskGrid l = toMask(lethal, "lethal", c.rows(), c.cols());
+        const auto robot_cell = toCell(robot, "robot");
+        if (py::len(goal) != 2) throw py::value_error("goal must be (row, col)");
+        const Eigen::Vector2d g(goal[0].cast<double>(), goal[1].cast<double>());
+        const auto p = paramsFromDict<terp_local_planner::WaypointParams>(params);
+        terp_local_planner::WaypointResult w;
+        {
+          py::gil_scoped_release release;
+          w = terp_local_planner::selectWaypoint(c, l, resolution, robot_cell, g, p);
+        }
+        py::dict d;
+        d["status"] = terp_local_planner::toString(w.status);
+        d["ok"] = w.ok();
+        d["message"] = w.message;
+        d["waypoint"] = py::make_tuple(w.waypoint.row, w.waypoint.col);
+        d["path_cost"] = w.path_cost;
+        d["path"] = cellsToNumpy(w.path);
+        d["candidates"] = cellsToNumpy(w.candidates);
+        d["r_explore"] = w.r_explore;
+        d["mean_cost"] = w.mean_cost;
+        return d;
+      },
+      py::arg("cost"), py::arg("lethal"), py::arg("resolution"), py::arg("robot"), py::arg("goal"),
+      py::arg("params") = py::dict(),
+      "Least-cost waypoint on the exploration arc (Eq. 13-15). robot: (row, col); goal: "
+      "fractional (row, col), may lie outside the grid. Returns a dict with status "
+      "(arc, widened_arc, goal, no_safe_waypoint, invalid_input), waypoint, path (k x 2), "
+      "candidates (m x 2), path_cost, r_explore, mean_cost, message.");
 
   // ---- the whole chain ---------------------------------------------------------------------
   py::class_<TerrainFrame>(m, "TerrainFrame", "One frame of the cost-map chain (numpy copies).")

@@ -1,4 +1,4 @@
-"""The C++ cores, as seen from Python (numpy in, numpy out).
+"""The C++ cores (cost-map and local planner), as seen from Python (numpy in, numpy out).
 
 Everything here is implemented in C++ (``terp_costmap_layer/core``) and bound with pybind11, so
 the simulator, training, evaluation and the robot run one implementation. Grids are n x n,
@@ -13,13 +13,16 @@ from terp_training._terp_core import (
     TerrainFrame,
     compute_cost_map,
     elevation_gradient,
+    grid_dijkstra,
     heading_gradient_vector,
     nearest_neighbour_fill,
     normalized_elevation,
     param_fields,
     resample_to_world,
+    select_waypoint,
     simulate_scan,
     torchscript_supported,
+    waypoint_param_fields,
 )
 
 __all__ = [
@@ -29,13 +32,16 @@ __all__ = [
     "TerrainFrame",
     "compute_cost_map",
     "elevation_gradient",
+    "grid_dijkstra",
     "heading_gradient_vector",
     "nearest_neighbour_fill",
     "normalized_elevation",
     "param_fields",
     "resample_to_world",
+    "select_waypoint",
     "simulate_scan",
     "torchscript_supported",
+    "waypoint_param_fields",
 ]
 
 

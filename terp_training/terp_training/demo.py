@@ -2,7 +2,9 @@
 
 A simulated VLP-16 scans a seeded synthetic terrain from a few poses along a short drive; every
 scan goes through the C++ cost-map core (PCL voxel filter, OctoMap, elevation map, E_N, attention,
-cost-map), and the last frame is drawn: the terrain with the drive, E, E_N, A and C.
+cost-map), the planner core picks the least-cost waypoint towards a goal (Eq. 13-15), and the
+last frame is drawn: the terrain with the drive, E, E_N, A, and C with the arc, the waypoint and
+its least-cost path.
 Until the simulator and the trained model arrive, this is the main job.
 
     python -m terp_training.demo --out out/demo [--attention-model FILE|uniform] [--seed 0]
@@ -31,6 +33,8 @@ FIXTURE_ATTENTION = REPO / "test" / "fixtures" / "attention_fixture.pt"
 TERRAIN_SIZE = 60.0  # m, square, centred on the world origin
 TERRAIN_RES = 0.1  # m per height sample
 SENSOR_HEIGHT = 0.6  # m above the ground (VLP-16 on a Husky)
+GRID_RES = 0.5  # m/cell, the cost-map core's default
+GOAL = (22.0, 14.0)  # m, world frame
 
 
 def synthetic_terrain(seed: int) -> np.ndarray:
@@ -90,6 +94,9 @@ def run(out: Path, attention_model: str | None, seed: int) -> dict[str, object]:
     x, y = drive[-1]
     pose = (x, y, ground_height(heights, x, y), yaw)
     frame = costmap.compute(pose)
+    waypoint = core.select_waypoint(
+        frame.cost_scaled, frame.lethal, GRID_RES, robot_cell(frame), goal_cell(frame, pose)
+    )
     wall = time.perf_counter() - started
 
     metrics = {
@@ -99,19 +106,44 @@ def run(out: Path, attention_model: str | None, seed: int) -> dict[str, object]:
         "observed_fraction": float(frame.observed.mean()),
         "lethal_cells": int(frame.lethal.sum()),
         "cost_mean_0_100": float(frame.cost_scaled.mean()),
+        "goal_world": GOAL,
+        "waypoint_status": waypoint["status"],
+        "waypoint_cell": waypoint["waypoint"],
+        "r_explore_m": waypoint["r_explore"],
+        "path_cost": waypoint["path_cost"],
         "last_frame_ms": frame.timings,
         "wall_s_including_scan_simulation": round(wall, 3),
     }
     figure = out / "costmap.png"
-    draw(figure, heights, drive, pose, frame, label)
+    draw(figure, heights, drive, pose, frame, waypoint, label)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     metrics["figure"] = str(figure)
     return metrics
 
 
-def draw(path: Path, heights, drive, pose, frame, label: str) -> None:
+def robot_cell(frame) -> tuple[int, int]:
     n = frame.elevation.shape[0]
-    res = 0.5
+    return n // 2, n // 2
+
+
+def goal_cell(frame, pose) -> tuple[float, float]:
+    """The world goal GOAL in fractional (row, col) of the heading-aligned grid."""
+    n = frame.elevation.shape[0]
+    dx, dy = GOAL[0] - pose[0], GOAL[1] - pose[1]
+    c, s = np.cos(pose[3]), np.sin(pose[3])
+    forward, left = c * dx + s * dy, -s * dx + c * dy
+    return n // 2 - forward / GRID_RES, n // 2 - left / GRID_RES
+
+
+def to_robot_frame(cells: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(left, forward) [m] of (row, col) cells, for plotting on the heading-aligned panels."""
+    cells = np.asarray(cells, dtype=float).reshape(-1, 2)
+    return (n // 2 - cells[:, 1]) * GRID_RES, (n // 2 - cells[:, 0]) * GRID_RES
+
+
+def draw(path: Path, heights, drive, pose, frame, waypoint, label: str) -> None:
+    n = frame.elevation.shape[0]
+    res = GRID_RES
     half = n / 2 * res
     # Heading-aligned grids: row 0 ahead, column 0 left; extent in robot-frame metres.
     extent = (half + res / 2, -half + res / 2, -half + res / 2, half + res / 2)  # left..right
@@ -129,6 +161,7 @@ def draw(path: Path, heights, drive, pose, frame, label: str) -> None:
     world = corners @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
     axes[0].plot(world[:, 0], world[:, 1], "r-", label=f"{n} x {n} grid")
     axes[0].set(title="terrain [m] (world frame)", xlabel="x [m]", ylabel="y [m]")
+    axes[0].plot(*GOAL, "m*", markersize=14, label="goal")
     axes[0].legend(loc="lower left")
     fig.colorbar(t, ax=axes[0], shrink=0.8)
     panels = [
@@ -152,6 +185,11 @@ def draw(path: Path, heights, drive, pose, frame, label: str) -> None:
     )
     lethal = np.ma.masked_where(~frame.lethal, np.ones_like(frame.cost_scaled))
     axes[4].imshow(lethal, cmap=ListedColormap(["red"]), extent=extent)
+    axes[4].plot(*to_robot_frame(waypoint["candidates"], n), "c.", markersize=5, label="arc A1")
+    axes[4].plot(*to_robot_frame(waypoint["path"], n), "g-", linewidth=2, label="least-cost path")
+    axes[4].plot(*to_robot_frame([waypoint["waypoint"]], n), "g*", markersize=14, label="waypoint")
+    axes[4].legend(loc="lower left", fontsize=8)
+
     fig.suptitle("TERP cost-map chain on a synthetic terrain (robot at the red triangle)")
     fig.savefig(path, dpi=80)
     plt.close(fig)

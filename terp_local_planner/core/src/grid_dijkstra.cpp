@@ -25,7 +25,7 @@ std::vector<Cell> DijkstraResult::pathTo(const Cell& target) const {
 
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
-                            const std::vector<Cell>& targets) {
+                            const std::vector<Cell>& targets, double tie_tolerance) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   if (lethal.rows() != rows || lethal.cols() != cols) {
     throw std::invalid_argument("gridDijkstra: cost and lethal mask differ in shape");
@@ -47,15 +47,10 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
 
   std::vector<char> settled(out.previous.size(), 0);
   std::vector<char> wanted(out.previous.size(), 0);
-  std::size_t remaining = 0;
   for (const Cell& t : targets) {
-    if (t.row < 0 || t.row >= rows || t.col < 0 || t.col >= cols) continue;
-    char& w = wanted[t.row * cols + t.col];
-    if (!w) ++remaining;
-    w = 1;
+    if (t.row >= 0 && t.row < rows && t.col >= 0 && t.col < cols) wanted[t.row * cols + t.col] = 1;
   }
-  const bool stop_early = remaining > 0;
-
+  double stop_above = kInf;              // set when the first target is settled
   using Entry = std::pair<double, int>;  // (cost, flat index)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   const int s = source.row * cols + source.col;
@@ -64,10 +59,11 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
   const double diagonal = resolution * std::sqrt(2.0);
   while (!open.empty()) {
     const auto [d, i] = open.top();
+    if (d > stop_above) break;  // no remaining target can tie the cheapest one
     open.pop();
     if (settled[i]) continue;
     settled[i] = 1;
-    if (stop_early && wanted[i] && --remaining == 0) break;
+    if (wanted[i] && stop_above == kInf) stop_above = d + tie_tolerance;
     const int r = i / cols, c = i % cols;
     const double here = cost(r, c);
     for (int dr = -1; dr <= 1; ++dr) {

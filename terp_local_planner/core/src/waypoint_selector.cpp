@@ -135,12 +135,12 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
                        static_cast<int>(std::lround(goal.y()))};
   const bool goal_inside =
       goal_cell.row >= 0 && goal_cell.row < rows && goal_cell.col >= 0 && goal_cell.col < cols;
-  std::vector<Cell> targets = a1;
-  targets.insert(targets.end(), a2.begin(), a2.end());
-  if (goal_inside) targets.push_back(goal_cell);
-  const DijkstraResult d =
-      gridDijkstra(cost, lethal, robot, resolution, params.distance_weight, targets);
-
+  // One search: towards the goal if it lies in the map, else towards A1. It stops early only
+  // once its target(s) are settled; when nothing is reachable it is exhaustive, and A1 / A2 are
+  // read off the same result.
+  const std::vector<Cell> targets = goal_inside ? std::vector<Cell>{goal_cell} : a1;
+  const DijkstraResult d = gridDijkstra(cost, lethal, robot, resolution, params.distance_weight,
+                                        targets, params.tie_tolerance);
   const auto finish = [&](WaypointStatus status, const Cell& cell) {
     result.status = status;
     result.waypoint = cell;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "terp_local_planner/waypoint_selector.h"
@@ -60,7 +61,7 @@ TEST(GridDijkstra, SmallCaseByHand) {
   EXPECT_TRUE(d.pathTo({1, 1}).empty());
 }
 
-TEST(GridDijkstra, EarlyStopIsExactForItsTargets) {
+TEST(GridDijkstra, EarlyStopIsExactForTheCheapestTargetAndBoundsTheOthers) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(0.f, 100.f);
   Grid cost(30, 30);
@@ -69,8 +70,29 @@ TEST(GridDijkstra, EarlyStopIsExactForItsTargets) {
   const Cell source{15, 15};
   const DijkstraResult full = gridDijkstra(cost, lethal, source, 0.5, 1.0);
   const std::vector<Cell> targets{{3, 4}, {25, 27}, {15, 29}};
-  const DijkstraResult early = gridDijkstra(cost, lethal, source, 0.5, 1.0, targets);
-  for (const Cell& t : targets) EXPECT_DOUBLE_EQ(early.cost(t.row, t.col), full.cost(t.row, t.col));
+  const DijkstraResult early = gridDijkstra(cost, lethal, source, 0.5, 1.0, targets, 1e-9);
+  double cheapest = std::numeric_limits<double>::infinity();
+  for (const Cell& t : targets) cheapest = std::min(cheapest, full.cost(t.row, t.col));
+  ASSERT_TRUE(std::isfinite(cheapest));
+  int exact = 0;
+  for (const Cell& t : targets) {
+    EXPECT_GE(early.cost(t.row, t.col), full.cost(t.row, t.col));  // an upper bound at worst
+    if (full.cost(t.row, t.col) == cheapest) {
+      EXPECT_DOUBLE_EQ(early.cost(t.row, t.col), cheapest);
+      ++exact;
+    }
+  }
+  EXPECT_EQ(exact, 1);
+  EXPECT_LT((early.cost.array() < std::numeric_limits<double>::infinity()).count(),
+            (full.cost.array() < std::numeric_limits<double>::infinity()).count())
+      << "the early stop settles fewer cells";
+  // An unreachable target makes the search exhaustive: every cost is exact.
+  MaskGrid walled = lethal;
+  walled.row(0).setConstant(true);
+  walled.row(1).setConstant(true);
+  const DijkstraResult exhaustive = gridDijkstra(cost, walled, source, 0.5, 1.0, {{0, 5}}, 1e-9);
+  const DijkstraResult reference = gridDijkstra(cost, walled, source, 0.5, 1.0);
+  EXPECT_TRUE((exhaustive.cost.array() == reference.cost.array()).all());
 }
 
 TEST(GridDijkstra, BadInputThrows) {

@@ -32,12 +32,12 @@ struct DijkstraResult {
 /// so a path's cost is the line integral of (C + distance_weight) along it [cost x m].
 /// Lethal cells are never entered (the source itself may be lethal: the robot can leave it), and
 /// a diagonal step is not taken past a lethal cell (no cutting the corner of a lethal region).
-/// If `targets` is not empty, the search stops once all of them are settled: their costs are
-/// exact, other cells hold upper bounds or +inf.
-/// Throws std::invalid_argument for mismatched shapes, negative or non-finite costs, or a source
-/// outside the grid.
+/// If `targets` is not empty, the search stops as soon as no further target can cost within
+/// `tie_tolerance` of the cheapest one: the cheapest target and every target tying it are exact;
+/// other cells hold upper bounds or +inf. If no target is reachable the search is exhaustive, so
+/// every cost is exact. With no targets the search is always exhaustive.
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
-                            const std::vector<Cell>& targets = {});
+                            const std::vector<Cell>& targets = {}, double tie_tolerance = 0.0);
 
 }  // namespace terp_local_planner

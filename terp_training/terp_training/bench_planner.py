@@ -1,0 +1,101 @@
+"""Benchmark (not a test): least-cost waypoint selection, TERP's C++ core vs skimage.graph.MCP.
+
+Both solve the same problem on the same cost-maps, side by side in one run: the least-cost path
+from the robot's cell to the cheapest cell of the exploration arc. MCP (what the authors' code
+uses) gets the arc cells as its ends and, like our search, stops at the first end it reaches.
+Our time includes the adaptive radius, the arc and the binding's array conversions. Prints JSON.
+
+    python -m terp_training.bench_planner [--repeats 50] [--maps 10] [--out out/bench_planner.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from terp_training import core
+
+RESOLUTION = 0.5  # m/cell
+
+
+def cost_map(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A hilly 0..100 cost-map with the cells above 80 lethal, as the cost-map core makes."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0:n, 0:n] * RESOLUTION
+    heights = np.zeros((n, n))
+    for _ in range(max(4, n // 8)):
+        cx, cy = rng.uniform(0, n * RESOLUTION, size=2)
+        heights += rng.uniform(0.3, 1.5) * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / 8.0)
+    costmap = core.TerrainCostmap({"grid_size": n, "keep_radius": 2.0 * n * RESOLUTION})
+    frame = costmap.compute_from_elevation(heights.astype(np.float32))
+    lethal = frame.lethal.copy()
+    lethal[n // 2, n // 2] = False
+    return frame.cost_scaled, lethal
+
+
+def timings_ms(fn, repeats: int) -> list[float]:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(1e3 * (time.perf_counter() - start))
+    return times
+
+
+def run(repeats: int, maps: int) -> dict[str, object]:
+    results = []
+    for n in (40, 80, 160):
+        terp, mcp_times, statuses = [], [], []
+        for seed in range(maps):
+            cost, lethal = cost_map(n, seed=1000 * n + seed)
+            robot = (n // 2, n // 2)
+            goal = (-1000.0, n // 2 + 300.0)  # far away, ahead and to the right
+            ours = core.select_waypoint(cost, lethal, RESOLUTION, robot, goal)
+            statuses.append(ours["status"])
+            ends = [tuple(c) for c in ours["candidates"]]
+            mcp_costs = np.where(lethal, np.inf, cost.astype(np.float64) + 1.0)  # C + distance
+
+            def with_mcp(mcp_costs=mcp_costs, ends=ends, robot=robot):
+                mcp = MCP_Geometric(mcp_costs, fully_connected=True)
+                cumulative, _ = mcp.find_costs([robot], ends, find_all_ends=False)
+                return mcp.traceback(min(ends, key=lambda e: cumulative[e]))
+
+            def with_terp(cost=cost, lethal=lethal, robot=robot, goal=goal):
+                return core.select_waypoint(cost, lethal, RESOLUTION, robot, goal)
+
+            terp += timings_ms(with_terp, repeats)
+            mcp_times += timings_ms(with_mcp, repeats)
+        terp_ms, mcp_ms = float(np.median(terp)), float(np.median(mcp_times))
+        results.append(
+            {
+                "n": n,
+                "maps": maps,
+                "statuses": sorted(set(statuses)),
+                "terp_waypoint_ms": round(terp_ms, 4),
+                "skimage_mcp_ms": round(mcp_ms, 4),
+                "mcp_over_terp": round(mcp_ms / terp_ms, 2),
+            }
+        )
+    return {"repeats_per_map": repeats, "results": results}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=50, help="calls per map and method")
+    parser.add_argument("--maps", type=int, default=10, help="random cost-maps per grid size")
+    parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
+    args = parser.parse_args(argv)
+    report = json.dumps(run(args.repeats, args.maps), indent=2)
+    print(report)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(report + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""The waypoint selector through the bindings, against scipy's Dijkstra as an oracle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from terp_training import core
+
+
+def scipy_grid_dijkstra(cost, lethal, source, resolution, distance_weight):
+    """The same graph built independently: 8-connected, lethal cells never entered, no diagonal
+    step past a lethal cell, edge = step * ((C(a) + C(b)) / 2 + distance_weight)."""
+    rows, cols = cost.shape
+    index = np.arange(rows * cols).reshape(rows, cols)
+    src, dst, weight = [], [], []
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr == dc == 0:
+                continue
+            r0, r1 = max(0, -dr), rows - max(0, dr)
+            c0, c1 = max(0, -dc), cols - max(0, dc)
+            a = (slice(r0, r1), slice(c0, c1))
+            b = (slice(r0 + dr, r1 + dr), slice(c0 + dc, c1 + dc))
+            ok = ~lethal[b]
+            if dr and dc:
+                ok &= ~lethal[(slice(r0 + dr, r1 + dr), slice(c0, c1))]
+                ok &= ~lethal[(slice(r0, r1), slice(c0 + dc, c1 + dc))]
+            step = resolution * (np.sqrt(2.0) if dr and dc else 1.0)
+            w = step * ((cost[a].astype(np.float64) + cost[b]) / 2 + distance_weight)
+            src.append(index[a][ok])
+            dst.append(index[b][ok])
+            weight.append(w[ok])
+    graph = coo_matrix(
+        (np.concatenate(weight), (np.concatenate(src), np.concatenate(dst))),
+        shape=(rows * cols, rows * cols),
+    ).tocsr()
+    out = dijkstra(graph, directed=True, indices=index[source])
+    return out.reshape(rows, cols)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_dijkstra_matches_scipy_on_random_cost_maps(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(10, 40))
+    cost = rng.uniform(0, 100, size=(n, n)).astype(np.float32)
+    lethal = rng.random((n, n)) < rng.uniform(0.0, 0.35)
+    source = (n // 2, n // 2)
+    lethal[source] = False
+    ours = core.grid_dijkstra(cost, lethal, source, 0.5, 1.0)
+    expected = scipy_grid_dijkstra(cost, lethal, source, 0.5, 1.0)
+    np.testing.assert_allclose(ours, expected, rtol=1e-9)
+    assert np.isinf(ours[lethal]).all()
+
+
+def test_waypoint_is_on_the_arc_and_its_path_is_least_cost():
+    rng = np.random.default_rng(7)
+    cost = rng.uniform(0, 60, size=(40, 40)).astype(np.float32)
+    lethal = cost > 55
+    lethal[20, 20] = False
+    result = core.select_waypoint(cost, lethal, 0.5, (20, 20), (-200.0, 35.0))
+    assert result["ok"] and result["status"] in {"arc", "widened_arc"}
+    path = result["path"]
+    assert tuple(path[0]) == (20, 20) and tuple(path[-1]) == result["waypoint"]
+    assert (np.abs(np.diff(path, axis=0)) <= 1).all()
+    assert not lethal[path[:, 0], path[:, 1]].any()
+    full = scipy_grid_dijkstra(cost, lethal, (20, 20), 0.5, 1.0)
+    candidates = result["candidates"]
+    best = full[candidates[:, 0], candidates[:, 1]].min()
+    assert result["path_cost"] == pytest.approx(best, rel=1e-9)
+    radius_cells = result["r_explore"] / 0.5
+    distance = np.hypot(*(np.array(result["waypoint"]) - 20))
+    assert abs(distance - radius_cells) <= 0.5 + 1e-9
+
+
+def test_statuses_and_input_errors():
+    flat = np.zeros((40, 40), np.float32)
+    free = np.zeros((40, 40), bool)
+    assert core.select_waypoint(flat, free, 0.5, (20, 20), (5.0, 30.0))["status"] == "goal"
+    blocked = core.select_waypoint(flat, np.ones((40, 40), bool), 0.5, (20, 20), (-99.0, 20.0))
+    assert blocked["status"] == "no_safe_waypoint" and not blocked["ok"]
+    assert blocked["path"].shape == (0, 2)
+    bad = core.select_waypoint(flat, free, 0.5, (20, 20), (float("nan"), 0.0))
+    assert bad["status"] == "invalid_input" and "not finite" in bad["message"]
+    with pytest.raises(TypeError, match="lethal must be a bool array"):
+        core.select_waypoint(flat, flat, 0.5, (20, 20), (0.0, 0.0))
+    with pytest.raises(core.ParameterError, match="unknown parameter 'gama_explore'"):
+        core.select_waypoint(flat, free, 0.5, (20, 20), (0.0, 0.0), {"gama_explore": 60.0})
+    fields = {f["name"]: f for f in core.waypoint_param_fields()}
+    assert fields["gamma_explore"]["unit"] == "deg" and fields["gamma_explore"]["default"] == 90.0
