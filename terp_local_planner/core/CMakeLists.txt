@@ -2,15 +2,28 @@
 add_library(terp_planner_core
   src/params.cpp
   src/grid_dijkstra.cpp
-  src/waypoint_selector.cpp)
+  src/waypoint_selector.cpp
+  src/velocity_stage.cpp)
 target_include_directories(terp_planner_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # Shares the grid types and the parameter machinery of the cost-map core (headers only).
 target_link_libraries(terp_planner_core PUBLIC terp_costmap_core)
 target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
 
+# libtorch behind one door, as in the cost-map core.
+if(TERP_TORCH_FOUND)
+  target_sources(terp_planner_core PRIVATE src/torch_velocity_policy.cpp)
+  target_link_libraries(terp_planner_core PRIVATE ${TORCH_LIBRARIES})
+  set_source_files_properties(src/torch_velocity_policy.cpp PROPERTIES COMPILE_FLAGS
+    "${TORCH_CXX_FLAGS}")
+else()
+  target_sources(terp_planner_core PRIVATE src/no_torch_velocity_policy.cpp)
+endif()
+
 if(TERP_BUILD_TESTS)
-  add_executable(test_planner_core test/test_waypoint_selector.cpp)
+  add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_planner_core PRIVATE
+    TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
   add_test(NAME test_planner_core COMMAND test_planner_core --gtest_color=no)
 endif()

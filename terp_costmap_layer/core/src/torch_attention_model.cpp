@@ -41,7 +41,9 @@ class TorchScriptAttention : public AttentionModel {
     // One forward pass on zeros checks the shapes (and warms the graph executor up).
     try {
       run(Grid::Zero(n_, n_));
-    } catch (const c10::Error& e) {
+    } catch (const ModelLoadError&) {
+      throw;
+    } catch (const std::exception& e) {  // c10::Error, or the interpreter's own errors
       throw ModelLoadError("attention model '" + path + "' failed on a zero input (" +
                            firstLine(e.what()) + "); " + contract(n_));
     }

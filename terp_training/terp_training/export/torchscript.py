@@ -44,6 +44,41 @@ def load_torchscript(path: str | Path) -> torch.jit.ScriptModule:
     return module
 
 
+def _export(
+    module: torch.nn.Module,
+    path: Path,
+    example: np.ndarray,
+    expected_output_shape: tuple[int, ...],
+    describe: tuple[str, str],
+    metadata: dict[str, Any],
+) -> np.ndarray:
+    """Scripts and saves `module`, runs the *reloaded* file on `example` (batch of one) and
+    writes the golden pair plus the metadata JSON; returns the output. The golden files are 2-D
+    text grids of the arrays' last axis (row-major, so the C++ side reads the same memory)."""
+    module = module.eval()
+    with torchscript_quietly():
+        torch.jit.script(module).save(str(path))
+    reloaded = load_torchscript(path)
+    with torch.inference_mode():
+        output = reloaded(torch.from_numpy(example)).numpy()
+    if output.shape != expected_output_shape:
+        raise ValueError(
+            f"the module maps {example.shape} to {output.shape}, not {expected_output_shape}"
+        )
+    stem = path.with_suffix("")
+    what_in, what_out = describe
+    save_grid(f"{stem}.golden_input.txt", example.reshape(-1, example.shape[-1]), what_in)
+    save_grid(f"{stem}.golden_output.txt", output.reshape(-1, output.shape[-1]), what_out)
+    meta = {
+        "file": path.name,
+        "input_shape": list(example.shape),
+        "output_shape": list(output.shape),
+        **metadata,
+    }
+    Path(f"{stem}.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    return output
+
+
 def export_attention_mask(
     module: torch.nn.Module,
     path: str | Path,
@@ -60,20 +95,28 @@ def export_attention_mask(
     if e_n.ndim != 2 or e_n.shape[0] != e_n.shape[1]:
         raise ValueError(f"golden_input must be an n x n grid, got shape {e_n.shape}")
     n = e_n.shape[0]
-    module = module.eval()
-    with torchscript_quietly():
-        scripted = torch.jit.script(module)
-        scripted.save(str(path))
-    reloaded = load_torchscript(path)
-    with torch.inference_mode():
-        attention = reloaded(torch.from_numpy(e_n)[None, None]).numpy()
-    if attention.shape != (1, n, n):
-        raise ValueError(
-            f"the module maps (1, 1, {n}, {n}) to {attention.shape}, not (1, {n}, {n})"
-        )
-    stem = path.with_suffix("")
-    save_grid(f"{stem}.golden_input.txt", e_n, f"E_N input of {path.name} (1 x 1 x {n} x {n})")
-    save_grid(f"{stem}.golden_output.txt", attention[0], f"A output of {path.name} (1 x {n} x {n})")
-    meta = {"file": path.name, "input_shape": [1, 1, n, n], "output_shape": [1, n, n], **metadata}
-    Path(f"{stem}.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    describe = (f"E_N input of {path.name} (1 x 1 x {n} x {n})", f"A output of {path.name}")
+    _export(module, path, e_n[None, None], (1, n, n), describe, metadata)
+    return path
+
+
+def export_policy(
+    module: torch.nn.Module,
+    path: str | Path,
+    golden_observation: np.ndarray,
+    metadata: dict[str, Any],
+) -> Path:
+    """Scripts a DWA-RL policy, observation (1, S, K, 4) -> logits (1, S), with its golden pair.
+
+    The golden input is written as an (S K) x 4 grid (row-major: the memory of S x K x 4)."""
+    path = Path(path)
+    obs = np.asarray(golden_observation, dtype=np.float32)
+    if obs.ndim != 3 or obs.shape[2] != 4:
+        raise ValueError(f"golden_observation must be (samples, frames, 4), got {obs.shape}")
+    samples, frames, _ = obs.shape
+    describe = (
+        f"observation input of {path.name} ({samples} x {frames} x 4, as {samples * frames} x 4)",
+        f"logits output of {path.name} (1 x {samples})",
+    )
+    _export(module, path, obs[None], (1, samples), describe, metadata)
     return path

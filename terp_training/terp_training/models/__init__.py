@@ -7,5 +7,13 @@ from terp_training.models.attention import (
     MapAttentionBranch,
     SpatialAttention,
 )
+from terp_training.models.dwa_rl import DwaRlPolicyNet
 
-__all__ = ["CBAM", "AttentionMask", "ChannelAttention", "MapAttentionBranch", "SpatialAttention"]
+__all__ = [
+    "CBAM",
+    "AttentionMask",
+    "ChannelAttention",
+    "DwaRlPolicyNet",
+    "MapAttentionBranch",
+    "SpatialAttention",
+]

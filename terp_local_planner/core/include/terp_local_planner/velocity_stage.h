@@ -1,0 +1,246 @@
+// The DWA-RL velocity stage (paper Sec. IV-E; Patel et al., ICRA 2021): a dynamic window of
+// (v, omega) samples, each rolled out and scored by small critics, the DWA-RL observation built
+// from those scores, and a policy that picks one feasible sample.
+//
+// Frame: everything is metric in one planar frame (the "grid frame"), in which the cost-map is
+// placed by a CellMapping. TERP's heading-aligned cost-map uses the robot frame of the map's
+// time; a costmap_2d window uses the world frame.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "terp_local_planner/grid_dijkstra.h"
+#include "terp_local_planner/params.h"
+
+namespace terp_local_planner {
+
+/// Husky defaults from the authors' DWA (REFERENCE.md).
+struct VelocityParams {
+  double min_v = 0.0;           ///< [m/s]
+  double max_v = 0.65;          ///< [m/s]
+  double max_omega = 0.4;       ///< [rad/s], symmetric
+  double acc_v = 1.0;           ///< [m/s^2]
+  double acc_omega = 3.2;       ///< [rad/s^2]
+  double control_period = 0.1;  ///< [s] the window spans one period of full acceleration
+  int v_samples = 12;           ///< K_v (DWA-RL: 12)
+  int omega_samples = 12;       ///< K_omega (DWA-RL: 12)
+  double sim_time = 1.5;        ///< [s] rollout horizon
+  double sim_dt = 0.1;          ///< [s] rollout step
+  double robot_radius = 0.55;   ///< [m] obstacle points closer than this to a rollout collide
+  int obstacle_frames = 10;     ///< k: past obstacle frames in the observation
+  double goal_scale = 2.4;      ///< weight of the distance from the rollout end to the waypoint
+  double path_scale = 0.6;      ///< weight of the distance from the rollout end to the path
+  double terrain_scale = 1.0;   ///< weight of the terrain cost along the rollout
+  double obstacle_scale = 0.5;  ///< weight of 1 / clearance to the newest obstacle frame
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"min_v", "m/s", -5.0, 5.0, "lowest linear velocity"}, s.min_v);
+    f(ParamField{"max_v", "m/s", 0.0, 5.0, "highest linear velocity"}, s.max_v);
+    f(ParamField{"max_omega", "rad/s", 0.0, 10.0, "highest |angular velocity|"}, s.max_omega);
+    f(ParamField{"acc_v", "m/s^2", 0.01, 20.0, "linear acceleration limit"}, s.acc_v);
+    f(ParamField{"acc_omega", "rad/s^2", 0.01, 50.0, "angular acceleration limit"}, s.acc_omega);
+    f(ParamField{"control_period", "s", 0.01, 2.0, "time to the next command"}, s.control_period);
+    f(ParamField{"v_samples", "", 2, 100, "samples of v in the window"}, s.v_samples);
+    f(ParamField{"omega_samples", "", 2, 100, "samples of omega in the window"}, s.omega_samples);
+    f(ParamField{"sim_time", "s", 0.1, 10.0, "rollout horizon"}, s.sim_time);
+    f(ParamField{"sim_dt", "s", 0.01, 1.0, "rollout step"}, s.sim_dt);
+    f(ParamField{"robot_radius", "m", 0.0, 5.0, "collision radius"}, s.robot_radius);
+    f(ParamField{"obstacle_frames", "", 1, 100, "k past obstacle frames"}, s.obstacle_frames);
+    f(ParamField{"goal_scale", "", 0.0, 1e6, "weight: rollout end to waypoint [m]"}, s.goal_scale);
+    f(ParamField{"path_scale", "", 0.0, 1e6, "weight: rollout end to path [m]"}, s.path_scale);
+    f(ParamField{"terrain_scale", "", 0.0, 1e6, "weight: terrain cost along the rollout"},
+      s.terrain_scale);
+    f(ParamField{"obstacle_scale", "", 0.0, 1e6, "weight: 1 / obstacle clearance [1/m]"},
+      s.obstacle_scale);
+  }
+  void validate() const;
+  int numSamples() const { return v_samples * omega_samples; }
+};
+
+/// Planar state in the grid frame.
+struct RobotState {
+  double x = 0, y = 0, yaw = 0;  ///< [m, m, rad]
+  double v = 0, omega = 0;       ///< current command [m/s, rad/s]
+  bool isFinite() const;
+};
+
+/// Where the cost-map cells lie in the grid frame: cell (r, c) is centred at
+/// origin + r * row_step + c * col_step ([m]; the steps are orthogonal, of length `resolution`).
+struct CellMapping {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  Eigen::Vector2d row_step{-0.5, 0.0};
+  Eigen::Vector2d col_step{0.0, -0.5};
+  /// TERP's heading-aligned n x n grid in the robot frame of the map (robot at the origin).
+  static CellMapping headingAligned(int n, double resolution);
+  /// A world-aligned grid (costmap_2d): cell (r, c) at (ox + (c + .5) res, oy + (r + .5) res).
+  static CellMapping worldAligned(double origin_x, double origin_y, double resolution);
+  /// The cell containing point p (rounded to the nearest centre); may lie outside the grid.
+  Cell cellOf(const Eigen::Vector2d& p) const;
+  Eigen::Vector2d centreOf(const Cell& c) const;
+};
+
+/// The cost-map as the velocity stage reads it.
+struct CostMapView {
+  const Grid* cost = nullptr;        ///< C >= 0, e.g. scaled 0..100
+  const MaskGrid* lethal = nullptr;  ///< impassable cells
+  CellMapping mapping;
+  bool contains(const Cell& c) const {
+    return c.row >= 0 && c.row < cost->rows() && c.col >= 0 && c.col < cost->cols();
+  }
+};
+
+/// One (v, omega) sample and its rollout.
+struct Trajectory {
+  double v = 0, omega = 0;
+  std::vector<Eigen::Vector3d> poses;  ///< (x, y, yaw) after each sim_dt, the start excluded
+};
+
+/// The dynamic window around the current command, clipped to the limits, sampled on a K_v x
+/// K_omega grid (v major): sample i has v index i / K_omega and omega index i % K_omega.
+std::vector<std::pair<double, double>> dynamicWindowSamples(double v, double omega,
+                                                            const VelocityParams& params);
+
+/// Unicycle rollout of a constant (v, omega) from `state` for sim_time at sim_dt.
+Trajectory rollout(const RobotState& state, double v, double omega, const VelocityParams& params);
+
+/// What a critic sees besides the trajectory (core types only, so tests need no node).
+struct CriticContext {
+  CostMapView map;
+  std::vector<Eigen::Vector2d> path;  ///< the least-cost path to the waypoint, [m]
+  Eigen::Vector2d waypoint = Eigen::Vector2d::Zero();
+  /// Obstacle frames, newest first, each a list of points [m] in the grid frame.
+  std::vector<std::vector<Eigen::Vector2d>> obstacles;
+  double robot_radius = 0.55;
+};
+
+/// Scores one aspect of a trajectory: lower is better, negative means infeasible.
+class TrajectoryCritic {
+ public:
+  explicit TrajectoryCritic(double scale) : scale_(scale) {}
+  virtual ~TrajectoryCritic() = default;
+  virtual std::string name() const = 0;
+  virtual double score(const Trajectory& t, const CriticContext& context) const = 0;
+  double scale() const { return scale_; }
+
+ private:
+  double scale_;
+};
+
+/// Distance [m] from the rollout's end to the waypoint.
+class GoalDistanceCritic : public TrajectoryCritic {
+ public:
+  using TrajectoryCritic::TrajectoryCritic;
+  std::string name() const override { return "goal_distance"; }
+  double score(const Trajectory& t, const CriticContext& c) const override;
+};
+
+/// Distance [m] from the rollout's end to the nearest segment of the least-cost path.
+class PathDistanceCritic : public TrajectoryCritic {
+ public:
+  using TrajectoryCritic::TrajectoryCritic;
+  std::string name() const override { return "path_distance"; }
+  double score(const Trajectory& t, const CriticContext& c) const override;
+};
+
+/// Mean cost-map value (C / 100) over the rollout; infeasible if a pose lies in a lethal cell or
+/// outside the map.
+class TerrainCostCritic : public TrajectoryCritic {
+ public:
+  using TrajectoryCritic::TrajectoryCritic;
+  std::string name() const override { return "terrain_cost"; }
+  double score(const Trajectory& t, const CriticContext& c) const override;
+};
+
+/// 1 / clearance [1/m] to the newest obstacle frame (0 without obstacles); infeasible if a pose
+/// comes closer than robot_radius to a point.
+class ObstacleCritic : public TrajectoryCritic {
+ public:
+  using TrajectoryCritic::TrajectoryCritic;
+  std::string name() const override { return "obstacle"; }
+  double score(const Trajectory& t, const CriticContext& c) const override;
+};
+
+/// Smallest distance [m] between the rollout's poses and a set of points (+inf if none).
+double clearance(const Trajectory& t, const std::vector<Eigen::Vector2d>& points);
+
+/// The DWA-RL observation (Patel et al. 2021), built once here for the planner and the
+/// training env: for each sample i and obstacle frame j (newest first), the 4 values
+///   (v_i, omega_i, obstacle_cost_ij / max_ij obstacle_cost, goal_cost_i / max_i goal_cost),
+/// with obstacle_cost = 1 / clearance [1/m] against frame j (100 when closer than the robot
+/// radius, 0 for a missing or empty frame) and goal_cost the weighted non-obstacle critics
+/// (an infeasible terrain score counts as 1); rows sorted by the newest frame's total cost
+/// (goal_cost + obstacle_scale * obstacle_cost), ascending, ties by sample index. A matrix whose
+/// maximum is 0 is left at 0.
+struct DwaRlObservation {
+  int samples = 0;
+  int frames = 0;
+  std::vector<float> data;     ///< samples x frames x 4, row-major
+  std::vector<int> order;      ///< order[row] = index of the sample in that row
+  std::vector<char> feasible;  ///< per row (sorted order): every critic >= 0
+  std::vector<double> total;   ///< per row: the classic DWA total cost (lower is better)
+  float at(int row, int frame, int k) const { return data[(row * frames + frame) * 4 + k]; }
+};
+
+/// Picks a row of the observation. Called only with at least one feasible row; must return a
+/// feasible row.
+class VelocityPolicy {
+ public:
+  virtual ~VelocityPolicy() = default;
+  virtual int choose(const DwaRlObservation& observation) = 0;
+  virtual std::string description() const = 0;
+};
+
+/// The classic DWA choice: the feasible row of least total cost (the first feasible row).
+class ClassicDwaPolicy : public VelocityPolicy {
+ public:
+  int choose(const DwaRlObservation& observation) override;
+  std::string description() const override { return "classic DWA (least total cost)"; }
+};
+
+/// Loads a TorchScript module mapping a float32 observation (1, samples, frames, 4) to logits
+/// (1, samples); the stage takes the feasible row with the highest logit. Throws
+/// terp_costmap_layer::ModelLoadError (missing, corrupt, wrong shapes) naming the file.
+std::unique_ptr<VelocityPolicy> loadTorchScriptPolicy(const std::string& path, int samples,
+                                                      int frames, int threads = 1);
+
+enum class VelocityStatus {
+  kOk,                ///< a feasible sample was chosen
+  kNoFeasibleSample,  ///< every sample collides or enters lethal terrain: stop
+  kInvalidInput,      ///< see message: stop
+};
+const char* toString(VelocityStatus status);
+
+struct VelocityCommand {
+  VelocityStatus status = VelocityStatus::kInvalidInput;
+  std::string message;
+  double v = 0, omega = 0;  ///< [m/s, rad/s]; (0, 0) unless kOk
+  int sample = -1;          ///< index of the chosen sample in dynamicWindowSamples(), -1 if none
+  DwaRlObservation observation;
+  std::vector<Trajectory> trajectories;  ///< per sample index
+};
+
+/// Generator (dynamic window + rollouts) plus critics plus policy.
+/// Call order: construct, then compute() once per control period. Not thread-safe.
+class VelocityStage {
+ public:
+  /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
+  explicit VelocityStage(const VelocityParams& params,
+                         std::unique_ptr<VelocityPolicy> policy = nullptr);
+  /// Never throws for bad data: returns kInvalidInput with (0, 0).
+  VelocityCommand compute(const RobotState& state, const CriticContext& context);
+  const VelocityParams& params() const { return params_; }
+  const VelocityPolicy& policy() const { return *policy_; }
+
+ private:
+  VelocityParams params_;
+  std::unique_ptr<VelocityPolicy> policy_;
+  GoalDistanceCritic goal_;
+  PathDistanceCritic path_;
+  TerrainCostCritic terrain_;
+  ObstacleCritic obstacle_;
+};
+
+}  // namespace terp_local_planner

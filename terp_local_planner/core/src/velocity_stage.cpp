@@ -1,0 +1,270 @@
+#include "terp_local_planner/velocity_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace terp_local_planner {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kCollisionCost = 100.0;  // obstacle cost inside the robot radius [1/m]
+
+Eigen::Vector2d endOf(const Trajectory& t) {
+  return t.poses.empty() ? Eigen::Vector2d::Zero() : Eigen::Vector2d(t.poses.back().head<2>());
+}
+
+double obstacleCost(double clear, double radius) {
+  if (clear < radius) return kCollisionCost;
+  return std::isinf(clear) ? 0.0 : 1.0 / std::max(clear, 1.0 / kCollisionCost);
+}
+
+VelocityCommand stop(VelocityStatus status, const std::string& why) {
+  VelocityCommand c;
+  c.status = status;
+  c.message = why;
+  return c;
+}
+
+}  // namespace
+
+void VelocityParams::validate() const {
+  terp_costmap_layer::checkRanges(*this);
+  if (min_v > max_v) {
+    throw ParameterError("parameter 'min_v' = " + std::to_string(min_v) +
+                         ": must not exceed max_v = " + std::to_string(max_v));
+  }
+  if (sim_dt > sim_time) {
+    throw ParameterError("parameter 'sim_dt' = " + std::to_string(sim_dt) +
+                         ": must not exceed sim_time = " + std::to_string(sim_time));
+  }
+}
+
+bool RobotState::isFinite() const {
+  return std::isfinite(x) && std::isfinite(y) && std::isfinite(yaw) && std::isfinite(v) &&
+         std::isfinite(omega);
+}
+
+CellMapping CellMapping::headingAligned(int n, double resolution) {
+  CellMapping m;
+  m.origin = Eigen::Vector2d(n / 2, n / 2) * resolution;
+  m.row_step = {-resolution, 0.0};
+  m.col_step = {0.0, -resolution};
+  return m;
+}
+
+CellMapping CellMapping::worldAligned(double origin_x, double origin_y, double resolution) {
+  CellMapping m;
+  m.origin = {origin_x + resolution / 2, origin_y + resolution / 2};
+  m.row_step = {0.0, resolution};
+  m.col_step = {resolution, 0.0};
+  return m;
+}
+
+Cell CellMapping::cellOf(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d d = p - origin;
+  const double r = d.dot(row_step) / row_step.squaredNorm();
+  const double c = d.dot(col_step) / col_step.squaredNorm();
+  return {static_cast<int>(std::lround(r)), static_cast<int>(std::lround(c))};
+}
+
+Eigen::Vector2d CellMapping::centreOf(const Cell& c) const {
+  return origin + c.row * row_step + c.col * col_step;
+}
+
+std::vector<std::pair<double, double>> dynamicWindowSamples(double v, double omega,
+                                                            const VelocityParams& p) {
+  const double v_lo = std::clamp(v - p.acc_v * p.control_period, p.min_v, p.max_v);
+  const double v_hi = std::clamp(v + p.acc_v * p.control_period, p.min_v, p.max_v);
+  const double w_lo = std::clamp(omega - p.acc_omega * p.control_period, -p.max_omega, p.max_omega);
+  const double w_hi = std::clamp(omega + p.acc_omega * p.control_period, -p.max_omega, p.max_omega);
+  std::vector<std::pair<double, double>> out;
+  out.reserve(static_cast<std::size_t>(p.numSamples()));
+  for (int i = 0; i < p.v_samples; ++i) {
+    const double sv = v_lo + (v_hi - v_lo) * i / (p.v_samples - 1);
+    for (int j = 0; j < p.omega_samples; ++j) {
+      out.emplace_back(sv, w_lo + (w_hi - w_lo) * j / (p.omega_samples - 1));
+    }
+  }
+  return out;
+}
+
+Trajectory rollout(const RobotState& s, double v, double omega, const VelocityParams& p) {
+  Trajectory t;
+  t.v = v;
+  t.omega = omega;
+  const int steps = static_cast<int>(std::lround(p.sim_time / p.sim_dt));
+  t.poses.reserve(static_cast<std::size_t>(steps));
+  double x = s.x, y = s.y, yaw = s.yaw;
+  for (int k = 0; k < steps; ++k) {
+    // Exact integration of a constant-curvature arc over one step.
+    if (std::abs(omega) < 1e-9) {
+      x += v * p.sim_dt * std::cos(yaw);
+      y += v * p.sim_dt * std::sin(yaw);
+    } else {
+      const double next = yaw + omega * p.sim_dt;
+      x += v / omega * (std::sin(next) - std::sin(yaw));
+      y += v / omega * (std::cos(yaw) - std::cos(next));
+      yaw = next;
+    }
+    t.poses.emplace_back(x, y, yaw);
+  }
+  return t;
+}
+
+double clearance(const Trajectory& t, const std::vector<Eigen::Vector2d>& points) {
+  double best = kInf;
+  for (const auto& pose : t.poses) {
+    for (const auto& q : points) best = std::min(best, (pose.head<2>() - q).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+double GoalDistanceCritic::score(const Trajectory& t, const CriticContext& c) const {
+  return (endOf(t) - c.waypoint).norm();
+}
+
+double PathDistanceCritic::score(const Trajectory& t, const CriticContext& c) const {
+  if (c.path.empty()) return 0.0;
+  const Eigen::Vector2d e = endOf(t);
+  double best = (e - c.path.front()).norm();
+  for (std::size_t i = 1; i < c.path.size(); ++i) {
+    const Eigen::Vector2d a = c.path[i - 1], ab = c.path[i] - a;
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0 ? std::clamp((e - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (e - (a + u * ab)).norm());
+  }
+  return best;
+}
+
+double TerrainCostCritic::score(const Trajectory& t, const CriticContext& c) const {
+  if (t.poses.empty()) return 0.0;
+  double sum = 0;
+  for (const auto& pose : t.poses) {
+    const Cell cell = c.map.mapping.cellOf(pose.head<2>());
+    if (!c.map.contains(cell) || (*c.map.lethal)(cell.row, cell.col)) return -1.0;
+    sum += (*c.map.cost)(cell.row, cell.col) / 100.0;
+  }
+  return sum / static_cast<double>(t.poses.size());
+}
+
+double ObstacleCritic::score(const Trajectory& t, const CriticContext& c) const {
+  if (c.obstacles.empty()) return 0.0;
+  const double clear = clearance(t, c.obstacles.front());
+  return clear < c.robot_radius ? -1.0 : obstacleCost(clear, c.robot_radius);
+}
+
+int ClassicDwaPolicy::choose(const DwaRlObservation& o) {
+  for (int row = 0; row < o.samples; ++row) {
+    if (o.feasible[row]) return row;
+  }
+  return -1;
+}
+
+const char* toString(VelocityStatus status) {
+  switch (status) {
+    case VelocityStatus::kOk:
+      return "ok";
+    case VelocityStatus::kNoFeasibleSample:
+      return "no_feasible_sample";
+    case VelocityStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+VelocityStage::VelocityStage(const VelocityParams& params, std::unique_ptr<VelocityPolicy> policy)
+    : params_(params),
+      policy_(policy ? std::move(policy) : std::make_unique<ClassicDwaPolicy>()),
+      goal_(params.goal_scale),
+      path_(params.path_scale),
+      terrain_(params.terrain_scale),
+      obstacle_(params.obstacle_scale) {
+  params_.validate();
+}
+
+VelocityCommand VelocityStage::compute(const RobotState& state, const CriticContext& context) {
+  if (!state.isFinite())
+    return stop(VelocityStatus::kInvalidInput, "the robot state is not finite");
+  if (!context.waypoint.allFinite()) {
+    return stop(VelocityStatus::kInvalidInput, "the waypoint is not finite");
+  }
+  const CostMapView& map = context.map;
+  if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0 ||
+      map.lethal->rows() != map.cost->rows() || map.lethal->cols() != map.cost->cols()) {
+    return stop(VelocityStatus::kInvalidInput, "the cost-map is empty or its mask mismatched");
+  }
+  if (!map.contains(map.mapping.cellOf({state.x, state.y}))) {
+    return stop(VelocityStatus::kInvalidInput, "the robot lies outside the cost-map");
+  }
+
+  const int frames = params_.obstacle_frames;
+  const auto samples = dynamicWindowSamples(state.v, state.omega, params_);
+  const int n = static_cast<int>(samples.size());
+  VelocityCommand cmd;
+  cmd.trajectories.reserve(samples.size());
+  std::vector<double> goal_cost(n), total(n);
+  std::vector<char> feasible(n);
+  Eigen::MatrixXd obstacle(n, frames);
+  for (int i = 0; i < n; ++i) {
+    cmd.trajectories.push_back(rollout(state, samples[i].first, samples[i].second, params_));
+    const Trajectory& t = cmd.trajectories.back();
+    const double terrain = terrain_.score(t, context);
+    const double newest = obstacle_.score(t, context);
+    feasible[i] = terrain >= 0 && newest >= 0;
+    goal_cost[i] = goal_.scale() * goal_.score(t, context) +
+                   path_.scale() * path_.score(t, context) +
+                   terrain_.scale() * (terrain >= 0 ? terrain : 1.0);
+    for (int j = 0; j < frames; ++j) {
+      obstacle(i, j) = j < static_cast<int>(context.obstacles.size())
+                           ? obstacleCost(clearance(t, context.obstacles[j]), context.robot_radius)
+                           : 0.0;
+    }
+    total[i] = goal_cost[i] + obstacle_.scale() * obstacle(i, 0);
+  }
+
+  DwaRlObservation& o = cmd.observation;
+  o.samples = n;
+  o.frames = frames;
+  o.order.resize(n);
+  std::iota(o.order.begin(), o.order.end(), 0);
+  std::stable_sort(o.order.begin(), o.order.end(),
+                   [&](int a, int b) { return total[a] < total[b]; });
+  const double max_obstacle = obstacle.maxCoeff();
+  const double max_goal = *std::max_element(goal_cost.begin(), goal_cost.end());
+  o.data.assign(static_cast<std::size_t>(n) * frames * 4, 0.f);
+  o.feasible.resize(n);
+  o.total.resize(n);
+  for (int row = 0; row < n; ++row) {
+    const int i = o.order[row];
+    o.feasible[row] = feasible[i];
+    o.total[row] = total[i];
+    for (int j = 0; j < frames; ++j) {
+      float* cell = &o.data[(static_cast<std::size_t>(row) * frames + j) * 4];
+      cell[0] = static_cast<float>(samples[i].first);
+      cell[1] = static_cast<float>(samples[i].second);
+      cell[2] = max_obstacle > 0 ? static_cast<float>(obstacle(i, j) / max_obstacle) : 0.f;
+      cell[3] = max_goal > 0 ? static_cast<float>(goal_cost[i] / max_goal) : 0.f;
+    }
+  }
+
+  if (std::none_of(feasible.begin(), feasible.end(), [](char f) { return f != 0; })) {
+    cmd.status = VelocityStatus::kNoFeasibleSample;
+    cmd.message = "every sample of the dynamic window collides or enters lethal terrain";
+    return cmd;
+  }
+  int row = policy_->choose(o);
+  if (row < 0 || row >= n || !o.feasible[row]) {  // never trust a policy with safety
+    row = ClassicDwaPolicy().choose(o);
+    cmd.message = "the policy chose an infeasible row; the classic choice was used";
+  }
+  cmd.status = VelocityStatus::kOk;
+  cmd.sample = o.order[row];
+  cmd.v = samples[cmd.sample].first;
+  cmd.omega = samples[cmd.sample].second;
+  return cmd;
+}
+
+}  // namespace terp_local_planner

@@ -1,0 +1,248 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "terp_costmap_layer/attention_model.h"
+#include "terp_local_planner/velocity_stage.h"
+
+namespace terp_local_planner {
+namespace {
+
+using terp_costmap_layer::ModelLoadError;
+
+std::string fixture(const std::string& name) {
+  return std::string(TERP_FIXTURE_DIR) + "/" + name;
+}
+
+std::vector<float> readValues(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<float> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    float v;
+    while (s >> v) out.push_back(v);
+  }
+  return out;
+}
+
+// A flat, free 40 x 40 map in the robot frame (TERP's heading-aligned grid, 0.5 m cells).
+struct Scene {
+  Grid cost = Grid::Zero(40, 40);
+  MaskGrid lethal = MaskGrid::Constant(40, 40, false);
+  CriticContext context() const {
+    CriticContext c;
+    c.map.cost = &cost;
+    c.map.lethal = &lethal;
+    c.map.mapping = CellMapping::headingAligned(40, 0.5);
+    c.waypoint = {4.0, 0.0};
+    return c;
+  }
+};
+
+TEST(CellMapping, HeadingAlignedAndWorldAlignedCells) {
+  const CellMapping h = CellMapping::headingAligned(40, 0.5);
+  EXPECT_EQ(h.cellOf({0.0, 0.0}), (Cell{20, 20}));
+  EXPECT_EQ(h.cellOf({3.0, 0.0}), (Cell{14, 20}));  // ahead: smaller row
+  EXPECT_EQ(h.cellOf({0.0, 1.0}), (Cell{20, 18}));  // left: smaller column
+  EXPECT_TRUE(h.centreOf({14, 18}).isApprox(Eigen::Vector2d(3.0, 1.0)));
+  const CellMapping w = CellMapping::worldAligned(-5.0, 2.0, 0.25);
+  EXPECT_EQ(w.cellOf({-5.0 + 0.3, 2.0 + 0.6}), (Cell{2, 1}));
+}
+
+TEST(DynamicWindow, SamplesSpanTheClippedWindowVMajor) {
+  VelocityParams p;  // 12 x 12, acc 1.0 m/s^2 and 3.2 rad/s^2 over 0.1 s
+  const auto s = dynamicWindowSamples(0.3, 0.0, p);
+  ASSERT_EQ(s.size(), 144u);
+  EXPECT_DOUBLE_EQ(s.front().first, 0.2);
+  EXPECT_DOUBLE_EQ(s.back().first, 0.4);
+  EXPECT_DOUBLE_EQ(s.front().second, -0.32);
+  EXPECT_DOUBLE_EQ(s[11].second, 0.32);
+  EXPECT_DOUBLE_EQ(s[11].first, 0.2) << "v major: the first 12 samples share v";
+  const auto clipped = dynamicWindowSamples(0.64, 0.39, p);
+  for (const auto& [v, w] : clipped) {
+    EXPECT_LE(v, p.max_v);
+    EXPECT_GE(v, 0.54 - 1e-12);
+    EXPECT_LE(w, p.max_omega);
+  }
+}
+
+TEST(Rollout, StraightLineAndArc) {
+  VelocityParams p;  // 1.5 s at 0.1 s
+  const Trajectory line = rollout(RobotState{1, 2, 0, 0, 0}, 0.5, 0.0, p);
+  ASSERT_EQ(line.poses.size(), 15u);
+  EXPECT_NEAR(line.poses.back().x(), 1.75, 1e-12);
+  EXPECT_NEAR(line.poses.back().y(), 2.0, 1e-12);
+  const Trajectory arc = rollout(RobotState{}, 0.4, 0.4, p);  // radius 1 m about (0, 1)
+  for (const auto& q : arc.poses) EXPECT_NEAR(std::hypot(q.x(), q.y() - 1.0), 1.0, 1e-12);
+  EXPECT_NEAR(arc.poses.back().z(), 0.6, 1e-12);
+}
+
+TEST(Critics, EachScoresOneThing) {
+  Scene scene;
+  CriticContext c = scene.context();
+  Trajectory t;
+  t.poses = {{1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}};
+  EXPECT_DOUBLE_EQ(GoalDistanceCritic(1.0).score(t, c), 2.0);
+  c.path = {{0.0, 1.0}, {4.0, 1.0}};
+  EXPECT_DOUBLE_EQ(PathDistanceCritic(1.0).score(t, c), 1.0);
+  scene.cost.setConstant(50.f);
+  EXPECT_DOUBLE_EQ(TerrainCostCritic(1.0).score(t, c), 0.5);
+  scene.lethal(c.map.mapping.cellOf({2.0, 0.0}).row, c.map.mapping.cellOf({2.0, 0.0}).col) = true;
+  EXPECT_LT(TerrainCostCritic(1.0).score(t, c), 0.0) << "a lethal cell is infeasible";
+  Trajectory outside;
+  outside.poses = {{30.0, 0.0, 0.0}};
+  EXPECT_LT(TerrainCostCritic(1.0).score(outside, c), 0.0) << "leaving the map is infeasible";
+  c.obstacles = {{{2.0, 0.5}}};
+  c.robot_radius = 0.3;
+  EXPECT_DOUBLE_EQ(ObstacleCritic(1.0).score(t, c), 2.0);  // 1 / 0.5 m
+  c.robot_radius = 0.6;
+  EXPECT_LT(ObstacleCritic(1.0).score(t, c), 0.0) << "closer than the radius collides";
+}
+
+TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
+  Scene scene;
+  CriticContext c = scene.context();
+  c.waypoint = {10.0, 0.0};
+  c.robot_radius = 0.1;
+  c.obstacles = {{{1.0, 1.0}}, {{1.0, -1.0}}};  // newest first
+  VelocityParams p;
+  p.v_samples = p.omega_samples = 2;
+  p.obstacle_frames = 2;
+  p.sim_time = 1.0;
+  p.sim_dt = 0.5;
+  p.goal_scale = 2.4;
+  p.path_scale = 0.0;
+  p.terrain_scale = 0.0;
+  p.obstacle_scale = 0.5;
+  VelocityStage stage(p);
+  const VelocityCommand cmd = stage.compute(RobotState{0, 0, 0, 0.5, 0.0}, c);
+  ASSERT_EQ(cmd.status, VelocityStatus::kOk) << cmd.message;
+
+  // By hand: samples (v, w) in {0.4, 0.6} x {-0.32, 0.32}; two poses at t = 0.5 and 1.0 s on the
+  // arc x = v/w sin(w t), y = v/w (1 - cos(w t)).
+  const double vs[] = {0.4, 0.6}, ws[] = {-0.32, 0.32};
+  double goal[4], obst[4][2], total[4];
+  for (int i = 0; i < 4; ++i) {
+    const double v = vs[i / 2], w = ws[i % 2];
+    double clear[2] = {1e9, 1e9};
+    double ex = 0, ey = 0;
+    for (const double t : {0.5, 1.0}) {
+      ex = v / w * std::sin(w * t);
+      ey = v / w * (1 - std::cos(w * t));
+      clear[0] = std::min(clear[0], std::hypot(ex - 1.0, ey - 1.0));
+      clear[1] = std::min(clear[1], std::hypot(ex - 1.0, ey + 1.0));
+    }
+    goal[i] = 2.4 * std::hypot(ex - 10.0, ey);
+    obst[i][0] = 1.0 / clear[0];
+    obst[i][1] = 1.0 / clear[1];
+    total[i] = goal[i] + 0.5 * obst[i][0];
+  }
+  std::vector<int> order(4);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return total[a] < total[b]; });
+  const double max_goal = *std::max_element(goal, goal + 4);
+  double max_obst = 0;
+  for (auto& o : obst) max_obst = std::max({max_obst, o[0], o[1]});
+
+  const DwaRlObservation& o = cmd.observation;
+  ASSERT_EQ(o.samples, 4);
+  ASSERT_EQ(o.frames, 2);
+  EXPECT_EQ(o.order, order);
+  for (int row = 0; row < 4; ++row) {
+    const int i = order[row];
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_FLOAT_EQ(o.at(row, j, 0), static_cast<float>(vs[i / 2]));
+      EXPECT_FLOAT_EQ(o.at(row, j, 1), static_cast<float>(ws[i % 2]));
+      EXPECT_NEAR(o.at(row, j, 2), obst[i][j] / max_obst, 1e-6);
+      EXPECT_NEAR(o.at(row, j, 3), goal[i] / max_goal, 1e-6);
+    }
+    EXPECT_NEAR(o.total[row], total[i], 1e-9);
+    EXPECT_TRUE(o.feasible[row]);
+  }
+  // The classic choice is the cheapest row: the sample of order[0].
+  EXPECT_EQ(cmd.sample, order[0]);
+  EXPECT_DOUBLE_EQ(cmd.v, vs[order[0] / 2]);
+}
+
+TEST(VelocityStage, NeverEntersALethalWallAndStopsWhenItMust) {
+  Scene scene;
+  const CellMapping m = CellMapping::headingAligned(40, 0.5);
+  for (int c = 0; c < 40; ++c) scene.lethal(m.cellOf({2.0, 0.0}).row, c) = true;  // 2 m ahead
+  CriticContext c = scene.context();
+  VelocityStage stage{VelocityParams{}};
+  // Slow: the horizon (1.5 s) ends before the wall, so the robot may go on.
+  const VelocityCommand slow = stage.compute(RobotState{0, 0, 0, 0.3, 0}, c);
+  ASSERT_EQ(slow.status, VelocityStatus::kOk);
+  for (const auto& q : slow.trajectories[slow.sample].poses) {
+    const Cell cell = m.cellOf(q.head<2>());
+    EXPECT_FALSE(scene.lethal(cell.row, cell.col));
+  }
+  // Fast and close: every sample of the window reaches the wall within the horizon -> stop.
+  const VelocityCommand fast = stage.compute(RobotState{1.2, 0, 0, 0.65, 0}, c);
+  EXPECT_EQ(fast.status, VelocityStatus::kNoFeasibleSample);
+  EXPECT_EQ(fast.v, 0.0);
+  EXPECT_EQ(fast.omega, 0.0);
+  EXPECT_FALSE(fast.message.empty());
+}
+
+TEST(VelocityStage, BadInputStopsWithAStatus) {
+  Scene scene;
+  CriticContext c = scene.context();
+  VelocityStage stage{VelocityParams{}};
+  const VelocityCommand nan = stage.compute(RobotState{std::nan(""), 0, 0, 0, 0}, c);
+  EXPECT_EQ(nan.status, VelocityStatus::kInvalidInput);
+  EXPECT_EQ(nan.v, 0.0);
+  EXPECT_EQ(stage.compute(RobotState{50, 0, 0, 0, 0}, c).status, VelocityStatus::kInvalidInput);
+  c.waypoint = {std::nan(""), 0.0};
+  EXPECT_EQ(stage.compute(RobotState{}, c).status, VelocityStatus::kInvalidInput);
+  CriticContext empty;
+  EXPECT_EQ(stage.compute(RobotState{}, empty).status, VelocityStatus::kInvalidInput);
+  VelocityParams bad;
+  bad.min_v = 1.0;
+  EXPECT_THROW(VelocityStage{bad}, ParameterError);
+  EXPECT_STREQ(toString(VelocityStatus::kNoFeasibleSample), "no_feasible_sample");
+}
+
+TEST(TorchScriptPolicy, FixtureIsObeyedAmongFeasibleRows) {
+  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  auto policy = loadTorchScriptPolicy(fixture("policy_fixture.pt"), 144, 10);
+  DwaRlObservation o;
+  o.samples = 144;
+  o.frames = 10;
+  o.data = readValues(fixture("policy_fixture.golden_input.txt"));
+  ASSERT_EQ(o.data.size(), 144u * 10 * 4);
+  const std::vector<float> logits = readValues(fixture("policy_fixture.golden_output.txt"));
+  ASSERT_EQ(logits.size(), 144u);
+  std::vector<int> ranked(144);
+  std::iota(ranked.begin(), ranked.end(), 0);
+  std::sort(ranked.begin(), ranked.end(), [&](int a, int b) { return logits[a] > logits[b]; });
+  o.feasible.assign(144, 1);
+  EXPECT_EQ(policy->choose(o), ranked[0]);
+  o.feasible[ranked[0]] = 0;  // masked: the next best feasible row
+  EXPECT_EQ(policy->choose(o), ranked[1]);
+  o.feasible.assign(144, 0);
+  o.feasible[ranked[100]] = 1;
+  EXPECT_EQ(policy->choose(o), ranked[100]);
+}
+
+TEST(TorchScriptPolicy, BadFilesFailAtLoadNamingTheFile) {
+  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  try {
+    loadTorchScriptPolicy("/nonexistent/policy.pt", 144, 10);
+    FAIL() << "no error";
+  } catch (const ModelLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("'/nonexistent/policy.pt' does not exist"),
+              std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("(1, 144, 10, 4)"), std::string::npos);
+  }
+  // The attention fixture is TorchScript but has the wrong contract for a policy.
+  EXPECT_THROW(loadTorchScriptPolicy(fixture("attention_fixture.pt"), 144, 10), ModelLoadError);
+}
+
+}  // namespace
+}  // namespace terp_local_planner
