@@ -47,11 +47,12 @@ bool RobotState::isFinite() const {
          std::isfinite(omega);
 }
 
-CellMapping CellMapping::headingAligned(int n, double resolution) {
+CellMapping CellMapping::headingAligned(int n, double resolution, double x, double y, double yaw) {
+  const Eigen::Vector2d ahead(std::cos(yaw), std::sin(yaw)), left(-std::sin(yaw), std::cos(yaw));
   CellMapping m;
-  m.origin = Eigen::Vector2d(n / 2, n / 2) * resolution;
-  m.row_step = {-resolution, 0.0};
-  m.col_step = {0.0, -resolution};
+  m.origin = Eigen::Vector2d(x, y) + (n / 2) * resolution * (ahead + left);
+  m.row_step = -resolution * ahead;
+  m.col_step = -resolution * left;
   return m;
 }
 
@@ -63,11 +64,14 @@ CellMapping CellMapping::worldAligned(double origin_x, double origin_y, double r
   return m;
 }
 
-Cell CellMapping::cellOf(const Eigen::Vector2d& p) const {
+Eigen::Vector2d CellMapping::cellCoordinates(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d d = p - origin;
-  const double r = d.dot(row_step) / row_step.squaredNorm();
-  const double c = d.dot(col_step) / col_step.squaredNorm();
-  return {static_cast<int>(std::lround(r)), static_cast<int>(std::lround(c))};
+  return {d.dot(row_step) / row_step.squaredNorm(), d.dot(col_step) / col_step.squaredNorm()};
+}
+
+Cell CellMapping::cellOf(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d rc = cellCoordinates(p);
+  return {static_cast<int>(std::lround(rc.x())), static_cast<int>(std::lround(rc.y()))};
 }
 
 Eigen::Vector2d CellMapping::centreOf(const Cell& c) const {

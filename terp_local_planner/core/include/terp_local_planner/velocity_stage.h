@@ -73,10 +73,15 @@ struct CellMapping {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();
   Eigen::Vector2d row_step{-0.5, 0.0};
   Eigen::Vector2d col_step{0.0, -0.5};
-  /// TERP's heading-aligned n x n grid in the robot frame of the map (robot at the origin).
-  static CellMapping headingAligned(int n, double resolution);
+  /// TERP's heading-aligned n x n grid of a robot at (x, y, yaw) [m, m, rad]: cell (n/2, n/2) is
+  /// centred on the robot, rows decrease ahead, columns decrease to the left. With the default
+  /// pose the grid frame is the robot frame of the map.
+  static CellMapping headingAligned(int n, double resolution, double x = 0, double y = 0,
+                                    double yaw = 0);
   /// A world-aligned grid (costmap_2d): cell (r, c) at (ox + (c + .5) res, oy + (r + .5) res).
   static CellMapping worldAligned(double origin_x, double origin_y, double resolution);
+  /// Fractional (row, col) of point p [m].
+  Eigen::Vector2d cellCoordinates(const Eigen::Vector2d& p) const;
   /// The cell containing point p (rounded to the nearest centre); may lie outside the grid.
   Cell cellOf(const Eigen::Vector2d& p) const;
   Eigen::Vector2d centreOf(const Cell& c) const;

@@ -1,0 +1,102 @@
+// The TERP local planner: least-cost waypoint (Eq. 13-15) plus DWA-RL velocities, with
+// re-planning and goal handling. What the nav_core adapter and the standalone node drive.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "terp_local_planner/velocity_stage.h"
+#include "terp_local_planner/waypoint_selector.h"
+
+namespace terp_local_planner {
+
+struct LocalPlannerParams {
+  double goal_tolerance = 1.0;      ///< [m] goal reached within this distance (paper: 1 m)
+  double waypoint_tolerance = 0.5;  ///< [m] re-plan when this close to the waypoint (authors)
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"goal_tolerance", "m", 0.01, 100.0, "goal reached within this distance"},
+      s.goal_tolerance);
+    f(ParamField{"waypoint_tolerance", "m", 0.01, 100.0, "re-plan this close to the waypoint"},
+      s.waypoint_tolerance);
+  }
+  void validate() const { terp_costmap_layer::checkRanges(*this); }
+};
+
+/// Everything the planner needs; field names are unique across the three structs.
+struct PlannerParams {
+  LocalPlannerParams planner;
+  WaypointParams waypoint;
+  VelocityParams velocity;
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    LocalPlannerParams::forEachField(s.planner, f);
+    WaypointParams::forEachField(s.waypoint, f);
+    VelocityParams::forEachField(s.velocity, f);
+  }
+  void validate() const {
+    planner.validate();
+    waypoint.validate();
+    velocity.validate();
+  }
+};
+
+enum class PlannerStatus {
+  kMoving,            ///< a command towards the waypoint
+  kGoalReached,       ///< within goal_tolerance: stop
+  kNoGoal,            ///< setGoal() not called: stop
+  kNoSafeWaypoint,    ///< no reachable arc cell: stop
+  kNoFeasibleSample,  ///< every velocity sample is infeasible: stop
+  kInvalidInput,      ///< see message: stop
+};
+const char* toString(PlannerStatus status);
+
+struct PlannerOutput {
+  PlannerStatus status = PlannerStatus::kInvalidInput;
+  std::string message;
+  double v = 0, omega = 0;   ///< [m/s, rad/s]; (0, 0) unless kMoving
+  bool replanned = false;    ///< a new waypoint was chosen this cycle
+  WaypointResult waypoint;   ///< the last waypoint selection (cells of the map it was made on)
+  VelocityCommand velocity;  ///< this cycle's velocity stage (empty when stopped before it)
+};
+
+/// Call order: construct, setGoal(), then computeVelocity() once per control period with the
+/// newest cost-map. All positions are in one planar frame (odom), in which `map.mapping` places
+/// the cost-map. Not thread-safe.
+class LocalPlanner {
+ public:
+  /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
+  explicit LocalPlanner(const PlannerParams& params,
+                        std::unique_ptr<VelocityPolicy> policy = nullptr);
+
+  void setGoal(const Eigen::Vector2d& goal);
+  void clearGoal();
+  /// `map_version` changes whenever the cost-map does; a new version triggers re-planning.
+  /// `obstacles`: obstacle point frames, newest first. Never throws for bad data.
+  PlannerOutput computeVelocity(const CostMapView& map, long map_version, const RobotState& state,
+                                const std::vector<std::vector<Eigen::Vector2d>>& obstacles = {});
+  bool goalReached(const RobotState& state) const;
+  /// The current waypoint and least-cost path [m], if any.
+  const std::optional<Eigen::Vector2d>& waypoint() const { return waypoint_; }
+  const std::vector<Eigen::Vector2d>& path() const { return path_; }
+  const PlannerParams& params() const { return params_; }
+
+ private:
+  PlannerOutput stop(PlannerStatus status, const std::string& why);
+  void resetPlan();
+
+  PlannerParams params_;
+  VelocityStage stage_;
+  std::optional<Eigen::Vector2d> goal_;
+  std::optional<Eigen::Vector2d> waypoint_;
+  std::vector<Eigen::Vector2d> path_;
+  WaypointResult last_selection_;
+  long planned_version_ = 0;
+  bool planned_ = false;
+};
+
+}  // namespace terp_local_planner

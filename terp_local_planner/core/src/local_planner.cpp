@@ -1,0 +1,119 @@
+#include "terp_local_planner/local_planner.h"
+
+namespace terp_local_planner {
+
+const char* toString(PlannerStatus status) {
+  switch (status) {
+    case PlannerStatus::kMoving:
+      return "moving";
+    case PlannerStatus::kGoalReached:
+      return "goal_reached";
+    case PlannerStatus::kNoGoal:
+      return "no_goal";
+    case PlannerStatus::kNoSafeWaypoint:
+      return "no_safe_waypoint";
+    case PlannerStatus::kNoFeasibleSample:
+      return "no_feasible_sample";
+    case PlannerStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<VelocityPolicy> policy)
+    : params_(params), stage_(params.velocity, std::move(policy)) {
+  params_.validate();
+}
+
+void LocalPlanner::setGoal(const Eigen::Vector2d& goal) {
+  goal_ = goal;
+  resetPlan();
+}
+
+void LocalPlanner::clearGoal() {
+  goal_.reset();
+  resetPlan();
+}
+
+void LocalPlanner::resetPlan() {
+  waypoint_.reset();
+  path_.clear();
+  planned_ = false;
+}
+
+bool LocalPlanner::goalReached(const RobotState& state) const {
+  return goal_ &&
+         (Eigen::Vector2d(state.x, state.y) - *goal_).norm() <= params_.planner.goal_tolerance;
+}
+
+PlannerOutput LocalPlanner::stop(PlannerStatus status, const std::string& why) {
+  PlannerOutput out;
+  out.status = status;
+  out.message = why;
+  out.waypoint = last_selection_;
+  return out;
+}
+
+PlannerOutput LocalPlanner::computeVelocity(
+    const CostMapView& map, long map_version, const RobotState& state,
+    const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
+  if (!goal_) return stop(PlannerStatus::kNoGoal, "no goal set");
+  if (!state.isFinite() || !goal_->allFinite()) {
+    return stop(PlannerStatus::kInvalidInput, "the robot state or the goal is not finite");
+  }
+  if (goalReached(state)) return stop(PlannerStatus::kGoalReached, "");
+  if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0) {
+    return stop(PlannerStatus::kInvalidInput, "no cost-map");
+  }
+  const Eigen::Vector2d here(state.x, state.y);
+  const bool near_waypoint =
+      waypoint_ && (here - *waypoint_).norm() <= params_.planner.waypoint_tolerance;
+  bool replanned = false;
+  if (!planned_ || map_version != planned_version_ || near_waypoint) {
+    const Cell robot = map.mapping.cellOf(here);
+    last_selection_ = selectWaypoint(*map.cost, *map.lethal, map.mapping.row_step.norm(), robot,
+                                     map.mapping.cellCoordinates(*goal_), params_.waypoint);
+    planned_ = true;
+    planned_version_ = map_version;
+    replanned = true;
+    waypoint_.reset();
+    path_.clear();
+    if (!last_selection_.ok()) {
+      const bool invalid = last_selection_.status == WaypointStatus::kInvalidInput;
+      return stop(invalid ? PlannerStatus::kInvalidInput : PlannerStatus::kNoSafeWaypoint,
+                  last_selection_.message);
+    }
+    waypoint_ = map.mapping.centreOf(last_selection_.waypoint);
+    for (const Cell& c : last_selection_.path) path_.push_back(map.mapping.centreOf(c));
+    if (last_selection_.status == WaypointStatus::kGoal) waypoint_ = *goal_;
+  }
+  if (!waypoint_) return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
+
+  CriticContext context;
+  context.map = map;
+  context.path = path_;
+  context.waypoint = *waypoint_;
+  context.obstacles = obstacles;
+  context.robot_radius = params_.velocity.robot_radius;
+  PlannerOutput out;
+  out.replanned = replanned;
+  out.waypoint = last_selection_;
+  out.velocity = stage_.compute(state, context);
+  out.message = out.velocity.message;
+  switch (out.velocity.status) {
+    case VelocityStatus::kOk:
+      out.status = PlannerStatus::kMoving;
+      out.v = out.velocity.v;
+      out.omega = out.velocity.omega;
+      break;
+    case VelocityStatus::kNoFeasibleSample:
+      out.status = PlannerStatus::kNoFeasibleSample;
+      break;
+    case VelocityStatus::kInvalidInput:
+      out.status = PlannerStatus::kInvalidInput;
+      break;
+  }
+  return out;
+}
+
+}  // namespace terp_local_planner

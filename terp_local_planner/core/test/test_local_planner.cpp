@@ -1,0 +1,103 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "terp_local_planner/local_planner.h"
+
+namespace terp_local_planner {
+namespace {
+
+// A world-aligned 80 x 80 map of 0.5 m cells over x in [-10, 30), y in [-20, 20), with a lethal
+// disc of 3 m radius on the straight line from the start (0, 0) to the goal (20, 0).
+struct World {
+  Grid cost = Grid::Constant(80, 80, 10.f);
+  MaskGrid lethal = MaskGrid::Constant(80, 80, false);
+  CellMapping mapping = CellMapping::worldAligned(-10.0, -20.0, 0.5);
+  World() {
+    for (int r = 0; r < 80; ++r) {
+      for (int c = 0; c < 80; ++c) {
+        const Eigen::Vector2d p = mapping.centreOf({r, c});
+        const double d = (p - Eigen::Vector2d(10.0, 0.3)).norm();
+        if (d < 3.0) lethal(r, c) = true;
+        if (d < 5.0) cost(r, c) = 60.f;
+      }
+    }
+  }
+  CostMapView view() const { return {&cost, &lethal, mapping}; }
+};
+
+// Closed loop: command, then one control period (0.1 s) of the unicycle, for `steps` periods.
+struct Drive {
+  RobotState state;
+  int replans = 0;
+  PlannerOutput last;
+  bool entered_lethal = false;
+};
+
+Drive drive(LocalPlanner& planner, const World& world, int steps) {
+  Drive d;
+  VelocityParams one_period;
+  one_period.sim_time = one_period.sim_dt = 0.1;
+  for (int step = 0; step < steps; ++step) {
+    d.last = planner.computeVelocity(world.view(), 1, d.state);
+    if (d.last.status != PlannerStatus::kMoving) break;
+    d.replans += d.last.replanned;
+    const Trajectory t = rollout(d.state, d.last.v, d.last.omega, one_period);
+    d.state = {t.poses.back().x(), t.poses.back().y(), t.poses.back().z(), d.last.v, d.last.omega};
+    const Cell cell = world.mapping.cellOf({d.state.x, d.state.y});
+    d.entered_lethal |= world.lethal(cell.row, cell.col);
+  }
+  return d;
+}
+
+TEST(LocalPlanner, DrivesAroundALethalDiscToAGoalInsideTheMap) {
+  World world;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const Drive d = drive(planner, world, 1500);
+  EXPECT_EQ(d.last.status, PlannerStatus::kGoalReached) << d.last.message;
+  EXPECT_TRUE(planner.goalReached(d.state));
+  EXPECT_FALSE(d.entered_lethal);
+  EXPECT_EQ(d.last.waypoint.status, WaypointStatus::kGoal) << "planned to the goal directly";
+}
+
+TEST(LocalPlanner, FollowsSuccessiveArcWaypointsTowardsAFarGoal) {
+  World world;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({200.0, 0.0});  // far outside the map
+  const Drive d = drive(planner, world, 350);
+  EXPECT_EQ(d.last.status, PlannerStatus::kMoving) << d.last.message;
+  EXPECT_FALSE(d.entered_lethal);
+  EXPECT_GT(d.replans, 3) << "re-planned on reaching each waypoint";
+  EXPECT_GT(d.state.x, 13.0) << "past the lethal disc";
+  EXPECT_EQ(d.last.waypoint.status, WaypointStatus::kArc);
+}
+
+TEST(LocalPlanner, StatusesWithoutGoalAtTheGoalAndForANewMap) {
+  World world;
+  LocalPlanner planner{PlannerParams{}};
+  EXPECT_EQ(planner.computeVelocity(world.view(), 1, RobotState{}).status, PlannerStatus::kNoGoal);
+  planner.setGoal({0.5, 0.0});
+  const PlannerOutput at_goal = planner.computeVelocity(world.view(), 1, RobotState{});
+  EXPECT_EQ(at_goal.status, PlannerStatus::kGoalReached);
+  EXPECT_EQ(at_goal.v, 0.0);
+  planner.setGoal({20.0, 0.0});
+  EXPECT_TRUE(planner.computeVelocity(world.view(), 1, RobotState{}).replanned);
+  EXPECT_FALSE(planner.computeVelocity(world.view(), 1, RobotState{}).replanned);
+  EXPECT_TRUE(planner.computeVelocity(world.view(), 2, RobotState{}).replanned) << "new map";
+  ASSERT_TRUE(planner.waypoint().has_value());
+  EXPECT_FALSE(planner.path().empty());
+  RobotState nan;
+  nan.x = std::nan("");
+  EXPECT_EQ(planner.computeVelocity(world.view(), 2, nan).status, PlannerStatus::kInvalidInput);
+  EXPECT_EQ(planner.computeVelocity(world.view(), 3, RobotState{60, 0, 0, 0, 0}).status,
+            PlannerStatus::kInvalidInput);
+  world.lethal.setConstant(true);
+  const PlannerOutput blocked = planner.computeVelocity(world.view(), 4, RobotState{});
+  EXPECT_EQ(blocked.status, PlannerStatus::kNoSafeWaypoint);
+  EXPECT_EQ(blocked.v, 0.0);
+  EXPECT_EQ(blocked.omega, 0.0);
+}
+
+}  // namespace
+}  // namespace terp_local_planner
