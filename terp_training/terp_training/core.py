@@ -7,44 +7,57 @@ index decreasing to the robot's left.
 """
 
 from terp_training._terp_core import (
+    CellMapping,
+    LocalPlanner,
     ModelLoadError,
     ParameterError,
     TerrainCostmap,
     TerrainFrame,
+    VelocityStage,
     compute_cost_map,
+    dynamic_window_samples,
     elevation_gradient,
     grid_dijkstra,
     heading_gradient_vector,
     nearest_neighbour_fill,
     normalized_elevation,
     param_fields,
+    planner_param_fields,
     resample_to_world,
     select_waypoint,
     simulate_scan,
     torchscript_supported,
-    waypoint_param_fields,
 )
 
 __all__ = [
+    "CellMapping",
+    "LocalPlanner",
     "ModelLoadError",
     "ParameterError",
     "TerrainCostmap",
     "TerrainFrame",
+    "VelocityStage",
     "compute_cost_map",
+    "dynamic_window_samples",
     "elevation_gradient",
     "grid_dijkstra",
     "heading_gradient_vector",
     "nearest_neighbour_fill",
     "normalized_elevation",
     "param_fields",
+    "planner_param_fields",
     "resample_to_world",
     "select_waypoint",
     "simulate_scan",
     "torchscript_supported",
-    "waypoint_param_fields",
 ]
 
 
 def default_params() -> dict[str, object]:
     """Every cost-map parameter with its default value."""
     return {field["name"]: field["default"] for field in param_fields()}
+
+
+def default_planner_params() -> dict[str, object]:
+    """Every local-planner parameter (planner, waypoint, velocity) with its default value."""
+    return {field["name"]: field["default"] for field in planner_param_fields()}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -66,7 +67,12 @@ def test_waypoint_is_on_the_arc_and_its_path_is_least_cost():
     assert tuple(path[0]) == (20, 20) and tuple(path[-1]) == result["waypoint"]
     assert (np.abs(np.diff(path, axis=0)) <= 1).all()
     assert not lethal[path[:, 0], path[:, 1]].any()
-    full = scipy_grid_dijkstra(cost, lethal, (20, 20), 0.5, 1.0)
+    # Paths keep inflation_radius (0.55 m, i.e. one 0.5 m cell) from lethal cells.
+    reach = int(np.floor(core.default_planner_params()["inflation_radius"] / 0.5))
+    i, j = np.mgrid[-reach : reach + 1, -reach : reach + 1]
+    blocked = ndimage.binary_dilation(lethal, structure=i**2 + j**2 <= reach**2)
+    assert not blocked[path[1:, 0], path[1:, 1]].any()
+    full = scipy_grid_dijkstra(cost, blocked, (20, 20), 0.5, 1.0)
     candidates = result["candidates"]
     best = full[candidates[:, 0], candidates[:, 1]].min()
     assert result["path_cost"] == pytest.approx(best, rel=1e-9)
@@ -88,5 +94,5 @@ def test_statuses_and_input_errors():
         core.select_waypoint(flat, flat, 0.5, (20, 20), (0.0, 0.0))
     with pytest.raises(core.ParameterError, match="unknown parameter 'gama_explore'"):
         core.select_waypoint(flat, free, 0.5, (20, 20), (0.0, 0.0), {"gama_explore": 60.0})
-    fields = {f["name"]: f for f in core.waypoint_param_fields()}
+    fields = {f["name"]: f for f in core.planner_param_fields()}
     assert fields["gamma_explore"]["unit"] == "deg" and fields["gamma_explore"]["default"] == 90.0

@@ -145,11 +145,25 @@ double PathDistanceCritic::score(const Trajectory& t, const CriticContext& c) co
 
 double TerrainCostCritic::score(const Trajectory& t, const CriticContext& c) const {
   if (t.poses.empty()) return 0.0;
+  // Cell offsets of the robot's footprint, a disc of robot_radius around each pose.
+  const double res = c.map.mapping.row_step.norm();
+  const int reach = static_cast<int>(std::ceil(c.robot_radius / res));
+  std::vector<Eigen::Vector2d> footprint;
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = -reach; j <= reach; ++j) {
+      const Eigen::Vector2d d = i * c.map.mapping.row_step + j * c.map.mapping.col_step;
+      if (d.norm() <= c.robot_radius) footprint.push_back(d);
+    }
+  }
   double sum = 0;
   for (const auto& pose : t.poses) {
-    const Cell cell = c.map.mapping.cellOf(pose.head<2>());
-    if (!c.map.contains(cell) || (*c.map.lethal)(cell.row, cell.col)) return -1.0;
-    sum += (*c.map.cost)(cell.row, cell.col) / 100.0;
+    const Cell centre = c.map.mapping.cellOf(pose.head<2>());
+    if (!c.map.contains(centre)) return -1.0;
+    for (const Eigen::Vector2d& d : footprint) {
+      const Cell cell = c.map.mapping.cellOf(pose.head<2>() + d);
+      if (c.map.contains(cell) && (*c.map.lethal)(cell.row, cell.col)) return -1.0;
+    }
+    sum += (*c.map.cost)(centre.row, centre.col) / 100.0;
   }
   return sum / static_cast<double>(t.poses.size());
 }

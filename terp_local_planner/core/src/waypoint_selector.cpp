@@ -72,6 +72,24 @@ const char* toString(WaypointStatus status) {
   return "unknown";
 }
 
+MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution) {
+  const int reach = static_cast<int>(std::floor(radius / resolution));
+  if (reach <= 0) return lethal;
+  const int rows = static_cast<int>(lethal.rows()), cols = static_cast<int>(lethal.cols());
+  MaskGrid out = lethal;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!lethal(r, c)) continue;
+      for (int i = std::max(0, r - reach); i <= std::min(rows - 1, r + reach); ++i) {
+        for (int j = std::max(0, c - reach); j <= std::min(cols - 1, c + reach); ++j) {
+          if ((i - r) * (i - r) + (j - c) * (j - c) <= reach * reach) out(i, j) = true;
+        }
+      }
+    }
+  }
+  return out;
+}
+
 double explorationRadius(double mean_cost, double sensing_radius, const WaypointParams& params) {
   const double upper = std::min(params.max_radius, sensing_radius);
   const double r = mean_cost > 0 ? params.k1 + params.k2 / mean_cost : upper;
@@ -139,7 +157,8 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   // once its target(s) are settled; when nothing is reachable it is exhaustive, and A1 / A2 are
   // read off the same result.
   const std::vector<Cell> targets = goal_inside ? std::vector<Cell>{goal_cell} : a1;
-  const DijkstraResult d = gridDijkstra(cost, lethal, robot, resolution, params.distance_weight,
+  const MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
+  const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
                                         targets, params.tie_tolerance);
   const auto finish = [&](WaypointStatus status, const Cell& cell) {
     result.status = status;

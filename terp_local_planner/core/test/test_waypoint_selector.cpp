@@ -124,13 +124,13 @@ TEST(ArcCells, LieOnTheCircleWithinTheAngle) {
 TEST(WaypointSelector, WallWithOneGapIsPassedThroughTheGap) {
   const Grid cost = Grid::Zero(kN, kN);
   MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
-  lethal.row(15).setConstant(true);  // a wall 5 cells ahead ...
-  lethal(15, 27) = false;            // ... with one gap, 7 cells to the right
+  lethal.row(15).setConstant(true);                          // a wall 5 cells ahead ...
+  lethal(15, 26) = lethal(15, 27) = lethal(15, 28) = false;  // ... with a 1.5 m gap on the right
   const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
   ASSERT_EQ(w.status, WaypointStatus::kArc) << w.message;
   expectConnected(w.path, lethal);
   EXPECT_NE(std::find(w.path.begin(), w.path.end(), Cell{15, 27}), w.path.end())
-      << "the least-cost path crosses the wall at its gap";
+      << "the least-cost path crosses the wall in the middle of its gap (inflation 0.55 m)";
   EXPECT_LT(w.waypoint.row, 15) << "the waypoint lies beyond the wall";
   EXPECT_GT(w.waypoint.col, kRobot.col) << "on the side of the gap";
   EXPECT_NEAR(std::hypot(w.waypoint.row - 20, w.waypoint.col - 20), 9.0, 0.5 + 1e-9);
@@ -187,6 +187,22 @@ TEST(WaypointSelector, BlockedArcFallsBackToTheWidenedArcOnly) {
   EXPECT_LE(angle, 90.0);
   expectConnected(w.path, lethal);
   for (const Cell& c : w.candidates) EXPECT_GT(std::abs(angleFromAhead(c)), 45.0);
+}
+
+TEST(WaypointSelector, InflationClosesGapsNarrowerThanTheRobot) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  lethal.row(15).setConstant(true);
+  lethal(15, 27) = false;  // a 0.5 m gap: too narrow for a 0.55 m inflation radius
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  EXPECT_NE(w.status, WaypointStatus::kArc) << "nothing beyond the wall is reachable";
+  const MaskGrid grown = inflateLethal(lethal, 0.55, kRes);
+  EXPECT_TRUE(grown(15, 27) && grown(14, 20) && grown(16, 0));
+  EXPECT_FALSE(grown(13, 20));
+  WaypointParams thin = fixedRadius(4.5);
+  thin.inflation_radius = 0.0;
+  EXPECT_EQ(selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), thin).status,
+            WaypointStatus::kArc);
 }
 
 TEST(WaypointSelector, EnclosedRobotHasNoSafeWaypoint) {

@@ -20,6 +20,7 @@ struct WaypointParams {
   double max_radius = 4.5;       ///< [m] clamp of r_explore; also < r_sense (the map's reach)
   double distance_weight = 1.0;  ///< [cost/m] added to every edge: keeps paths short on flat ground
   double tie_tolerance = 1e-6;   ///< [cost x m] candidates this close to the minimum tie (Eq. 14)
+  double inflation_radius = 0.55;  ///< [m] paths keep this clearance from lethal cells
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -33,6 +34,8 @@ struct WaypointParams {
       s.distance_weight);
     f(ParamField{"tie_tolerance", "", 0.0, kUnbounded, "cost difference that counts as a tie"},
       s.tie_tolerance);
+    f(ParamField{"inflation_radius", "m", 0.0, 10.0, "clearance of paths from lethal cells"},
+      s.inflation_radius);
   }
   void validate() const;
 };

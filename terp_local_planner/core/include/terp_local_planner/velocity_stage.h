@@ -150,8 +150,8 @@ class PathDistanceCritic : public TrajectoryCritic {
   double score(const Trajectory& t, const CriticContext& c) const override;
 };
 
-/// Mean cost-map value (C / 100) over the rollout; infeasible if a pose lies in a lethal cell or
-/// outside the map.
+/// Mean cost-map value (C / 100) under the rollout's poses; infeasible if the robot's footprint
+/// (a disc of robot_radius) at any pose covers a lethal cell, or a pose leaves the map.
 class TerrainCostCritic : public TrajectoryCritic {
  public:
   using TrajectoryCritic::TrajectoryCritic;

@@ -49,7 +49,12 @@ double explorationRadius(double mean_cost, double sensing_radius, const Waypoint
 std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::Vector2d& goal,
                            double radius, double resolution, double min_angle, double max_angle);
 
-/// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells,
+/// Lethal cells grown by `radius` [m]: every cell whose centre lies within radius of a lethal
+/// cell's centre.
+MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution);
+
+/// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells
+/// (grown by inflation_radius, so paths keep the robot's footprint clear of them),
 /// `robot` the robot's cell, `goal` the goal in (fractional) cell coordinates. Never throws for
 /// bad data: it returns kInvalidInput with a message (the caller stops the robot).
 WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double resolution,

@@ -1,0 +1,153 @@
+"""The DWA-RL velocity stage and the local planner through the bindings, with property tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from terp_training import core
+from terp_training.gridio import load_grid
+
+N = 40
+RES = 0.5
+DEFAULTS = core.default_planner_params()
+V_MAX, W_MAX = DEFAULTS["max_v"], DEFAULTS["max_omega"]
+DV = DEFAULTS["acc_v"] * DEFAULTS["control_period"]
+DW = DEFAULTS["acc_omega"] * DEFAULTS["control_period"]
+
+
+def random_map(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    cost = rng.uniform(0, 80, size=(N, N)).astype(np.float32)
+    lethal = np.zeros((N, N), bool)
+    for _ in range(int(rng.integers(0, 6))):
+        r, c = rng.integers(0, N, size=2)
+        radius = rng.uniform(1, 6)
+        rows, cols = np.ogrid[:N, :N]
+        lethal |= (rows - r) ** 2 + (cols - c) ** 2 < radius**2
+    lethal[N // 2 - 1 : N // 2 + 2, N // 2 - 1 : N // 2 + 2] = False  # the robot's own cells
+    return cost, lethal
+
+
+@settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    v=st.floats(0.0, V_MAX),
+    omega=st.floats(-W_MAX, W_MAX),
+    yaw=st.floats(-np.pi, np.pi),
+    obstacles=st.integers(0, 3),
+)
+def test_commands_stay_in_the_window_and_out_of_lethal_cells(seed, v, omega, yaw, obstacles):
+    rng = np.random.default_rng(seed)
+    cost, lethal = random_map(rng)
+    mapping = core.CellMapping.heading_aligned(N, RES, 0.0, 0.0, yaw)
+    frames = [rng.uniform(-6, 6, size=(int(rng.integers(1, 30)), 2)) for _ in range(obstacles)]
+    waypoint = rng.uniform(-5, 5, size=2)
+    cmd = STAGE.compute((0.0, 0.0, yaw, v, omega), cost, lethal, mapping, waypoint, None, frames)
+    assert np.isfinite(cmd["v"]) and np.isfinite(cmd["omega"])
+    assert np.isfinite(cmd["observation"]).all()
+    if cmd["status"] != "ok":
+        assert cmd["status"] == "no_feasible_sample" and (cmd["v"], cmd["omega"]) == (0.0, 0.0)
+        assert not cmd["feasible"].any()
+        return
+    assert max(0.0, v - DV) - 1e-12 <= cmd["v"] <= min(V_MAX, v + DV) + 1e-12
+    assert max(-W_MAX, omega - DW) - 1e-12 <= cmd["omega"] <= min(W_MAX, omega + DW) + 1e-12
+    for x, y, _ in cmd["trajectories"][cmd["sample"]]:
+        r, c = mapping.cell_of((x, y))
+        assert 0 <= r < N and 0 <= c < N and not lethal[r, c], "the rollout enters lethal terrain"
+    if frames:
+        poses = cmd["trajectories"][cmd["sample"]][:, :2]
+        gaps = np.linalg.norm(poses[:, None, :] - frames[0][None, :, :], axis=2)
+        assert gaps.min() >= DEFAULTS["robot_radius"], "the rollout hits the newest obstacles"
+
+
+STAGE = core.VelocityStage()
+
+
+def test_observation_is_sorted_normalised_and_classic_takes_the_first_feasible_row():
+    rng = np.random.default_rng(4)
+    cost, lethal = random_map(rng)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    frames = [rng.uniform(-4, 4, size=(20, 2)) for _ in range(10)]
+    cmd = STAGE.compute((0.0, 0.0, 0.0, 0.3, 0.0), cost, lethal, mapping, (5.0, 1.0), None, frames)
+    obs = cmd["observation"]
+    assert obs.shape == (144, 10, 4) and obs.dtype == np.float32
+    assert np.all(np.diff(cmd["total"]) >= 0), "rows sorted by the newest frame's total cost"
+    assert obs[:, :, 2].max() == pytest.approx(1.0) and obs[:, :, 3].max() == pytest.approx(1.0)
+    samples = core.dynamic_window_samples(0.3, 0.0)
+    np.testing.assert_allclose(obs[:, 0, :2], samples[cmd["order"]], atol=1e-6)
+    first_feasible = int(np.argmax(cmd["feasible"]))
+    assert cmd["sample"] == cmd["order"][first_feasible]
+
+
+def test_torchscript_policy_is_obeyed_through_the_bindings(fixtures):
+    logits_of = load_grid(fixtures / "policy_fixture.golden_output.txt")
+    assert logits_of.shape == (144,)
+    stage = core.VelocityStage(policy=fixtures / "policy_fixture.pt")
+    assert "policy_fixture.pt" in stage.policy_description
+    cost = np.zeros((N, N), np.float32)
+    lethal = np.zeros((N, N), bool)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    cmd = stage.compute((0.0, 0.0, 0.0, 0.3, 0.0), cost, lethal, mapping, (5.0, 0.0))
+    assert cmd["status"] == "ok"
+    # The policy's own choice on this observation, recomputed in Python from the file.
+    from terp_training.export import load_torchscript
+
+    module = load_torchscript(fixtures / "policy_fixture.pt")
+    import torch
+
+    with torch.inference_mode():
+        logits = module(torch.from_numpy(cmd["observation"])[None])[0].numpy()
+    row = int(np.argmax(np.where(cmd["feasible"], logits, -np.inf)))
+    assert cmd["sample"] == cmd["order"][row]
+    with pytest.raises(
+        core.ModelLoadError, match=r"missing\.pt' does not exist.*\(1, 144, 10, 4\)"
+    ):
+        core.VelocityStage(policy=fixtures / "missing.pt")
+
+
+def test_local_planner_reaches_a_goal_around_a_lethal_disc():
+    cost = np.full((80, 80), 10.0, np.float32)
+    rows, cols = np.ogrid[:80, :80]
+    mapping = core.CellMapping.world_aligned(-10.0, -20.0, RES)
+    # world (x, y) of cell (r, c): (-10 + (c + .5) RES, -20 + (r + .5) RES)
+    x, y = -10 + (cols + 0.5) * RES, -20 + (rows + 0.5) * RES
+    lethal = np.hypot(x - 10.0, y - 0.3) < 3.0
+    planner = core.LocalPlanner()
+    planner.set_goal((20.0, 0.0))
+    state = np.zeros(5)
+    for _ in range(1500):
+        out = planner.compute_velocity(cost, lethal, mapping, 1, tuple(state))
+        if out["status"] == "goal_reached":
+            break
+        assert out["status"] == "moving", out["message"]
+        v, w = out["v"], out["omega"]
+        state[2] += w * 0.1
+        state[0] += v * 0.1 * np.cos(state[2])
+        state[1] += v * 0.1 * np.sin(state[2])
+        state[3:] = v, w
+        r, c = mapping.cell_of((state[0], state[1]))
+        assert not lethal[r, c]
+    assert out["status"] == "goal_reached"
+    assert planner.goal_reached(tuple(state))
+
+
+def test_bad_inputs_stop_with_a_status_or_raise_clearly():
+    cost = np.zeros((N, N), np.float32)
+    lethal = np.zeros((N, N), bool)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    nan = STAGE.compute((np.nan, 0, 0, 0, 0), cost, lethal, mapping, (1.0, 0.0))
+    assert nan["status"] == "invalid_input" and (nan["v"], nan["omega"]) == (0.0, 0.0)
+    outside = STAGE.compute((50.0, 0, 0, 0, 0), cost, lethal, mapping, (1.0, 0.0))
+    assert outside["status"] == "invalid_input" and "outside" in outside["message"]
+    with pytest.raises(ValueError, match=r"state must be \(x, y, yaw, v, omega\)"):
+        STAGE.compute((0.0, 0.0), cost, lethal, mapping, (1.0, 0.0))
+    with pytest.raises(ValueError, match=r"obstacle frame must have shape \(N, 2\)"):
+        STAGE.compute((0, 0, 0, 0, 0), cost, lethal, mapping, (1.0, 0.0), None, [np.zeros((3, 3))])
+    with pytest.raises(core.ParameterError, match="unknown parameter 'max_vel'"):
+        core.VelocityStage({"max_vel": 1.0})
+    planner = core.LocalPlanner()
+    assert (
+        planner.compute_velocity(cost, lethal, mapping, 0, (0, 0, 0, 0, 0))["status"] == "no_goal"
+    )
