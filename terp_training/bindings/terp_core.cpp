@@ -523,9 +523,9 @@ PYBIND11_MODULE(_terp_core, m) {
             c.map = arrays.view(mapping);
             c.waypoint = toVec2(waypoint, "waypoint");
             if (!path.is_none()) c.path = toPoints2d(path, "path");
-            c.obstacles = toFrames(obstacles);
-            c.robot_radius = self.params().robot_radius;
             const tlp::RobotState s = toState(state);
+            c.obstacles = tlp::makeObstacleFrames(toFrames(obstacles), {s.x, s.y});
+            c.robot_radius = self.params().robot_radius;
             tlp::VelocityCommand cmd;
             {
               py::gil_scoped_release release;

@@ -1,9 +1,11 @@
-"""Benchmark (not a test): least-cost waypoint selection, TERP's C++ core vs skimage.graph.MCP.
+"""Benchmark (not a test): the local planner core's cycle, and waypoint selection vs skimage MCP.
 
 Both solve the same problem on the same cost-maps, side by side in one run: the least-cost path
 from the robot's cell to the cheapest cell of the exploration arc. MCP (what the authors' code
 uses) gets the arc cells as its ends and, like our search, stops at the first end it reaches.
-Our time includes the adaptive radius, the arc and the binding's array conversions. Prints JSON.
+Our time includes the adaptive radius, the arc and the binding's array conversions. Also timed:
+one velocity-stage cycle (144 samples, 10 obstacle frames of 50 points) and one whole planner
+cycle (waypoint selection forced by a new map every call, plus the velocity stage). Prints JSON.
 
     python -m terp_training.bench_planner [--repeats 50] [--maps 10] [--out out/bench_planner.json]
 """
@@ -21,6 +23,7 @@ from skimage.graph import MCP_Geometric
 from terp_training import core
 
 RESOLUTION = 0.5  # m/cell
+STAGE = core.VelocityStage()
 
 
 def cost_map(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +53,7 @@ def timings_ms(fn, repeats: int) -> list[float]:
 def run(repeats: int, maps: int) -> dict[str, object]:
     results = []
     for n in (40, 80, 160):
-        terp, mcp_times, statuses = [], [], []
+        terp, mcp_times, statuses, stage_times, cycle_times = [], [], [], [], []
         for seed in range(maps):
             cost, lethal = cost_map(n, seed=1000 * n + seed)
             robot = (n // 2, n // 2)
@@ -70,6 +73,26 @@ def run(repeats: int, maps: int) -> dict[str, object]:
 
             terp += timings_ms(with_terp, repeats)
             mcp_times += timings_ms(with_mcp, repeats)
+
+            rng = np.random.default_rng(seed)
+            frames = [rng.uniform(-8, 8, size=(50, 2)) for _ in range(10)]
+            mapping = core.CellMapping.heading_aligned(n, RESOLUTION)
+            state = (0.0, 0.0, 0.0, 0.4, 0.0)
+            waypoint = mapping.centre_of(*ours["waypoint"])
+            path = np.array([mapping.centre_of(r, c) for r, c in ours["path"]])
+
+            def stage_cycle(cost=cost, lethal=lethal, mapping=mapping, wp=waypoint, path=path):
+                return STAGE.compute(state, cost, lethal, mapping, wp, path, frames)
+
+            planner = core.LocalPlanner()
+            planner.set_goal(mapping.centre_of(-1000, n // 2 + 300))
+            version = iter(range(10**9))
+
+            def planner_cycle(cost=cost, lethal=lethal, mapping=mapping, planner=planner):
+                return planner.compute_velocity(cost, lethal, mapping, next(version), state, frames)
+
+            stage_times += timings_ms(stage_cycle, repeats)
+            cycle_times += timings_ms(planner_cycle, repeats)
         terp_ms, mcp_ms = float(np.median(terp)), float(np.median(mcp_times))
         results.append(
             {
@@ -79,6 +102,8 @@ def run(repeats: int, maps: int) -> dict[str, object]:
                 "terp_waypoint_ms": round(terp_ms, 4),
                 "skimage_mcp_ms": round(mcp_ms, 4),
                 "mcp_over_terp": round(mcp_ms / terp_ms, 2),
+                "velocity_stage_ms": round(float(np.median(stage_times)), 4),
+                "planner_cycle_ms": round(float(np.median(cycle_times)), 4),
             }
         )
     return {"repeats_per_map": repeats, "results": results}

@@ -93,7 +93,7 @@ PlannerOutput LocalPlanner::computeVelocity(
   context.map = map;
   context.path = path_;
   context.waypoint = *waypoint_;
-  context.obstacles = obstacles;
+  context.obstacles = makeObstacleFrames(obstacles, here);
   context.robot_radius = params_.velocity.robot_radius;
   PlannerOutput out;
   out.replanned = replanned;

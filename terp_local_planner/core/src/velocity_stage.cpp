@@ -118,12 +118,40 @@ Trajectory rollout(const RobotState& s, double v, double omega, const VelocityPa
   return t;
 }
 
-double clearance(const Trajectory& t, const std::vector<Eigen::Vector2d>& points) {
-  double best = kInf;
-  for (const auto& pose : t.poses) {
-    for (const auto& q : points) best = std::min(best, (pose.head<2>() - q).squaredNorm());
+ObstacleFrame::ObstacleFrame(const std::vector<Eigen::Vector2d>& points,
+                             const Eigen::Vector2d& centre)
+    : centre_(centre) {
+  std::vector<std::pair<double, Eigen::Vector2d>> sorted;
+  sorted.reserve(points.size());
+  for (const auto& p : points) sorted.emplace_back((p - centre).norm(), p);
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [d, p] : sorted) {
+    distance_.push_back(d);
+    points_.push_back(p);
   }
-  return std::sqrt(best);
+}
+
+double ObstacleFrame::clearance(const Trajectory& t) const {
+  double reach = 0;  // every pose lies within `reach` of the centre
+  for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - centre_).norm());
+  double best2 = kInf;
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const double lower = distance_[i] - reach;  // no pose is closer to point i than this
+    if (lower > 0 && lower * lower >= best2) break;
+    for (const auto& pose : t.poses) {
+      best2 = std::min(best2, (pose.head<2>() - points_[i]).squaredNorm());
+    }
+  }
+  return std::sqrt(best2);
+}
+
+std::vector<ObstacleFrame> makeObstacleFrames(
+    const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre) {
+  std::vector<ObstacleFrame> out;
+  out.reserve(frames.size());
+  for (const auto& f : frames) out.emplace_back(f, centre);
+  return out;
 }
 
 double GoalDistanceCritic::score(const Trajectory& t, const CriticContext& c) const {
@@ -170,7 +198,7 @@ double TerrainCostCritic::score(const Trajectory& t, const CriticContext& c) con
 
 double ObstacleCritic::score(const Trajectory& t, const CriticContext& c) const {
   if (c.obstacles.empty()) return 0.0;
-  const double clear = clearance(t, c.obstacles.front());
+  const double clear = c.obstacles.front().clearance(t);
   return clear < c.robot_radius ? -1.0 : obstacleCost(clear, c.robot_radius);
 }
 
@@ -237,7 +265,7 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
                    terrain_.scale() * (terrain >= 0 ? terrain : 1.0);
     for (int j = 0; j < frames; ++j) {
       obstacle(i, j) = j < static_cast<int>(context.obstacles.size())
-                           ? obstacleCost(clearance(t, context.obstacles[j]), context.robot_radius)
+                           ? obstacleCost(context.obstacles[j].clearance(t), context.robot_radius)
                            : 0.0;
     }
     total[i] = goal_cost[i] + obstacle_.scale() * obstacle(i, 0);

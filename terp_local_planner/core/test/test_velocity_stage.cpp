@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
+#include <random>
 #include <sstream>
 
 #include "terp_costmap_layer/attention_model.h"
@@ -97,11 +99,31 @@ TEST(Critics, EachScoresOneThing) {
   Trajectory outside;
   outside.poses = {{30.0, 0.0, 0.0}};
   EXPECT_LT(TerrainCostCritic(1.0).score(outside, c), 0.0) << "leaving the map is infeasible";
-  c.obstacles = {{{2.0, 0.5}}};
+  c.obstacles = makeObstacleFrames({{{2.0, 0.5}}}, {0.0, 0.0});
   c.robot_radius = 0.3;
   EXPECT_DOUBLE_EQ(ObstacleCritic(1.0).score(t, c), 2.0);  // 1 / 0.5 m
   c.robot_radius = 0.6;
   EXPECT_LT(ObstacleCritic(1.0).score(t, c), 0.0) << "closer than the radius collides";
+}
+
+TEST(ObstacleFrame, EarlyStoppingClearanceIsExact) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-8.0, 8.0);
+  std::vector<Eigen::Vector2d> points(200);
+  for (auto& p : points) p = {u(rng), u(rng)};
+  VelocityParams vp;
+  for (const Eigen::Vector2d centre : {Eigen::Vector2d(0, 0), Eigen::Vector2d(5, -3)}) {
+    const ObstacleFrame frame(points, centre);
+    for (double w = -0.4; w <= 0.4; w += 0.2) {
+      const Trajectory t = rollout(RobotState{0.5, 0.2, 0.3, 0, 0}, 0.6, w, vp);
+      double brute = std::numeric_limits<double>::infinity();
+      for (const auto& q : points) {
+        for (const auto& pose : t.poses) brute = std::min(brute, (pose.head<2>() - q).norm());
+      }
+      EXPECT_DOUBLE_EQ(frame.clearance(t), brute);
+    }
+  }
+  EXPECT_TRUE(std::isinf(ObstacleFrame({}, {0, 0}).clearance(rollout(RobotState{}, 0.5, 0, vp))));
 }
 
 TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
@@ -109,7 +131,7 @@ TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
   CriticContext c = scene.context();
   c.waypoint = {10.0, 0.0};
   c.robot_radius = 0.1;
-  c.obstacles = {{{1.0, 1.0}}, {{1.0, -1.0}}};  // newest first
+  c.obstacles = makeObstacleFrames({{{1.0, 1.0}}, {{1.0, -1.0}}}, {0.0, 0.0});  // newest first
   VelocityParams p;
   p.v_samples = p.omega_samples = 2;
   p.obstacle_frames = 2;

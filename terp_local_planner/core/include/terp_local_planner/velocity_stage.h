@@ -111,13 +111,33 @@ std::vector<std::pair<double, double>> dynamicWindowSamples(double v, double ome
 /// Unicycle rollout of a constant (v, omega) from `state` for sim_time at sim_dt.
 Trajectory rollout(const RobotState& state, double v, double omega, const VelocityParams& params);
 
+/// One frame of obstacle points [m], sorted by distance to a centre (normally the robot) so that
+/// clearance() can stop early; the result is exact whatever the centre.
+class ObstacleFrame {
+ public:
+  ObstacleFrame() = default;
+  ObstacleFrame(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& centre);
+  /// Smallest distance [m] between the trajectory's poses and the points (+inf if none).
+  double clearance(const Trajectory& t) const;
+  std::size_t size() const { return points_.size(); }
+
+ private:
+  Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> points_;  ///< ascending distance to centre_
+  std::vector<double> distance_;
+};
+
+/// Frames of raw points, newest first, sorted around `centre`.
+std::vector<ObstacleFrame> makeObstacleFrames(
+    const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre);
+
 /// What a critic sees besides the trajectory (core types only, so tests need no node).
 struct CriticContext {
   CostMapView map;
   std::vector<Eigen::Vector2d> path;  ///< the least-cost path to the waypoint, [m]
   Eigen::Vector2d waypoint = Eigen::Vector2d::Zero();
-  /// Obstacle frames, newest first, each a list of points [m] in the grid frame.
-  std::vector<std::vector<Eigen::Vector2d>> obstacles;
+  /// Obstacle frames, newest first, points [m] in the grid frame (see makeObstacleFrames()).
+  std::vector<ObstacleFrame> obstacles;
   double robot_radius = 0.55;
 };
 
@@ -167,9 +187,6 @@ class ObstacleCritic : public TrajectoryCritic {
   std::string name() const override { return "obstacle"; }
   double score(const Trajectory& t, const CriticContext& c) const override;
 };
-
-/// Smallest distance [m] between the rollout's poses and a set of points (+inf if none).
-double clearance(const Trajectory& t, const std::vector<Eigen::Vector2d>& points);
 
 /// The DWA-RL observation (Patel et al. 2021), built once here for the planner and the
 /// training env: for each sample i and obstacle frame j (newest first), the 4 values
