@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from functools import partial
+from itertools import count
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +26,7 @@ from terp_training import core
 
 RESOLUTION = 0.5  # m/cell
 STAGE = core.VelocityStage()
+STATE = (0.0, 0.0, 0.0, 0.4, 0.0)  # x, y, yaw [m, m, rad], v, omega [m/s, rad/s]
 
 
 def cost_map(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -77,19 +80,24 @@ def run(repeats: int, maps: int) -> dict[str, object]:
             rng = np.random.default_rng(seed)
             frames = [rng.uniform(-8, 8, size=(50, 2)) for _ in range(10)]
             mapping = core.CellMapping.heading_aligned(n, RESOLUTION)
-            state = (0.0, 0.0, 0.0, 0.4, 0.0)
             waypoint = mapping.centre_of(*ours["waypoint"])
             path = np.array([mapping.centre_of(r, c) for r, c in ours["path"]])
 
-            def stage_cycle(cost=cost, lethal=lethal, mapping=mapping, wp=waypoint, path=path):
-                return STAGE.compute(state, cost, lethal, mapping, wp, path, frames)
-
+            stage_cycle = partial(
+                STAGE.compute, STATE, cost, lethal, mapping, waypoint, path, frames
+            )
             planner = core.LocalPlanner()
             planner.set_goal(mapping.centre_of(-1000, n // 2 + 300))
-            version = iter(range(10**9))
 
-            def planner_cycle(cost=cost, lethal=lethal, mapping=mapping, planner=planner):
-                return planner.compute_velocity(cost, lethal, mapping, next(version), state, frames)
+            # A new map version every call, so the waypoint is re-planned each cycle.
+            versions = count()
+            planner_cycle = partial(
+                lambda p, m, f, v: p.compute_velocity(*m, next(v), STATE, f),
+                planner,
+                (cost, lethal, mapping),
+                frames,
+                versions,
+            )
 
             stage_times += timings_ms(stage_cycle, repeats)
             cycle_times += timings_ms(planner_cycle, repeats)
