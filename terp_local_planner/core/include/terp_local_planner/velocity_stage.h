@@ -39,7 +39,8 @@ struct VelocityParams {
   static void forEachField(Self& s, F&& f) {
     f(ParamField{"min_v", "m/s", -5.0, 5.0, "lowest linear velocity"}, s.min_v);
     f(ParamField{"max_v", "m/s", 0.0, 5.0, "highest linear velocity"}, s.max_v);
-    f(ParamField{"max_omega", "rad/s", 0.0, 10.0, "highest |angular velocity|"}, s.max_omega);
+    f(ParamField{"max_omega", "rad/s", 0.0, 10.0, "highest absolute angular velocity"},
+      s.max_omega);
     f(ParamField{"acc_v", "m/s^2", 0.01, 20.0, "linear acceleration limit"}, s.acc_v);
     f(ParamField{"acc_omega", "rad/s^2", 0.01, 50.0, "angular acceleration limit"}, s.acc_omega);
     f(ParamField{"control_period", "s", 0.01, 2.0, "time to the next command"}, s.control_period);
