@@ -151,3 +151,15 @@ def test_bad_inputs_stop_with_a_status_or_raise_clearly():
     assert (
         planner.compute_velocity(cost, lethal, mapping, 0, (0, 0, 0, 0, 0))["status"] == "no_goal"
     )
+
+
+def test_corrupt_or_mismatched_policy_files_fail_at_load(tmp_path, fixtures):
+    corrupt = tmp_path / "policy.pt"
+    corrupt.write_bytes(b"PK\x03\x04 truncated")
+    with pytest.raises(core.ModelLoadError, match=r"policy\.pt' is not a loadable TorchScript"):
+        core.VelocityStage(policy=corrupt)
+    with pytest.raises(core.ModelLoadError, match=r"failed on a zero observation.*\(1, 144\)"):
+        core.LocalPlanner(policy=fixtures / "attention_fixture.pt")
+    # The fixture was exported for 10 frames: a stage with 5 frames must refuse it.
+    with pytest.raises(core.ModelLoadError, match=r"policy_fixture\.pt"):
+        core.VelocityStage({"obstacle_frames": 5}, policy=fixtures / "policy_fixture.pt")
