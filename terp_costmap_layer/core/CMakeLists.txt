@@ -15,14 +15,7 @@ target_link_libraries(terp_costmap_core PUBLIC Eigen3::Eigen ${PCL_LIBRARIES} ${
 target_compile_options(terp_costmap_core PRIVATE -Wall -Wextra)
 
 # libtorch stays behind one door: only this file includes it, and only this target links it.
-if(TERP_TORCH_FOUND)
-  target_sources(terp_costmap_core PRIVATE src/torch_attention_model.cpp)
-  target_link_libraries(terp_costmap_core PRIVATE ${TORCH_LIBRARIES})
-  set_source_files_properties(src/torch_attention_model.cpp PROPERTIES COMPILE_FLAGS
-    "${TORCH_CXX_FLAGS}")
-else()
-  target_sources(terp_costmap_core PRIVATE src/no_torch_attention_model.cpp)
-endif()
+terp_torch_door(terp_costmap_core src/torch_attention_model.cpp src/no_torch_attention_model.cpp)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_costmap_core

@@ -12,14 +12,7 @@ target_link_libraries(terp_planner_core PUBLIC terp_costmap_core)
 target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
 
 # libtorch behind one door, as in the cost-map core.
-if(TERP_TORCH_FOUND)
-  target_sources(terp_planner_core PRIVATE src/torch_velocity_policy.cpp)
-  target_link_libraries(terp_planner_core PRIVATE ${TORCH_LIBRARIES})
-  set_source_files_properties(src/torch_velocity_policy.cpp PROPERTIES COMPILE_FLAGS
-    "${TORCH_CXX_FLAGS}")
-else()
-  target_sources(terp_planner_core PRIVATE src/no_torch_velocity_policy.cpp)
-endif()
+terp_torch_door(terp_planner_core src/torch_velocity_policy.cpp src/no_torch_velocity_policy.cpp)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
