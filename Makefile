@@ -1,6 +1,6 @@
 # The README's commands. Each target installs what is missing first (tools/setup.sh), so both
 # work on a fresh Debian 12 machine as root and are idempotent.
-#   make test       every test: lint, C++ gtests (ctest), pytest
+#   make test       every test: lint, the catkin build of the cores, C++ gtests (ctest), pytest
 #   make demo       the main job (for now: the cost-map chain on a synthetic terrain, with a figure)
 #   make benchmark  cost-map chain per stage, and waypoint selection vs skimage MCP (JSON in out/)
 SHELL := /bin/bash
@@ -11,7 +11,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint demo benchmark clean
+.PHONY: all setup build test lint catkin-check demo benchmark clean
 
 all: build
 
@@ -21,9 +21,10 @@ setup:
 # Plain CMake build (no ROS): cores, gtests, benchmarks and the Python module, then an editable
 # install of terp_training into the venv (once).
 build: setup
+	@mkdir -p $(BUILD)
 	@cmake -S $(ROOT) -B $(BUILD) -DTERP_WITH_ROS=OFF -DCMAKE_BUILD_TYPE=Release \
-	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_PYTHON=$(PY) > $(BUILD).configure.log 2>&1 \
-	  || { cat $(BUILD).configure.log; exit 1; }
+	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_PYTHON=$(PY) > $(BUILD)/configure.log 2>&1 \
+	  || { cat $(BUILD)/configure.log; exit 1; }
 	@cmake --build $(BUILD) -j$(JOBS)
 	@cd / && $(PY) -c "import terp_training.core" 2>/dev/null || \
 	  $(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
@@ -35,7 +36,19 @@ lint: setup
 	@clang-format --dry-run --Werror $(addprefix $(ROOT)/,$(CXX_SOURCES))
 	@echo "lint: ok"
 
-test: build lint
+# The same CMakeLists as a catkin package (catkin_package(), devel space): configure and build
+# the two core libraries. The ROS adapters and their rostests arrive with the ROS issue.
+catkin-check: setup
+	@mkdir -p $(BUILD)-catkin
+	@cmake -S $(ROOT) -B $(BUILD)-catkin -DTERP_WITH_ROS=ON -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_WITH_TORCH=OFF -DTERP_BUILD_PYTHON=OFF \
+	  -DTERP_BUILD_TESTS=OFF -DTERP_BUILD_BENCHMARKS=OFF > $(BUILD)-catkin/configure.log 2>&1 \
+	  || { cat $(BUILD)-catkin/configure.log; exit 1; }
+	@grep -q "catkin 0" $(BUILD)-catkin/configure.log || { echo "catkin-check: catkin not used"; exit 1; }
+	@cmake --build $(BUILD)-catkin -j$(JOBS) --target terp_costmap_core terp_planner_core > /dev/null
+	@echo "catkin-check: ok"
+
+test: build lint catkin-check
 	@ctest --test-dir $(BUILD) --output-on-failure
 	@cd $(ROOT) && $(PY) -m pytest -q terp_training/tests
 
@@ -49,4 +62,4 @@ benchmark: build
 	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD)-catkin
