@@ -1,0 +1,240 @@
+// Bindings of the cost-map core (terp_costmap_layer): numpy in, numpy out.
+#include "numpy_convert.h"
+#include "terp_costmap_layer/attention_model.h"
+#include "terp_costmap_layer/cost_map.h"
+#include "terp_costmap_layer/scan_simulator.h"
+#include "terp_costmap_layer/terrain_costmap.h"
+#include "terp_costmap_layer/terrain_features.h"
+
+namespace terp_bindings {
+
+namespace {
+
+py::dict statsToDict(const InsertStats& s) {
+  py::dict d;
+  d["input_points"] = s.input_points;
+  d["non_finite"] = s.non_finite;
+  d["out_of_limits"] = s.out_of_limits;
+  d["self_filtered"] = s.self_filtered;
+  d["after_voxel_filter"] = s.after_voxel_filter;
+  d["voxels_updated"] = s.voxels_updated;
+  d["filter_ms"] = s.filter_ms;
+  d["insert_ms"] = s.insert_ms;
+  return d;
+}
+
+py::dict timingsToDict(const StageTimings& t) {
+  py::dict d;
+  d["filter_ms"] = t.filter_ms;
+  d["insert_ms"] = t.insert_ms;
+  d["extract_ms"] = t.extract_ms;
+  d["fill_ms"] = t.fill_ms;
+  d["features_ms"] = t.features_ms;
+  d["attention_ms"] = t.attention_ms;
+  d["cost_ms"] = t.cost_ms;
+  d["total_ms"] = t.total();
+  return d;
+}
+
+}  // namespace
+
+void bindCostmap(py::module_& m) {
+  m.def("torchscript_supported", &torchScriptSupported,
+        "Whether this build links libtorch and can load TorchScript attention models.");
+
+  m.def(
+      "param_fields", [] { return fieldsToList<TerrainCostmapParams>(); },
+      "Every cost-map parameter: name, unit, inclusive range, documentation and default.");
+
+  // ---- single operations -------------------------------------------------------------------
+  m.def(
+      "normalized_elevation",
+      [](const py::array& e, double clearance) {
+        return toNumpy<float>(normalizedElevation(toGrid(e, "elevation"), clearance));
+      },
+      py::arg("elevation"), py::arg("ground_clearance"),
+      "E_N of paper Eq. 3 [m] for E [m] relative to the robot and ground clearance c [m].");
+  m.def(
+      "elevation_gradient",
+      [](const py::array& e, double res) {
+        return toNumpy<float>(elevationGradient(toGrid(e, "elevation"), res));
+      },
+      py::arg("elevation"), py::arg("resolution"),
+      "G = |grad E| [m/m] with numpy.gradient's differences at spacing `resolution` [m].");
+  m.def(
+      "heading_gradient_vector",
+      [](const py::array& g) { return toNumpy(headingGradientVector(toGrid(g, "gradient"))); },
+      py::arg("gradient"), "h: the n/2 cells of G straight ahead of the robot, nearest first.");
+  m.def(
+      "nearest_neighbour_fill",
+      [](const py::array& values, const py::array& observed) {
+        Grid v = toGrid(values, "values", false);
+        nearestNeighbourFill(v, toMask(observed, "observed", v.rows(), v.cols()));
+        return toNumpy<float>(v);
+      },
+      py::arg("values"), py::arg("observed"),
+      "Unobserved cells take the value of the nearest observed cell (Euclidean).");
+  m.def(
+      "compute_cost_map",
+      [](const py::array& e_n, const py::array& a, const py::dict& params) {
+        const CostParams p = paramsFromDict<CostParams>(params);
+        const CostMap c =
+            computeCostMap(toGrid(e_n, "normalized_elevation"), toGrid(a, "attention"), p);
+        py::dict d;
+        d["raw"] = toNumpy<float>(c.raw);
+        d["scaled"] = toNumpy<float>(c.scaled);
+        d["lethal"] = toNumpy<bool>(c.lethal);
+        return d;
+      },
+      py::arg("normalized_elevation"), py::arg("attention"), py::arg("params") = py::dict(),
+      "Eq. 11-12: dict(raw=E_N*A, scaled=0..100, lethal=scaled>c_max). `params`: cost keys.");
+  m.def(
+      "resample_to_world",
+      [](const py::array& values, double resolution, const py::sequence& pose, double origin_x,
+         double origin_y, double target_resolution) {
+        if (!py::isinstance<py::array_t<std::uint8_t>>(values) || values.ndim() != 2 ||
+            values.shape(0) != values.shape(1)) {
+          throw py::type_error("values must be an n x n uint8 array of costmap_2d values, got " +
+                               dtypeName(values) + " " + shapeOf(values));
+        }
+        const auto v = py::array_t<std::uint8_t, py::array::c_style>::ensure(values);
+        const CostGrid grid =
+            Eigen::Map<const CostGrid>(v.data(), values.shape(0), values.shape(1));
+        const WorldCostWindow w =
+            resampleToWorld(grid, GridGeometry{static_cast<int>(values.shape(0)), resolution},
+                            toPose(pose), origin_x, origin_y, target_resolution);
+        py::array_t<std::uint8_t> data({w.size_y, w.size_x});
+        std::memcpy(data.mutable_data(), w.data.data(), w.data.size());
+        py::dict d;
+        d["data"] = data;
+        d["origin"] = py::make_tuple(w.origin_x, w.origin_y);
+        d["resolution"] = w.resolution;
+        d["index_bounds"] = py::make_tuple(w.min_ix, w.min_iy, w.max_ix, w.max_iy);
+        return d;
+      },
+      py::arg("values"), py::arg("resolution"), py::arg("pose"), py::arg("origin_x"),
+      py::arg("origin_y"), py::arg("target_resolution"),
+      "World-aligned window (data[iy, ix], 255 outside the square) of a heading-aligned grid.");
+
+  m.def(
+      "simulate_scan",
+      [](const py::array& heights, double origin_x, double origin_y, double resolution,
+         const py::sequence& sensor_pose, int rings, int azimuth_samples, double min_elevation,
+         double max_elevation, double min_range, double max_range, double range_noise,
+         std::uint32_t seed) {
+        const HeightField field =
+            gridHeightField(toGrid(heights, "heights", false), origin_x, origin_y, resolution);
+        ScanPattern pattern;
+        pattern.rings = rings;
+        pattern.azimuth_samples = azimuth_samples;
+        pattern.min_elevation = min_elevation;
+        pattern.max_elevation = max_elevation;
+        pattern.min_range = min_range;
+        pattern.max_range = max_range;
+        pattern.range_noise = range_noise;
+        pattern.seed = seed;
+        const RobotPose sensor = toPose(sensor_pose);
+        PointMatrix points;
+        {
+          py::gil_scoped_release release;
+          points = simulateScan(field, sensor, pattern);
+        }
+        return toNumpy<float>(points);
+      },
+      py::arg("heights"), py::arg("origin_x"), py::arg("origin_y"), py::arg("resolution"),
+      py::arg("sensor_pose"), py::arg("rings") = 16, py::arg("azimuth_samples") = 1875,
+      py::arg("min_elevation") = -15.0, py::arg("max_elevation") = 15.0, py::arg("min_range") = 0.5,
+      py::arg("max_range") = 30.0, py::arg("range_noise") = 0.0, py::arg("seed") = 0,
+      "A VLP-16-like scan (N x 3 float32, world frame) of the height grid heights[iy, ix] at "
+      "world (origin_x + ix * resolution, origin_y + iy * resolution). Test and demo support.");
+
+  // ---- the whole chain ---------------------------------------------------------------------
+  py::class_<TerrainFrame>(m, "TerrainFrame", "One frame of the cost-map chain (numpy copies).")
+      .def_property_readonly(
+          "elevation", [](const TerrainFrame& f) { return toNumpy<float>(f.elevation.elevation); },
+          "E [m], NN-filled")
+      .def_property_readonly(
+          "observed", [](const TerrainFrame& f) { return toNumpy<bool>(f.elevation.observed); })
+      .def_property_readonly("reference_z",
+                             [](const TerrainFrame& f) { return f.elevation.reference_z; })
+      .def_property_readonly(
+          "normalized_elevation",
+          [](const TerrainFrame& f) { return toNumpy<float>(f.normalized_elevation); }, "E_N [m]")
+      .def_property_readonly(
+          "gradient", [](const TerrainFrame& f) { return toNumpy<float>(f.gradient); }, "G [m/m]")
+      .def_property_readonly(
+          "heading_gradient", [](const TerrainFrame& f) { return toNumpy(f.heading_gradient); },
+          "h [m/m]")
+      .def_property_readonly(
+          "attention", [](const TerrainFrame& f) { return toNumpy<float>(f.attention); }, "A")
+      .def_property_readonly(
+          "cost_raw", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.raw); },
+          "C = E_N * A")
+      .def_property_readonly(
+          "cost_scaled", [](const TerrainFrame& f) { return toNumpy<float>(f.cost.scaled); },
+          "C on 0..100")
+      .def_property_readonly("lethal",
+                             [](const TerrainFrame& f) { return toNumpy<bool>(f.cost.lethal); })
+      .def_property_readonly(
+          "costmap_values",
+          [](const TerrainFrame& f) { return toNumpy<std::uint8_t>(f.costmap_values); },
+          "costmap_2d values")
+      .def_property_readonly(
+          "timings", [](const TerrainFrame& f) { return timingsToDict(f.timings); },
+          "milliseconds per stage");
+
+  py::class_<TerrainCostmap>(m, "TerrainCostmap",
+                             "Cloud -> OctoMap -> E -> E_N -> A -> C (paper Sec. IV-A to IV-C).")
+      .def(py::init([](const py::dict& params) {
+             return std::make_unique<TerrainCostmap>(paramsFromDict<TerrainCostmapParams>(params));
+           }),
+           py::arg("params") = py::dict(),
+           "`params`: any keys of param_fields(); unknown keys raise ParameterError.")
+      .def(
+          "add_cloud",
+          [](TerrainCostmap& self, const py::array& points, const py::sequence& pose) {
+            const PointMatrix p = toPoints(points);
+            const RobotPose robot = toPose(pose);
+            InsertStats stats;
+            {
+              py::gil_scoped_release release;
+              stats = self.addCloud(p, robot);
+            }
+            return statsToDict(stats);
+          },
+          py::arg("points"), py::arg("pose"),
+          "Inserts N x 3 world-frame points observed at pose (x, y, z, yaw); returns counts.")
+      .def(
+          "compute",
+          [](TerrainCostmap& self, const py::sequence& pose) {
+            const RobotPose robot = toPose(pose);
+            py::gil_scoped_release release;
+            return self.compute(robot);
+          },
+          py::arg("pose"), "The frame at pose (x, y, z, yaw) from everything inserted so far.")
+      .def(
+          "compute_from_elevation",
+          [](TerrainCostmap& self, const py::array& elevation, const py::object& observed) {
+            ElevationMap e;
+            e.geometry = self.mapper().geometry();
+            e.elevation = toGrid(elevation, "elevation");
+            e.observed = observed.is_none()
+                             ? MaskGrid::Constant(e.elevation.rows(), e.elevation.cols(), true)
+                             : toMask(observed.cast<py::array>(), "observed", e.elevation.rows(),
+                                      e.elevation.cols());
+            py::gil_scoped_release release;
+            return self.computeFromElevation(std::move(e));
+          },
+          py::arg("elevation"), py::arg("observed") = py::none(),
+          "The chain from a given E [m] (n x n); `observed` defaults to all true.")
+      .def("clear", &TerrainCostmap::clear, "Forgets the OctoMap.")
+      .def_property_readonly("num_octree_leaves",
+                             [](const TerrainCostmap& self) { return self.mapper().numLeaves(); })
+      .def_property_readonly(
+          "attention_description",
+          [](const TerrainCostmap& self) { return self.attentionModel().description(); })
+      .def_property_readonly(
+          "params", [](const TerrainCostmap& self) { return paramsToDict(self.params()); });
+}
+
+}  // namespace terp_bindings

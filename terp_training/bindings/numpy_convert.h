@@ -1,0 +1,153 @@
+// Shared by the binding files: numpy <-> Eigen conversions whose errors say what was expected,
+// and dict <-> Params conversions. Internal to the _terp_core module.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "terp_costmap_layer/grid.h"
+#include "terp_costmap_layer/param_fields.h"
+
+namespace terp_bindings {
+
+namespace py = pybind11;
+using namespace terp_costmap_layer;
+
+// ---- numpy <-> Eigen, with errors that say what was expected -------------------------------
+
+inline std::string dtypeName(const py::array& a) {
+  return py::str(a.dtype()).cast<std::string>();
+}
+
+inline std::string shapeOf(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+inline void requireFloat(const py::array& a, const char* name) {
+  if (!py::isinstance<py::array_t<float>>(a) && !py::isinstance<py::array_t<double>>(a)) {
+    throw py::type_error(std::string(name) + " must be a float32 or float64 array, got dtype " +
+                         dtypeName(a));
+  }
+}
+
+inline Grid toGrid(const py::array& a, const char* name, bool square = true) {
+  requireFloat(a, name);
+  if (a.ndim() != 2 || (square && a.shape(0) != a.shape(1))) {
+    throw py::value_error(std::string(name) + " must be a 2-D " + (square ? "n x n " : "") +
+                          "array, got shape " + shapeOf(a));
+  }
+  const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+  return Eigen::Map<const Grid>(f.data(), a.shape(0), a.shape(1));
+}
+
+inline MaskGrid toMask(const py::array& a, const char* name, Eigen::Index rows, Eigen::Index cols) {
+  if (!py::isinstance<py::array_t<bool>>(a)) {
+    throw py::type_error(std::string(name) + " must be a bool array, got dtype " + dtypeName(a));
+  }
+  if (a.ndim() != 2 || a.shape(0) != rows || a.shape(1) != cols) {
+    throw py::value_error(std::string(name) + " must have shape (" + std::to_string(rows) + ", " +
+                          std::to_string(cols) + "), got " + shapeOf(a));
+  }
+  const auto b = py::array_t<bool, py::array::c_style>::ensure(a);
+  return Eigen::Map<const MaskGrid>(b.data(), rows, cols);
+}
+
+inline PointMatrix toPoints(const py::array& a) {
+  requireFloat(a, "points");
+  if (a.ndim() != 2 || a.shape(1) != 3) {
+    throw py::value_error("points must have shape (N, 3), got " + shapeOf(a));
+  }
+  const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+  return Eigen::Map<const PointMatrix>(f.data(), a.shape(0), 3);
+}
+
+template <class Scalar, class Matrix>
+py::array_t<Scalar> toNumpy(const Matrix& m) {
+  py::array_t<Scalar> out({m.rows(), m.cols()});
+  std::memcpy(out.mutable_data(), m.data(), sizeof(Scalar) * static_cast<std::size_t>(m.size()));
+  return out;
+}
+
+template <class T>
+py::array_t<T> vectorToNumpy(const std::vector<T>& v) {
+  // An explicit shape: pybind11 2.10's array_t(count, ptr) constructor leaves a zero stride.
+  py::array_t<T> out(py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
+  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), sizeof(T) * v.size());
+  return out;
+}
+
+inline py::array_t<float> toNumpy(const Eigen::VectorXf& v) {
+  // An explicit shape: pybind11 2.10's array_t(count) constructor leaves a zero stride.
+  py::array_t<float> out(py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
+  std::memcpy(out.mutable_data(), v.data(), sizeof(float) * static_cast<std::size_t>(v.size()));
+  return out;
+}
+
+inline RobotPose toPose(const py::sequence& s) {
+  if (py::len(s) != 4) {
+    throw py::value_error("pose must be (x, y, z, yaw) in metres and radians, got " +
+                          std::to_string(py::len(s)) + " values");
+  }
+  return RobotPose{s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>(),
+                   s[3].cast<double>()};
+}
+
+// ---- parameters: dict <-> Params ------------------------------------------------------------
+
+inline ParamValue toParamValue(const std::string& key, const py::handle& v) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
+  if (py::isinstance<py::int_>(v)) return v.cast<long>();
+  if (py::isinstance<py::float_>(v)) return v.cast<double>();
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (py::hasattr(v, "__fspath__")) return py::str(v.attr("__fspath__")()).cast<std::string>();
+  throw ParameterError("parameter '" + key + "': unsupported value type " +
+                       py::str(py::type::of(v)).cast<std::string>());
+}
+
+template <class P>
+P paramsFromDict(const py::dict& d) {
+  P p;
+  ParamMap values;
+  for (const auto& [k, v] : d) {
+    const std::string key = py::str(k);
+    values[key] = toParamValue(key, v);
+  }
+  applyParams(p, values);
+  p.validate();
+  return p;
+}
+
+template <class P>
+py::dict paramsToDict(const P& p) {
+  py::dict d;
+  for (const auto& [k, v] : toParamMap(p)) {
+    std::visit([&](const auto& x) { d[py::str(k)] = x; }, v);
+  }
+  return d;
+}
+
+template <class P>
+py::list fieldsToList() {
+  py::list out;
+  const py::dict defaults = paramsToDict(P{});
+  for (const ParamField& f : paramFields<P>()) {
+    py::dict d;
+    d["name"] = f.name;
+    d["unit"] = f.unit;
+    d["min"] = f.min;
+    d["max"] = f.max;
+    d["doc"] = f.doc;
+    d["default"] = defaults[f.name];
+    out.append(d);
+  }
+  return out;
+}
+
+}  // namespace terp_bindings

@@ -1,0 +1,308 @@
+// Bindings of the local planner core (terp_local_planner): numpy in, numpy out.
+#include "numpy_convert.h"
+#include "terp_local_planner/local_planner.h"
+#include "terp_local_planner/waypoint_selector.h"
+
+namespace terp_bindings {
+
+namespace {
+
+terp_local_planner::Cell toCell(const py::sequence& s, const char* name) {
+  if (py::len(s) != 2) throw py::value_error(std::string(name) + " must be (row, col)");
+  return {s[0].cast<int>(), s[1].cast<int>()};
+}
+
+py::array_t<int> cellsToNumpy(const std::vector<terp_local_planner::Cell>& cells) {
+  py::array_t<int> out({static_cast<py::ssize_t>(cells.size()), py::ssize_t{2}});
+  auto m = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    m(i, 0) = cells[i].row;
+    m(i, 1) = cells[i].col;
+  }
+  return out;
+}
+
+namespace tlp = terp_local_planner;
+
+std::vector<Eigen::Vector2d> toPoints2d(const py::handle& h, const char* name) {
+  const py::array a = py::array::ensure(h);
+  if (!a) throw py::type_error(std::string(name) + " must be an (N, 2) array");
+  requireFloat(a, name);
+  if (a.ndim() != 2 || a.shape(1) != 2) {
+    throw py::value_error(std::string(name) + " must have shape (N, 2), got " + shapeOf(a));
+  }
+  const auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  std::vector<Eigen::Vector2d> out(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) out[i] = {f.at(i, 0), f.at(i, 1)};
+  return out;
+}
+
+std::vector<std::vector<Eigen::Vector2d>> toFrames(const py::sequence& frames) {
+  std::vector<std::vector<Eigen::Vector2d>> out;
+  for (const auto& f : frames) out.push_back(toPoints2d(f, "obstacle frame"));
+  return out;
+}
+
+tlp::RobotState toState(const py::sequence& s) {
+  if (py::len(s) != 5) {
+    throw py::value_error("state must be (x, y, yaw, v, omega), got " + std::to_string(py::len(s)) +
+                          " values");
+  }
+  return {s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<double>(),
+          s[4].cast<double>()};
+}
+
+Eigen::Vector2d toVec2(const py::sequence& s, const char* name) {
+  if (py::len(s) != 2) throw py::value_error(std::string(name) + " must be (x, y)");
+  return {s[0].cast<double>(), s[1].cast<double>()};
+}
+
+py::array_t<double> pointsToNumpy(const std::vector<Eigen::Vector2d>& points) {
+  py::array_t<double> out({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
+  auto m = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    m(i, 0) = points[i].x();
+    m(i, 1) = points[i].y();
+  }
+  return out;
+}
+
+// Keeps the numpy-backed grids alive for as long as a CostMapView points at them.
+struct MapArrays {
+  Grid cost;
+  MaskGrid lethal;
+  MapArrays(const py::array& c, const py::array& l)
+      : cost(toGrid(c, "cost", false)), lethal(toMask(l, "lethal", cost.rows(), cost.cols())) {}
+  tlp::CostMapView view(const tlp::CellMapping& m) const { return {&cost, &lethal, m}; }
+};
+
+std::unique_ptr<tlp::VelocityPolicy> makePolicy(const py::object& policy,
+                                                const tlp::VelocityParams& p) {
+  if (policy.is_none()) return nullptr;
+  return tlp::loadTorchScriptPolicy(py::str(policy).cast<std::string>(), p.numSamples(),
+                                    p.obstacle_frames);
+}
+
+py::dict commandToDict(const tlp::VelocityCommand& c) {
+  py::dict d;
+  d["status"] = tlp::toString(c.status);
+  d["message"] = c.message;
+  d["v"] = c.v;
+  d["omega"] = c.omega;
+  d["sample"] = c.sample;
+  const auto& o = c.observation;
+  py::array_t<float> obs(
+      {static_cast<py::ssize_t>(o.samples), static_cast<py::ssize_t>(o.frames), py::ssize_t{4}});
+  if (!o.data.empty())
+    std::memcpy(obs.mutable_data(), o.data.data(), o.data.size() * sizeof(float));
+  d["observation"] = obs;
+  d["order"] = vectorToNumpy(o.order);
+  py::array_t<bool> feasible(
+      py::array::ShapeContainer{static_cast<py::ssize_t>(o.feasible.size())});
+  if (!o.feasible.empty())
+    std::memcpy(feasible.mutable_data(), o.feasible.data(), o.feasible.size());
+  d["feasible"] = feasible;
+  d["total"] = vectorToNumpy(o.total);
+  py::array_t<double> traj(
+      {static_cast<py::ssize_t>(c.trajectories.size()),
+       static_cast<py::ssize_t>(c.trajectories.empty() ? 0 : c.trajectories[0].poses.size()),
+       py::ssize_t{3}});
+  auto t = traj.mutable_unchecked<3>();
+  py::array_t<double> samples({static_cast<py::ssize_t>(c.trajectories.size()), py::ssize_t{2}});
+  auto s = samples.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < c.trajectories.size(); ++i) {
+    s(i, 0) = c.trajectories[i].v;
+    s(i, 1) = c.trajectories[i].omega;
+    for (std::size_t k = 0; k < c.trajectories[i].poses.size(); ++k) {
+      for (int j = 0; j < 3; ++j) t(i, k, j) = c.trajectories[i].poses[k](j);
+    }
+  }
+  d["trajectories"] = traj;
+  d["samples"] = samples;
+  return d;
+}
+
+}  // namespace
+
+void bindPlanner(py::module_& m) {
+  // ---- planner core: least-cost waypoints ---------------------------------------------------
+  m.def(
+      "grid_dijkstra",
+      [](const py::array& cost, const py::array& lethal, const py::sequence& source,
+         double resolution, double distance_weight) {
+        const Grid c = toGrid(cost, "cost", false);
+        const MaskGrid l = toMask(lethal, "lethal", c.rows(), c.cols());
+        const auto cell = toCell(source, "source");
+        terp_local_planner::DijkstraResult d;
+        {
+          py::gil_scoped_release release;
+          d = terp_local_planner::gridDijkstra(c, l, cell, resolution, distance_weight);
+        }
+        py::array_t<double> out({d.cost.rows(), d.cost.cols()});
+        auto o = out.mutable_unchecked<2>();
+        for (Eigen::Index r = 0; r < d.cost.rows(); ++r) {
+          for (Eigen::Index k = 0; k < d.cost.cols(); ++k) o(r, k) = d.cost(r, k);
+        }
+        return out;
+      },
+      py::arg("cost"), py::arg("lethal"), py::arg("source"), py::arg("resolution"),
+      py::arg("distance_weight"),
+      "Cumulative Dijkstra cost [cost x m] from source (row, col) over the 8-connected grid; "
+      "inf where unreachable. Edge cost: step * (mean C of the two cells + distance_weight).");
+  m.def(
+      "select_waypoint",
+      [](const py::array& cost, const py::array& lethal, double resolution,
+         const py::sequence& robot, const py::sequence& goal, const py::dict& params) {
+        const Grid c = toGrid(cost, "cost", false);
+        const MaskGrid l = toMask(lethal, "lethal", c.rows(), c.cols());
+        const auto robot_cell = toCell(robot, "robot");
+        if (py::len(goal) != 2) throw py::value_error("goal must be (row, col)");
+        const Eigen::Vector2d g(goal[0].cast<double>(), goal[1].cast<double>());
+        const auto p = paramsFromDict<terp_local_planner::WaypointParams>(params);
+        terp_local_planner::WaypointResult w;
+        {
+          py::gil_scoped_release release;
+          w = terp_local_planner::selectWaypoint(c, l, resolution, robot_cell, g, p);
+        }
+        py::dict d;
+        d["status"] = terp_local_planner::toString(w.status);
+        d["ok"] = w.ok();
+        d["message"] = w.message;
+        d["waypoint"] = py::make_tuple(w.waypoint.row, w.waypoint.col);
+        d["path_cost"] = w.path_cost;
+        d["path"] = cellsToNumpy(w.path);
+        d["candidates"] = cellsToNumpy(w.candidates);
+        d["r_explore"] = w.r_explore;
+        d["mean_cost"] = w.mean_cost;
+        return d;
+      },
+      py::arg("cost"), py::arg("lethal"), py::arg("resolution"), py::arg("robot"), py::arg("goal"),
+      py::arg("params") = py::dict(),
+      "Least-cost waypoint on the exploration arc (Eq. 13-15). robot: (row, col); goal: "
+      "fractional (row, col), may lie outside the grid. Returns a dict with status "
+      "(arc, widened_arc, goal, no_safe_waypoint, invalid_input), waypoint, path (k x 2), "
+      "candidates (m x 2), path_cost, r_explore, mean_cost, message.");
+
+  // ---- planner core: velocity stage and local planner ---------------------------------------
+  py::class_<tlp::CellMapping>(m, "CellMapping",
+                               "Where cost-map cells lie in the planning frame: cell (r, c) is "
+                               "centred at origin + r * row_step + c * col_step [m].")
+      .def_static("heading_aligned", &tlp::CellMapping::headingAligned, py::arg("n"),
+                  py::arg("resolution"), py::arg("x") = 0.0, py::arg("y") = 0.0,
+                  py::arg("yaw") = 0.0, "TERP's robot-centred grid of a robot at (x, y, yaw).")
+      .def_static("world_aligned", &tlp::CellMapping::worldAligned, py::arg("origin_x"),
+                  py::arg("origin_y"), py::arg("resolution"), "A costmap_2d-style grid.")
+      .def("cell_of",
+           [](const tlp::CellMapping& self, const py::sequence& p) {
+             const auto c = self.cellOf(toVec2(p, "point"));
+             return py::make_tuple(c.row, c.col);
+           })
+      .def("centre_of", [](const tlp::CellMapping& self, int row, int col) {
+        const Eigen::Vector2d p = self.centreOf({row, col});
+        return py::make_tuple(p.x(), p.y());
+      });
+
+  m.def(
+      "dynamic_window_samples",
+      [](double v, double omega, const py::dict& params) {
+        const auto p = paramsFromDict<tlp::VelocityParams>(params);
+        const auto s = tlp::dynamicWindowSamples(v, omega, p);
+        py::array_t<double> out({static_cast<py::ssize_t>(s.size()), py::ssize_t{2}});
+        auto o = out.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          o(i, 0) = s[i].first;
+          o(i, 1) = s[i].second;
+        }
+        return out;
+      },
+      py::arg("v"), py::arg("omega"), py::arg("params") = py::dict(),
+      "The (v, omega) samples of the dynamic window, K_v x K_omega rows, v major.");
+
+  py::class_<tlp::VelocityStage>(m, "VelocityStage",
+                                 "DWA-RL velocity stage: dynamic window, critics, observation, "
+                                 "policy (classic DWA when policy is None).")
+      .def(py::init([](const py::dict& params, const py::object& policy) {
+             const auto p = paramsFromDict<tlp::VelocityParams>(params);
+             return std::make_unique<tlp::VelocityStage>(p, makePolicy(policy, p));
+           }),
+           py::arg("params") = py::dict(), py::arg("policy") = py::none())
+      .def(
+          "compute",
+          [](tlp::VelocityStage& self, const py::sequence& state, const py::array& cost,
+             const py::array& lethal, const tlp::CellMapping& mapping, const py::sequence& waypoint,
+             const py::object& path, const py::sequence& obstacles) {
+            const MapArrays arrays(cost, lethal);
+            tlp::CriticContext c;
+            c.map = arrays.view(mapping);
+            c.waypoint = toVec2(waypoint, "waypoint");
+            if (!path.is_none()) c.path = toPoints2d(path, "path");
+            const tlp::RobotState s = toState(state);
+            c.obstacles = tlp::makeObstacleFrames(toFrames(obstacles), {s.x, s.y});
+            c.robot_radius = self.params().robot_radius;
+            tlp::VelocityCommand cmd;
+            {
+              py::gil_scoped_release release;
+              cmd = self.compute(s, c);
+            }
+            return commandToDict(cmd);
+          },
+          py::arg("state"), py::arg("cost"), py::arg("lethal"), py::arg("mapping"),
+          py::arg("waypoint"), py::arg("path") = py::none(), py::arg("obstacles") = py::list(),
+          "state: (x, y, yaw, v, omega); obstacles: (N, 2) point frames, newest first. Returns "
+          "status, v, omega, sample, observation (S, K, 4), order, feasible, total, samples, "
+          "trajectories (S, steps, 3).")
+      .def_property_readonly("policy_description", [](const tlp::VelocityStage& self) {
+        return self.policy().description();
+      });
+
+  py::class_<tlp::LocalPlanner>(m, "LocalPlanner",
+                                "TERP local planner: least-cost waypoint + DWA-RL velocities.")
+      .def(py::init([](const py::dict& params, const py::object& policy) {
+             const auto p = paramsFromDict<tlp::PlannerParams>(params);
+             return std::make_unique<tlp::LocalPlanner>(p, makePolicy(policy, p.velocity));
+           }),
+           py::arg("params") = py::dict(), py::arg("policy") = py::none())
+      .def("set_goal",
+           [](tlp::LocalPlanner& self, const py::sequence& g) { self.setGoal(toVec2(g, "goal")); })
+      .def("clear_goal", &tlp::LocalPlanner::clearGoal)
+      .def(
+          "compute_velocity",
+          [](tlp::LocalPlanner& self, const py::array& cost, const py::array& lethal,
+             const tlp::CellMapping& mapping, long map_version, const py::sequence& state,
+             const py::sequence& obstacles) {
+            const MapArrays arrays(cost, lethal);
+            const tlp::RobotState s = toState(state);
+            const auto frames = toFrames(obstacles);
+            tlp::PlannerOutput out;
+            {
+              py::gil_scoped_release release;
+              out = self.computeVelocity(arrays.view(mapping), map_version, s, frames);
+            }
+            py::dict d;
+            d["status"] = tlp::toString(out.status);
+            d["message"] = out.message;
+            d["v"] = out.v;
+            d["omega"] = out.omega;
+            d["replanned"] = out.replanned;
+            d["waypoint_status"] = tlp::toString(out.waypoint.status);
+            d["waypoint"] =
+                self.waypoint()
+                    ? py::object(py::make_tuple(self.waypoint()->x(), self.waypoint()->y()))
+                    : py::object(py::none());
+            d["path"] = pointsToNumpy(self.path());
+            d["r_explore"] = out.waypoint.r_explore;
+            return d;
+          },
+          py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("map_version"),
+          py::arg("state"), py::arg("obstacles") = py::list(),
+          "One control cycle. state: (x, y, yaw, v, omega) in the mapping's frame.")
+      .def("goal_reached", [](const tlp::LocalPlanner& self, const py::sequence& state) {
+        return self.goalReached(toState(state));
+      });
+
+  m.def(
+      "planner_param_fields", [] { return fieldsToList<tlp::PlannerParams>(); },
+      "Every local-planner parameter (planner, waypoint, velocity): name, unit, range, default.");
+}
+
+}  // namespace terp_bindings
