@@ -75,19 +75,22 @@ py::array_t<Scalar> toNumpy(const Matrix& m) {
   return out;
 }
 
+/// A 1-D numpy copy of n values. The explicit shape matters: pybind11 2.10's array_t(count, ptr)
+/// constructor leaves a zero stride (every element reads as the first).
 template <class T>
-py::array_t<T> vectorToNumpy(const std::vector<T>& v) {
-  // An explicit shape: pybind11 2.10's array_t(count, ptr) constructor leaves a zero stride.
-  py::array_t<T> out(py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
-  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), sizeof(T) * v.size());
+py::array_t<T> toNumpy1d(const T* data, std::size_t n) {
+  py::array_t<T> out(py::array::ShapeContainer{static_cast<py::ssize_t>(n)});
+  if (n > 0) std::memcpy(out.mutable_data(), data, sizeof(T) * n);
   return out;
 }
 
+template <class T>
+py::array_t<T> vectorToNumpy(const std::vector<T>& v) {
+  return toNumpy1d(v.data(), v.size());
+}
+
 inline py::array_t<float> toNumpy(const Eigen::VectorXf& v) {
-  // An explicit shape: pybind11 2.10's array_t(count) constructor leaves a zero stride.
-  py::array_t<float> out(py::array::ShapeContainer{static_cast<py::ssize_t>(v.size())});
-  std::memcpy(out.mutable_data(), v.data(), sizeof(float) * static_cast<std::size_t>(v.size()));
-  return out;
+  return toNumpy1d(v.data(), static_cast<std::size_t>(v.size()));
 }
 
 inline RobotPose toPose(const py::sequence& s) {

@@ -97,11 +97,8 @@ py::dict commandToDict(const tlp::VelocityCommand& c) {
     std::memcpy(obs.mutable_data(), o.data.data(), o.data.size() * sizeof(float));
   d["observation"] = obs;
   d["order"] = vectorToNumpy(o.order);
-  py::array_t<bool> feasible(
-      py::array::ShapeContainer{static_cast<py::ssize_t>(o.feasible.size())});
-  if (!o.feasible.empty())
-    std::memcpy(feasible.mutable_data(), o.feasible.data(), o.feasible.size());
-  d["feasible"] = feasible;
+  static_assert(sizeof(bool) == sizeof(char), "feasible flags are copied byte for byte");
+  d["feasible"] = toNumpy1d(reinterpret_cast<const bool*>(o.feasible.data()), o.feasible.size());
   d["total"] = vectorToNumpy(o.total);
   py::array_t<double> traj(
       {static_cast<py::ssize_t>(c.trajectories.size()),

@@ -15,6 +15,10 @@ namespace {
 
 using terp_costmap_layer::ModelLoadError;
 
+std::string firstLine(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
+
 class TorchScriptPolicy : public VelocityPolicy {
  public:
   TorchScriptPolicy(const std::string& path, int samples, int frames, int threads)
@@ -26,9 +30,8 @@ class TorchScriptPolicy : public VelocityPolicy {
     try {
       module_ = torch::jit::load(path, torch::kCPU);
     } catch (const c10::Error& e) {
-      const std::string what = e.what();
       throw ModelLoadError("velocity policy '" + path + "' is not a loadable TorchScript file (" +
-                           what.substr(0, what.find('\n')) + "); " + contract());
+                           firstLine(e.what()) + "); " + contract());
     }
     module_.eval();
     DwaRlObservation probe;
@@ -40,9 +43,8 @@ class TorchScriptPolicy : public VelocityPolicy {
     } catch (const ModelLoadError&) {
       throw;
     } catch (const std::exception& e) {  // c10::Error, or the interpreter's own errors
-      const std::string what = e.what();
       throw ModelLoadError("velocity policy '" + path + "' failed on a zero observation (" +
-                           what.substr(0, what.find('\n')) + "); " + contract());
+                           firstLine(e.what()) + "); " + contract());
     }
   }
 
