@@ -194,10 +194,28 @@ void bindPlanner(py::module_& m) {
              const auto c = self.cellOf(toVec2(p, "point"));
              return py::make_tuple(c.row, c.col);
            })
-      .def("centre_of", [](const tlp::CellMapping& self, int row, int col) {
-        const Eigen::Vector2d p = self.centreOf({row, col});
-        return py::make_tuple(p.x(), p.y());
-      });
+      .def("centre_of",
+           [](const tlp::CellMapping& self, int row, int col) {
+             const Eigen::Vector2d p = self.centreOf({row, col});
+             return py::make_tuple(p.x(), p.y());
+           })
+      .def(
+          "centres",
+          [](const tlp::CellMapping& self, int rows, int cols) {
+            if (rows < 0 || cols < 0) throw py::value_error("rows and cols must be >= 0");
+            py::array_t<double> out({py::ssize_t{rows}, py::ssize_t{cols}, py::ssize_t{2}});
+            auto o = out.mutable_unchecked<3>();
+            for (int r = 0; r < rows; ++r) {
+              for (int c = 0; c < cols; ++c) {
+                const Eigen::Vector2d p = self.centreOf({r, c});
+                o(r, c, 0) = p.x();
+                o(r, c, 1) = p.y();
+              }
+            }
+            return out;
+          },
+          py::arg("rows"), py::arg("cols"),
+          "(rows, cols, 2): the centre [m] of every cell of a rows x cols grid.");
 
   m.def(
       "dynamic_window_samples",

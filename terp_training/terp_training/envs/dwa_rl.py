@@ -1,0 +1,192 @@
+"""``TerpDwaRL-v0``: the DWA-RL velocity-stage env (Patel et al., ICRA 2021) on TERP's cores.
+
+Each control step the C++ planner core (``VelocityStage``) samples the dynamic window
+(K x K = 144 pairs), rolls every pair out, scores it against the k = 10 newest obstacle frames,
+the waypoint, the path and the terrain cost-map, and sorts the rows by total cost: that matrix
+is the observation, (K*K, k, 4) float32 = (v, omega, obstacle cost / max, goal cost / max).
+The action is Discrete(K*K), an index into the sorted rows, so every command is dynamically
+feasible by construction. The classic DWA choice of the same core is in ``info["classic"]``.
+
+Scene: moving cylinders walk back and forth across the start-goal line (`ObstacleParams`);
+obstacle frames come from a horizontal 2-D laser ring (180 beams, 8 m); the path is the
+straight start-goal line, and the terrain cost-map is the core's, from ground truth.
+
+Reward (authors' code, REFERENCE.md; the proximity term's shape is our choice):
+  progress_weight * (d_goal_prev - d_goal) + moving_bonus if v > 0.05 m/s
+  - proximity_weight * sum over beams of max(0, 1 - range / proximity_range)
+  - collision_penalty on touching an obstacle (other failures: - failure_penalty)
+  + arrival_bonus within the goal tolerance. A timeout truncates.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from terp_training import core
+from terp_training.envs.common import make_config, termination
+from terp_training.params import Params, param
+from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig, StepResult
+from terp_training.sim.task import Outcome, TaskParams
+
+
+@dataclass(frozen=True)
+class DwaRlRewardParams(Params):
+    progress_weight: float = param(200.0, "1/m", 0.0, 1e6, "per metre of progress")
+    moving_bonus: float = param(5.0, "", 0.0, 1e6, "when v > 0.05 m/s")
+    collision_penalty: float = param(2000.0, "", 0.0, 1e6, "on touching an obstacle")
+    failure_penalty: float = param(500.0, "", 0.0, 1e6, "on any other failure")
+    arrival_bonus: float = param(500.0, "", 0.0, 1e6, "on reaching the goal")
+    proximity_weight: float = param(1.0, "", 0.0, 1e6, "per beam, at zero range")
+    proximity_range: float = param(1.0, "m", 0.01, 10.0, "beams shorter than this cost")
+
+
+DEFAULT_CONFIG = SimConfig(
+    families=("flat",),
+    task=TaskParams(
+        min_goal_distance=8.0, max_goal_distance=14.0, time_limit=60.0, goal_tolerance=0.5
+    ),
+    obstacles=ObstacleParams(count=4),
+    # Near-flat ground: without a floor on the min-max span, millimetre bumps scale to lethal.
+    costmap={"min_cost_span": 1.0},
+)
+LASER_BEAMS = 180
+LASER_RANGE = 8.0  # m
+LASER_HEIGHT = 0.35  # m above base_footprint: above the wheels, below the top plate
+
+
+class TerpDwaRlEnv(gym.Env):
+    """See the module docstring. `velocity` overrides the core's VelocityParams (e.g.
+    {"v_samples": 6}); `sim` overrides SimConfig settings like TerpAttnDrlEnv's."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+
+    def __init__(
+        self,
+        families: str | tuple[str, ...] | None = None,
+        sim: dict[str, Any] | None = None,
+        reward: dict[str, Any] | None = None,
+        velocity: dict[str, Any] | None = None,
+        config: SimConfig | None = None,
+    ) -> None:
+        overrides = dict(sim or {})
+        if families is not None:
+            overrides["families"] = families
+        self.config = make_config(config or DEFAULT_CONFIG, overrides)
+        self.reward_params = DwaRlRewardParams.from_dict(reward)
+        velocity = dict(velocity or {})
+        velocity.setdefault("control_period", 1.0 / self.config.husky.control_hz)
+        self.stage = core.VelocityStage(velocity)  # classic DWA policy: gives info["classic"]
+        defaults = {f["name"]: f["default"] for f in core.planner_param_fields()}
+        k_v = int(velocity.get("v_samples", defaults["v_samples"]))
+        k_w = int(velocity.get("omega_samples", defaults["omega_samples"]))
+        self.frames_kept = int(velocity.get("obstacle_frames", defaults["obstacle_frames"]))
+        self.sim = NavigationSim(self.config)
+        # (v, omega) within the robot's limits; both costs are divided by their maximum.
+        self.observation_space = gym.spaces.Box(
+            -100.0, 100.0, (k_v * k_w, self.frames_kept, 4), np.float32
+        )
+        self.action_space = gym.spaces.Discrete(k_v * k_w)
+        self._frames: deque[np.ndarray] = deque(maxlen=self.frames_kept)
+        self._last: StepResult | None = None
+        self._window: dict[str, Any] | None = None
+        self._ranges = np.full(LASER_BEAMS, LASER_RANGE)
+
+    # ---- Gymnasium API -------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        self._last = self.sim.reset(
+            self.np_random,
+            family=options.get("family"),
+            terrain=options.get("terrain"),
+            task=options.get("task"),
+        )
+        self._frames.clear()
+        self._sense()
+        self._window = self._evaluate(self._last)
+        return self._observation(), self._info()
+
+    def step(self, action):
+        if self._last is None or self._window is None:
+            raise RuntimeError("reset() before step()")
+        if not self.action_space.contains(int(action)):
+            raise ValueError(f"action must be in [0, {self.action_space.n}), got {action}")
+        sample = int(self._window["order"][int(action)])
+        v, omega = (float(x) for x in self._window["samples"][sample])
+        previous = self._last
+        self._last = self.sim.step(v, omega)
+        self._sense()
+        reward = self.reward(previous, self._last)
+        terminated, truncated = termination(self._last.outcome)
+        info_extra: dict[str, Any] = {"v": v, "omega": omega}
+        if terminated or truncated:
+            info_extra["metrics"] = self.sim.metrics()
+        else:
+            self._window = self._evaluate(self._last)
+        return self._observation(), reward, terminated, truncated, self._info() | info_extra
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # ---- pieces --------------------------------------------------------------------------------
+    def _sense(self) -> None:
+        ranges, points = self.sim.perception.lidar.planar_scan(  # type: ignore[union-attr]
+            LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
+        )
+        self._ranges = ranges
+        self._frames.appendleft(points)
+
+    def _evaluate(self, step: StepResult) -> dict[str, Any]:
+        """The core's dynamic window at this step (observation, order, samples, classic)."""
+        assert self.sim.task is not None and self.sim.perception is not None
+        frame = step.frame
+        mapping = self.sim.perception.mapping(step.state)
+        start, goal = np.asarray(self.sim.task.start), np.asarray(self.sim.task.goal)
+        path = start + np.linspace(0.0, 1.0, 50)[:, None] * (goal - start)
+        return self.stage.compute(
+            step.state.planar,
+            frame.cost_scaled,
+            frame.lethal,
+            mapping,
+            tuple(goal),
+            path,
+            list(self._frames),
+        )
+
+    def reward(self, previous: StepResult, current: StepResult) -> float:
+        p = self.reward_params
+        r = p.progress_weight * (previous.d_goal - current.d_goal)
+        if current.state.v > 0.05:
+            r += p.moving_bonus
+        r -= p.proximity_weight * float(
+            np.clip(1.0 - self._ranges / p.proximity_range, 0.0, None).sum()
+        )
+        if current.outcome is Outcome.SUCCESS:
+            r += p.arrival_bonus
+        elif current.outcome is Outcome.COLLISION and "obstacle" in current.cause:
+            r -= p.collision_penalty
+        elif current.outcome.failed and current.outcome is not Outcome.TIMEOUT:
+            r -= p.failure_penalty
+        return float(r)
+
+    def _observation(self) -> np.ndarray:
+        assert self._window is not None
+        return np.asarray(self._window["observation"], dtype=np.float32)
+
+    def _info(self) -> dict[str, Any]:
+        assert self._last is not None and self._window is not None
+        order = np.asarray(self._window["order"])
+        classic = int(self._window["sample"])
+        return {
+            "outcome": self._last.outcome.value,
+            "cause": self._last.cause,
+            "d_goal": self._last.d_goal,
+            # The classic DWA choice as an action of this env (its row in the sorted order).
+            "classic": int(np.nonzero(order == classic)[0][0]) if classic >= 0 else -1,
+            "min_obstacle_range": float(self._ranges.min()),
+        }

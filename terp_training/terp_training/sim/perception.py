@@ -1,0 +1,93 @@
+"""What the agent sees: a TerrainFrame (E, E_N, G, h, A, C) from the C++ cost-map core.
+
+Two sources feed the same core (``terp_training.core.TerrainCostmap``):
+
+- ``"lidar"``: each `update()` casts a VLP-16 scan and inserts it (voxel filter, OctoMap), then
+  extracts the robot-centred frame, exactly as the costmap_2d layer does on the robot. Every map
+  in evaluation comes this way.
+- ``"ground_truth"``: the robot-centred grid is read off the terrain (the highest of
+  `subsamples` x `subsamples` bilinear samples in each cell, like the max-z the OctoMap keeps),
+  and handed to the core from E onwards. Fast, for training; cells off the terrain are
+  unobserved and NN-filled by the core.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from terp_training import core
+from terp_training.sim.lidar import LidarParams, Vlp16
+from terp_training.sim.terrain import Terrain
+from terp_training.sim.world import HuskyState, HuskyWorld
+
+MODES = ("lidar", "ground_truth")
+
+
+class Perception:
+    """Cost-map frames of a HuskyWorld. Call ``reset()`` at every episode start."""
+
+    def __init__(
+        self,
+        world: HuskyWorld,
+        mode: str = "ground_truth",
+        costmap_params: dict[str, Any] | None = None,
+        lidar_params: LidarParams | None = None,
+        subsamples: int = 3,
+    ) -> None:
+        if mode not in MODES:
+            raise ValueError(f"perception mode must be one of {MODES}, got {mode!r}")
+        if subsamples < 1:
+            raise ValueError(f"subsamples must be >= 1, got {subsamples}")
+        self.world = world
+        self.mode = mode
+        self.costmap_params = dict(costmap_params or {})
+        self.costmap = core.TerrainCostmap(self.costmap_params)
+        self.lidar = Vlp16(world, lidar_params)
+        self.subsamples = subsamples
+        params = self.costmap.params
+        self.n = int(params["grid_size"])
+        self.resolution = float(params["resolution"])
+        self.last_scan_points = 0
+
+    def reset(self) -> None:
+        """Forgets the map of the previous episode."""
+        self.costmap.clear()
+        self.last_scan_points = 0
+
+    def mapping(self, state: HuskyState) -> core.CellMapping:
+        """Where the frame's cells lie in the world for a robot in `state`."""
+        return core.CellMapping.heading_aligned(
+            self.n, self.resolution, state.x, state.y, state.yaw
+        )
+
+    def update(self, state: HuskyState, rng: np.random.Generator | None = None):
+        """The frame at `state` (a TerrainFrame), after a new scan in lidar mode."""
+        if self.mode == "lidar":
+            points = self.lidar.scan(rng)
+            self.last_scan_points = len(points)
+            self.costmap.add_cloud(points, state.pose)
+            return self.costmap.compute(state.pose)
+        return self.costmap.compute_from_elevation(*self.ground_truth_elevation(state))
+
+    def ground_truth_elevation(self, state: HuskyState) -> tuple[np.ndarray, np.ndarray]:
+        """(E [m] relative to the robot's ground height, observed mask), both n x n."""
+        terrain: Terrain | None = self.world.terrain
+        assert terrain is not None, "world.reset() first"
+        k = self.subsamples
+        fine = core.CellMapping.heading_aligned(
+            self.n * k, self.resolution / k, state.x, state.y, state.yaw
+        )
+        # Fine cell (k r + a, k c + b) lies inside coarse cell (r, c) when the fine grid is
+        # centred like the coarse one: shift by the centre offset of the two grids.
+        centres = fine.centres(self.n * k, self.n * k)
+        coarse = self.mapping(state)
+        shift = np.subtract(coarse.centre_of(0, 0), centres[:k, :k].mean(axis=(0, 1)))
+        heights = terrain.height_at(centres[..., 0] + shift[0], centres[..., 1] + shift[1])
+        blocks = heights.reshape(self.n, k, self.n, k)
+        observed = np.all(np.isfinite(blocks), axis=(1, 3))
+        with np.errstate(invalid="ignore"):
+            elevation = np.nanmax(np.where(np.isfinite(blocks), blocks, -np.inf), axis=(1, 3))
+        elevation = np.where(observed, elevation - state.z, 0.0).astype(np.float32)
+        return elevation, observed

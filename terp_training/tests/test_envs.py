@@ -1,0 +1,155 @@
+"""The Gymnasium envs: API conformance, determinism, observations and rewards."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import terp_training.envs  # noqa: F401  (registers the envs)
+from terp_training.envs.attn_drl import TerpAttnDrlEnv
+from terp_training.envs.dwa_rl import TerpDwaRlEnv
+
+ENV_IDS = ["TerpAttnDRL-v0", "TerpDwaRL-v0"]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_check_env(env_id):
+    env = gym.make(env_id).unwrapped
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+def rollout(env, seed: int, actions) -> list:
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(a)
+        out.append((obs, reward, info["d_goal"]))
+        if terminated or truncated:
+            break
+    return out
+
+
+def assert_same(a, b):
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        if isinstance(x, tuple):
+            x_obs, y_obs = x[0], y[0]
+            assert x[1:] == y[1:]
+        else:
+            x_obs, y_obs = x, y
+        if isinstance(x_obs, dict):
+            for k in x_obs:
+                np.testing.assert_array_equal(x_obs[k], y_obs[k])
+        else:
+            np.testing.assert_array_equal(x_obs, y_obs)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_same_seed_and_actions_give_the_same_rollout(env_id):
+    env = gym.make(env_id).unwrapped
+    rng = np.random.default_rng(0)
+    actions = [env.action_space.sample() for _ in range(25)]
+    if env_id == "TerpDwaRL-v0":
+        actions = [int(x) for x in rng.integers(0, env.action_space.n, 25)]
+    a = rollout(env, 11, actions)
+    b = rollout(env, 11, actions)
+    assert_same(a, b)
+    c = rollout(env, 12, actions)
+    assert not np.array_equal(
+        np.asarray(c[0]["vector"] if isinstance(c[0], dict) else c[0]),
+        np.asarray(a[0]["vector"] if isinstance(a[0], dict) else a[0]),
+    )
+    env.close()
+
+
+def test_attn_drl_observation_is_the_cost_map_cores_frame():
+    env = TerpAttnDrlEnv(families="medium")
+    obs, _ = env.reset(seed=5)
+    frame = env.sim.last.frame
+    np.testing.assert_array_equal(obs["elevation"][0], frame.normalized_elevation)
+    np.testing.assert_allclose(obs["vector"][5:], frame.heading_gradient, rtol=1e-6)
+    s = env.sim.last.state
+    assert obs["vector"][0] == pytest.approx(env.sim.last.d_goal, rel=1e-6)
+    assert obs["vector"][3:5] == pytest.approx([abs(s.roll), abs(s.pitch)], abs=1e-6)
+    assert obs["vector"].shape == (25,) and obs["elevation"].shape == (1, 40, 40)
+    env.close()
+
+
+def test_attn_drl_action_scaling_and_reward_match_the_paper():
+    env = TerpAttnDrlEnv(families="low")
+    assert env.action_to_command([-1, 0]) == pytest.approx((0.0, 0.0))
+    assert env.action_to_command([1, -1]) == pytest.approx((0.65, -0.4))
+    assert env.action_to_command([0, 0.5]) == pytest.approx((0.325, 0.2))
+    env.reset(seed=2)
+    before = env.sim.last
+    _, reward, *_ = env.step(np.array([0.6, 0.1], np.float32))
+    after = env.sim.last
+    h = np.asarray(after.frame.heading_gradient)
+    w = 1.0 - 0.05 * np.arange(20)
+    expected = (
+        6000 * (before.d_goal - after.d_goal)
+        + 45 * (math.cos(after.state.roll) ** 2 + math.cos(after.state.pitch) ** 2)
+        - 0.4 * abs(math.degrees(after.alpha_goal))
+        - 2.2 * float(w @ h)
+    ) / 5
+    assert reward == pytest.approx(expected, rel=1e-9)
+    env.close()
+
+
+def test_attn_drl_failure_penalty_and_timeout_truncation():
+    env = TerpAttnDrlEnv(families="flat", sim={"task.time_limit": 1.0})
+    env.reset(seed=0)
+    for _ in range(20):
+        _, _, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and info["outcome"] == "timeout"
+    assert "metrics" in info and info["metrics"]["outcome"] == "timeout"
+    env.close()
+
+
+def test_dwa_rl_observation_comes_from_the_planner_core():
+    env = TerpDwaRlEnv()
+    obs, info = env.reset(seed=3)
+    assert obs.shape == (144, 10, 4) and env.action_space.n == 144
+    window = env._window
+    # rows sorted by total cost, (v, omega) of each row are the core's samples in that order
+    order = np.asarray(window["order"])
+    np.testing.assert_allclose(obs[:, 0, :2], np.asarray(window["samples"])[order], rtol=1e-6)
+    # info["classic"] is the row of the classic DWA choice: the cheapest feasible row
+    total = np.where(np.asarray(window["feasible"]), np.asarray(window["total"]), np.inf)
+    assert info["classic"] == int(np.argmin(total))
+    # the classic DWA's choice, taken as an action, commands the classic sample
+    _, _, _, _, step_info = env.step(info["classic"])
+    assert (step_info["v"], step_info["omega"]) == pytest.approx(
+        tuple(np.asarray(window["samples"])[window["sample"]])
+    )
+    with pytest.raises(ValueError, match="action must be in"):
+        env.step(144)
+    env.close()
+
+
+def test_dwa_rl_obstacles_move_and_are_seen():
+    env = TerpDwaRlEnv(sim={"obstacles.count": 3})
+    env.reset(seed=1)
+    before = env.sim.obstacle_positions().copy()
+    for _ in range(5):
+        env.step(0)
+    moved = np.linalg.norm(env.sim.obstacle_positions() - before, axis=1)
+    assert np.all(moved > 0.05)
+    assert len(env._frames) == 6  # one laser frame per step, newest first
+    env.close()
+
+
+def test_unknown_sim_settings_are_errors():
+    with pytest.raises(KeyError, match="unknown sim setting"):
+        TerpAttnDrlEnv(sim={"gravity": 3})
+    with pytest.raises(KeyError, match="unknown task settings"):
+        TerpAttnDrlEnv(sim={"task.goal_tol": 3})
+    with pytest.raises(ValueError, match="families"):
+        TerpAttnDrlEnv(families="swamp")

@@ -1,0 +1,306 @@
+"""The pybullet simulation: terrains, the Husky, the LiDAR, outcomes and metrics."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from terp_training.sim.lidar import LidarParams, Vlp16
+from terp_training.sim.metrics import Trajectory, episode_metrics
+from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.perception import Perception
+from terp_training.sim.task import Outcome, OutcomeDetector, Task, TaskParams, sample_task
+from terp_training.sim.terrain import (
+    CURB_HEIGHT_RANGE,
+    FAMILIES,
+    GAIN_RANGE,
+    Terrain,
+    TerrainFileError,
+)
+from terp_training.sim.world import HuskyParams, HuskyState, HuskyWorld
+
+CHASSIS_CLEARANCE = 0.136  # m, pybullet_data's husky.urdf (REFERENCE.md)
+
+
+def flat_with(profile, size: float = 24.0, resolution: float = 0.1) -> Terrain:
+    """A terrain whose height depends on x only: heights = profile(x) [m]."""
+    n = round(size / resolution) + 1
+    x = np.linspace(-size / 2, size / 2, n)
+    return Terrain(np.tile(profile(x), (n, 1)), resolution, (-size / 2, -size / 2), "test")
+
+
+def drive(sim: NavigationSim, policy, max_steps: int = 600):
+    step = sim.last
+    for _ in range(max_steps):
+        if sim.done:
+            break
+        step = sim.step(*policy(step))
+    return step
+
+
+def go_to_goal(step):
+    return 0.5, float(np.clip(1.5 * step.alpha_goal, -0.4, 0.4))
+
+
+# ---- terrains ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("family", FAMILIES)
+def test_each_family_gain_lies_in_its_range(family):
+    low, high = GAIN_RANGE[family]
+    gains = [Terrain.generate(family, seed).elevation_gain for seed in range(12)]
+    assert all(low - 1e-9 <= g <= high + 1e-9 for g in gains), gains
+    assert np.ptp(gains) > 0 or family == "flat"  # seeds differ
+
+
+def test_generation_is_seeded():
+    a, b = Terrain.generate("high", 7), Terrain.generate("high", 7)
+    np.testing.assert_array_equal(a.heights, b.heights)
+    assert not np.array_equal(a.heights, Terrain.generate("high", 8).heights)
+
+
+def test_high_terrain_has_regions_beyond_the_stability_limit_and_low_has_none():
+    steep = [np.mean(Terrain.generate("high", s).slope_deg() > 30) for s in range(6)]
+    assert max(steep) > 0.01
+    assert all(Terrain.generate("low", s).slope_deg().max() < 30 for s in range(6))
+
+
+def test_curbs_are_taller_than_the_ground_clearance():
+    for seed in range(8):
+        t = Terrain.generate("curb", seed)
+        ground = np.median(t.heights)
+        raised = t.heights - ground
+        assert raised.max() > CHASSIS_CLEARANCE
+        # every raised region is a curb of the declared heights, not a ramp the robot can take
+        assert CURB_HEIGHT_RANGE[0] <= raised.max() <= CURB_HEIGHT_RANGE[1] + 0.03
+        assert 0.01 < np.mean(raised > CHASSIS_CLEARANCE) < 0.5
+
+
+def test_height_lookup_is_bilinear_and_nan_outside():
+    t = flat_with(lambda x: 0.5 * x + 1.0)
+    assert t.height_at(2.0, 3.3) == pytest.approx(2.0)
+    assert t.height_at(2.05, 0.0) == pytest.approx(2.025)
+    assert math.isnan(float(t.height_at(100.0, 0.0)))
+
+
+def test_terrain_file_round_trip(tmp_path):
+    t = Terrain.generate("medium", 3)
+    t.save(tmp_path / "dem.npz")
+    back = Terrain.from_file(tmp_path / "dem.npz")
+    np.testing.assert_allclose(back.heights, t.heights - t.heights.min())
+    assert back.resolution == t.resolution
+    np.save(tmp_path / "dem.npy", (t.heights * 100).astype(np.float32))  # centimetres
+    scaled = Terrain.from_file(tmp_path / "dem.npy", resolution=0.2, z_scale=0.01)
+    assert scaled.elevation_gain == pytest.approx(t.elevation_gain, rel=1e-5)
+
+
+def test_corrupt_terrain_files_give_clear_errors(tmp_path):
+    junk = tmp_path / "junk.npy"
+    junk.write_bytes(b"\x93NUMPY this is not an array")
+    with pytest.raises(TerrainFileError, match=r"junk\.npy: not a readable"):
+        Terrain.from_file(junk, resolution=0.1)
+    with pytest.raises(TerrainFileError, match="no such terrain file"):
+        Terrain.from_file(tmp_path / "missing.npz")
+    holes = np.ones((20, 20))
+    holes[3, 4] = np.nan
+    np.save(tmp_path / "holes.npy", holes)
+    with pytest.raises(TerrainFileError, match="1 heights are NaN"):
+        Terrain.from_file(tmp_path / "holes.npy", resolution=0.1)
+    np.save(tmp_path / "line.npy", np.ones(30))
+    with pytest.raises(TerrainFileError, match="2-D numeric"):
+        Terrain.from_file(tmp_path / "line.npy", resolution=0.1)
+    np.save(tmp_path / "nores.npy", np.ones((20, 20)))
+    with pytest.raises(TerrainFileError, match="pass resolution"):
+        Terrain.from_file(tmp_path / "nores.npy")
+    np.savez(tmp_path / "two.npz", a=np.ones((20, 20)), b=np.ones((20, 20)))
+    with pytest.raises(TerrainFileError, match="which array holds heights"):
+        Terrain.from_file(tmp_path / "two.npz", resolution=0.1)
+
+
+def test_unknown_family_and_bad_params_are_errors():
+    with pytest.raises(ValueError, match="unknown terrain family"):
+        Terrain.generate("swamp", 0)
+    with pytest.raises(ValueError, match=r"HuskyParams.max_v = -1.0 m/s is outside"):
+        HuskyParams(max_v=-1.0)
+    with pytest.raises(KeyError, match="unknown TaskParams keys \\['goal_tol'\\]"):
+        TaskParams.from_dict({"goal_tol": 1.0})
+    with pytest.raises(TypeError, match="must be an integer"):
+        LidarParams(rings=16.5)
+
+
+# ---- tasks and outcomes --------------------------------------------------------------------------
+@pytest.mark.parametrize("family", ["low", "high", "curb"])
+def test_tasks_lie_on_stable_ground_at_the_asked_distance(family):
+    params = TaskParams()
+    for seed in range(5):
+        t = Terrain.generate(family, seed)
+        task = sample_task(t, np.random.default_rng(seed), params)
+        assert params.min_goal_distance <= task.distance <= params.max_goal_distance
+        mask = t.stable_mask(params.stable_slope, margin=params.edge_margin)
+        for x, y in (task.start, task.goal):
+            i = round((y - t.origin[1]) / t.resolution)
+            j = round((x - t.origin[0]) / t.resolution)
+            assert mask[i, j]
+
+
+def state(t, x=0.0, y=0.0, roll=0.0, pitch=0.0, up_z=1.0):
+    return HuskyState(t, x, y, 0.0, roll, pitch, 0.0, 0.0, 0.0, up_z)
+
+
+def test_outcome_detector_causes():
+    t = Terrain.generate("flat", 0)
+    p = TaskParams(stuck_time=2.0, time_limit=5.0)
+    d = OutcomeDetector(t, (5.0, 0.0), p)
+    assert d.update(state(0.1), []) == (Outcome.RUNNING, "")
+    assert d.update(state(0.2, roll=math.radians(31)), [])[0] is Outcome.UNSTABLE
+    assert d.update(state(0.2, pitch=math.radians(-31)), [])[0] is Outcome.UNSTABLE
+    assert d.update(state(0.2, up_z=-0.2), [])[0] is Outcome.FLIPPED
+    assert d.update(state(0.2), ["terrain"]) == (Outcome.COLLISION, "chassis touched terrain")
+    assert d.update(state(0.2, x=4.5), [])[0] is Outcome.SUCCESS
+    assert d.update(state(0.2, x=19.9), [])[0] is Outcome.OFF_MAP
+    # standing still for stuck_time is stuck; moving is not
+    stuck = OutcomeDetector(t, (5.0, 0.0), p)
+    outcomes = [stuck.update(state(0.1 * k, x=0.001 * k), [])[0] for k in range(1, 25)]
+    assert outcomes[18] is Outcome.RUNNING and outcomes[-1] is Outcome.STUCK
+    moving = OutcomeDetector(t, (50.0, 0.0), p)
+    outcomes = [moving.update(state(0.1 * k, x=0.05 * k - 5), [])[0] for k in range(1, 52)]
+    assert Outcome.STUCK not in outcomes and outcomes[-1] is Outcome.TIMEOUT
+
+
+# ---- metrics -----------------------------------------------------------------------------------
+def test_metrics_of_a_hand_made_trajectory():
+    # Up a 1 m bump and down again along x, then turn towards the goal at (4, 3).
+    tr = Trajectory(goal=(4.0, 3.0))
+    poses = [  # t, x, y, z, yaw
+        (0.0, 0.0, 0.0, 0.0, 0.0),
+        (1.0, 1.0, 0.0, 0.5, 0.0),
+        (2.0, 2.0, 0.0, 1.0, 0.0),
+        (3.0, 3.0, 0.0, 0.2, math.pi / 2),
+        (4.0, 4.0, 3.0, 0.2, math.pi / 2),
+    ]
+    for t, x, y, z, yaw in poses:
+        tr.record(HuskyState(t, x, y, z, 0.1 * t, -0.05 * t, yaw, 0.5, 0.0, 1.0))
+    m = episode_metrics(tr, start=(0.0, 0.0), outcome="success")
+    assert m["ceg_m"] == pytest.approx(0.5 + 0.5 + 0.8 + 0.0)
+    assert m["path_length_m"] == pytest.approx(3.0 + math.sqrt(10.0))
+    assert m["normalized_length"] == pytest.approx((3.0 + math.sqrt(10.0)) / 5.0)
+    alphas = [
+        math.atan2(3, 4),
+        math.atan2(3, 3),
+        math.atan2(3, 2),
+        abs(math.atan2(3, 1) - math.pi / 2),
+        0.0,
+    ]  # at the goal the angle is 0 by atan2
+    alphas[-1] = abs(math.atan2(0.0, 0.0) - math.pi / 2)
+    assert m["heading_deviation_rad"] == pytest.approx(sum(alphas))
+    assert m["max_abs_roll_deg"] == pytest.approx(math.degrees(0.4))
+    assert m["max_abs_pitch_deg"] == pytest.approx(math.degrees(0.2))
+    assert m["time_to_goal_s"] == 4.0 and m["success"] and m["steps"] == 5
+    failed = episode_metrics(tr, start=(0.0, 0.0), outcome="stuck", cause="x")
+    assert math.isnan(failed["time_to_goal_s"]) and not failed["success"]
+
+
+# ---- physics -----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def world():
+    w = HuskyWorld()
+    yield w
+    w.close()
+
+
+def test_husky_tracks_commands_on_flat_ground(world):
+    terrain = Terrain.generate("flat", 0)
+    for v, omega in [(0.5, 0.0), (0.0, 0.3), (0.4, -0.2)]:
+        world.reset(terrain, 0.0, 0.0, 0.0)
+        world.command(v, omega)
+        states = [world.step() for _ in range(30)][10:]
+        assert np.mean([s.v for s in states]) == pytest.approx(v, abs=0.05)
+        assert np.mean([s.omega for s in states]) == pytest.approx(
+            omega, abs=0.2 * abs(omega) + 0.02
+        )
+
+
+def test_pose_is_base_footprint_on_the_ground(world):
+    terrain = flat_with(lambda x: 0.3 + 0.0 * x)
+    s = world.reset(terrain, 1.0, 2.0, 0.5)
+    assert (s.x, s.y, s.yaw) == pytest.approx((1.0, 2.0, 0.5), abs=0.02)
+    assert s.z == pytest.approx(0.3, abs=0.02)
+
+
+def test_lidar_points_lie_on_the_terrain_surface(world):
+    terrain = Terrain.generate("high", 3)
+    world.reset(terrain, 2.0, -3.0, 0.7)
+    noise = 0.01
+    scan = Vlp16(world, LidarParams(range_noise=noise, azimuth_samples=720))
+    points = scan.scan(np.random.default_rng(0))
+    assert len(points) > 2000
+    error = points[:, 2] - terrain.height_at(points[:, 0], points[:, 1])
+    # range noise projects onto z by at most its own size; triangles vs bilinear adds ~2 mm
+    assert np.percentile(np.abs(error), 99) < 4 * noise + 0.005
+    origin, _ = scan.sensor_origin()
+    ranges = np.linalg.norm(points - origin, axis=1)
+    assert ranges.min() >= scan.params.min_range - 4 * noise
+    assert ranges.max() <= scan.params.max_range + 4 * noise
+
+
+def test_large_scans_are_batched_within_the_ray_limit(world):
+    world.reset(Terrain.generate("low", 1), 0.0, 0.0, 0.0)
+    big = Vlp16(world, LidarParams(azimuth_samples=1200, range_noise=0.0))  # 19 200 rays
+    assert big.params.num_rays > 16383
+    points = big.scan()
+    half = Vlp16(world, LidarParams(azimuth_samples=600, range_noise=0.0)).scan()
+    assert len(points) == pytest.approx(2 * len(half), rel=0.05)
+
+
+def test_ground_truth_map_agrees_with_the_lidar_map():
+    sim = NavigationSim(SimConfig(perception="lidar"))
+    sim.reset(np.random.default_rng(4), family="medium")
+    for _ in range(15):
+        step = sim.step(0.4, 0.0)
+    lidar = step.frame
+    truth = Perception(sim.world, "ground_truth").update(step.state)
+    seen = lidar.observed
+    assert seen.mean() > 0.3
+    diff = np.abs(lidar.elevation - truth.elevation)[seen]
+    assert np.median(diff) < 0.05 and np.percentile(diff, 90) < 0.15
+    sim.close()
+
+
+def test_driving_up_a_steep_slope_ends_in_a_stability_failure():
+    # A 34 deg incline entered through a smooth (hyperbolic) transition ~2 m long, so the
+    # bumper does not hit the foot of the slope.
+    slope = math.tan(math.radians(34))
+    terrain = flat_with(lambda x: slope * (np.hypot(x - 2.0, 1.0) + (x - 2.0)) / 2)
+    sim = NavigationSim(SimConfig(), perceive=False)
+    sim.reset(
+        np.random.default_rng(0),
+        terrain=terrain,
+        task=Task(start=(-2.0, 0.0), start_yaw=0.0, goal=(10.0, 0.0)),
+    )
+    drive(sim, lambda s: (0.5, 0.0), 300)
+    assert sim.outcome is Outcome.UNSTABLE, sim.cause
+    assert "pitch" in sim.cause
+    assert sim.metrics()["max_abs_pitch_deg"] > 30
+
+
+def test_driving_into_a_curb_is_a_collision():
+    terrain = flat_with(lambda x: np.where(x > 2.0, 0.25, 0.0))
+    sim = NavigationSim(SimConfig(), perceive=False)
+    sim.reset(
+        np.random.default_rng(0),
+        terrain=terrain,
+        task=Task(start=(-2.0, 0.0), start_yaw=0.0, goal=(8.0, 0.0)),
+    )
+    drive(sim, lambda s: (0.5, 0.0), 300)
+    assert sim.outcome is Outcome.COLLISION, sim.cause
+    assert "terrain" in sim.cause
+
+
+def test_driving_on_flat_ground_reaches_the_goal():
+    sim = NavigationSim(SimConfig(families=("flat",)), perceive=False)
+    sim.reset(np.random.default_rng(0), task=Task((-6.0, -2.0), 0.3, (6.0, 3.0)))
+    drive(sim, go_to_goal)
+    assert sim.outcome is Outcome.SUCCESS, sim.cause
+    m = sim.metrics()
+    assert m["normalized_length"] == pytest.approx(1.0, abs=0.1)
+    assert m["ceg_m"] < 0.1 and m["max_abs_pitch_deg"] < 5
