@@ -1,8 +1,8 @@
 # The README's commands. Each target installs what is missing first (tools/setup.sh), so both
 # work on a fresh Debian 12 machine as root and are idempotent.
 #   make test       every test: lint, the catkin build of the cores, C++ gtests (ctest), pytest
-#   make demo       the main job (for now: the cost-map chain on a synthetic terrain, with a figure)
-#   make benchmark  cost-map chain per stage, and waypoint selection vs skimage MCP (JSON in out/)
+#   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
+#   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json)
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
@@ -60,6 +60,7 @@ benchmark: build
 	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
 	  | tee $(ROOT)/out/bench_costmap.json
 	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
+	@cd $(ROOT) && $(PY) -m terp_training.bench_sim --out out/bench_sim.json
 
 clean:
 	rm -rf $(BUILD) $(BUILD)-catkin

@@ -1,13 +1,17 @@
-"""``make demo``: the TERP cost-map chain on a synthetic uneven terrain, with a figure.
+"""``make demo``: a simulated Husky crosses a seeded high-elevation terrain, with a figure.
 
-A simulated VLP-16 scans a seeded synthetic terrain from a few poses along a short drive; every
-scan goes through the C++ cost-map core (PCL voxel filter, OctoMap, elevation map, E_N, attention,
-cost-map), the planner core picks the least-cost waypoint towards a goal (Eq. 13-15), and the
-last frame is drawn: the terrain with the drive, E, E_N, A, and C with the arc, the waypoint and
-its least-cost path.
-Until the simulator and the trained model arrive, this is the main job.
+The Husky (pybullet) scans with a simulated VLP-16 every control step and each scan goes
+through the C++ cost-map core (voxel filter, OctoMap, E, E_N, attention, cost-map). The same
+seeded episode is driven twice: by a plain go-to-goal controller (blind to the terrain), and, as
+a preview of the evaluation to come, by the C++ planner core (least-cost waypoint on the
+exploration arc, Dijkstra, classic DWA velocity stage) on those cost-maps, untuned for the
+simulator yet. Until the trained attention model is shipped (models/attention.pt), the
+cost-map uses a uniform mask, i.e. the paper's "TERP without attention".
 
-    python -m terp_training.demo --out out/demo [--attention-model FILE|uniform] [--seed 0]
+Writes ``drive.png`` (terrain with both trajectories, elevation profile, roll/pitch, the last
+cost-map with the planned path) and ``metrics.json`` (paper Sec. V-B metrics of both runs).
+
+    python -m terp_training.demo --out out/demo [--seed 3] [--family high]
 """
 
 from __future__ import annotations
@@ -16,181 +20,197 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.colors import ListedColormap
+from matplotlib.colors import LightSource, ListedColormap
+from tqdm import tqdm
 
 from terp_training import core
+from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.task import TaskParams
+from terp_training.sim.terrain import Terrain
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED_ATTENTION = REPO / "models" / "attention.pt"
-FIXTURE_ATTENTION = REPO / "test" / "fixtures" / "attention_fixture.pt"
-
-TERRAIN_SIZE = 60.0  # m, square, centred on the world origin
-TERRAIN_RES = 0.1  # m per height sample
-SENSOR_HEIGHT = 0.6  # m above the ground (VLP-16 on a Husky)
-GRID_RES = 0.5  # m/cell, the cost-map core's default
-GOAL = (22.0, 14.0)  # m, world frame
 
 
-def synthetic_terrain(seed: int) -> np.ndarray:
-    """Heights [m] on a TERRAIN_SIZE square at TERRAIN_RES: rolling hills, a ridge and a curb."""
-    rng = np.random.default_rng(seed)
-    n = int(TERRAIN_SIZE / TERRAIN_RES)
-    y, x = np.mgrid[0:n, 0:n] * TERRAIN_RES - TERRAIN_SIZE / 2
-    heights = np.zeros((n, n))
-    for _ in range(8):
-        cx, cy = rng.uniform(-20, 20, size=2)
-        amplitude, width = rng.uniform(0.4, 1.6), rng.uniform(2.0, 5.0)
-        heights += amplitude * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * width**2))
-    heights += 0.8 * np.exp(-(((x + y) / np.sqrt(2) - 6.0) ** 2) / 2.0)  # a diagonal ridge
-    heights += np.where((y > -4.0) & (y < -3.0) & (x > -2.0), 0.25, 0.0)  # a kerb, 0.25 m
-    return heights.astype(np.float32)
-
-
-def ground_height(heights: np.ndarray, x: float, y: float) -> float:
-    """Nearest height sample at world (x, y) [m]."""
-    i = round((y + TERRAIN_SIZE / 2) / TERRAIN_RES)
-    j = round((x + TERRAIN_SIZE / 2) / TERRAIN_RES)
-    return float(heights[i, j])
-
-
-def default_attention_model() -> tuple[str, str]:
-    """(path, label): the shipped model if present, else the untrained test fixture."""
+def attention_setting(requested: str | None) -> tuple[str, str]:
+    """(cost-map attention_model value, label)."""
+    if requested:
+        return requested, requested
     if SHIPPED_ATTENTION.exists():
         return str(SHIPPED_ATTENTION), "shipped Attn-DRL attention"
-    return str(FIXTURE_ATTENTION), "untrained test fixture"
+    return "uniform", "uniform (TERP without attention: no trained model shipped yet)"
 
 
-def run(out: Path, attention_model: str | None, seed: int) -> dict[str, object]:
-    out.mkdir(parents=True, exist_ok=True)
-    model, label = default_attention_model()
-    if attention_model is not None:
-        model, label = attention_model, attention_model
-    heights = synthetic_terrain(seed)
-    costmap = core.TerrainCostmap({"attention_model": model})
+class TerpController:
+    """The C++ planner core on the LiDAR cost-map of each step."""
 
-    yaw = 0.5
-    drive = [(-6.0 + 1.5 * k * np.cos(yaw), -3.0 + 1.5 * k * np.sin(yaw)) for k in range(5)]
-    started = time.perf_counter()
-    points = 0
-    for x, y in drive:
-        z = ground_height(heights, x, y)
-        scan = core.simulate_scan(
-            heights,
-            -TERRAIN_SIZE / 2,
-            -TERRAIN_SIZE / 2,
-            TERRAIN_RES,
-            (x, y, z + SENSOR_HEIGHT, yaw),
-            range_noise=0.01,
-            seed=seed,
+    name = "TERP planner core (preview)"
+
+    def __init__(self, goal: tuple[float, float]) -> None:
+        self.planner = core.LocalPlanner()
+        self.planner.set_goal(goal)
+        self.version = 0
+        self.last: dict[str, Any] | None = None
+
+    def __call__(self, sim: NavigationSim, step) -> tuple[float, float]:
+        frame = step.frame
+        self.version += 1
+        out = self.planner.compute_velocity(
+            frame.cost_scaled,
+            frame.lethal,
+            sim.perception.mapping(step.state),
+            self.version,
+            step.state.planar,
         )
-        points += len(scan)
-        costmap.add_cloud(scan, (x, y, z, yaw))
-    x, y = drive[-1]
-    pose = (x, y, ground_height(heights, x, y), yaw)
-    frame = costmap.compute(pose)
-    waypoint = core.select_waypoint(
-        frame.cost_scaled, frame.lethal, GRID_RES, robot_cell(frame), goal_cell(frame, pose)
-    )
-    wall = time.perf_counter() - started
+        self.last = out
+        return out["v"], out["omega"]
 
+
+class GoToGoal:
+    """Turn towards the goal, drive at 0.5 m/s: blind to the terrain."""
+
+    name = "go-to-goal"
+
+    def __init__(self, goal: tuple[float, float]) -> None:
+        self.goal = goal
+
+    def __call__(self, sim: NavigationSim, step) -> tuple[float, float]:
+        return 0.5, float(np.clip(1.5 * step.alpha_goal, -0.4, 0.4))
+
+
+def run_episode(config: SimConfig, terrain: Terrain, seed: int, controller_type, label: str):
+    sim = NavigationSim(config)
+    rng = np.random.default_rng(seed)
+    step = sim.reset(rng, terrain=terrain)
+    controller = controller_type(sim.task.goal)
+    started = time.perf_counter()
+    limit = int(config.task.time_limit * config.husky.control_hz)
+    with tqdm(total=limit, desc=f"{label:>11}", unit="step", leave=False, disable=None) as bar:
+        while not sim.done:
+            step = sim.step(*controller(sim, step))
+            bar.update()
+    wall = time.perf_counter() - started
+    result = sim.metrics() | {"controller": controller.name, "wall_s": round(wall, 2)}
+    result["steps_per_s"] = round(result["steps"] / wall, 1)
+    arrays = sim.trajectory.arrays()
+    last = (step.frame, sim.perception.mapping(step.state), controller)
+    task = sim.task
+    sim.close()
+    return result, arrays, last, task
+
+
+def run(out: Path, seed: int, family: str, attention: str | None) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    model, label = attention_setting(attention)
+    config = SimConfig(
+        families=(family,),
+        perception="lidar",
+        costmap={"attention_model": model},
+        task=TaskParams(time_limit=150.0),
+    )
+    terrain = Terrain.generate(family, seed, config.terrain)
+    runs = {}
+    for name, controller in (("terp", TerpController), ("go_to_goal", GoToGoal)):
+        runs[name] = run_episode(config, terrain, seed, controller, name)
+    task = runs["terp"][3]
     metrics = {
-        "attention_model": label,
-        "scans": len(drive),
-        "points": points,
-        "observed_fraction": float(frame.observed.mean()),
-        "lethal_cells": int(frame.lethal.sum()),
-        "cost_mean_0_100": float(frame.cost_scaled.mean()),
-        "goal_world": GOAL,
-        "waypoint_status": waypoint["status"],
-        "waypoint_cell": waypoint["waypoint"],
-        "r_explore_m": waypoint["r_explore"],
-        "path_cost": waypoint["path_cost"],
-        "last_frame_ms": frame.timings,
-        "wall_s_including_scan_simulation": round(wall, 3),
+        "family": family,
+        "seed": seed,
+        "elevation_gain_m": terrain.elevation_gain,
+        "attention": label,
+        "start": task.start,
+        "goal": task.goal,
+        "runs": {name: r[0] for name, r in runs.items()},
     }
-    figure = out / "costmap.png"
-    draw(figure, heights, drive, pose, frame, waypoint, label)
+    figure = out / "drive.png"
+    draw(figure, terrain, runs, task, label)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     metrics["figure"] = str(figure)
     return metrics
 
 
-def robot_cell(frame) -> tuple[int, int]:
-    n = frame.elevation.shape[0]
-    return n // 2, n // 2
+COLOURS = {"terp": "#d6336c", "go_to_goal": "#1c7ed6"}
 
 
-def goal_cell(frame, pose) -> tuple[float, float]:
-    """The world goal GOAL in fractional (row, col) of the heading-aligned grid."""
-    n = frame.elevation.shape[0]
-    dx, dy = GOAL[0] - pose[0], GOAL[1] - pose[1]
-    c, s = np.cos(pose[3]), np.sin(pose[3])
-    forward, left = c * dx + s * dy, -s * dx + c * dy
-    return n // 2 - forward / GRID_RES, n // 2 - left / GRID_RES
-
-
-def to_robot_frame(cells: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(left, forward) [m] of (row, col) cells, for plotting on the heading-aligned panels."""
-    cells = np.asarray(cells, dtype=float).reshape(-1, 2)
-    return (n // 2 - cells[:, 1]) * GRID_RES, (n // 2 - cells[:, 0]) * GRID_RES
-
-
-def draw(path: Path, heights, drive, pose, frame, waypoint, label: str) -> None:
-    n = frame.elevation.shape[0]
-    res = GRID_RES
-    half = n / 2 * res
-    # Heading-aligned grids: row 0 ahead, column 0 left; extent in robot-frame metres.
-    extent = (half + res / 2, -half + res / 2, -half + res / 2, half + res / 2)  # left..right
-    fig, axes = plt.subplots(1, 5, figsize=(24, 5), constrained_layout=True)
-    t = axes[0].imshow(
-        heights,
-        origin="lower",
-        extent=(-TERRAIN_SIZE / 2, TERRAIN_SIZE / 2, -TERRAIN_SIZE / 2, TERRAIN_SIZE / 2),
-        cmap="terrain",
+def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
+    fig, axes = plt.subplots(1, 4, figsize=(24, 5.6), constrained_layout=True)
+    x0, x1, y0, y1 = terrain.extent
+    shade = LightSource(azdeg=315, altdeg=45).shade(
+        terrain.heights, cmap=plt.get_cmap("terrain"), vert_exag=2.0, blend_mode="soft"
     )
-    xs, ys = zip(*drive, strict=True)
-    axes[0].plot(xs, ys, "k.-", label="scan poses")
-    corners = np.array([[half, half], [half, -half], [-half, -half], [-half, half], [half, half]])
-    c, s = np.cos(pose[3]), np.sin(pose[3])
-    world = corners @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
-    axes[0].plot(world[:, 0], world[:, 1], "r-", label=f"{n} x {n} grid")
-    axes[0].set(title="terrain [m] (world frame)", xlabel="x [m]", ylabel="y [m]")
-    axes[0].plot(*GOAL, "m*", markersize=14, label="goal")
-    axes[0].legend(loc="lower left")
-    fig.colorbar(t, ax=axes[0], shrink=0.8)
-    panels = [
-        (frame.elevation, "E [m], hatched: unobserved", "viridis"),
-        (frame.normalized_elevation, "E_N [m] (Eq. 3)", "viridis"),
-        (frame.attention, f"A (Eq. 7): {label}", "magma"),
-        (frame.cost_scaled, "C = E_N * A, 0..100; red: lethal (> C_max)", "gray"),
-    ]
-    for ax, (grid, title, cmap) in zip(axes[1:], panels, strict=True):
-        im = ax.imshow(grid, cmap=cmap, extent=extent)
-        ax.set(title=title, xlabel="left <- y [m] -> right", ylabel="forward x [m]")
-        ax.plot(0, 0, "r^", markersize=9)
-        fig.colorbar(im, ax=ax, shrink=0.8)
-    axes[1].contourf(
-        np.flipud(~frame.observed).astype(float),
-        levels=[0.5, 1.5],
-        hatches=["//"],
-        colors="none",
-        extent=extent,
-        origin="lower",
+    ax = axes[0]
+    ax.imshow(shade, origin="lower", extent=(x0, x1, y0, y1))
+    steep = np.ma.masked_where(terrain.slope_deg() <= 30, np.ones(terrain.shape))
+    ax.imshow(
+        steep, origin="lower", extent=(x0, x1, y0, y1), cmap=ListedColormap(["red"]), alpha=0.35
+    )
+    for name, (m, a, _, _) in runs.items():
+        ax.plot(
+            a["x"], a["y"], color=COLOURS[name], lw=2.2, label=f"{m['controller']}: {m['outcome']}"
+        )
+        ax.plot(a["x"][-1], a["y"][-1], "x", color=COLOURS[name], ms=10, mew=3)
+    ax.plot(*task.start, "ko", ms=8, label="start")
+    ax.plot(*task.goal, "k*", ms=16, label="goal")
+    ax.set(
+        title=f"{terrain.family} terrain, gain {terrain.elevation_gain:.1f} m "
+        "(red: slope > 30 deg)",
+        xlabel="x [m]",
+        ylabel="y [m]",
+    )
+    ax.legend(loc="lower left", fontsize=8)
+
+    for name, (m, a, _, _) in runs.items():
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(a["x"]), np.diff(a["y"])))])
+        axes[1].plot(
+            s, a["z"], color=COLOURS[name], label=f"{m['controller']}: CEG {m['ceg_m']:.2f} m"
+        )
+        axes[2].plot(
+            a["t"],
+            np.degrees(np.maximum(np.abs(a["roll"]), np.abs(a["pitch"]))),
+            color=COLOURS[name],
+            label=m["controller"],
+        )
+    axes[1].set(
+        title="robot elevation along the path", xlabel="distance driven [m]", ylabel="z [m]"
+    )
+    axes[1].legend(fontsize=8)
+    axes[2].axhline(30, color="k", ls="--", label="stability limit")
+    axes[2].set(title="max(|roll|, |pitch|)", xlabel="t [s]", ylabel="[deg]")
+    axes[2].legend(fontsize=8)
+
+    frame, mapping, controller = runs["terp"][2]
+    n = frame.cost_scaled.shape[0]
+    centres = mapping.centres(n, n)
+    ax = axes[3]
+    ax.pcolormesh(
+        centres[..., 0], centres[..., 1], frame.cost_scaled, cmap="gray", shading="nearest"
     )
     lethal = np.ma.masked_where(~frame.lethal, np.ones_like(frame.cost_scaled))
-    axes[4].imshow(lethal, cmap=ListedColormap(["red"]), extent=extent)
-    axes[4].plot(*to_robot_frame(waypoint["candidates"], n), "c.", markersize=5, label="arc A1")
-    axes[4].plot(*to_robot_frame(waypoint["path"], n), "g-", linewidth=2, label="least-cost path")
-    axes[4].plot(*to_robot_frame([waypoint["waypoint"]], n), "g*", markersize=14, label="waypoint")
-    axes[4].legend(loc="lower left", fontsize=8)
-
-    fig.suptitle("TERP cost-map chain on a synthetic terrain (robot at the red triangle)")
+    ax.pcolormesh(
+        centres[..., 0], centres[..., 1], lethal, cmap=ListedColormap(["red"]), shading="nearest"
+    )
+    a = runs["terp"][1]
+    ax.plot(a["x"], a["y"], color=COLOURS["terp"], lw=1.5)
+    if controller.last is not None and len(controller.last["path"]):
+        planned = np.asarray(controller.last["path"])
+        ax.plot(planned[:, 0], planned[:, 1], "g-", lw=2, label="least-cost path")
+        if controller.last["waypoint"] is not None:
+            ax.plot(*controller.last["waypoint"], "g*", ms=14, label="waypoint")
+    ax.set_aspect("equal")
+    ax.set(
+        title=f"last cost-map C (0..100, red lethal); A: {label[:30]}",
+        xlabel="x [m]",
+        ylabel="y [m]",
+    )
+    ax.legend(loc="lower left", fontsize=8)
+    fig.suptitle("TERP in simulation: a Husky on uneven terrain, maps from a simulated VLP-16")
     fig.savefig(path, dpi=80)
     plt.close(fig)
 
@@ -198,10 +218,18 @@ def draw(path: Path, heights, drive, pose, frame, waypoint, label: str) -> None:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder")
+    parser.add_argument("--seed", type=int, default=3, help="terrain, task and noise seed")
+    parser.add_argument("--family", default="high", help="terrain family")
     parser.add_argument("--attention-model", default=None, help="TorchScript file or 'uniform'")
-    parser.add_argument("--seed", type=int, default=0, help="terrain and noise seed")
     args = parser.parse_args(argv)
-    metrics = run(args.out, args.attention_model, args.seed)
+    metrics = run(args.out, args.seed, args.family, args.attention_model)
+    for name, m in metrics.pop("runs").items():
+        print(
+            f"{name:>11}: {m['outcome']:<9} {m['cause']:<40} CEG {m['ceg_m']:.2f} m, "
+            f"length x{m['normalized_length']:.2f}, max tilt "
+            f"{max(m['max_abs_roll_deg'], m['max_abs_pitch_deg']):.0f} deg, "
+            f"{m['steps_per_s']} steps/s"
+        )
     for key, value in metrics.items():
         print(f"{key}: {value}")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
 import pytest
@@ -43,3 +44,25 @@ def test_readme_lists_every_parameter_with_its_default(table, defaults):
             assert rows[name] == value, name
         else:
             assert float(rows[name]) == pytest.approx(value), name
+
+
+SIM_PARAMS = [
+    "terp_training.sim.terrain:TerrainParams",
+    "terp_training.sim.world:HuskyParams",
+    "terp_training.sim.lidar:LidarParams",
+    "terp_training.sim.task:TaskParams",
+    "terp_training.sim.navigation:ObstacleParams",
+    "terp_training.envs.attn_drl:AttnDrlRewardParams",
+    "terp_training.envs.dwa_rl:DwaRlRewardParams",
+]
+
+
+@pytest.mark.parametrize(("index", "target"), list(enumerate(SIM_PARAMS, start=2)), ids=SIM_PARAMS)
+def test_readme_lists_every_simulation_parameter_with_its_default(index, target):
+    module, name = target.split(":")
+    cls = getattr(importlib.import_module(module), name)
+    rows = readme_parameter_tables()[index]
+    fields = cls.fields_table()
+    assert list(rows) == [f["name"] for f in fields]
+    for f in fields:
+        assert float(rows[f["name"]]) == pytest.approx(f["default"]), f["name"]

@@ -31,13 +31,13 @@ from terp_training.sim.task import Outcome, TaskParams
 class AttnDrlRewardParams(Params):
     w_dist: float = param(6000.0, "1/m", 0.0, 1e6, "per metre of progress to the goal")
     w_stable: float = param(45.0, "", 0.0, 1e6, "R_stable = cos^2 roll + cos^2 pitch")
-    w_head: float = param(0.4, "1/deg", 0.0, 1e6, "per degree of |alpha_goal|")
+    w_head: float = param(0.4, "1/deg", 0.0, 1e6, "per degree of alpha_goal magnitude")
     w_grad: float = param(2.2, "", 0.0, 1e6, "R_grad = w . h")
     divisor: float = param(5.0, "", 1e-6, 1e6, "the sum is divided by this")
     arrival_bonus: float = param(500.0, "", 0.0, 1e6, "added on reaching the goal")
     failure_penalty: float = param(500.0, "", 0.0, 1e6, "subtracted on a failure")
     max_v: float = param(0.65, "m/s", 0.0, 3.0, "v at a0 = 1 (a0 = -1: 0)")
-    max_omega: float = param(0.4, "rad/s", 0.0, 6.0, "|omega| at |a1| = 1")
+    max_omega: float = param(0.4, "rad/s", 0.0, 6.0, "omega at a1 = +-1")
 
 
 # Training episodes are shorter than evaluation ones (authors: at most 200-250 steps).

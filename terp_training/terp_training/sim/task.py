@@ -36,7 +36,7 @@ class TaskParams(Params):
     stable_slope: float = param(10.0, "deg", 0.0, 45.0, "steepest ground for start and goal")
     heading_noise: float = param(30.0, "deg", 0.0, 180.0, "start yaw: goal direction +- this")
     goal_tolerance: float = param(1.0, "m", 0.05, 10.0, "success radius (paper: 1 m)")
-    max_tilt: float = param(30.0, "deg", 1.0, 89.0, "|roll| or |pitch| limit (authors: 30)")
+    max_tilt: float = param(30.0, "deg", 1.0, 89.0, "roll or pitch limit, both ways (authors: 30)")
     stuck_time: float = param(10.0, "s", 1.0, 600.0, "window of the stuck test")
     stuck_distance: float = param(0.3, "m", 0.0, 10.0, "less motion than this in the window")
     time_limit: float = param(120.0, "s", 1.0, 3600.0, "episode timeout")

@@ -27,9 +27,6 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
-import pybullet_data
-from pybullet_utils import bullet_client
 
 from terp_training.params import Params, param
 from terp_training.sim.terrain import Terrain
@@ -41,8 +38,8 @@ WHEEL_JOINTS = ("front_left_wheel", "rear_left_wheel", "front_right_wheel", "rea
 class HuskyParams(Params):
     """The simulated Husky and its physics (limits from the Husky datasheet and REFERENCE.md)."""
 
-    max_v: float = param(1.0, "m/s", 0.0, 3.0, "|v| limit (Husky datasheet: 1.0 m/s)")
-    max_omega: float = param(2.0, "rad/s", 0.0, 6.0, "|omega| limit")
+    max_v: float = param(1.0, "m/s", 0.0, 3.0, "speed limit, both ways (Husky datasheet: 1.0)")
+    max_omega: float = param(2.0, "rad/s", 0.0, 6.0, "yaw-rate limit, both ways")
     wheel_radius: float = param(0.178, "m", 0.05, 0.5, "rolling radius (measured: v tracks)")
     track: float = param(0.5708, "m", 0.1, 2.0, "distance between left and right wheels")
     track_scale: float = param(1.5, "", 1.0, 5.0, "effective / geometric track (skid steer)")
@@ -115,6 +112,12 @@ def _quiet_fds():
             os.dup2(saved[1], 2)
             for fd in saved:
                 os.close(fd)
+
+
+with _quiet_fds():  # pybullet prints its build time to stdout on import
+    import pybullet
+    import pybullet_data
+    from pybullet_utils import bullet_client
 
 
 class HuskyWorld:
