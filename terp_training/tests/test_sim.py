@@ -237,8 +237,14 @@ def test_lidar_points_lie_on_the_terrain_surface(world):
     error = points[:, 2] - terrain.height_at(points[:, 0], points[:, 1])
     # range noise projects onto z by at most its own size; triangles vs bilinear adds ~2 mm
     assert np.percentile(np.abs(error), 99) < 4 * noise + 0.005
-    origin, _ = scan.sensor_origin()
+    origin, rot = scan.sensor_origin()
     ranges = np.linalg.norm(points - origin, axis=1)
+    # the same scan (same noise draws) in the robot frame maps back onto the world points
+    base, _ = world.base_footprint()
+    local = scan.scan(np.random.default_rng(0), frame="robot")
+    np.testing.assert_allclose(local @ rot.T + base, points, atol=1e-9)
+    with pytest.raises(ValueError, match="frame must be"):
+        scan.scan(frame="map")
     assert ranges.min() >= scan.params.min_range - 4 * noise
     assert ranges.max() <= scan.params.max_range + 4 * noise
 

@@ -68,13 +68,14 @@ class Vlp16:
         return pos + rot @ mount, rot
 
     def scan(self, rng: np.random.Generator | None = None, frame: str = "world") -> np.ndarray:
-        """One full scan: (N, 3) float64 points [m] in the "world" (odom) or "sensor" frame.
+        """One full scan: (N, 3) float64 points [m] in the "world" (odom) frame, the "robot"
+        frame (base_footprint, body axes) or the "sensor" frame (the robot's axes at the sensor).
 
         `rng` draws the range noise; pass the env's np_random for reproducible scans (without
         one, an unseeded generator is used).
         """
-        if frame not in ("world", "sensor"):
-            raise ValueError(f"frame must be 'world' or 'sensor', got {frame!r}")
+        if frame not in ("world", "robot", "sensor"):
+            raise ValueError(f"frame must be 'world', 'robot' or 'sensor', got {frame!r}")
         p = self.params
         origin, rot = self.sensor_origin()
         dirs = self._directions @ rot.T
@@ -97,8 +98,11 @@ class Vlp16:
         if p.range_noise > 0:
             rng = rng if rng is not None else np.random.default_rng()
             ranges = ranges + rng.normal(0.0, p.range_noise, size=ranges.shape)
-        if frame == "sensor":
-            return self._directions[keep] * ranges[:, None]
+        if frame != "world":
+            local = self._directions[keep] * ranges[:, None]
+            if frame == "robot":
+                local = local + np.array([p.mount_x, 0.0, p.mount_z])
+            return local
         return origin + dirs[keep] * ranges[:, None]
 
     def planar_scan(
