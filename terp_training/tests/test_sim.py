@@ -40,6 +40,14 @@ def drive(sim: NavigationSim, policy, max_steps: int = 600):
     return step
 
 
+def drive_straight(terrain: Terrain) -> NavigationSim:
+    """Drives at 0.5 m/s along +x from (-2, 0) towards (10, 0) until the episode ends."""
+    sim = NavigationSim(SimConfig(), perceive=False)
+    sim.reset(np.random.default_rng(0), terrain=terrain, task=Task((-2.0, 0.0), 0.0, (10.0, 0.0)))
+    drive(sim, lambda s: (0.5, 0.0), 300)
+    return sim
+
+
 def go_to_goal(step):
     return 0.5, float(np.clip(1.5 * step.alpha_goal, -0.4, 0.4))
 
@@ -276,28 +284,14 @@ def test_driving_up_a_steep_slope_ends_in_a_stability_failure():
     # A 34 deg incline entered through a smooth (hyperbolic) transition ~2 m long, so the
     # bumper does not hit the foot of the slope.
     slope = math.tan(math.radians(34))
-    terrain = flat_with(lambda x: slope * (np.hypot(x - 2.0, 1.0) + (x - 2.0)) / 2)
-    sim = NavigationSim(SimConfig(), perceive=False)
-    sim.reset(
-        np.random.default_rng(0),
-        terrain=terrain,
-        task=Task(start=(-2.0, 0.0), start_yaw=0.0, goal=(10.0, 0.0)),
-    )
-    drive(sim, lambda s: (0.5, 0.0), 300)
+    sim = drive_straight(flat_with(lambda x: slope * (np.hypot(x - 2.0, 1.0) + (x - 2.0)) / 2))
     assert sim.outcome is Outcome.UNSTABLE, sim.cause
     assert "pitch" in sim.cause
     assert sim.metrics()["max_abs_pitch_deg"] > 30
 
 
 def test_driving_into_a_curb_is_a_collision():
-    terrain = flat_with(lambda x: np.where(x > 2.0, 0.25, 0.0))
-    sim = NavigationSim(SimConfig(), perceive=False)
-    sim.reset(
-        np.random.default_rng(0),
-        terrain=terrain,
-        task=Task(start=(-2.0, 0.0), start_yaw=0.0, goal=(8.0, 0.0)),
-    )
-    drive(sim, lambda s: (0.5, 0.0), 300)
+    sim = drive_straight(flat_with(lambda x: np.where(x > 2.0, 0.25, 0.0)))
     assert sim.outcome is Outcome.COLLISION, sim.cause
     assert "terrain" in sim.cause
 

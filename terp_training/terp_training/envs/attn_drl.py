@@ -16,14 +16,14 @@ Reward (paper Eq. 8-10 with the authors' weights, REFERENCE.md), per control ste
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from terp_training.envs.common import make_config, termination
+from terp_training.envs.common import SimEnv, termination
 from terp_training.params import Params, param
-from terp_training.sim.navigation import NavigationSim, SimConfig, StepResult
+from terp_training.sim.navigation import SimConfig, StepResult
 from terp_training.sim.task import Outcome, TaskParams
 
 
@@ -44,11 +44,9 @@ class AttnDrlRewardParams(Params):
 DEFAULT_CONFIG = SimConfig(task=TaskParams(time_limit=60.0))
 
 
-class TerpAttnDrlEnv(gym.Env):
+class TerpAttnDrlEnv(SimEnv):
     """See the module docstring. Keyword `sim` overrides SimConfig settings (see
     `envs.common.make_config`), e.g. ``sim={"perception": "lidar"}``."""
-
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(
         self,
@@ -57,12 +55,8 @@ class TerpAttnDrlEnv(gym.Env):
         reward: dict[str, Any] | None = None,
         config: SimConfig | None = None,
     ) -> None:
-        overrides = dict(sim or {})
-        if families is not None:
-            overrides["families"] = families
-        self.config = make_config(config or DEFAULT_CONFIG, overrides)
         self.reward_params = AttnDrlRewardParams.from_dict(reward)
-        self.sim = NavigationSim(self.config)
+        super().__init__(DEFAULT_CONFIG, families, sim, config)
         assert self.sim.perception is not None
         n = self.sim.perception.n
         self.heading_weights = np.linspace(1.0, 0.05, n // 2)
@@ -78,19 +72,11 @@ class TerpAttnDrlEnv(gym.Env):
             }
         )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self._last: StepResult | None = None
 
     # ---- Gymnasium API -------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        options = options or {}
-        self._last = self.sim.reset(
-            self.np_random,
-            family=options.get("family"),
-            terrain=options.get("terrain"),
-            task=options.get("task"),
-        )
-        return self._observation(self._last), self._info(self._last)
+        first = self._reset_sim(seed, options)
+        return self._observation(first), self._info(first)
 
     def step(self, action):
         if self._last is None:
@@ -104,9 +90,6 @@ class TerpAttnDrlEnv(gym.Env):
         if terminated or truncated:
             info["metrics"] = self.sim.metrics()
         return self._observation(self._last), reward, terminated, truncated, info
-
-    def close(self) -> None:
-        self.sim.close()
 
     # ---- pieces --------------------------------------------------------------------------------
     def action_to_command(self, action) -> tuple[float, float]:

@@ -1,12 +1,52 @@
-"""What both envs share: building a SimConfig from keyword overrides, ending episodes."""
+"""What both envs share: a NavigationSim built from keyword overrides, reset, episode ends."""
 
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import Any
+from typing import Any, ClassVar
 
-from terp_training.sim.navigation import SimConfig, families_arg
+import gymnasium as gym
+
+from terp_training.sim.navigation import NavigationSim, SimConfig, StepResult, families_arg
 from terp_training.sim.task import Outcome
+
+
+class SimEnv(gym.Env):
+    """Base of the TERP envs: owns the NavigationSim and its episode resets.
+
+    `families` and `sim` (SimConfig overrides, see `make_config`) adjust `default_config`.
+    ``reset(options=...)`` takes "family", "terrain" (a Terrain) and "task" (a Task).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+
+    def __init__(
+        self,
+        default_config: SimConfig,
+        families: str | tuple[str, ...] | None,
+        sim: dict[str, Any] | None,
+        config: SimConfig | None,
+    ) -> None:
+        overrides = dict(sim or {})
+        if families is not None:
+            overrides["families"] = families
+        self.config = make_config(config or default_config, overrides)
+        self.sim = NavigationSim(self.config)
+        self._last: StepResult | None = None
+
+    def _reset_sim(self, seed: int | None, options: dict[str, Any] | None) -> StepResult:
+        super().reset(seed=seed)
+        options = options or {}
+        self._last = self.sim.reset(
+            self.np_random,
+            family=options.get("family"),
+            terrain=options.get("terrain"),
+            task=options.get("task"),
+        )
+        return self._last
+
+    def close(self) -> None:
+        self.sim.close()
 
 
 def make_config(base: SimConfig, overrides: dict[str, Any] | None) -> SimConfig:

@@ -22,15 +22,15 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from terp_training import core
-from terp_training.envs.common import make_config, termination
+from terp_training.envs.common import SimEnv, termination
 from terp_training.params import Params, param
-from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig, StepResult
+from terp_training.sim.navigation import ObstacleParams, SimConfig, StepResult
 from terp_training.sim.task import Outcome, TaskParams
 
 
@@ -59,11 +59,9 @@ LASER_RANGE = 8.0  # m
 LASER_HEIGHT = 0.35  # m above base_footprint: above the wheels, below the top plate
 
 
-class TerpDwaRlEnv(gym.Env):
+class TerpDwaRlEnv(SimEnv):
     """See the module docstring. `velocity` overrides the core's VelocityParams (e.g.
     {"v_samples": 6}); `sim` overrides SimConfig settings like TerpAttnDrlEnv's."""
-
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(
         self,
@@ -73,11 +71,8 @@ class TerpDwaRlEnv(gym.Env):
         velocity: dict[str, Any] | None = None,
         config: SimConfig | None = None,
     ) -> None:
-        overrides = dict(sim or {})
-        if families is not None:
-            overrides["families"] = families
-        self.config = make_config(config or DEFAULT_CONFIG, overrides)
         self.reward_params = DwaRlRewardParams.from_dict(reward)
+        super().__init__(DEFAULT_CONFIG, families, sim, config)
         velocity = dict(velocity or {})
         velocity.setdefault("control_period", 1.0 / self.config.husky.control_hz)
         self.stage = core.VelocityStage(velocity)  # classic DWA policy: gives info["classic"]
@@ -85,30 +80,21 @@ class TerpDwaRlEnv(gym.Env):
         k_v = int(velocity.get("v_samples", defaults["v_samples"]))
         k_w = int(velocity.get("omega_samples", defaults["omega_samples"]))
         self.frames_kept = int(velocity.get("obstacle_frames", defaults["obstacle_frames"]))
-        self.sim = NavigationSim(self.config)
         # (v, omega) within the robot's limits; both costs are divided by their maximum.
         self.observation_space = gym.spaces.Box(
             -100.0, 100.0, (k_v * k_w, self.frames_kept, 4), np.float32
         )
         self.action_space = gym.spaces.Discrete(k_v * k_w)
         self._frames: deque[np.ndarray] = deque(maxlen=self.frames_kept)
-        self._last: StepResult | None = None
         self._window: dict[str, Any] | None = None
         self._ranges = np.full(LASER_BEAMS, LASER_RANGE)
 
     # ---- Gymnasium API -------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        options = options or {}
-        self._last = self.sim.reset(
-            self.np_random,
-            family=options.get("family"),
-            terrain=options.get("terrain"),
-            task=options.get("task"),
-        )
+        first = self._reset_sim(seed, options)
         self._frames.clear()
         self._sense()
-        self._window = self._evaluate(self._last)
+        self._window = self._evaluate(first)
         return self._observation(), self._info()
 
     def step(self, action):
@@ -129,9 +115,6 @@ class TerpDwaRlEnv(gym.Env):
         else:
             self._window = self._evaluate(self._last)
         return self._observation(), reward, terminated, truncated, self._info() | info_extra
-
-    def close(self) -> None:
-        self.sim.close()
 
     # ---- pieces --------------------------------------------------------------------------------
     def _sense(self) -> None:
