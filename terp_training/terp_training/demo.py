@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +33,7 @@ from tqdm import tqdm
 
 from terp_training import core
 from terp_training.sim.navigation import NavigationSim, SimConfig
-from terp_training.sim.task import TaskParams
+from terp_training.sim.task import Task, TaskParams
 from terp_training.sim.terrain import Terrain
 
 REPO = Path(__file__).resolve().parents[2]
@@ -85,7 +86,21 @@ class GoToGoal:
         return 0.5, float(np.clip(1.5 * step.alpha_goal, -0.4, 0.4))
 
 
-def run_episode(config: SimConfig, terrain: Terrain, seed: int, controller_type, label: str):
+@dataclass
+class EpisodeRun:
+    """One driven episode: its metrics, trajectory arrays, task and the last step's map."""
+
+    metrics: dict[str, Any]
+    trajectory: dict[str, np.ndarray]
+    task: Task
+    frame: Any  # core.TerrainFrame of the last step
+    mapping: core.CellMapping  # where that frame's cells lie in the world
+    controller: Any
+
+
+def run_episode(
+    config: SimConfig, terrain: Terrain, seed: int, controller_type, label: str
+) -> EpisodeRun:
     sim = NavigationSim(config)
     rng = np.random.default_rng(seed)
     step = sim.reset(rng, terrain=terrain)
@@ -99,11 +114,16 @@ def run_episode(config: SimConfig, terrain: Terrain, seed: int, controller_type,
     wall = time.perf_counter() - started
     result = sim.metrics() | {"controller": controller.name, "wall_s": round(wall, 2)}
     result["steps_per_s"] = round(result["steps"] / wall, 1)
-    arrays = sim.trajectory.arrays()
-    last = (step.frame, sim.perception.mapping(step.state), controller)
-    task = sim.task
+    run = EpisodeRun(
+        result,
+        sim.trajectory.arrays(),
+        sim.task,
+        step.frame,
+        sim.perception.mapping(step.state),
+        controller,
+    )
     sim.close()
-    return result, arrays, last, task
+    return run
 
 
 def run(out: Path, seed: int, family: str, attention: str | None) -> dict[str, Any]:
@@ -119,7 +139,7 @@ def run(out: Path, seed: int, family: str, attention: str | None) -> dict[str, A
     runs = {}
     for name, controller in (("terp", TerpController), ("go_to_goal", GoToGoal)):
         runs[name] = run_episode(config, terrain, seed, controller, name)
-    task = runs["terp"][3]
+    task = runs["terp"].task
     metrics = {
         "family": family,
         "seed": seed,
@@ -127,7 +147,7 @@ def run(out: Path, seed: int, family: str, attention: str | None) -> dict[str, A
         "attention": label,
         "start": task.start,
         "goal": task.goal,
-        "runs": {name: r[0] for name, r in runs.items()},
+        "runs": {name: r.metrics for name, r in runs.items()},
     }
     figure = out / "drive.png"
     draw(figure, terrain, runs, task, label)
@@ -151,7 +171,8 @@ def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
     ax.imshow(
         steep, origin="lower", extent=(x0, x1, y0, y1), cmap=ListedColormap(["red"]), alpha=0.35
     )
-    for name, (m, a, _, _) in runs.items():
+    for name, run in runs.items():
+        m, a = run.metrics, run.trajectory
         ax.plot(
             a["x"], a["y"], color=COLOURS[name], lw=2.2, label=f"{m['controller']}: {m['outcome']}"
         )
@@ -166,7 +187,8 @@ def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
     )
     ax.legend(loc="lower left", fontsize=8)
 
-    for name, (m, a, _, _) in runs.items():
+    for name, run in runs.items():
+        m, a = run.metrics, run.trajectory
         s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(a["x"]), np.diff(a["y"])))])
         axes[1].plot(
             s, a["z"], color=COLOURS[name], label=f"{m['controller']}: CEG {m['ceg_m']:.2f} m"
@@ -185,7 +207,8 @@ def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
     axes[2].set(title="max(|roll|, |pitch|)", xlabel="t [s]", ylabel="[deg]")
     axes[2].legend(fontsize=8)
 
-    frame, mapping, controller = runs["terp"][2]
+    terp = runs["terp"]
+    frame, mapping, controller = terp.frame, terp.mapping, terp.controller
     n = frame.cost_scaled.shape[0]
     centres = mapping.centres(n, n)
     ax = axes[3]
@@ -196,7 +219,7 @@ def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
     ax.pcolormesh(
         centres[..., 0], centres[..., 1], lethal, cmap=ListedColormap(["red"]), shading="nearest"
     )
-    a = runs["terp"][1]
+    a = terp.trajectory
     ax.plot(a["x"], a["y"], color=COLOURS["terp"], lw=1.5)
     if controller.last is not None and len(controller.last["path"]):
         planned = np.asarray(controller.last["path"])

@@ -113,7 +113,7 @@ class TerpAttnDrlEnv(SimEnv):
         ) / p.divisor
         if current.outcome is Outcome.SUCCESS:
             r += p.arrival_bonus
-        elif current.outcome.failed and current.outcome is not Outcome.TIMEOUT:
+        elif current.outcome.robot_failed:
             r -= p.failure_penalty
         return float(r)
 

@@ -153,7 +153,7 @@ class TerpDwaRlEnv(SimEnv):
             r += p.arrival_bonus
         elif current.outcome is Outcome.COLLISION and "obstacle" in current.cause:
             r -= p.collision_penalty
-        elif current.outcome.failed and current.outcome is not Outcome.TIMEOUT:
+        elif current.outcome.robot_failed:
             r -= p.failure_penalty
         return float(r)
 

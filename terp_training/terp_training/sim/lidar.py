@@ -61,11 +61,31 @@ class Vlp16:
             [np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)], axis=-1
         ).reshape(-1, 3)
 
+        self._mount = np.array([p.mount_x, 0.0, p.mount_z])  # [m] in base_footprint
+
     def sensor_origin(self) -> tuple[np.ndarray, np.ndarray]:
         """Sensor position [m] in the world and the body rotation."""
         pos, rot = self.world.base_footprint()
-        mount = np.array([self.params.mount_x, 0.0, self.params.mount_z])
-        return pos + rot @ mount, rot
+        return pos + rot @ self._mount, rot
+
+    def _cast(self, origin: np.ndarray, dirs: np.ndarray, max_range: float):
+        """Casts rays from `origin` along unit `dirs` (N, 3), at most MAX_RAYS_PER_CALL per call.
+
+        Returns (hit: bool (N,), the ray hit something other than the robot within max_range;
+        ranges [m] (N,), max_range where nothing was hit)."""
+        starts = np.broadcast_to(origin, dirs.shape)
+        ends = origin + dirs * max_range
+        fractions = np.empty(len(dirs))
+        hit_ids = np.empty(len(dirs), dtype=np.int64)
+        for lo in range(0, len(dirs), MAX_RAYS_PER_CALL):
+            hi = min(lo + MAX_RAYS_PER_CALL, len(dirs))
+            results = self.world.client.rayTestBatch(
+                starts[lo:hi].tolist(), ends[lo:hi].tolist(), numThreads=0
+            )
+            hit_ids[lo:hi] = [r[0] for r in results]
+            fractions[lo:hi] = [r[2] for r in results]
+        hit = (hit_ids >= 0) & (hit_ids != self.world.robot) & (fractions < 1.0)
+        return hit, np.where(hit, fractions * max_range, max_range)
 
     def scan(self, rng: np.random.Generator | None = None, frame: str = "world") -> np.ndarray:
         """One full scan: (N, 3) float64 points [m] in the "world" (odom) frame, the "robot"
@@ -79,30 +99,15 @@ class Vlp16:
         p = self.params
         origin, rot = self.sensor_origin()
         dirs = self._directions @ rot.T
-        starts = np.broadcast_to(origin, dirs.shape)
-        ends = origin + dirs * p.max_range
-        client = self.world.client
-        fractions = np.empty(len(dirs))
-        hit_ids = np.empty(len(dirs), dtype=np.int64)
-        for lo in range(0, len(dirs), MAX_RAYS_PER_CALL):
-            hi = min(lo + MAX_RAYS_PER_CALL, len(dirs))
-            results = client.rayTestBatch(
-                starts[lo:hi].tolist(), ends[lo:hi].tolist(), numThreads=0
-            )
-            hit_ids[lo:hi] = [r[0] for r in results]
-            fractions[lo:hi] = [r[2] for r in results]
-        ranges = fractions * p.max_range
-        keep = (hit_ids >= 0) & (hit_ids != self.world.robot) & (ranges >= p.min_range)
-        keep &= fractions < 1.0
+        hit, ranges = self._cast(origin, dirs, p.max_range)
+        keep = hit & (ranges >= p.min_range)
         ranges = ranges[keep]
         if p.range_noise > 0:
             rng = rng if rng is not None else np.random.default_rng()
             ranges = ranges + rng.normal(0.0, p.range_noise, size=ranges.shape)
         if frame != "world":
             local = self._directions[keep] * ranges[:, None]
-            if frame == "robot":
-                local = local + np.array([p.mount_x, 0.0, p.mount_z])
-            return local
+            return local + self._mount if frame == "robot" else local
         return origin + dirs[keep] * ranges[:, None]
 
     def planar_scan(
@@ -118,14 +123,6 @@ class Vlp16:
         yaw = math.atan2(rot[1, 0], rot[0, 0])
         angles = yaw + np.arange(beams) * (2 * math.pi / beams)
         dirs = np.stack([np.cos(angles), np.sin(angles), np.zeros(beams)], axis=-1)
-        results = self.world.client.rayTestBatch(
-            np.broadcast_to(origin, dirs.shape).tolist(),
-            (origin + dirs * max_range).tolist(),
-            numThreads=0,
-        )
-        ids = np.array([r[0] for r in results])
-        fractions = np.array([r[2] for r in results])
-        hit = (ids >= 0) & (ids != self.world.robot) & (fractions < 1.0)
-        ranges = np.where(hit, fractions * max_range, max_range)
+        hit, ranges = self._cast(origin, dirs, max_range)
         points = origin[:2] + dirs[hit, :2] * ranges[hit, None]
         return ranges, points

@@ -32,6 +32,9 @@ def goal_angle(x, y, yaw, goal: tuple[float, float]):
     return wrap_angle(np.arctan2(goal[1] - np.asarray(y), goal[0] - np.asarray(x)) - yaw)
 
 
+STATE_FIELDS = ("t", "x", "y", "z", "roll", "pitch", "yaw", "v", "omega")
+
+
 @dataclass
 class Trajectory:
     """Robot states at every control step of one episode (append with `record`)."""
@@ -49,17 +52,14 @@ class Trajectory:
 
     def record(self, state) -> None:
         """Appends a HuskyState (anything with t, x, y, z, roll, pitch, yaw, v, omega)."""
-        for name in ("t", "x", "y", "z", "roll", "pitch", "yaw", "v", "omega"):
+        for name in STATE_FIELDS:
             getattr(self, name).append(float(getattr(state, name)))
 
     def __len__(self) -> int:
         return len(self.t)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out = {
-            name: np.asarray(getattr(self, name))
-            for name in ("t", "x", "y", "z", "roll", "pitch", "yaw", "v", "omega")
-        }
+        out = {name: np.asarray(getattr(self, name)) for name in STATE_FIELDS}
         out["alpha_goal"] = goal_angle(out["x"], out["y"], out["yaw"], self.goal)
         return out
 

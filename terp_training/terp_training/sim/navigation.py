@@ -99,11 +99,19 @@ class NavigationSim:
         self.task: Task | None = None
         self.trajectory: Trajectory | None = None
         self.obstacles: list[MovingObstacle] = []
-        self.outcome = Outcome.RUNNING
-        self.cause = ""
         self.last: StepResult | None = None
         self._rng = np.random.default_rng(0)
         self._detector: OutcomeDetector | None = None
+
+    @property
+    def outcome(self) -> Outcome:
+        """How the episode stands after the latest step."""
+        return self.last.outcome if self.last is not None else Outcome.RUNNING
+
+    @property
+    def cause(self) -> str:
+        """Why it ended ("" while running)."""
+        return self.last.cause if self.last is not None else ""
 
     @property
     def done(self) -> bool:
@@ -131,7 +139,6 @@ class NavigationSim:
             self.perception.reset()
         self.trajectory = Trajectory(self.task.goal)
         self._detector = OutcomeDetector(terrain, self.task.goal, self.config.task)
-        self.outcome, self.cause = Outcome.RUNNING, ""
         return self._observe(state, (0.0, 0.0))
 
     def step(self, v: float, omega: float) -> StepResult:
@@ -148,8 +155,11 @@ class NavigationSim:
     def _observe(self, state: HuskyState, command: tuple[float, float]) -> StepResult:
         assert self.task is not None and self.trajectory is not None and self._detector
         self.trajectory.record(state)
-        if len(self.trajectory) > 1:  # the reset pose is not judged: it has not moved yet
-            self.outcome, self.cause = self._detector.update(state, self._chassis_contacts())
+        outcome, cause = (
+            self._detector.update(state, self._contact_names())
+            if len(self.trajectory) > 1  # the reset pose is not judged: it has not moved yet
+            else (Outcome.RUNNING, "")
+        )
         frame = self.perception.update(state, self._rng) if self.perception else None
         start, goal = self.task.start, self.task.goal
         moved = (state.x - start[0], state.y - start[1])
@@ -166,8 +176,8 @@ class NavigationSim:
         self.last = StepResult(
             state=state,
             frame=frame,
-            outcome=self.outcome,
-            cause=self.cause,
+            outcome=outcome,
+            cause=cause,
             d_goal=math.dist((state.x, state.y), goal),
             alpha_goal=float(goal_angle(state.x, state.y, state.yaw, goal)),
             alpha_relative=alpha_relative,
@@ -175,17 +185,13 @@ class NavigationSim:
         )
         return self.last
 
-    def _chassis_contacts(self) -> list[str]:
-        names = []
-        obstacle_ids = {o.body: i for i, o in enumerate(self.obstacles)}
-        for body in self.world.chassis_contacts():
-            if body == self.world.terrain_body:
-                names.append("terrain")
-            elif body in obstacle_ids:
-                names.append(f"obstacle {obstacle_ids[body]}")
-        for body, i in obstacle_ids.items():  # wheels against an obstacle count too
-            if f"obstacle {i}" not in names and self.world.robot_contacts(body):
-                names.append(f"obstacle {i}")
+    def _contact_names(self) -> list[str]:
+        """What counts as a collision now: the terrain under or against the chassis (a wheel on
+        the ground is no collision), and any part of the robot on an obstacle."""
+        contacts = self.world.contacts()
+        names = ["terrain"] if (self.world.terrain_body, -1) in contacts else []
+        touched = {body for body, _ in contacts}
+        names += [f"obstacle {i}" for i, o in enumerate(self.obstacles) if o.body in touched]
         return names
 
     def metrics(self) -> dict[str, Any]:

@@ -87,7 +87,6 @@ class Perception:
         heights = terrain.height_at(centres[..., 0] + shift[0], centres[..., 1] + shift[1])
         blocks = heights.reshape(self.n, k, self.n, k)
         observed = np.all(np.isfinite(blocks), axis=(1, 3))
-        with np.errstate(invalid="ignore"):
-            elevation = np.nanmax(np.where(np.isfinite(blocks), blocks, -np.inf), axis=(1, 3))
+        elevation = blocks.max(axis=(1, 3))  # NaN where any sample is off the terrain
         elevation = np.where(observed, elevation - state.z, 0.0).astype(np.float32)
         return elevation, observed

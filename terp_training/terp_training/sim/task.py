@@ -24,8 +24,10 @@ class Outcome(StrEnum):
     OFF_MAP = "off_map"  # drove to the terrain's edge
 
     @property
-    def failed(self) -> bool:
-        return self not in (Outcome.RUNNING, Outcome.SUCCESS)
+    def robot_failed(self) -> bool:
+        """Ended by the robot's failure (what the rewards penalise): not running, not a success
+        and not a timeout, which truncates rather than ends the episode."""
+        return self not in (Outcome.RUNNING, Outcome.SUCCESS, Outcome.TIMEOUT)
 
 
 @dataclass(frozen=True)

@@ -124,7 +124,7 @@ class HuskyWorld:
     """A Husky on a terrain, with optional kinematic obstacles; advanced one control step at a time.
 
     Call order: ``reset(terrain, x, y, yaw)`` -> repeated ``command(v, omega)`` + ``step()`` ->
-    ``state()`` / ``chassis_contacts()`` ... -> ``close()``.
+    ``state()`` / ``contacts()`` ... -> ``close()``.
     """
 
     def __init__(self, params: HuskyParams | None = None) -> None:
@@ -154,12 +154,11 @@ class HuskyWorld:
         p.setTimeStep(1.0 / self.params.physics_hz)
         self.terrain = terrain
         self.terrain_body = self._build_terrain(terrain)
-        z = float(terrain.height_at(x, y))
-        if not math.isfinite(z):
+        if not math.isfinite(float(terrain.height_at(x, y))):
             raise ValueError(f"start ({x:.2f}, {y:.2f}) m lies outside the terrain")
         # Drop from above the highest ground under the footprint so no wheel starts buried.
-        footprint = [(x + dx, y + dy) for dx in (-0.5, 0, 0.5) for dy in (-0.4, 0, 0.4)]
-        ground = np.nanmax([terrain.height_at(a, b) for a, b in footprint])
+        dx, dy = np.meshgrid([-0.5, 0.0, 0.5], [-0.4, 0.0, 0.4])
+        ground = np.nanmax(terrain.height_at(x + dx, y + dy))
         with _quiet_fds():
             self.robot = p.loadURDF(
                 "husky/husky.urdf",
@@ -235,8 +234,12 @@ class HuskyWorld:
         v = float(np.clip(v, -pr.max_v, pr.max_v))
         omega = float(np.clip(omega, -pr.max_omega, pr.max_omega))
         self._command = (v, omega)
-        self._set_wheels(omega * pr.track * pr.track_scale / 2)
+        self._set_wheels(self._feed_forward(omega))
         return self._command
+
+    def _feed_forward(self, omega: float) -> float:
+        """Half wheel speed difference [m/s] for `omega` over the effective track."""
+        return omega * self.params.track * self.params.track_scale / 2
 
     def _set_wheels(self, d: float) -> None:
         """Wheel targets for the command's v and a half speed difference d [m/s]."""
@@ -257,7 +260,7 @@ class HuskyWorld:
         pr = self.params
         dt = 1.0 / pr.physics_hz
         omega_ref = self._command[1]
-        feed_forward = omega_ref * pr.track * pr.track_scale / 2
+        feed_forward = self._feed_forward(omega_ref)
         authority = pr.yaw_authority
         i_limit = authority / pr.yaw_ki if pr.yaw_ki > 0 else 0.0
         for _ in range(pr.substeps):
@@ -272,14 +275,18 @@ class HuskyWorld:
     # ---- reading -----------------------------------------------------------------------------
     def base_footprint(self) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and rotation matrix (3 x 3) of base_footprint in the world."""
+        pos, _, rot = self._base_pose()
+        return pos, rot
+
+    def _base_pose(self) -> tuple[np.ndarray, tuple[float, ...], np.ndarray]:
+        """base_footprint position [m], the body quaternion and its rotation matrix."""
         pos, orn = self._client.getBasePositionAndOrientation(self.robot)
         rot = np.asarray(self._client.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        return np.asarray(pos) - rot @ self._inertial_offset, rot
+        return np.asarray(pos) - rot @ self._inertial_offset, orn, rot
 
     def state(self) -> HuskyState:
         p = self._client
-        pos, rot = self.base_footprint()
-        _, orn = p.getBasePositionAndOrientation(self.robot)
+        pos, orn, rot = self._base_pose()
         roll, pitch, yaw = p.getEulerFromQuaternion(orn)
         lin, ang = p.getBaseVelocity(self.robot)
         return HuskyState(
@@ -295,16 +302,10 @@ class HuskyWorld:
             up_z=float(rot[2, 2]),
         )
 
-    def chassis_contacts(self, bodies: list[int] | None = None) -> list[int]:
-        """Bodies the chassis (not the wheels) touches: the terrain (a curb, a ridge under the
-        belly) or an obstacle. `bodies` restricts the check."""
-        p = self._client
-        touching = {c[2] for c in p.getContactPoints(bodyA=self.robot, linkIndexA=-1)}
-        return sorted(b for b in touching if bodies is None or b in bodies)
-
-    def robot_contacts(self, body: int) -> bool:
-        """True if any part of the robot touches `body`."""
-        return bool(self._client.getContactPoints(bodyA=self.robot, bodyB=body))
+    def contacts(self) -> set[tuple[int, int]]:
+        """(other body, robot link) of every contact now; link -1 is the chassis (the merged
+        base, bumpers included), the others are the wheels."""
+        return {(c[2], c[3]) for c in self._client.getContactPoints(bodyA=self.robot)}
 
     def close(self) -> None:
         with contextlib.suppress(pybullet.error):
