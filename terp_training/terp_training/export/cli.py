@@ -1,0 +1,318 @@
+"""``terp-export``: a trained run -> TorchScript files, held-out scores and a model card.
+
+    terp-export attn-drl --run runs/attn_drl --out models [--which final] [--episodes 10]
+    terp-export dwa-rl   --run runs/dwa_rl   --out models [--which final] [--episodes 20]
+
+attn-drl writes ``attention.pt`` (E_N -> A, the cost-map plugin's default model) and
+``attn_drl_actor.pt`` (the end-to-end actor), dwa-rl writes ``dwa_rl_policy.pt``
+(observation -> logits, the planner's default policy); each with its golden pair and JSON.
+Then the exported files themselves are driven through held-out episodes next to a baseline
+(the heading controller, resp. the classic DWA choice of the same core), and the card
+(``*_card.md``), learning curves and evaluation rows (``*_eval.json``) are written.
+``--episodes 0`` exports only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from terp_training.envs.attn_drl import DEFAULT_CONFIG as ATTN_DEFAULTS
+from terp_training.envs.dwa_rl import DEFAULT_CONFIG as DWA_DEFAULTS
+from terp_training.export import attention_report
+from terp_training.export.card import plot_curves, run_summary, summaries, write_card
+from terp_training.export.torchscript import (
+    export_attention_mask,
+    export_policy,
+    load_torchscript,
+    torchscript_quietly,
+)
+from terp_training.export.trained import AttnDrlActor, load_model
+from terp_training.models.dwa_rl import DwaRlPolicyNet
+from terp_training.sim.terrain import Terrain
+from terp_training.train.algorithms import heading_demonstrator, make_single_env
+from terp_training.train.heldout import held_out_episodes, run_episode
+from terp_training.train.run import RunDir
+
+ATTN_FAMILIES = ("low", "medium", "high", "curb")
+# Held-out seeds of the card: offset 500 keeps them apart from the in-training evaluations.
+CARD_SEED_OFFSET = 500
+
+
+def _metadata(run: RunDir, which: str, what: str) -> dict[str, Any]:
+    summary = run_summary(run)
+    return {
+        "what": what,
+        "training_run": run.path.name,
+        "model": which,
+        "steps": summary["steps"],
+        "wall_s": summary["wall_s"],
+        "resumptions": summary["resumptions"],
+        "config": run.load_config().resolved(),
+    }
+
+
+def _evaluate(
+    config, families, per_family: int, time_limit: float | None, policies: dict[str, Any]
+) -> dict[str, list]:
+    """Every policy through the same held-out episodes; `time_limit` [s] replaces the
+    training episodes' limit (None: keep it)."""
+    episodes = held_out_episodes(families, per_family, CARD_SEED_OFFSET)
+    if time_limit is not None:
+        sim = {**config.env.sim, "task.time_limit": time_limit}
+        config = dataclasses.replace(config, env=dataclasses.replace(config.env, sim=sim))
+    env = make_single_env(config, families=tuple(families))
+    results: dict[str, list] = {}
+    try:
+        for name, policy in policies.items():
+            results[name] = [
+                run_episode(env, e, policy) for e in tqdm(episodes, desc=name, unit="episode")
+            ]
+    finally:
+        env.close()
+    return results
+
+
+def _limit_note(config, time_limit: float | None) -> str:
+    defaults = {"attn-drl": ATTN_DEFAULTS, "dwa-rl": DWA_DEFAULTS}[config.run.algo]
+    trained = config.env.sim.get("task.time_limit", defaults.task.time_limit)
+    used = trained if time_limit is None else time_limit
+    return f"Episodes end after {used:g} s (training episodes: {trained:g} s)."
+
+
+def export_attn_drl(
+    run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
+) -> dict[str, Any]:
+    config = run.load_config()
+    model = load_model(run, which)
+    features = model.actor.features_extractor
+    env = make_single_env(config, families=("medium",))
+    first = held_out_episodes(("medium",), 1, CARD_SEED_OFFSET)[0]
+    obs, _ = env.reset(seed=first.seed, options={"terrain": Terrain.generate("medium", first.seed)})
+    resolution = float(env.unwrapped.sim.perception.resolution)
+    env.close()
+    meta = _metadata(run, which, "Attn-DRL attention branch: E_N -> A = sum_k F_ref[k] (Eq. 7)")
+    meta |= {"grid_size": int(obs["elevation"].shape[-1]), "resolution": resolution}
+    attention = export_attention_mask(
+        features.attention_mask(), out / "attention.pt", obs["elevation"][0], meta
+    )
+    actor = AttnDrlActor(model.actor).eval()
+    example = (torch.from_numpy(obs["elevation"][None]), torch.from_numpy(obs["vector"][None]))
+    actor_path = out / "attn_drl_actor.pt"
+    with torchscript_quietly(), torch.inference_mode():
+        torch.jit.trace(actor, example).save(str(actor_path))
+    scripted = load_torchscript(actor_path)
+    with torch.inference_mode():
+        golden = scripted(*example).numpy()
+    np.savez(
+        out / "attn_drl_actor.golden.npz", elevation=example[0], vector=example[1], action=golden
+    )
+    (out / "attn_drl_actor.json").write_text(
+        json.dumps(
+            _metadata(run, which, "end-to-end Attn-DRL actor: (E_N, vector) -> (a0, a1)")
+            | {
+                "inputs": ["elevation (1, 1, n, n)", "vector (1, 25)"],
+                "output": "(1, 2) in [-1, 1]",
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+    files = [attention.name, "attention.json", "attention.golden_input.txt",
+             "attention.golden_output.txt", actor_path.name, "attn_drl_actor.json",
+             "attn_drl_actor.golden.npz"]  # fmt: skip
+    report: dict[str, Any] = {"files": files}
+    if per_family <= 0:
+        return report
+
+    def act(obs, info):
+        with torch.inference_mode():
+            e = torch.from_numpy(obs["elevation"][None])
+            return scripted(e, torch.from_numpy(obs["vector"][None]))[0].numpy()
+
+    results = _evaluate(
+        config,
+        ATTN_FAMILIES,
+        per_family,
+        time_limit,
+        {
+            "Attn-DRL actor": act,
+            "heading controller": lambda o, i: heading_demonstrator(o["vector"]),
+        },
+    )
+    extra = _attention_section(run, out, config, attention)
+    plot_curves(run, out / "attn_drl_curves.png", "Attn-DRL (DDPG) training")
+    (out / "attn_drl_eval.json").write_text(
+        json.dumps({"summary": summaries(results), "episodes": results}, indent=1) + "\n"
+    )
+    write_card(
+        out / "attn_drl_card.md",
+        "Attn-DRL: attention branch and end-to-end actor",
+        run,
+        [
+            "DDPG (stable-baselines3) on `TerpAttnDRL-v0` (ground-truth elevation maps, the "
+            "paper's reward with the authors' weights) across low, medium, high and curb terrain. "
+            "The network is paper Fig. 4 scaled down for CPU training; the changes and their "
+            "reasons are in `terp_training/models/attn_drl.py`. The heading controller is the "
+            "teacher of the demonstration episodes (terrain-blind: it turns to the goal and "
+            "drives)."
+        ],
+        [*files, "attn_drl_curves.png", "attn_drl_attention.png", "attn_drl_eval.json"],
+        results,
+        list(ATTN_FAMILIES),
+        extra,
+        _limit_note(config, time_limit),
+    )
+    return report | {"summary": summaries(results)}
+
+
+def _attention_section(run: RunDir, out: Path, config, trained: Path) -> list[str]:
+    """Exports the untrained network's mask too and compares trained / initial / uniform."""
+    initial = load_model(run, "initial").actor.features_extractor.attention_mask()
+    episodes = held_out_episodes(ATTN_FAMILIES, 2, CARD_SEED_OFFSET + 100)
+    sim_config = make_single_env(config).unwrapped.config
+    maps = attention_report.collect_elevations(sim_config, episodes)
+    with tempfile.TemporaryDirectory() as tmp:
+        initial_path = Path(tmp) / "initial.pt"
+        export_attention_mask(initial, initial_path, maps[0]["E"], {"what": "initial"})
+        models = {"uniform": "uniform", "initial": str(initial_path), "trained": str(trained)}
+        stats, frames = attention_report.compare(maps, models, dict(sim_config.costmap))
+    med = attention_report.medians(stats)
+    picks = [
+        max(range(len(stats)), key=lambda i: stats[i]["uniform_lethal_fraction"]),
+        next(i for i, s in enumerate(stats) if s["family"] == "medium"),
+        next(i for i, s in enumerate(stats) if s["family"] == "curb"),
+    ]
+    attention_report.draw(out / "attn_drl_attention.png", stats, frames, picks)
+    (out / "attn_drl_attention.json").write_text(
+        json.dumps({"medians": med, "maps": stats}, indent=1) + "\n"
+    )
+    keys = [
+        ("cv", "std / mean of A (uniform: 0)"),
+        ("corr_E_N", "correlation of A with E_N"),
+        ("lethal_fraction", "lethal cells"),
+        ("lethal_iou_vs_uniform", "lethal-cell IoU with the uniform mask's"),
+        ("cost_change_vs_uniform", "mean abs(C - C_uniform), 0..100 scale"),
+    ]
+    lines = [
+        "## Attention: trained vs initial vs uniform",
+        "",
+        f"{len(stats)} ground-truth elevation maps along a heading controller's drives through "
+        f"{len(episodes)} held-out episodes (all four families), each through the C++ cost-map "
+        "core with each attention model. Medians over the maps:",
+        "",
+        "| statistic | uniform | initial network | trained network |",
+        "|---|---|---|---|",
+    ]
+    for key, label in keys:
+        cells = [med.get(f"{name}_{key}") for name in ("uniform", "initial", "trained")]
+        lines.append(
+            f"| {label} | " + " | ".join("-" if c is None else f"{c:.3f}" for c in cells) + " |"
+        )
+    lines += [
+        "",
+        f"Correlation of the trained with the initial mask: {med['corr_trained_initial']:.3f} "
+        "(median).",
+        "",
+        "![attention](attn_drl_attention.png)",
+    ]
+    return lines
+
+
+def export_dwa_rl(
+    run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
+) -> dict[str, Any]:
+    config = run.load_config()
+    model = load_model(run, which)
+    net = DwaRlPolicyNet.from_ppo(model.policy)
+    env = make_single_env(config, families=("flat",))
+    first = held_out_episodes(("flat",), 1, CARD_SEED_OFFSET)[0]
+    obs, _ = env.reset(seed=first.seed)
+    env.close()
+    path = export_policy(
+        net, out / "dwa_rl_policy.pt", obs, _metadata(run, which, "DWA-RL policy: logits per row")
+    )
+    files = [path.name, "dwa_rl_policy.json", "dwa_rl_policy.golden_input.txt",
+             "dwa_rl_policy.golden_output.txt"]  # fmt: skip
+    report: dict[str, Any] = {"files": files}
+    if per_family <= 0:
+        return report
+    scripted = load_torchscript(path)
+
+    def act(obs, info):
+        with torch.inference_mode():
+            return int(scripted(torch.from_numpy(obs[None]))[0].argmax())
+
+    def classic(obs, info):
+        return max(info["classic"], 0)
+
+    families = list(config.env.families)
+    results = _evaluate(
+        config, families, per_family, time_limit, {"DWA-RL policy": act, "classic DWA": classic}
+    )
+    plot_curves(run, out / "dwa_rl_curves.png", "DWA-RL (PPO) training")
+    (out / "dwa_rl_eval.json").write_text(
+        json.dumps({"summary": summaries(results), "episodes": results}, indent=1) + "\n"
+    )
+    write_card(
+        out / "dwa_rl_card.md",
+        "DWA-RL velocity policy",
+        run,
+        [
+            "PPO (stable-baselines3, MLP [144, 144, 144]) on `TerpDwaRL-v0`: the C++ velocity "
+            "stage's sorted 144 x 10 x 4 dynamic-window observation, Discrete(144) actions, "
+            "4 moving obstacles crossing the start-goal line on flat ground. The classic DWA row "
+            "is the same core's minimum-cost choice on the same episodes."
+        ],
+        [*files, "dwa_rl_curves.png", "dwa_rl_eval.json"],
+        results,
+        families,
+        [],
+        _limit_note(config, time_limit),
+    )
+    return report | {"summary": summaries(results)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="terp-export", description=__doc__.split("\n\n")[0])
+    parser.add_argument("algo", choices=("attn-drl", "dwa-rl"))
+    parser.add_argument("--run", type=Path, required=True, help="the run folder")
+    parser.add_argument("--out", type=Path, default=Path("models"), help="output folder")
+    parser.add_argument("--which", choices=("final", "best"), default="final")
+    parser.add_argument("--episodes", type=int, help="held-out episodes per family (0: none)")
+    parser.add_argument(
+        "--time-limit", type=float, help="evaluation episode limit [s] (default: training's)"
+    )
+    args = parser.parse_args(argv)
+    run = RunDir(args.run)
+    if not run.exists():
+        print(f"terp-export: {args.run} holds no run", file=sys.stderr)
+        return 2
+    if run.load_config().run.algo != args.algo:
+        print(f"terp-export: {args.run} is not a {args.algo} run", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    export = export_attn_drl if args.algo == "attn-drl" else export_dwa_rl
+    per_family = (
+        args.episodes if args.episodes is not None else (10 if args.algo == "attn-drl" else 20)
+    )
+    try:
+        report = export(run, args.out, args.which, per_family, args.time_limit)
+    except FileNotFoundError as error:
+        print(f"terp-export: {error}", file=sys.stderr)
+        return 2
+    print(json.dumps(report.get("summary", report["files"]), indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

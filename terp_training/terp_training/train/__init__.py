@@ -1,0 +1,1 @@
+"""Training: configs, the two learners, runs with checkpoints/resumption, held-out evaluation."""

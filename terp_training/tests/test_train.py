@@ -1,0 +1,283 @@
+"""Training runs, resumption, export and cards, on tiny runs (a few hundred steps)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from terp_training.export.cli import export_attn_drl, export_dwa_rl
+from terp_training.export.torchscript import load_torchscript
+from terp_training.export.trained import load_model
+from terp_training.gridio import load_grid
+from terp_training.models.dwa_rl import DwaRlPolicyNet
+from terp_training.train import cli
+from terp_training.train.config import ConfigError, TrainConfig
+from terp_training.train.heldout import HELD_OUT_BASE, held_out_episodes
+from terp_training.train.run import RunDir, RunError, train
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+
+TINY_ATTN = {
+    "run": {"algo": "attn-drl", "total_steps": 300, "checkpoint_every": 100, "seed": 3},
+    "env": {"families": ["low", "medium"], "sim": {"task.time_limit": 6.0}},
+    "algo": {
+        "learning_starts": 50,
+        "buffer_size": 1000,
+        "batch_size": 8,
+        "demo_every": 2,
+        "demo_until": 300,
+        "pi_arch": [32],
+        "qf_arch": [32],
+    },
+    "eval": {"every": 150, "episodes_per_family": 1},
+}
+TINY_DWA = {
+    "run": {"algo": "dwa-rl", "total_steps": 128, "checkpoint_every": 64, "seed": 4},
+    "env": {"families": ["flat"], "sim": {"task.time_limit": 4.0}},
+    "algo": {
+        "n_steps": 64,
+        "batch_size": 32,
+        "n_epochs": 2,
+        "net_arch": [32, 32],
+        "rank_bias": 2.0,
+    },
+    "eval": {"every": 128, "episodes_per_family": 1, "families": ["flat"]},
+}
+
+
+def finite_column(rows, key) -> list[float]:
+    values = [r[key] for r in rows if key in r]
+    assert values, f"{key} was never logged"
+    assert all(math.isfinite(v) for v in values), f"{key} has non-finite values: {values}"
+    return values
+
+
+def moved(before, after) -> float:
+    """Largest absolute parameter change between two state dicts."""
+    return max(float((before[k] - after[k]).abs().max()) for k in before)
+
+
+@pytest.fixture(scope="module")
+def attn_run(tmp_path_factory) -> RunDir:
+    """A tiny Attn-DRL run, trained in two sessions: 200 steps, then resumed to 300."""
+    path = tmp_path_factory.mktemp("runs") / "attn"
+    config = TrainConfig.from_dict(TINY_ATTN)
+    first = train(config, path, progress=False, stop_after=200)
+    assert first["ended"] == "paused" and first["checkpoint_step"] == 200
+    train(None, path, resume=True, progress=False)
+    return RunDir(path)
+
+
+@pytest.fixture(scope="module")
+def dwa_run(tmp_path_factory) -> RunDir:
+    path = tmp_path_factory.mktemp("runs") / "dwa"
+    train(TrainConfig.from_dict(TINY_DWA), path, progress=False)
+    return RunDir(path)
+
+
+# ---- config --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name,algo", [("attn_drl", "attn-drl"), ("dwa_rl", "dwa-rl")])
+def test_shipped_configs_load(name, algo):
+    config = TrainConfig.load(CONFIGS / f"{name}.toml", algo)
+    assert config.run.algo == algo
+    assert config.resolved()["run"]["total_steps"] == config.run.total_steps
+
+
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        ({"run": {"stpes": 5}}, "stpes"),
+        ({"algo": {"batch_size": 0}}, "batch_size"),
+        ({"algo": {"pi_arch": [64, -1]}}, "pi_arch"),
+        ({"run": {"algo": "sac"}}, "run.algo"),
+        ({"model": {}}, "model"),
+    ],
+)
+def test_bad_config_is_an_error_naming_the_key(data, message):
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig.from_dict(data)
+
+
+def test_config_algo_must_match_the_command(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text('[run]\nalgo = "dwa-rl"\n')
+    with pytest.raises(ConfigError, match="attn-drl"):
+        TrainConfig.load(path, "attn-drl")
+    path.write_text("[run\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        TrainConfig.load(path)
+
+
+def test_held_out_seeds_lie_outside_the_training_range():
+    episodes = held_out_episodes(("low", "medium"), 3, offset=7)
+    assert [e.seed - HELD_OUT_BASE for e in episodes] == [7, 8, 9, 1007, 1008, 1009]
+    assert all(e.seed >= 2**31 for e in episodes)
+
+
+# ---- Attn-DRL ------------------------------------------------------------------------------------
+def test_attn_drl_logs_finite_losses_and_evaluations(attn_run):
+    rows = attn_run.progress_rows()
+    assert max(finite_column(rows, "train/critic_loss")) > 0
+    finite_column(rows, "train/actor_loss")
+    finite_column(rows, "rollout/ep_rew_mean")
+    assert finite_column(rows, "rollout/demo_steps")[-1] > 0  # demonstrations happened
+    assert max(finite_column(rows, "train/bc_fraction")) > 0  # ... and were sampled
+    finite_column(rows, "train/bc_loss")
+    assert (attn_run.logs / "session-0").glob("events.out.tfevents.*")
+    evals = attn_run.eval_rows()
+    assert sorted({r["step"] for r in evals}) == [150, 300]
+    assert {r["family"] for r in evals} == {"low", "medium"}
+    assert (attn_run.best / "best.json").exists()
+
+
+def test_attn_drl_weights_moved(attn_run):
+    initial = load_model(attn_run, "initial").policy.state_dict()
+    final = load_model(attn_run, "final").policy.state_dict()
+    assert moved(initial, final) > 1e-4
+    # The attention branch itself learnt, not only the heads.
+    branch = [k for k in initial if "actor.features_extractor.attention" in k]
+    assert branch and max(float((initial[k] - final[k]).abs().max()) for k in branch) > 1e-5
+
+
+def test_resume_continues_step_count_and_replay_buffer(attn_run):
+    sessions = attn_run.sessions()
+    assert [(s["first_step"], s["last_step"]) for s in sessions] == [(0, 200), (200, 300)]
+    assert [s["ended"] for s in sessions] == ["paused", "finished"]
+    steps = [r["time/total_timesteps"] for r in attn_run.progress_rows()]
+    assert steps == sorted(steps) and steps[-1] <= 300
+    model = load_model(attn_run, "final")
+    assert model.num_timesteps == 300
+    buffer = attn_run.checkpoint / "replay_buffer.pkl"
+    model.load_replay_buffer(buffer)
+    assert model.replay_buffer.size() == 300  # both sessions' transitions
+    assert model.actor.optimizer.state  # Adam moments came back with the model
+
+
+def test_starting_into_an_existing_run_is_refused(attn_run):
+    with pytest.raises(RunError, match="already holds a run"):
+        train(TrainConfig.from_dict(TINY_ATTN), attn_run.path)
+    changed = TrainConfig.from_dict({**TINY_ATTN, "algo": {**TINY_ATTN["algo"], "tau": 0.5}})
+    with pytest.raises(ConfigError, match="differs"):
+        train(changed, attn_run.path, resume=True)
+
+
+def test_attn_drl_export_round_trip(attn_run, tmp_path):
+    report = export_attn_drl(attn_run, tmp_path, "final", per_family=0)
+    assert "attention.pt" in report["files"]
+    attention = load_torchscript(tmp_path / "attention.pt")
+    e_n = load_grid(tmp_path / "attention.golden_input.txt")
+    with torch.inference_mode():
+        a = attention(torch.from_numpy(e_n[None, None].astype(np.float32)))[0].numpy()
+    np.testing.assert_allclose(a, load_grid(tmp_path / "attention.golden_output.txt"), atol=1e-5)
+    # The exported branch is the trained actor's: same mask as the Python module.
+    features = load_model(attn_run).actor.features_extractor
+    with torch.inference_mode():
+        expected = features.attention_mask()(torch.from_numpy(e_n[None, None].astype(np.float32)))
+    np.testing.assert_allclose(a, expected[0].numpy(), atol=1e-5)
+    meta = json.loads((tmp_path / "attention.json").read_text())
+    assert meta["grid_size"] == 40 and meta["steps"] == 300 and meta["resumptions"] == 1
+    actor = load_torchscript(tmp_path / "attn_drl_actor.pt")
+    golden = np.load(tmp_path / "attn_drl_actor.golden.npz")
+    with torch.inference_mode():
+        action = actor(torch.from_numpy(golden["elevation"]), torch.from_numpy(golden["vector"]))
+    np.testing.assert_allclose(action.numpy(), golden["action"], atol=1e-6)
+    assert np.all(np.abs(golden["action"]) <= 1.0)
+
+
+@pytest.mark.slow
+def test_attn_drl_card_and_attention_report(attn_run, tmp_path):
+    report = export_attn_drl(attn_run, tmp_path, "final", per_family=1)
+    assert set(report["summary"]) == {"Attn-DRL actor", "heading controller"}
+    card = (tmp_path / "attn_drl_card.md").read_text()
+    assert "1 resumption(s)" in card and "| Attn-DRL actor | curb |" in card
+    for name in ("attn_drl_curves.png", "attn_drl_attention.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    stats = json.loads((tmp_path / "attn_drl_attention.json").read_text())["medians"]
+    assert stats["uniform_cv"] == pytest.approx(0.0, abs=1e-6)
+    assert stats["initial_cv"] > 0 and stats["trained_cv"] > 0
+    assert 0.0 <= stats["trained_lethal_iou_vs_uniform"] <= 1.0
+
+
+# ---- DWA-RL -------------------------------------------------------------------------------------
+def test_dwa_rl_logs_finite_losses_and_moves_weights(dwa_run):
+    rows = dwa_run.progress_rows()
+    finite_column(rows, "train/value_loss")
+    finite_column(rows, "train/policy_gradient_loss")
+    initial = load_model(dwa_run, "initial").policy.state_dict()
+    final = load_model(dwa_run, "final").policy.state_dict()
+    assert moved(initial, final) > 1e-5
+    bias = initial["action_net.bias"]  # rank_bias 2: row 0 starts e^2 likelier than row 143
+    assert float(bias[0] - bias[-1]) == pytest.approx(2.0) and bool(torch.all(bias.diff() < 0))
+    assert [r["step"] for r in dwa_run.eval_rows()] == [128]
+
+
+def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
+    model = load_model(dwa_run)
+    net = DwaRlPolicyNet.from_ppo(model.policy)
+    obs = torch.rand(3, 144, 10, 4)
+    with torch.inference_mode():
+        logits = model.policy.get_distribution(obs).distribution.logits
+        # SB3 normalises logits (log-softmax): compare up to a per-row constant.
+        ours = torch.log_softmax(net(obs), dim=1)
+    np.testing.assert_allclose(ours.numpy(), logits.numpy(), atol=1e-5)
+    export_dwa_rl(dwa_run, tmp_path, "final", per_family=0)
+    policy = load_torchscript(tmp_path / "dwa_rl_policy.pt")
+    golden_in = load_grid(tmp_path / "dwa_rl_policy.golden_input.txt").reshape(1, 144, 10, 4)
+    with torch.inference_mode():
+        out = policy(torch.from_numpy(golden_in.astype(np.float32))).numpy()
+    np.testing.assert_allclose(
+        out.ravel(), load_grid(tmp_path / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
+    )
+
+
+# ---- the CLI -------------------------------------------------------------------------------------
+def test_cli_reports_bad_input_with_exit_status_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[algo]\nbatch_sise = 3\n")
+    assert cli.main(["attn-drl", "--config", str(bad), "--run", str(tmp_path / "r")]) == 2
+    assert "batch_sise" in capsys.readouterr().err
+    assert cli.main(["dwa-rl", "--run", str(tmp_path / "none"), "--resume"]) == 2
+
+
+@pytest.mark.slow
+def test_sigterm_checkpoints_and_the_run_resumes(tmp_path):
+    """A run killed politely (SIGTERM) saves a checkpoint and resumes as the same run."""
+    config = tmp_path / "tiny.toml"
+    config.write_text(
+        '[run]\nalgo = "dwa-rl"\ntotal_steps = 100000\ncheckpoint_every = 100000\n'
+        '[env]\nfamilies = ["flat"]\n[algo]\nn_steps = 64\nbatch_size = 32\nn_epochs = 1\n'
+        "net_arch = [16]\n[eval]\nevery = 100000\n"
+    )
+    run = tmp_path / "run"
+    command = [sys.executable, "-m", "terp_training.train.cli", "dwa-rl", "--config", str(config)]
+    process = subprocess.Popen([*command, "--run", str(run), "--no-progress"])
+    deadline = time.monotonic() + 120
+    while (
+        time.monotonic() < deadline and not (run / "logs" / "session-0" / "progress.csv").exists()
+    ):
+        time.sleep(0.5)
+    time.sleep(1.0)
+    os.kill(process.pid, signal.SIGTERM)
+    assert process.wait(timeout=120) == 3  # stopped before total_steps
+    sessions = RunDir(run).sessions()
+    assert sessions[0]["ended"] == "interrupted"
+    stopped_at = sessions[0]["checkpoint_step"]
+    assert stopped_at > 0
+    resumed = subprocess.run(
+        [*command[:-2], "--run", str(run), "--resume", "--stop-after", "64", "--no-progress"],
+        check=False,
+    )
+    assert resumed.returncode == 3
+    sessions = RunDir(run).sessions()
+    assert sessions[1]["first_step"] == stopped_at
+    assert sessions[1]["last_step"] >= stopped_at + 64
