@@ -48,12 +48,13 @@ ATTN_FAMILIES = ("low", "medium", "high", "curb")
 CARD_SEED_OFFSET = 500
 
 
-def _metadata(run: RunDir, which: str, what: str) -> dict[str, Any]:
+def _metadata(run: RunDir, which: str, what: str, model) -> dict[str, Any]:
     summary = run_summary(run)
     return {
         "what": what,
         "training_run": run.path.name,
         "model": which,
+        "model_step": int(model.num_timesteps),
         "steps": summary["steps"],
         "wall_s": summary["wall_s"],
         "resumptions": summary["resumptions"],
@@ -100,7 +101,9 @@ def export_attn_drl(
     obs, _ = env.reset(seed=first.seed, options={"terrain": Terrain.generate("medium", first.seed)})
     resolution = float(env.unwrapped.sim.perception.resolution)
     env.close()
-    meta = _metadata(run, which, "Attn-DRL attention branch: E_N -> A = sum_k F_ref[k] (Eq. 7)")
+    meta = _metadata(
+        run, which, "Attn-DRL attention branch: E_N -> A = sum_k F_ref[k] (Eq. 7)", model
+    )
     meta |= {"grid_size": int(obs["elevation"].shape[-1]), "resolution": resolution}
     attention = export_attention_mask(
         features.attention_mask(), out / "attention.pt", obs["elevation"][0], meta
@@ -118,7 +121,7 @@ def export_attn_drl(
     )
     (out / "attn_drl_actor.json").write_text(
         json.dumps(
-            _metadata(run, which, "end-to-end Attn-DRL actor: (E_N, vector) -> (a0, a1)")
+            _metadata(run, which, "end-to-end Attn-DRL actor: (E_N, vector) -> (a0, a1)", model)
             | {
                 "inputs": ["elevation (1, 1, n, n)", "vector (1, 25)"],
                 "output": "(1, 2) in [-1, 1]",
@@ -239,7 +242,10 @@ def export_dwa_rl(
     obs, _ = env.reset(seed=first.seed)
     env.close()
     path = export_policy(
-        net, out / "dwa_rl_policy.pt", obs, _metadata(run, which, "DWA-RL policy: logits per row")
+        net,
+        out / "dwa_rl_policy.pt",
+        obs,
+        _metadata(run, which, "DWA-RL policy: logits per row", model),
     )
     files = [path.name, "dwa_rl_policy.json", "dwa_rl_policy.golden_input.txt",
              "dwa_rl_policy.golden_output.txt"]  # fmt: skip

@@ -36,6 +36,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = TrainConfig.load(args.config, args.algo) if args.config else None
         if config is None and args.resume:
+            if not RunDir(args.run).exists():
+                raise RunError(f"{args.run} holds no run to resume (no config.json)")
             config = RunDir(args.run).load_config()
             if config.run.algo != args.algo:
                 raise ConfigError(f"{args.run} is a {config.run.algo} run, not {args.algo}")

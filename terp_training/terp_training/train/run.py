@@ -251,8 +251,12 @@ class RunCallback(BaseCallback):
     def _on_training_end(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+    def close(self) -> None:
+        """After the session's last evaluation (train() calls it)."""
         if self.eval_env is not None:
             self.eval_env.close()
+            self.eval_env = None
 
     def update_session(self) -> None:
         self.session["last_step"] = int(self.model.num_timesteps)
@@ -315,6 +319,9 @@ def train(
     run = RunDir(run_path)
     config = _settle_config(run, config, resume)
     sessions = run.sessions()
+    for earlier in sessions:
+        if earlier["ended"] == "running":  # that process died without a word
+            earlier["ended"] = "killed"
     checkpoint = run.latest_checkpoint() if resume else None
     k = len(sessions)
     if checkpoint is None and resume and sessions:
@@ -377,6 +384,7 @@ def train(
         session["ended"] = "finished" if done else "interrupted" if stop.requested else "paused"
         callback.update_session()
     finally:
+        callback.close()
         env.close()
         logger.close()
     return session
