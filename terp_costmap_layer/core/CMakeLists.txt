@@ -28,6 +28,7 @@ if(TERP_BUILD_TESTS)
   target_link_libraries(test_costmap_core PRIVATE terp_costmap_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_costmap_core PRIVATE
     TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
+    TERP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
     TERP_TORCH_FOUND=$<BOOL:${TERP_TORCH_FOUND}>)
   add_test(NAME test_costmap_core COMMAND test_costmap_core --gtest_color=no)
 endif()

@@ -19,6 +19,7 @@ if(TERP_BUILD_TESTS)
     test/test_local_planner.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_planner_core PRIVATE
-    TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures")
+    TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
+    TERP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME test_planner_core COMMAND test_planner_core --gtest_color=no)
 endif()

@@ -4,9 +4,10 @@ The Husky (pybullet) scans with a simulated VLP-16 every control step and each s
 through the C++ cost-map core (voxel filter, OctoMap, E, E_N, attention, cost-map). The same
 seeded episode is driven twice: by a plain go-to-goal controller (blind to the terrain), and, as
 a preview of the evaluation to come, by the C++ planner core (least-cost waypoint on the
-exploration arc, Dijkstra, classic DWA velocity stage) on those cost-maps, untuned for the
-simulator yet. Until the trained attention model is shipped (models/attention.pt), the
-cost-map uses a uniform mask, i.e. the paper's "TERP without attention".
+exploration arc, Dijkstra, velocity stage) on those cost-maps, untuned for the simulator yet.
+The cost-map weights E_N with the shipped attention (models/attention.pt; without it, a
+uniform mask, the paper's "TERP without attention"); the velocity stage takes the classic DWA
+choice, because the shipped DWA-RL policy does not beat it yet (models/dwa_rl_card.md).
 
 Writes ``drive.png`` (terrain with both trajectories, elevation profile, roll/pitch, the last
 cost-map with the planned path) and ``metrics.json`` (paper Sec. V-B metrics of both runs).
@@ -55,7 +56,10 @@ class TerpController:
     name = "TERP planner core (preview)"
 
     def __init__(self, goal: tuple[float, float]) -> None:
+        # The classic DWA choice: the shipped DWA-RL policy does not beat it yet
+        # (models/dwa_rl_card.md).
         self.planner = core.LocalPlanner()
+        self.velocity_policy = "classic DWA"
         self.planner.set_goal(goal)
         self.version = 0
         self.last: dict[str, Any] | None = None
@@ -145,6 +149,7 @@ def run(out: Path, seed: int, family: str, attention: str | None) -> dict[str, A
         "seed": seed,
         "elevation_gain_m": terrain.elevation_gain,
         "attention": label,
+        "velocity_policy": runs["terp"].controller.velocity_policy,
         "start": task.start,
         "goal": task.goal,
         "runs": {name: r.metrics for name, r in runs.items()},
@@ -232,7 +237,8 @@ def draw(path: Path, terrain: Terrain, runs, task, label: str) -> None:
         xlabel="x [m]",
         ylabel="y [m]",
     )
-    ax.legend(loc="lower left", fontsize=8)
+    if ax.get_legend_handles_labels()[0]:  # no plan to show when the planner had none
+        ax.legend(loc="lower left", fontsize=8)
     fig.suptitle("TERP in simulation: a Husky on uneven terrain, maps from a simulated VLP-16")
     fig.savefig(path, dpi=80)
     plt.close(fig)

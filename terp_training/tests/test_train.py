@@ -281,3 +281,31 @@ def test_sigterm_checkpoints_and_the_run_resumes(tmp_path):
     sessions = RunDir(run).sessions()
     assert sessions[1]["first_step"] == stopped_at
     assert sessions[1]["last_step"] >= stopped_at + 64
+
+
+# ---- the shipped models --------------------------------------------------------------------------
+MODELS = Path(__file__).resolve().parents[2] / "models"
+
+
+def test_shipped_models_reproduce_their_golden_pairs():
+    attention = load_torchscript(MODELS / "attention.pt")
+    e_n = load_grid(MODELS / "attention.golden_input.txt").astype(np.float32)
+    with torch.inference_mode():
+        a = attention(torch.from_numpy(e_n[None, None]))[0].numpy()
+    np.testing.assert_allclose(a, load_grid(MODELS / "attention.golden_output.txt"), atol=1e-5)
+    assert a.std() / a.mean() > 0.1  # a real mask, not a constant
+    actor = load_torchscript(MODELS / "attn_drl_actor.pt")
+    golden = np.load(MODELS / "attn_drl_actor.golden.npz")
+    with torch.inference_mode():
+        action = actor(torch.from_numpy(golden["elevation"]), torch.from_numpy(golden["vector"]))
+    np.testing.assert_allclose(action.numpy(), golden["action"], atol=1e-6)
+    policy = load_torchscript(MODELS / "dwa_rl_policy.pt")
+    obs = load_grid(MODELS / "dwa_rl_policy.golden_input.txt").astype(np.float32)
+    with torch.inference_mode():
+        logits = policy(torch.from_numpy(obs.reshape(1, 144, 10, 4))).numpy().ravel()
+    np.testing.assert_allclose(
+        logits, load_grid(MODELS / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
+    )
+    for name in ("attention", "attn_drl_actor", "dwa_rl_policy"):
+        meta = json.loads((MODELS / f"{name}.json").read_text())
+        assert meta["steps"] >= 40_000 and meta["config"]["run"]["algo"] in ("attn-drl", "dwa-rl")

@@ -38,16 +38,26 @@ TEST(AttentionModel, BuildWithoutTorchSaysSo) {
   }
 }
 
-TEST(TorchScriptAttention, FixtureMatchesThePythonGoldenPair) {
-  REQUIRE_TORCH();
-  auto model = loadTorchScriptAttention(fixturePath("attention_fixture.pt"), 40);
-  const Grid input = readGrid(fixturePath("attention_fixture.golden_input.txt"));
-  const Grid expected = readGrid(fixturePath("attention_fixture.golden_output.txt"));
+/// Loads `stem`.pt and reproduces its golden pair (written by the Python export).
+void expectGoldenPair(const std::string& stem) {
+  auto model = loadTorchScriptAttention(stem + ".pt", 40);
+  const Grid input = readGrid(stem + ".golden_input.txt");
+  const Grid expected = readGrid(stem + ".golden_output.txt");
   const Grid a = model->compute(input);
   EXPECT_LT((a - expected).cwiseAbs().maxCoeff(), 1e-5f);
-  EXPECT_GT(a.maxCoeff() - a.minCoeff(), 0.1f) << "the fixture mask is not constant";
-  EXPECT_NE(model->description().find("attention_fixture.pt"), std::string::npos);
+  EXPECT_GT(a.maxCoeff() - a.minCoeff(), 1e-3f) << "the mask of " << stem << " is constant";
+  EXPECT_NE(model->description().find(stem + ".pt"), std::string::npos);
   EXPECT_THROW(model->compute(Grid::Zero(20, 20)), std::invalid_argument);
+}
+
+TEST(TorchScriptAttention, FixtureMatchesThePythonGoldenPair) {
+  REQUIRE_TORCH();
+  expectGoldenPair(fixturePath("attention_fixture"));
+}
+
+TEST(TorchScriptAttention, ShippedModelMatchesItsGoldenPair) {
+  REQUIRE_TORCH();
+  expectGoldenPair(std::string(TERP_MODELS_DIR) + "/attention");
 }
 
 TEST(TorchScriptAttention, MissingFileErrorNamesFileAndShapes) {

@@ -230,15 +230,16 @@ TEST(VelocityStage, BadInputStopsWithAStatus) {
   EXPECT_STREQ(toString(VelocityStatus::kNoFeasibleSample), "no_feasible_sample");
 }
 
-TEST(TorchScriptPolicy, FixtureIsObeyedAmongFeasibleRows) {
-  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
-  auto policy = loadTorchScriptPolicy(fixture("policy_fixture.pt"), 144, 10);
+/// Loads `stem`.pt; its choices follow the golden logits of the Python export, among the
+/// feasible rows.
+void expectPolicyObeysGoldenLogits(const std::string& stem) {
+  auto policy = loadTorchScriptPolicy(stem + ".pt", 144, 10);
   DwaRlObservation o;
   o.samples = 144;
   o.frames = 10;
-  o.data = readValues(fixture("policy_fixture.golden_input.txt"));
+  o.data = readValues(stem + ".golden_input.txt");
   ASSERT_EQ(o.data.size(), 144u * 10 * 4);
-  const std::vector<float> logits = readValues(fixture("policy_fixture.golden_output.txt"));
+  const std::vector<float> logits = readValues(stem + ".golden_output.txt");
   ASSERT_EQ(logits.size(), 144u);
   std::vector<int> ranked(144);
   std::iota(ranked.begin(), ranked.end(), 0);
@@ -250,6 +251,16 @@ TEST(TorchScriptPolicy, FixtureIsObeyedAmongFeasibleRows) {
   o.feasible.assign(144, 0);
   o.feasible[ranked[100]] = 1;
   EXPECT_EQ(policy->choose(o), ranked[100]);
+}
+
+TEST(TorchScriptPolicy, FixtureIsObeyedAmongFeasibleRows) {
+  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  expectPolicyObeysGoldenLogits(fixture("policy_fixture"));
+}
+
+TEST(TorchScriptPolicy, ShippedPolicyIsObeyedAmongFeasibleRows) {
+  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  expectPolicyObeysGoldenLogits(std::string(TERP_MODELS_DIR) + "/dwa_rl_policy");
 }
 
 TEST(TorchScriptPolicy, BadFilesFailAtLoadNamingTheFile) {
