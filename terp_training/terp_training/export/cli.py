@@ -153,14 +153,12 @@ def export_attn_drl(
         },
     )
     extra = _attention_section(run, out, config, attention)
-    plot_curves(run, out / "attn_drl_curves.png", "Attn-DRL (DDPG) training")
-    (out / "attn_drl_eval.json").write_text(
-        json.dumps({"summary": summaries(results), "episodes": results}, indent=1) + "\n"
-    )
-    write_card(
-        out / "attn_drl_card.md",
-        "Attn-DRL: attention branch and end-to-end actor",
+    summary = _publish(
         run,
+        out,
+        "attn_drl",
+        "Attn-DRL (DDPG) training",
+        "Attn-DRL: attention branch and end-to-end actor",
         [
             "DDPG (stable-baselines3) on `TerpAttnDRL-v0` (ground-truth elevation maps, the "
             "paper's reward with the authors' weights) across low, medium, high and curb terrain. "
@@ -169,13 +167,29 @@ def export_attn_drl(
             "teacher of the demonstration episodes (terrain-blind: it turns to the goal and "
             "drives)."
         ],
-        [*files, "attn_drl_curves.png", "attn_drl_attention.png", "attn_drl_eval.json"],
+        [*files, "attn_drl_attention.png"],
         results,
         list(ATTN_FAMILIES),
         extra,
         _limit_note(config, time_limit),
     )
-    return report | {"summary": summaries(results)}
+    return report | {"summary": summary}
+
+
+def _publish(
+    run, out, stem, curves_title, card_title, intro, files, results, families, extra, note
+):
+    """Learning curves, evaluation rows and the card of one exported model; the summaries."""
+    plot_curves(run, out / f"{stem}_curves.png", curves_title)
+    summary = summaries(results)
+    (out / f"{stem}_eval.json").write_text(
+        json.dumps({"summary": summary, "episodes": results}, indent=1) + "\n"
+    )
+    files = [*files, f"{stem}_curves.png", f"{stem}_eval.json"]
+    write_card(
+        out / f"{stem}_card.md", card_title, run, intro, files, results, families, extra, note
+    )
+    return summary
 
 
 def _attention_section(run: RunDir, out: Path, config, trained: Path) -> list[str]:
@@ -265,27 +279,25 @@ def export_dwa_rl(
     results = _evaluate(
         config, families, per_family, time_limit, {"DWA-RL policy": act, "classic DWA": classic}
     )
-    plot_curves(run, out / "dwa_rl_curves.png", "DWA-RL (PPO) training")
-    (out / "dwa_rl_eval.json").write_text(
-        json.dumps({"summary": summaries(results), "episodes": results}, indent=1) + "\n"
-    )
-    write_card(
-        out / "dwa_rl_card.md",
-        "DWA-RL velocity policy",
+    summary = _publish(
         run,
+        out,
+        "dwa_rl",
+        "DWA-RL (PPO) training",
+        "DWA-RL velocity policy",
         [
             "PPO (stable-baselines3, MLP [144, 144, 144]) on `TerpDwaRL-v0`: the C++ velocity "
             "stage's sorted 144 x 10 x 4 dynamic-window observation, Discrete(144) actions, "
             "4 moving obstacles crossing the start-goal line on flat ground. The classic DWA row "
             "is the same core's minimum-cost choice on the same episodes."
         ],
-        [*files, "dwa_rl_curves.png", "dwa_rl_eval.json"],
+        files,
         results,
         families,
         [],
         _limit_note(config, time_limit),
     )
-    return report | {"summary": summaries(results)}
+    return report | {"summary": summary}
 
 
 def main(argv: list[str] | None = None) -> int:
