@@ -26,6 +26,7 @@ import pickle
 import random
 import shutil
 import signal
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -189,7 +190,7 @@ class _Stop:
 
 
 class RunCallback(BaseCallback):
-    """Progress bar, periodic checkpoints, held-out evaluation, stop requests, step limit."""
+    """Progress bar, periodic checkpoints, held-out evaluation and stop requests."""
 
     def __init__(
         self,
@@ -224,6 +225,8 @@ class RunCallback(BaseCallback):
             desc=f"{self.config.run.algo} {self.run.path.name}",
             disable=not self.show_progress,
             dynamic_ncols=True,
+            # A redirected log gets one line every 30 s instead of ten updates a second.
+            mininterval=0.1 if sys.stderr.isatty() else 30.0,
         )
 
     def _on_step(self) -> bool:
