@@ -85,6 +85,9 @@ def test_attn_drl_action_scaling_and_reward_match_the_paper():
     assert env.action_to_command([-1, 0]) == pytest.approx((0.0, 0.0))
     assert env.action_to_command([1, -1]) == pytest.approx((0.65, -0.4))
     assert env.action_to_command([0, 0.5]) == pytest.approx((0.325, 0.2))
+    for action in ([-1, 0], [1, -1], [0.3, 0.7]):  # the params' inverse undoes the scaling
+        back = env.reward_params.command_to_action(*env.action_to_command(action))
+        np.testing.assert_allclose(back, action, atol=1e-6)
     env.reset(seed=2)
     before = env.sim.last
     _, reward, *_ = env.step(np.array([0.6, 0.1], np.float32))

@@ -39,6 +39,13 @@ class AttnDrlRewardParams(Params):
     max_v: float = param(0.65, "m/s", 0.0, 3.0, "v at a0 = 1 (a0 = -1: 0)")
     max_omega: float = param(0.4, "rad/s", 0.0, 6.0, "omega at a1 = +-1")
 
+    def command_to_action(self, v, omega) -> np.ndarray:
+        """(v [m/s], omega [rad/s]) -> (a0, a1), float32 (the inverse of
+        TerpAttnDrlEnv.action_to_command); array arguments give (..., 2)."""
+        a0 = 2.0 * np.asarray(v, dtype=np.float64) / self.max_v - 1.0
+        a1 = np.asarray(omega, dtype=np.float64) / self.max_omega
+        return np.stack([a0, a1], axis=-1).astype(np.float32)
+
 
 # Training episodes are shorter than evaluation ones (authors: at most 200-250 steps).
 DEFAULT_CONFIG = SimConfig(task=TaskParams(time_limit=60.0))

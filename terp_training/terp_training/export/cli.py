@@ -26,8 +26,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from terp_training.envs.attn_drl import DEFAULT_CONFIG as ATTN_DEFAULTS
-from terp_training.envs.dwa_rl import DEFAULT_CONFIG as DWA_DEFAULTS
+from terp_training.envs import AttnDrlRewardParams
 from terp_training.export import attention_report
 from terp_training.export.card import plot_curves, run_summary, summaries, write_card
 from terp_training.export.torchscript import (
@@ -38,9 +37,8 @@ from terp_training.export.torchscript import (
 )
 from terp_training.export.trained import AttnDrlActor, load_model
 from terp_training.models.dwa_rl import DwaRlPolicyNet
-from terp_training.sim.terrain import Terrain
-from terp_training.train.algorithms import heading_demonstrator, make_single_env
-from terp_training.train.heldout import held_out_episodes, run_episode
+from terp_training.train.algorithms import heading_demonstrator, make_single_env, sim_config
+from terp_training.train.heldout import held_out_episodes, reset_held_out, run_episode
 from terp_training.train.run import RunDir
 
 ATTN_FAMILIES = ("low", "medium", "high", "curb")
@@ -84,8 +82,7 @@ def _evaluate(
 
 
 def _limit_note(config, time_limit: float | None) -> str:
-    defaults = {"attn-drl": ATTN_DEFAULTS, "dwa-rl": DWA_DEFAULTS}[config.run.algo]
-    trained = config.env.sim.get("task.time_limit", defaults.task.time_limit)
+    trained = sim_config(config).task.time_limit
     used = trained if time_limit is None else time_limit
     return f"Episodes end after {used:g} s (training episodes: {trained:g} s)."
 
@@ -97,8 +94,7 @@ def export_attn_drl(
     model = load_model(run, which)
     features = model.actor.features_extractor
     env = make_single_env(config, families=("medium",))
-    first = held_out_episodes(("medium",), 1, CARD_SEED_OFFSET)[0]
-    obs, _ = env.reset(seed=first.seed, options={"terrain": Terrain.generate("medium", first.seed)})
+    obs, _ = reset_held_out(env, held_out_episodes(("medium",), 1, CARD_SEED_OFFSET)[0])
     resolution = float(env.unwrapped.sim.perception.resolution)
     env.close()
     meta = _metadata(
@@ -142,6 +138,7 @@ def export_attn_drl(
             e = torch.from_numpy(obs["elevation"][None])
             return scripted(e, torch.from_numpy(obs["vector"][None]))[0].numpy()
 
+    scaling = AttnDrlRewardParams.from_dict(config.env.reward)
     results = _evaluate(
         config,
         ATTN_FAMILIES,
@@ -149,7 +146,7 @@ def export_attn_drl(
         time_limit,
         {
             "Attn-DRL actor": act,
-            "heading controller": lambda o, i: heading_demonstrator(o["vector"]),
+            "heading controller": lambda o, i: heading_demonstrator(o["vector"], scaling),
         },
     )
     extra = _attention_section(run, out, config, attention)
@@ -196,13 +193,13 @@ def _attention_section(run: RunDir, out: Path, config, trained: Path) -> list[st
     """Exports the untrained network's mask too and compares trained / initial / uniform."""
     initial = load_model(run, "initial").actor.features_extractor.attention_mask()
     episodes = held_out_episodes(ATTN_FAMILIES, 2, CARD_SEED_OFFSET + 100)
-    sim_config = make_single_env(config).unwrapped.config
-    maps = attention_report.collect_elevations(sim_config, episodes)
+    sim = sim_config(config)
+    maps = attention_report.collect_elevations(sim, episodes)
     with tempfile.TemporaryDirectory() as tmp:
         initial_path = Path(tmp) / "initial.pt"
         export_attention_mask(initial, initial_path, maps[0]["E"], {"what": "initial"})
         models = {"uniform": "uniform", "initial": str(initial_path), "trained": str(trained)}
-        stats, frames = attention_report.compare(maps, models, dict(sim_config.costmap))
+        stats, frames = attention_report.compare(maps, models, dict(sim.costmap))
     med = attention_report.medians(stats)
     picks = [
         max(range(len(stats)), key=lambda i: stats[i]["uniform_lethal_fraction"]),
@@ -252,8 +249,7 @@ def export_dwa_rl(
     model = load_model(run, which)
     net = DwaRlPolicyNet.from_ppo(model.policy)
     env = make_single_env(config, families=("flat",))
-    first = held_out_episodes(("flat",), 1, CARD_SEED_OFFSET)[0]
-    obs, _ = env.reset(seed=first.seed)
+    obs, _ = reset_held_out(env, held_out_episodes(("flat",), 1, CARD_SEED_OFFSET)[0])
     env.close()
     path = export_policy(
         net,

@@ -21,8 +21,12 @@ from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from terp_training.envs import TerpAttnDrlEnv, TerpDwaRlEnv
+from terp_training.envs import AttnDrlRewardParams, TerpAttnDrlEnv, TerpDwaRlEnv
+from terp_training.envs.attn_drl import DEFAULT_CONFIG as ATTN_DEFAULTS
+from terp_training.envs.common import make_config
+from terp_training.envs.dwa_rl import DEFAULT_CONFIG as DWA_DEFAULTS
 from terp_training.models.attn_drl import AttnDrlFeatures
+from terp_training.sim.navigation import SimConfig
 from terp_training.train.config import DdpgParams, PpoParams, TrainConfig
 
 
@@ -42,13 +46,19 @@ class ScaledReward(gym.Wrapper):
         return obs, reward * self.scale, terminated, truncated, info
 
 
+def sim_config(config: TrainConfig, families: tuple[str, ...] | None = None) -> SimConfig:
+    """The SimConfig the config's env runs: the env's defaults with [env.sim] and the
+    families (`families` overrides the config's)."""
+    defaults = {"attn-drl": ATTN_DEFAULTS, "dwa-rl": DWA_DEFAULTS}[config.run.algo]
+    return make_config(defaults, {**config.env.sim, "families": families or config.env.families})
+
+
 def make_single_env(config: TrainConfig, families: tuple[str, ...] | None = None) -> gym.Env:
     """One env of the config's algorithm (unscaled reward); `families` overrides the config's."""
-    env = config.env
-    families = families or env.families
+    env, sim = config.env, sim_config(config, families)
     if config.run.algo == "attn-drl":
-        return TerpAttnDrlEnv(families=families, sim=env.sim, reward=env.reward)
-    return TerpDwaRlEnv(families=families, sim=env.sim, reward=env.reward, velocity=env.velocity)
+        return TerpAttnDrlEnv(config=sim, reward=env.reward)
+    return TerpDwaRlEnv(config=sim, reward=env.reward, velocity=env.velocity)
 
 
 def make_vec_env(config: TrainConfig, seed: int) -> VecEnv:
@@ -62,17 +72,22 @@ def make_vec_env(config: TrainConfig, seed: int) -> VecEnv:
     return vec
 
 
-def heading_demonstrator(vector: np.ndarray) -> np.ndarray:
+DEFAULT_SCALING = AttnDrlRewardParams()  # the env's default (v, omega) <-> action scaling
+
+
+def heading_demonstrator(
+    vector: np.ndarray, scaling: AttnDrlRewardParams = DEFAULT_SCALING
+) -> np.ndarray:
     """The demonstration controller, in the actor's action space: turn towards the goal, drive
     at 0.6 m/s once roughly facing it (within 60 deg), 0.15 m/s while turning. It reads only
     the observation vector (alpha_goal is its second value), so demonstrations need nothing
     the actor does not see. (The authors used a classic DWA; a terrain-blind heading
     controller is a weaker teacher on purpose: the actor has to learn the terrain from the
-    reward.)"""
+    reward.) `scaling` maps (v, omega) to actions as the env does (its reward parameters)."""
     alpha = np.asarray(vector, dtype=np.float64)[..., 1]
-    omega = np.clip(1.5 * alpha, -0.4, 0.4) / 0.4
-    speed = np.where(np.abs(alpha) < np.radians(60.0), 0.6, 0.15) / 0.65  # of max_v
-    return np.stack([2.0 * speed - 1.0, omega], axis=-1).astype(np.float32)
+    omega = np.clip(1.5 * alpha, -0.4, 0.4)
+    v = np.where(np.abs(alpha) < np.radians(60.0), 0.6, 0.15)
+    return scaling.command_to_action(v, omega)
 
 
 class DemoReplayBuffer(DictReplayBuffer):
@@ -137,8 +152,11 @@ class DemoDDPG(DDPG):
         demo_until: int = 0,
         bc_weight: float = 0.0,
         q_filter: bool = False,
+        action_scaling: AttnDrlRewardParams | None = None,
         **kwargs: Any,
     ) -> None:
+        # The env's reward parameters, for the demonstrator's (v, omega) -> action.
+        self.action_scaling = action_scaling or DEFAULT_SCALING
         self.critic_lr = critic_lr
         self.demo_every = demo_every
         self.demo_until = demo_until
@@ -160,7 +178,8 @@ class DemoDDPG(DDPG):
         demo = self._demo_envs()
         self.replay_buffer.pending_demo = demo  # type: ignore[union-attr]
         if demo.any():
-            taught = heading_demonstrator(self._last_obs["vector"][demo])  # type: ignore[index]
+            vector = self._last_obs["vector"][demo]  # type: ignore[index]
+            taught = heading_demonstrator(vector, self.action_scaling)
             actions[demo] = taught  # the action space is [-1, 1]^2: no rescaling
             buffer_actions[demo] = taught
             self.demo_steps += int(demo.sum())
@@ -172,11 +191,15 @@ class DemoDDPG(DDPG):
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         """One DDPG update per gradient step (one critic, no target-policy noise, no delay)
-        with the Q-filtered behaviour-cloning term of the class docstring."""
+        with the behaviour-cloning term (and optional Q-filter) of the class docstring."""
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        logs: dict[str, list[float]] = {"actor_loss": [], "critic_loss": [], "bc_loss": []}
-        logs["bc_fraction"] = []
+        logs: dict[str, list[float]] = {
+            "actor_loss": [],
+            "critic_loss": [],
+            "bc_loss": [],
+            "bc_fraction": [],
+        }
         for _ in range(gradient_steps):
             self._n_updates += 1
             batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
@@ -242,6 +265,7 @@ def build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None) -
             demo_until=p.demo_until,
             bc_weight=p.bc_weight,
             q_filter=p.q_filter,
+            action_scaling=AttnDrlRewardParams.from_dict(config.env.reward),
             buffer_size=p.buffer_size,
             learning_starts=p.learning_starts,
             batch_size=p.batch_size,

@@ -36,9 +36,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = TrainConfig.load(args.config, args.algo) if args.config else None
         if config is None and args.resume:
-            if not RunDir(args.run).exists():
+            run = RunDir(args.run)
+            if not run.exists():
                 raise RunError(f"{args.run} holds no run to resume (no config.json)")
-            config = RunDir(args.run).load_config()
+            config = run.load_config()
             if config.run.algo != args.algo:
                 raise ConfigError(f"{args.run} is a {config.run.algo} run, not {args.algo}")
         if config is not None and args.total_steps is not None:

@@ -42,11 +42,15 @@ def held_out_episodes(
     ]
 
 
+def reset_held_out(env: gym.Env, episode: HeldOutEpisode) -> tuple[Any, dict[str, Any]]:
+    """Resets a TERP env to a held-out episode: its terrain, then the task from its seed."""
+    terrain = Terrain.generate(episode.family, episode.seed, env.unwrapped.config.terrain)
+    return env.reset(seed=episode.seed, options={"terrain": terrain})
+
+
 def run_episode(env: gym.Env, episode: HeldOutEpisode, policy: Policy) -> dict[str, Any]:
     """Drives one held-out episode; returns outcome, cause, return, steps and the sim metrics."""
-    base = env.unwrapped
-    terrain = Terrain.generate(episode.family, episode.seed, base.config.terrain)
-    obs, info = env.reset(seed=episode.seed, options={"terrain": terrain})
+    obs, info = reset_held_out(env, episode)
     total, steps, done = 0.0, 0, False
     while not done:
         obs, reward, terminated, truncated, info = env.step(policy(obs, info))
