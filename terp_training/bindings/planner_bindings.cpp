@@ -218,6 +218,18 @@ void bindPlanner(py::module_& m) {
           "(rows, cols, 2): the centre [m] of every cell of a rows x cols grid.");
 
   m.def(
+      "executed_row",
+      [](const py::array_t<bool, py::array::c_style | py::array::forcecast>& feasible, int row) {
+        if (feasible.ndim() != 1) throw py::value_error("feasible must be 1-D");
+        const bool* f = feasible.data();
+        const std::vector<char> flags(f, f + feasible.shape(0));
+        return tlp::executedRow(flags, row);
+      },
+      py::arg("feasible"), py::arg("row"),
+      "The row the velocity stage executes when a policy picks `row` (sorted order): `row` when "
+      "feasible, else the classic choice; -1 (stop) when no row is feasible.");
+
+  m.def(
       "dynamic_window_samples",
       [](double v, double omega, const py::dict& params) {
         const auto p = paramsFromDict<tlp::VelocityParams>(params);

@@ -137,6 +137,26 @@ def test_dwa_rl_observation_comes_from_the_planner_core():
     env.close()
 
 
+def test_dwa_rl_env_executes_what_the_deployed_stage_would():
+    env = TerpDwaRlEnv()
+    obs, _ = env.reset(seed=3)
+    assert obs[:, :, 2].min() >= 0.0 and obs[:, :, 2].max() <= 1.0  # obstacle proximity
+    window = env._window
+    order, samples = np.asarray(window["order"]), np.asarray(window["samples"])
+    # an infeasible row is replaced by the first feasible one (the core's executed_row)
+    feasible = np.zeros(len(order), bool)
+    feasible[[5, 9]] = True
+    window["feasible"] = feasible
+    _, _, _, _, info = env.step(0)
+    assert info["executed"] == 5
+    assert (info["v"], info["omega"]) == pytest.approx(tuple(samples[order[5]]))
+    # nothing feasible: the stage's stop, whatever the action
+    env._window["feasible"] = np.zeros(len(order), bool)
+    _, _, _, _, info = env.step(7)
+    assert info["executed"] == -1 and (info["v"], info["omega"]) == (0.0, 0.0)
+    env.close()
+
+
 def test_dwa_rl_obstacles_move_and_are_seen():
     env = TerpDwaRlEnv(sim={"obstacles.count": 3})
     env.reset(seed=1)

@@ -21,6 +21,13 @@ double obstacleCost(double clear, double radius) {
   return std::isinf(clear) ? 0.0 : 1.0 / std::max(clear, 1.0 / kCollisionCost);
 }
 
+// The observation's obstacle value: robot_radius / clearance, 1 at or inside the robot radius,
+// 0 for no obstacle. A fixed scale keeps absolute distance visible to a policy; dividing by the
+// matrix maximum (the authors' choice) drops it whenever any sample collides (cost 100).
+double proximity(double obstacle_cost, double radius) {
+  return obstacle_cost >= kCollisionCost ? 1.0 : std::min(1.0, obstacle_cost * radius);
+}
+
 VelocityCommand stop(VelocityStatus status, const std::string& why) {
   VelocityCommand c;
   c.status = status;
@@ -203,10 +210,14 @@ double ObstacleCritic::score(const Trajectory& t, const CriticContext& c) const 
 }
 
 int ClassicDwaPolicy::choose(const DwaRlObservation& o) {
-  for (int row = 0; row < o.samples; ++row) {
-    if (o.feasible[row]) return row;
-  }
-  return -1;
+  const auto first = std::find(o.feasible.begin(), o.feasible.end(), char{1});
+  return first == o.feasible.end() ? -1 : static_cast<int>(first - o.feasible.begin());
+}
+
+int executedRow(const std::vector<char>& feasible, int row) {
+  if (row >= 0 && row < static_cast<int>(feasible.size()) && feasible[row]) return row;
+  const auto first = std::find(feasible.begin(), feasible.end(), char{1});
+  return first == feasible.end() ? -1 : static_cast<int>(first - feasible.begin());
 }
 
 const char* toString(VelocityStatus status) {
@@ -278,7 +289,6 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
   std::iota(o.order.begin(), o.order.end(), 0);
   std::stable_sort(o.order.begin(), o.order.end(),
                    [&](int a, int b) { return total[a] < total[b]; });
-  const double max_obstacle = obstacle.maxCoeff();
   const double max_goal = *std::max_element(goal_cost.begin(), goal_cost.end());
   o.data.assign(static_cast<std::size_t>(n) * frames * 4, 0.f);
   o.feasible.resize(n);
@@ -291,7 +301,7 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
       float* cell = &o.data[(static_cast<std::size_t>(row) * frames + j) * 4];
       cell[0] = static_cast<float>(samples[i].first);
       cell[1] = static_cast<float>(samples[i].second);
-      cell[2] = max_obstacle > 0 ? static_cast<float>(obstacle(i, j) / max_obstacle) : 0.f;
+      cell[2] = static_cast<float>(proximity(obstacle(i, j), context.robot_radius));
       cell[3] = max_goal > 0 ? static_cast<float>(goal_cost[i] / max_goal) : 0.f;
     }
   }
@@ -301,11 +311,10 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
     cmd.message = "every sample of the dynamic window collides or enters lethal terrain";
     return cmd;
   }
-  int row = policy_->choose(o);
-  if (row < 0 || row >= n || !o.feasible[row]) {  // never trust a policy with safety
-    row = ClassicDwaPolicy().choose(o);
+  const int chosen = policy_->choose(o);
+  const int row = executedRow(o.feasible, chosen);
+  if (row != chosen)
     cmd.message = "the policy chose an infeasible row; the classic choice was used";
-  }
   cmd.status = VelocityStatus::kOk;
   cmd.sample = o.order[row];
   cmd.v = samples[cmd.sample].first;

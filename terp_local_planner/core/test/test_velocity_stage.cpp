@@ -168,8 +168,6 @@ TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return total[a] < total[b]; });
   const double max_goal = *std::max_element(goal, goal + 4);
-  double max_obst = 0;
-  for (auto& o : obst) max_obst = std::max({max_obst, o[0], o[1]});
 
   const DwaRlObservation& o = cmd.observation;
   ASSERT_EQ(o.samples, 4);
@@ -180,7 +178,7 @@ TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
     for (int j = 0; j < 2; ++j) {
       EXPECT_FLOAT_EQ(o.at(row, j, 0), static_cast<float>(vs[i / 2]));
       EXPECT_FLOAT_EQ(o.at(row, j, 1), static_cast<float>(ws[i % 2]));
-      EXPECT_NEAR(o.at(row, j, 2), obst[i][j] / max_obst, 1e-6);
+      EXPECT_NEAR(o.at(row, j, 2), std::min(1.0, c.robot_radius * obst[i][j]), 1e-6);
       EXPECT_NEAR(o.at(row, j, 3), goal[i] / max_goal, 1e-6);
     }
     EXPECT_NEAR(o.total[row], total[i], 1e-9);
@@ -189,6 +187,37 @@ TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
   // The classic choice is the cheapest row: the sample of order[0].
   EXPECT_EQ(cmd.sample, order[0]);
   EXPECT_DOUBLE_EQ(cmd.v, vs[order[0] / 2]);
+}
+
+TEST(DwaRlObservation, ProximityIsOneInsideTheRobotRadiusAndZeroWithoutObstacles) {
+  Scene scene;
+  CriticContext c = scene.context();
+  c.waypoint = {10.0, 0.0};
+  c.robot_radius = 0.5;
+  // Newest frame: a point 0.2 m ahead, inside the radius of every rollout; older frame empty.
+  c.obstacles = makeObstacleFrames({{{0.2, 0.0}}, {}}, {0.0, 0.0});
+  VelocityParams p;
+  p.v_samples = p.omega_samples = 3;
+  p.obstacle_frames = 2;
+  const VelocityCommand cmd = VelocityStage(p).compute(RobotState{0, 0, 0, 0.3, 0.0}, c);
+  EXPECT_EQ(cmd.status, VelocityStatus::kNoFeasibleSample);
+  const DwaRlObservation& o = cmd.observation;
+  ASSERT_EQ(o.samples, 9);
+  for (int row = 0; row < o.samples; ++row) {
+    EXPECT_FLOAT_EQ(o.at(row, 0, 2), 1.f);
+    EXPECT_FLOAT_EQ(o.at(row, 1, 2), 0.f);
+    EXPECT_FALSE(o.feasible[row]);
+  }
+}
+
+TEST(VelocityStage, ExecutedRowTrustsOnlyFeasibleChoices) {
+  const std::vector<char> some = {0, 0, 1, 1};
+  EXPECT_EQ(executedRow(some, 3), 3);   // feasible: obeyed
+  EXPECT_EQ(executedRow(some, 1), 2);   // infeasible: the classic choice
+  EXPECT_EQ(executedRow(some, -1), 2);  // out of range either way
+  EXPECT_EQ(executedRow(some, 4), 2);
+  EXPECT_EQ(executedRow({0, 0}, 0), -1);  // nothing feasible: stop
+  EXPECT_EQ(executedRow({}, 0), -1);
 }
 
 TEST(VelocityStage, NeverEntersALethalWallAndStopsWhenItMust) {

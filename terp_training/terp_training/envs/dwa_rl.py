@@ -3,9 +3,12 @@
 Each control step the C++ planner core (``VelocityStage``) samples the dynamic window
 (K x K = 144 pairs), rolls every pair out, scores it against the k = 10 newest obstacle frames,
 the waypoint, the path and the terrain cost-map, and sorts the rows by total cost: that matrix
-is the observation, (K*K, k, 4) float32 = (v, omega, obstacle cost / max, goal cost / max).
+is the observation, (K*K, k, 4) float32 = (v, omega, obstacle proximity, goal cost / max).
 The action is Discrete(K*K), an index into the sorted rows, so every command is dynamically
-feasible by construction. The classic DWA choice of the same core is in ``info["classic"]``.
+feasible by construction. The env executes what the deployed stage would: the core's
+``executed_row`` replaces a row that collides with the newest obstacle frame (or enters lethal
+terrain) by the classic choice, and stops the robot when no row is feasible; ``info["executed"]``
+is that row (-1: stop). The classic DWA choice of the same core is in ``info["classic"]``.
 
 Scene: moving cylinders walk back and forth across the start-goal line (`ObstacleParams`);
 obstacle frames come from a horizontal 2-D laser ring (180 beams, 8 m); the path is the
@@ -102,14 +105,18 @@ class TerpDwaRlEnv(SimEnv):
             raise RuntimeError("reset() before step()")
         if not self.action_space.contains(int(action)):
             raise ValueError(f"action must be in [0, {self.action_space.n}), got {action}")
-        sample = int(self._window["order"][int(action)])
-        v, omega = (float(x) for x in self._window["samples"][sample])
+        executed = core.executed_row(self._window["feasible"], int(action))
+        if executed < 0:  # nothing feasible: the stage's stop command
+            v, omega = 0.0, 0.0
+        else:
+            sample = int(self._window["order"][executed])
+            v, omega = (float(x) for x in self._window["samples"][sample])
         previous = self._last
         self._last = self.sim.step(v, omega)
         self._sense()
         reward = self.reward(previous, self._last)
         terminated, truncated = termination(self._last.outcome)
-        info_extra: dict[str, Any] = {"v": v, "omega": omega}
+        info_extra: dict[str, Any] = {"v": v, "omega": omega, "executed": executed}
         if terminated or truncated:
             info_extra["metrics"] = self.sim.metrics()
         else:

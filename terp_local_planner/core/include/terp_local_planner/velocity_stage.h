@@ -191,12 +191,14 @@ class ObstacleCritic : public TrajectoryCritic {
 
 /// The DWA-RL observation (Patel et al. 2021), built once here for the planner and the
 /// training env: for each sample i and obstacle frame j (newest first), the 4 values
-///   (v_i, omega_i, obstacle_cost_ij / max_ij obstacle_cost, goal_cost_i / max_i goal_cost),
-/// with obstacle_cost = 1 / clearance [1/m] against frame j (100 when closer than the robot
-/// radius, 0 for a missing or empty frame) and goal_cost the weighted non-obstacle critics
+///   (v_i, omega_i, proximity_ij, goal_cost_i / max_i goal_cost),
+/// with proximity = min(1, robot_radius / clearance) against frame j (1 when closer than the
+/// robot radius, 0 for a missing or empty frame) and goal_cost the weighted non-obstacle critics
 /// (an infeasible terrain score counts as 1); rows sorted by the newest frame's total cost
-/// (goal_cost + obstacle_scale * obstacle_cost), ascending, ties by sample index. A matrix whose
-/// maximum is 0 is left at 0.
+/// (goal_cost + obstacle_scale * obstacle_cost, obstacle_cost = 1 / clearance [1/m], 100 inside
+/// the robot radius), ascending, ties by sample index. Deviation: the authors divide the
+/// obstacle matrix by its maximum, which hides how close obstacles are whenever one sample
+/// collides; proximity keeps that on a fixed scale. A goal column whose maximum is 0 is left at 0.
 struct DwaRlObservation {
   int samples = 0;
   int frames = 0;
@@ -206,6 +208,11 @@ struct DwaRlObservation {
   std::vector<double> total;   ///< per row: the classic DWA total cost (lower is better)
   float at(int row, int frame, int k) const { return data[(row * frames + frame) * 4 + k]; }
 };
+
+/// The row the stage executes when a policy picks `row` (sorted order): `row` when it is
+/// feasible, else the classic choice (the first feasible row); -1, a stop, when none is feasible.
+/// The one safety rule for the planner and the training env: a policy is never trusted with it.
+int executedRow(const std::vector<char>& feasible, int row);
 
 /// Picks a row of the observation. Called only with at least one feasible row; must return a
 /// feasible row.
