@@ -16,8 +16,15 @@ CostMap computeCostMap(const Grid& normalized_elevation, const Grid& attention,
     throw std::invalid_argument("computeCostMap: E_N or A contains NaN or infinity");
   }
   CostMap out;
-  out.raw = normalized_elevation.cwiseProduct(attention);
-  if (out.raw.size() == 0) return out;
+  if (normalized_elevation.size() == 0) return out;
+  if (params.costForm() == CostForm::kAuthors) {
+    out.raw = normalized_elevation.cwiseProduct(attention);
+  } else {
+    const float mean_abs = attention.cwiseAbs().mean();
+    const float scale = mean_abs > 0.f ? 1.f / mean_abs : 1.f;
+    out.raw = (normalized_elevation.array() - normalized_elevation.minCoeff()) * attention.array() *
+              scale;
+  }
   const float lo = out.raw.minCoeff();
   const float span = std::max(out.raw.maxCoeff() - lo, static_cast<float>(params.min_cost_span));
   out.scaled = span > 0.f ? Grid((out.raw.array() - lo) * (100.f / span))

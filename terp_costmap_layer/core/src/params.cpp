@@ -35,6 +35,14 @@ void CostParams::validate() const {
     throw ParameterError("parameter 'unknown_cells' = \"" + unknown_cells +
                          "\": must be \"filled\" or \"no_information\"");
   }
+  if (cost_form != "shifted" && cost_form != "authors") {
+    throw ParameterError("parameter 'cost_form' = \"" + cost_form +
+                         "\": must be \"shifted\" or \"authors\"");
+  }
+}
+
+CostForm CostParams::costForm() const {
+  return cost_form == "authors" ? CostForm::kAuthors : CostForm::kShifted;
 }
 
 UnknownCellPolicy CostParams::unknownCellPolicy() const {

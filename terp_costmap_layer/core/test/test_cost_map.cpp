@@ -35,11 +35,53 @@ TEST(CostMap, ScalesToHundredAndThresholdsAboveCMax) {
 TEST(CostMap, AttentionWeightsTheElevationElementWise) {
   const Grid en = row({1.f, 1.f, -0.13f});
   const Grid a = row({0.f, 2.f, 1.f});
-  const CostMap c = computeCostMap(en, a, CostParams{});
+  CostParams authors;
+  authors.cost_form = "authors";
+  const CostMap c = computeCostMap(en, a, authors);
   EXPECT_FLOAT_EQ(c.raw(0, 0), 0.f);
   EXPECT_FLOAT_EQ(c.raw(0, 1), 2.f);
   EXPECT_FLOAT_EQ(c.raw(0, 2), -0.13f);
   EXPECT_TRUE(c.lethal(0, 1));
+  // shifted (default): (E_N - min E_N) * A / mean|A|, mean|A| = 1 here
+  const CostMap s = computeCostMap(en, a, CostParams{});
+  EXPECT_FLOAT_EQ(s.raw(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(s.raw(0, 1), 2.26f);
+  EXPECT_FLOAT_EQ(s.raw(0, 2), 0.f);
+}
+
+TEST(CostMap, ShiftedFormNeverMakesAttendedLowGroundCheaper) {
+  // Two cells of flat ground below the clearance (E_N = -0.13), the second strongly attended,
+  // and one raised cell. The authors' product makes the attended flat cell the minimum, so the
+  // other flat cell scales to 45 and the raised one to 100; shifted, both flat cells cost 0.
+  const Grid en = row({-0.13f, -0.13f, 0.5f});
+  const Grid a = row({1.f, 5.f, 1.f});
+  CostParams authors;
+  authors.cost_form = "authors";
+  const CostMap c = computeCostMap(en, a, authors);
+  EXPECT_NEAR(c.scaled(0, 0), 100.f * 0.52f / 1.15f, 1e-3);
+  EXPECT_FLOAT_EQ(c.scaled(0, 1), 0.f);
+  const CostMap s = computeCostMap(en, a, CostParams{});
+  EXPECT_FLOAT_EQ(s.scaled(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(s.scaled(0, 1), 0.f);
+  EXPECT_FLOAT_EQ(s.scaled(0, 2), 100.f);
+  // A / mean|A| puts min_cost_span in metres whatever the model's scale: 10 x A, same map
+  CostParams floor;
+  floor.min_cost_span = 1.0;
+  const CostMap once = computeCostMap(en, a, floor), ten = computeCostMap(en, a * 10.f, floor);
+  EXPECT_TRUE(once.scaled.isApprox(ten.scaled));
+  EXPECT_NEAR(once.scaled(0, 2), 100.f * 0.63f * 3.f / 7.f, 1e-3);  // mean|A| = 7/3
+}
+
+TEST(CostMap, UniformMaskGivesTheSameScaledMapInBothForms) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.f, 2.f);
+  Grid en(6, 6);
+  for (Eigen::Index i = 0; i < en.size(); ++i) en.data()[i] = u(rng);
+  CostParams authors;
+  authors.cost_form = "authors";
+  EXPECT_TRUE(
+      computeCostMap(en, Grid::Ones(6, 6), authors)
+          .scaled.isApprox(computeCostMap(en, Grid::Ones(6, 6), CostParams{}).scaled, 1e-5f));
 }
 
 TEST(CostMap, FlatMapsAreFreeAndMinSpanKeepsNearFlatOnesFree) {

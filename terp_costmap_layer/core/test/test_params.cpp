@@ -32,7 +32,7 @@ TEST(Params, FieldNamesAreUniqueAcrossComponents) {
   for (const auto& f : paramFields<TerrainCostmapParams>()) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate parameter name " << f.name;
   }
-  EXPECT_EQ(names.size(), 15u);
+  EXPECT_EQ(names.size(), 16u);
 }
 
 TEST(Params, ApplySetsValuesByName) {
@@ -102,6 +102,9 @@ TEST(Params, CrossFieldRulesAreChecked) {
   CostParams policy;
   policy.unknown_cells = "lethal";
   EXPECT_NE(errorOf([&] { policy.validate(); }).find("'unknown_cells'"), std::string::npos);
+  CostParams form;
+  form.cost_form = "product";
+  EXPECT_NE(errorOf([&] { form.validate(); }).find("'cost_form'"), std::string::npos);
 
   AttentionParams empty_model;
   empty_model.attention_model = "";

@@ -51,12 +51,25 @@ enum class UnknownCellPolicy {
   kNoInformation,  ///< write costmap_2d NO_INFORMATION (255)
 };
 
+/// How E_N and A combine into the raw cost-map before scaling (paper Eq. 11).
+enum class CostForm {
+  kShifted,  ///< (E_N - min E_N) (element-wise) A / mean|A| (default)
+  kAuthors,  ///< E_N (element-wise) A, as the authors
+};
+
 /// Cost-map: C = E_N (element-wise) A, scaled to 0..100, C > C_max -> lethal (paper Eq. 11-12).
+/// Deviation (cost_form "shifted", the default): E_N is shifted to start at 0 before the
+/// weighting. E_N is negative on ground below the clearance, so the authors' product makes a
+/// low cell *cheaper* the more it is attended, and on low terrain the per-frame minimum is such a
+/// cell: most of the map then scales above C_max. Shifted, a higher attention always means a
+/// higher cost; with a uniform mask both forms give the same scaled map. A / mean|A| gives
+/// min_cost_span the unit of E_N (metres) for any attention model.
 struct CostParams {
-  double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
-  double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
-  double min_cost_span = 0.0;      ///< [units of E_N * A] floor of max(C) - min(C); 0 = authors
+  double ground_clearance = 0.13;        ///< c [m], Husky datasheet (paper Eq. 3)
+  double c_max = 80.0;                   ///< C_max on the 0..100 scale; authors 80
+  double min_cost_span = 0.0;            ///< [m, weighted] floor of max(C) - min(C); 0 = authors
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
+  std::string cost_form = "shifted";     ///< "shifted" or "authors"
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -69,9 +82,13 @@ struct CostParams {
       s.min_cost_span);
     f(ParamField{"unknown_cells", "", 0, 0, "\"filled\" (NN-filled cost) or \"no_information\""},
       s.unknown_cells);
+    f(ParamField{"cost_form", "", 0, 0,
+                 "\"shifted\": (E_N - min E_N) * A / mean|A|; \"authors\": E_N * A"},
+      s.cost_form);
   }
   void validate() const;
   UnknownCellPolicy unknownCellPolicy() const;  ///< parsed unknown_cells (validate() first)
+  CostForm costForm() const;                    ///< parsed cost_form (validate() first)
 };
 
 /// AttentionModel selection.
