@@ -2,7 +2,9 @@
 # work on a fresh Debian 12 machine as root and are idempotent.
 #   make test       every test: lint, the catkin build of the cores, C++ gtests (ctest), pytest
 #   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
-#   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json)
+#   make eval       the paper's Table I and figures, every method on the same episodes (results/)
+#   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
+#                   then make eval
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
@@ -11,7 +13,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint catkin-check demo benchmark clean
+.PHONY: all setup build test lint catkin-check demo eval benchmark clean
 
 all: build
 
@@ -55,12 +57,21 @@ test: build lint catkin-check
 demo: build
 	@cd $(ROOT) && $(PY) -m terp_training.demo --out out/demo
 
+# Table I (terp-eval): every method on the same held-out episodes; resumable, so an interrupted
+# run continues where it stopped. EPISODES per method and scenario, WORKERS processes.
+EPISODES ?= 50
+WORKERS ?= 2
+eval: build
+	@cd $(ROOT) && $(PY) -m terp_training.eval.cli --out results/benchmark \
+	  --episodes $(EPISODES) --workers $(WORKERS) $(EVAL_ARGS)
+
 benchmark: build
 	@mkdir -p $(ROOT)/out
 	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
 	  | tee $(ROOT)/out/bench_costmap.json
 	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
 	@cd $(ROOT) && $(PY) -m terp_training.bench_sim --out out/bench_sim.json
+	@$(MAKE) --no-print-directory eval
 
 clean:
 	rm -rf $(BUILD) $(BUILD)-catkin

@@ -39,12 +39,35 @@ class AttnDrlRewardParams(Params):
     max_v: float = param(0.65, "m/s", 0.0, 3.0, "v at a0 = 1 (a0 = -1: 0)")
     max_omega: float = param(0.4, "rad/s", 0.0, 6.0, "omega at a1 = +-1")
 
+    def action_to_command(self, action) -> tuple[float, float]:
+        """(a0, a1) in [-1, 1]^2 (clipped) -> (v [m/s], omega [rad/s]) (authors' scaling)."""
+        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {action}")
+        return float((a[0] + 1.0) / 2.0 * self.max_v), float(a[1] * self.max_omega)
+
     def command_to_action(self, v, omega) -> np.ndarray:
         """(v [m/s], omega [rad/s]) -> (a0, a1), float32 (the inverse of
         TerpAttnDrlEnv.action_to_command); array arguments give (..., 2)."""
         a0 = 2.0 * np.asarray(v, dtype=np.float64) / self.max_v - 1.0
         a1 = np.asarray(omega, dtype=np.float64) / self.max_omega
         return np.stack([a0, a1], axis=-1).astype(np.float32)
+
+
+def observation(step: StepResult) -> dict[str, np.ndarray]:
+    """The Attn-DRL observation of a sim step (module docstring): what the actor sees in
+    training, and in evaluation when it drives on its own."""
+    frame, s = step.frame, step.state
+    vector = np.concatenate(
+        [
+            [step.d_goal, step.alpha_goal, step.alpha_relative, abs(s.roll), abs(s.pitch)],
+            np.asarray(frame.heading_gradient, dtype=np.float64),
+        ]
+    )
+    return {
+        "elevation": np.asarray(frame.normalized_elevation, dtype=np.float32)[None],
+        "vector": vector.astype(np.float32),
+    }
 
 
 # Training episodes are shorter than evaluation ones (authors: at most 200-250 steps).
@@ -101,11 +124,7 @@ class TerpAttnDrlEnv(SimEnv):
     # ---- pieces --------------------------------------------------------------------------------
     def action_to_command(self, action) -> tuple[float, float]:
         """(a0, a1) in [-1, 1]^2 -> (v [m/s], omega [rad/s]) (authors' scaling)."""
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite, got {action}")
-        p = self.reward_params
-        return float((a[0] + 1.0) / 2.0 * p.max_v), float(a[1] * p.max_omega)
+        return self.reward_params.action_to_command(action)
 
     def reward(self, previous: StepResult, current: StepResult) -> float:
         """Paper Eq. 8-10 for the step previous -> current (module docstring)."""
@@ -125,18 +144,7 @@ class TerpAttnDrlEnv(SimEnv):
         return float(r)
 
     def _observation(self, step: StepResult) -> dict[str, np.ndarray]:
-        frame = step.frame
-        s = step.state
-        vector = np.concatenate(
-            [
-                [step.d_goal, step.alpha_goal, step.alpha_relative, abs(s.roll), abs(s.pitch)],
-                np.asarray(frame.heading_gradient, dtype=np.float64),
-            ]
-        )
-        return {
-            "elevation": np.asarray(frame.normalized_elevation, dtype=np.float32)[None],
-            "vector": vector.astype(np.float32),
-        }
+        return observation(step)
 
     @staticmethod
     def _info(step: StepResult) -> dict[str, Any]:

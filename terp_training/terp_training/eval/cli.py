@@ -1,0 +1,147 @@
+"""``terp-eval``: the paper's Table I and figures, every method on the same held-out episodes.
+
+    terp-eval --out results/benchmark --episodes 50            # the full benchmark (resumable)
+    terp-eval --out out/eval-quick --quick                     # a few short episodes (CI)
+    terp-eval --out results/benchmark --ray 10.0.0.5:6379      # episodes on a Ray cluster
+
+Writes into --out: episodes.jsonl (one row per episode, appended as each ends; a re-run skips
+what is done), settings.json, table.md, table.csv, summary.json, trajectories.png (Fig. 3
+analogue) and terp_panels.png (Fig. 2 analogue). Exit status 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from terp_training.eval import figures, table
+from terp_training.eval.methods import METHODS, Terp
+from terp_training.eval.runner import (
+    SCENARIOS,
+    Results,
+    Settings,
+    make_jobs,
+    run_benchmark,
+    sim_config,
+)
+from terp_training.sim.navigation import NavigationSim
+
+QUICK = {"episodes": 1, "perception": "ground_truth", "time_limit": 8.0}
+
+
+def _list(text: str, known, what: str) -> list[str]:
+    items = list(known) if text == "all" else [x.strip() for x in text.split(",") if x.strip()]
+    bad = [x for x in items if x not in known]
+    if bad or not items:
+        raise argparse.ArgumentTypeError(f"unknown {what} {bad}; known: {', '.join(known)}")
+    return items
+
+
+def _setting(text: str) -> tuple[str, Any]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, json.loads(value)
+    except json.JSONDecodeError:
+        return key, value  # a plain string, e.g. cost_form=authors
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="terp-eval", description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", type=Path, required=True, help="results folder")
+    p.add_argument("--methods", default="all", type=lambda t: _list(t, METHODS, "methods"),
+                   help=f"comma-separated, or all ({', '.join(METHODS)})")  # fmt: skip
+    p.add_argument("--scenarios", default="all",
+                   type=lambda t: _list(t, SCENARIOS, "scenarios"),
+                   help=f"comma-separated, or all ({', '.join(SCENARIOS)})")  # fmt: skip
+    p.add_argument("--episodes", type=int, help="per method and scenario (default 50)")
+    p.add_argument("--workers", type=int, default=2, help="local worker processes")
+    p.add_argument("--perception", choices=("lidar", "ground_truth"),
+                   help="maps from the simulated VLP-16 (default) or the true terrain")  # fmt: skip
+    p.add_argument("--time-limit", type=float, help="episode limit [s] (default 120)")
+    p.add_argument("--velocity-policy", type=Path,
+                   help="DWA-RL TorchScript policy for TERP (default: classic DWA)")  # fmt: skip
+    p.add_argument("--costmap", action="append", default=[], metavar="KEY=VALUE",
+                   type=_setting, help="a cost-map core setting for every method (repeatable), "
+                   "e.g. min_cost_span=1.0")  # fmt: skip
+    p.add_argument("--quick", action="store_true",
+                   help=f"CI mode: {QUICK} unless given explicitly")  # fmt: skip
+    p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    defaults = QUICK if args.quick else {"episodes": 50, "perception": "lidar",
+                                         "time_limit": 120.0}  # fmt: skip
+    for key, value in defaults.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    if args.episodes < 1 or args.workers < 1:
+        p.error("--episodes and --workers must be >= 1")
+    if args.velocity_policy is not None and not args.velocity_policy.exists():
+        p.error(f"--velocity-policy {args.velocity_policy} does not exist")
+    return args
+
+
+def report(out: Path, rows: list[dict[str, Any]], settings: Settings, wall_s: float) -> dict:
+    """table.md/.csv, summary.json and the figures from every row in `out`."""
+    summary = table.summarize(rows)
+    text = table.markdown(summary)
+    text += (
+        f"\nSettings: {json.dumps(settings.__dict__)}. {len(rows)} episodes; this invocation "
+        f"ran for {wall_s / 60:.1f} min.\n"
+    )
+    (out / "table.md").write_text(text)
+    table.write_csv(summary, out / "table.csv")
+    plain = {
+        f"{m}/{s}": {k: (v.as_dict() if isinstance(v, table.Estimate) else v) for k, v in g.items()}
+        for (m, s), g in summary.items()
+    }
+    (out / "summary.json").write_text(json.dumps(plain, indent=2, allow_nan=False) + "\n")
+    made = [out / "table.md", out / "table.csv", out / "summary.json"]
+    if any("trajectory" in r for r in rows):
+        made.append(figures.trajectories(rows, out / "trajectories.png"))
+    if any(r["method"] == "terp" for r in rows):
+        made.append(_panels(out, rows, settings))
+    return {"summary": plain, "files": [str(p) for p in made]}
+
+
+def _panels(out: Path, rows: list[dict[str, Any]], settings: Settings) -> Path:
+    scenario = "high" if any(r["scenario"] == "high" for r in rows) else rows[0]["scenario"]
+    seed = min(r["seed"] for r in rows if r["scenario"] == scenario)
+    method = Terp(**settings.method_kwargs("terp"))
+    sim = NavigationSim(sim_config(settings, scenario, method))
+    try:
+        return figures.terp_panels(sim, method, seed, scenario, out / "terp_panels.png")
+    finally:
+        sim.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    settings = Settings(
+        perception=args.perception,
+        time_limit=args.time_limit,
+        velocity_policy=str(args.velocity_policy) if args.velocity_policy else None,
+        costmap=dict(args.costmap),
+    )
+    jobs = make_jobs(args.methods, args.scenarios, args.episodes)
+    started = time.perf_counter()
+    try:
+        run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)
+    except ValueError as error:
+        print(f"terp-eval: {error}", file=sys.stderr)
+        return 2
+    keys = {j.key for j in jobs}
+    rows = [r for r in Results(args.out).load() if r["key"] in keys]
+    result = report(args.out, rows, settings, time.perf_counter() - started)
+    print((args.out / "table.md").read_text())
+    print("\n".join(result["files"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,302 @@
+"""The benchmark runner: methods x scenarios x seeded episodes, in parallel, resumable.
+
+Every method drives the same episodes: episode i of scenario k is held-out terrain seed
+2**31 + EVAL_SEED_OFFSET + 1000 k + i (`train.heldout`: no training episode can draw it), and the
+task (start, goal) and sensor noise come from a generator seeded with the same number, so a
+deterministic method gives the same episode on every run.
+
+Results go to ``episodes.jsonl`` in the output folder, one line per finished episode, written by
+this process only as each episode ends; a re-run reads it and skips what is done (a torn last
+line from a killed run is dropped and redone). Episodes run in local worker processes (default)
+or as tasks on an existing Ray cluster (``ray_address``): same function, same results.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from terp_training import core
+from terp_training.eval.methods import METHODS, Method, make_method
+from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.task import TaskParams
+from terp_training.sim.terrain import FAMILIES, Terrain
+from terp_training.train.heldout import held_out_episodes
+
+SCENARIOS = ("low", "medium", "high", "curb")
+EVAL_SEED_OFFSET = 20_000  # apart from the training-time (0) and card (500, 600) held-out seeds
+TRAJECTORY_EPISODES = 2  # per method and scenario, the first episodes keep their trajectory
+TRAJECTORY_STRIDE = 5  # keep every 5th pose (0.5 s at 10 Hz)
+
+
+@dataclass(frozen=True)
+class Job:
+    method: str
+    scenario: str
+    seed: int
+    index: int  # the episode's number within its scenario
+
+    @property
+    def key(self) -> str:
+        return f"{self.method}/{self.scenario}/{self.seed}"
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What every episode of one benchmark shares (stored beside the results)."""
+
+    perception: str = "lidar"  # "lidar" (simulated VLP-16 -> OctoMap) or "ground_truth"
+    time_limit: float = 120.0  # [s]
+    velocity_policy: str | None = None  # DWA-RL TorchScript file for both TERPs (None: classic)
+    method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
+    costmap: dict[str, Any] = field(default_factory=dict)  # cost-map core settings, every method
+
+    def __post_init__(self) -> None:
+        if self.perception not in ("lidar", "ground_truth"):
+            raise ValueError(
+                f"perception must be 'lidar' or 'ground_truth', not {self.perception!r}"
+            )
+        if not 1.0 <= self.time_limit <= 3600.0:
+            raise ValueError(f"time_limit must lie in [1, 3600] s, got {self.time_limit}")
+        unknown = sorted(set(self.method_params) - set(METHODS))
+        if unknown:
+            raise ValueError(f"method_params for unknown methods {unknown}")
+        known = {f["name"] for f in core.param_fields()}
+        unknown = sorted(set(self.costmap) - known)
+        if unknown:
+            raise ValueError(f"unknown cost-map settings {unknown}; known: {sorted(known)}")
+
+    def method_kwargs(self, key: str) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {}
+        if key in ("terp", "terp_no_attention"):
+            kwargs["velocity_policy"] = self.velocity_policy
+        if key in self.method_params:
+            kwargs["params"] = self.method_params[key]
+        return kwargs
+
+
+def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -> list[Job]:
+    """Every (method, scenario, episode); scenario k's episodes keep their seeds whatever the
+    other scenarios are (the seed depends on the scenario's place in SCENARIOS)."""
+    methods, scenarios = list(methods), list(scenarios)
+    for m in methods:
+        if m not in METHODS:
+            raise ValueError(f"unknown method {m!r}; known: {', '.join(METHODS)}")
+    for s in scenarios:
+        if s not in SCENARIOS:
+            raise ValueError(f"unknown scenario {s!r}; known: {', '.join(SCENARIOS)}")
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    seeds = {
+        e.family: [] for e in held_out_episodes(SCENARIOS, 1, EVAL_SEED_OFFSET)
+    }  # keeps SCENARIOS order
+    for e in held_out_episodes(SCENARIOS, episodes, EVAL_SEED_OFFSET):
+        seeds[e.family].append(e.seed)
+    return [
+        Job(m, s, seed, i) for s in scenarios for i, seed in enumerate(seeds[s]) for m in methods
+    ]
+
+
+# ---- one episode (runs in a worker) -------------------------------------------------------------
+_CACHE: dict[Any, Any] = {}  # per worker process: methods and sims, reused across episodes
+
+
+def _cached(key: Any, build: Callable[[], Any]) -> Any:
+    if key not in _CACHE:
+        _CACHE[key] = build()
+    return _CACHE[key]
+
+
+def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
+    if scenario not in FAMILIES:
+        raise ValueError(f"unknown scenario {scenario!r}")
+    return SimConfig(
+        families=(scenario,),
+        perception=settings.perception,
+        costmap={**settings.costmap, **method.costmap()},
+        task=TaskParams(time_limit=settings.time_limit),
+    )
+
+
+def run_job(job: Job, settings: Settings) -> dict[str, Any]:
+    """Drives one episode; returns its result row (JSON-ready)."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import torch
+
+    torch.set_num_threads(1)
+    settings_key = json.dumps(asdict(settings), sort_keys=True)
+    method: Method = _cached(
+        ("method", job.method, settings_key),
+        lambda: make_method(job.method, **settings.method_kwargs(job.method)),
+    )
+    config = sim_config(settings, job.scenario, method)
+    sim: NavigationSim = _cached(("sim", repr(config)), lambda: NavigationSim(config))
+    terrain = Terrain.generate(job.scenario, job.seed, config.terrain)
+    started = time.perf_counter()
+    step = sim.reset(np.random.default_rng(job.seed), terrain=terrain)
+    method.start(sim)
+    plan_ms: list[float] = []
+    map_ms: list[float] = []
+    while not sim.done:
+        t0 = time.perf_counter()
+        v, omega = method.act(sim, step)
+        plan_ms.append((time.perf_counter() - t0) * 1e3)
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise RuntimeError(f"{job.key}: {method.label} commanded ({v}, {omega})")
+        step = sim.step(v, omega)
+        map_ms.append(float(step.frame.timings["total_ms"]))
+    metrics = sim.metrics()
+    row: dict[str, Any] = {
+        "key": job.key,
+        "method": job.method,
+        "scenario": job.scenario,
+        "seed": job.seed,
+        "index": job.index,
+        **{k: _json_value(v) for k, v in metrics.items()},
+        "start": list(sim.task.start),
+        "goal": list(sim.task.goal),
+        "plan_ms_median": float(np.median(plan_ms)),
+        "plan_ms_p95": float(np.percentile(plan_ms, 95)),
+        "map_ms_median": float(np.median(map_ms)),
+        "wall_s": time.perf_counter() - started,
+    }
+    if job.index < TRAJECTORY_EPISODES:
+        a = sim.trajectory.arrays()
+        row["trajectory"] = {
+            k: np.round(a[k][::TRAJECTORY_STRIDE], 3).tolist() for k in ("x", "y", "z")
+        }
+    return row
+
+
+def _json_value(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+# ---- results file -------------------------------------------------------------------------------
+class Results:
+    """episodes.jsonl in `folder`: append-only, one JSON object per episode."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / "episodes.jsonl"
+
+    def load(self) -> list[dict[str, Any]]:
+        """Every finished episode. Each row is written with its newline in one call, so text
+        after the last newline is a row torn by a kill: it is cut off (and the episode redone)."""
+        if not self.path.exists():
+            return []
+        text = self.path.read_text(encoding="ascii")  # json.dumps escapes everything else
+        complete, newline, torn = text.rpartition("\n")
+        if torn:
+            with self.path.open("r+") as f:
+                f.truncate(len(complete) + len(newline))
+        rows = []
+        for n, line in enumerate(complete.split("\n"), 1):
+            if line.strip():
+                try:
+                    rows.append(json.loads(line))
+                except json.JSONDecodeError as error:
+                    raise ValueError(f"{self.path}:{n} is not a result row: {error}") from None
+        return rows
+
+    def done(self) -> set[str]:
+        return {r["key"] for r in self.load()}
+
+    def append(self, row: dict[str, Any]) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        with self.path.open("a") as f:
+            f.write(json.dumps(row, allow_nan=False) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+
+
+# ---- dispatch -----------------------------------------------------------------------------------
+def run_benchmark(
+    jobs: list[Job],
+    settings: Settings,
+    out: Path,
+    workers: int = 2,
+    ray_address: str | None = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Runs every job not yet in out/episodes.jsonl; returns all rows (old and new)."""
+    results = Results(out)
+    _check_settings(out, settings)
+    done = results.done()
+    todo = [j for j in jobs if j.key not in done]
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="episodes", unit="ep",
+               disable=not progress)  # fmt: skip
+    run = _ray_results if ray_address else _local_results
+    for row in run(todo, settings, workers, ray_address):
+        results.append(row)
+        bar.set_postfix_str(f"{row['method']}/{row['scenario']}: {row['outcome']}")
+        bar.update()
+    bar.close()
+    return results.load()
+
+
+def _check_settings(out: Path, settings: Settings) -> None:
+    """Results of one folder share one Settings: a resumed run must not mix in others."""
+    path = Path(out) / "settings.json"
+    mine = asdict(settings)
+    if path.exists():
+        stored = json.loads(path.read_text())
+        if stored != mine:
+            raise ValueError(
+                f"{out} holds results made with other settings ({stored}); use another --out "
+                "or the same settings"
+            )
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(mine, indent=2) + "\n")
+
+
+def _local_results(
+    jobs: list[Job], settings: Settings, workers: int, _address: str | None
+) -> Iterator[dict[str, Any]]:
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    if workers == 1:
+        for job in jobs:
+            yield run_job(job, settings)
+        return
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        pending = {pool.submit(run_job, job, settings) for job in jobs}
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in finished:
+                yield future.result()
+
+
+def _ray_results(
+    jobs: list[Job], settings: Settings, _workers: int, address: str | None
+) -> Iterator[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError as error:  # pragma: no cover - ray is in the pinned requirements
+        raise RuntimeError("--ray needs the ray package (tools/requirements.txt)") from error
+    ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1)(run_job)
+        pending = [remote.remote(job, settings) for job in jobs]
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            for ref in finished:
+                yield ray.get(ref)
+    finally:
+        ray.shutdown()

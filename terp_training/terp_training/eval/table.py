@@ -1,0 +1,171 @@
+"""Table I from episode rows: per method and scenario, with 95 % confidence intervals.
+
+- success rate [%]: Wilson score interval;
+- CEG [m] and goal heading deviation [rad] over the successful episodes (both grow with the
+  time an episode lasts, so failures that end early would look good), mean with a bootstrap
+  percentile interval (2 000 resamples, fixed seed: the same rows give the same table);
+- normalised trajectory length over all episodes, as the paper defines it;
+- failure causes (counted per method and scenario) and the planning step's latency.
+The paper's Table I is printed beside ours (its goal heading deviation is in unstated units).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from terp_training.eval.methods import METHODS
+
+SCENARIO_LABELS = {"low": "Low", "medium": "Medium", "high": "High", "curb": "City curb"}
+
+# Paper Table I (Weerakoon et al., ICRA 2022): method -> metric -> low, medium, high, curb.
+PAPER = {
+    "dwa": {"success": (71, 83, 61, 39), "ceg": (0.68, 1.34, 2.49, 0.298),
+            "length": (1.15, 1.05, 1.17, 1.22), "heading": (49.24, 10.34, 7.19, 13.18)},
+    "ego_graph": {"success": (69, 79, 62, 29), "ceg": (0.73, 1.25, 2.83, 0.407),
+                  "length": (1.06, 1.19, 1.10, 1.01), "heading": (29.56, 43.02, 8.43, 12.14)},
+    "ego_graph_plus": {"success": (67, 81, 54, 31), "ceg": (0.72, 1.23, 2.64, 0.380),
+                       "length": (1.03, 1.20, 1.01, 1.04), "heading": (33.26, 69.23, 43.19, 24.16)},
+    "attn_drl": {"success": (70, 79, 60, 45), "ceg": (0.65, 1.24, 2.15, 0.084),
+                 "length": (1.42, 1.18, 0.98, 1.12), "heading": (83.51, 65.42, 71.86, 46.58)},
+    "terp_no_attention": {"success": (76, 83, 67, 47), "ceg": (0.70, 1.47, 2.13, 0.032),
+                          "length": (1.16, 1.23, 1.33, 0.91),
+                          "heading": (45.93, 67.51, 75.78, 23.08)},
+    "terp": {"success": (82, 85, 73, 62), "ceg": (0.61, 1.22, 2.09, 0.008),
+             "length": (1.39, 1.21, 1.24, 1.55), "heading": (74.46, 53.98, 89.11, 161.91)},
+}  # fmt: skip
+PAPER_SCENARIOS = ("low", "medium", "high", "curb")
+
+METRICS = (
+    ("success", "Success rate (%)"),
+    ("ceg", "CEG (m, successful episodes)"),
+    ("length", "Normalised trajectory length (all episodes)"),
+    ("heading", "Goal heading deviation (rad, successful episodes)"),
+)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    value: float  # NaN when there is nothing to estimate from
+    low: float
+    high: float
+    n: int
+
+    def as_dict(self) -> dict[str, float | int | None]:
+        """JSON-ready: NaN (nothing to estimate) becomes None."""
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                for k, v in self.__dict__.items()}  # fmt: skip
+
+    def text(self, digits: int) -> str:
+        if self.n == 0 or not math.isfinite(self.value):
+            return "-"
+        return f"{self.value:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
+
+
+def wilson(successes: int, n: int, z: float = 1.959964) -> Estimate:
+    """Success rate [%] with its Wilson score 95 % interval."""
+    if n == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return Estimate(100 * p, 100 * max(0.0, centre - half), 100 * min(1.0, centre + half), n)
+
+
+def bootstrap_mean(values: list[float], resamples: int = 2000, seed: int = 0) -> Estimate:
+    """Mean with a bootstrap percentile 95 % interval (deterministic for given values)."""
+    x = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=float)
+    if len(x) == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, len(x), (resamples, len(x)))].mean(axis=1)
+    low, high = np.percentile(means, [2.5, 97.5])
+    return Estimate(float(x.mean()), float(low), float(high), len(x))
+
+
+def summarize(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, Any]]:
+    """(method, scenario) -> estimates, failure causes, latency, episode count."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        groups[(r["method"], r["scenario"])].append(r)
+    out = {}
+    for key, group in groups.items():
+        ok = [r for r in group if r["success"]]
+        failures = Counter(str(r["outcome"]) for r in group if not r["success"])
+        out[key] = {
+            "episodes": len(group),
+            "success": wilson(len(ok), len(group)),
+            "ceg": bootstrap_mean([r["ceg_m"] for r in ok]),
+            "length": bootstrap_mean([r["normalized_length"] for r in group]),
+            "heading": bootstrap_mean([r["heading_deviation_rad"] for r in ok]),
+            "failures": dict(failures.most_common()),
+            "plan_ms": float(np.median([r["plan_ms_median"] for r in group])),
+            "plan_ms_p95": float(np.median([r["plan_ms_p95"] for r in group])),
+            "map_ms": float(np.median([r["map_ms_median"] for r in group])),
+        }
+    return out
+
+
+def _order(keys, known) -> list[str]:
+    return [k for k in known if k in keys]
+
+
+def markdown(summary, title: str = "Table I") -> str:
+    methods = _order({m for m, _ in summary}, METHODS)
+    scenarios = _order({s for _, s in summary}, SCENARIO_LABELS)
+    digits = {"success": 0, "ceg": 2, "length": 2, "heading": 1}
+    lines = [f"## {title}", ""]
+    lines.append(
+        "Each cell: ours, mean [95 % CI] (n) / paper. Success: Wilson interval; CEG and "
+        "heading deviation over successful episodes, bootstrap interval."
+    )
+    lines.append("")
+    header = "| metric | method | " + " | ".join(SCENARIO_LABELS[s] for s in scenarios) + " |"
+    lines += [header, "|" + "---|" * (2 + len(scenarios))]
+    for metric, label in METRICS:
+        for i, m in enumerate(methods):
+            cells = []
+            for s in scenarios:
+                e = summary.get((m, s), {}).get(metric)
+                ours = e.text(digits[metric]) + f" ({e.n})" if e is not None else "-"
+                paper = PAPER[m][metric][PAPER_SCENARIOS.index(s)]
+                cells.append(f"{ours} / {paper}")
+            name = label if i == 0 else ""
+            lines.append(f"| {name} | {METHODS[m].label} | " + " | ".join(cells) + " |")
+    lines += ["", "### Failures and planning latency", ""]
+    lines.append("| method | scenario | episodes | failures | plan ms (median, p95) | map ms |")
+    lines.append("|---|---|---|---|---|---|")
+    for m in methods:
+        for s in scenarios:
+            g = summary.get((m, s))
+            if g is None:
+                continue
+            fails = ", ".join(f"{k} {v}" for k, v in g["failures"].items()) or "none"
+            lines.append(
+                f"| {METHODS[m].label} | {SCENARIO_LABELS[s]} | {g['episodes']} | {fails} | "
+                f"{g['plan_ms']:.2f}, {g['plan_ms_p95']:.2f} | {g['map_ms']:.1f} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(summary, path: Path) -> None:
+    with Path(path).open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["method", "scenario", "episodes", "metric", "value", "ci_low", "ci_high",
+                    "n", "paper"])  # fmt: skip
+        for (m, s), g in sorted(summary.items()):
+            for metric, _ in METRICS:
+                e = g[metric]
+                paper = PAPER[m][metric][PAPER_SCENARIOS.index(s)]
+                w.writerow([m, s, g["episodes"], metric, _num(e.value), _num(e.low),
+                            _num(e.high), e.n, paper])  # fmt: skip
+
+
+def _num(x: float) -> str:
+    return "" if not math.isfinite(x) else f"{x:.6g}"

@@ -1,0 +1,238 @@
+"""The benchmark: methods, runner (resume, determinism, Ray), Table I and figures."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from terp_training.eval import cli, table
+from terp_training.eval.methods import METHODS, Dwa, EgoGraph, EgoGraphPlus, make_method
+from terp_training.eval.runner import (
+    EVAL_SEED_OFFSET,
+    Job,
+    Results,
+    Settings,
+    make_jobs,
+    run_benchmark,
+    run_job,
+)
+from terp_training.sim.task import Outcome
+
+QUICK = Settings(perception="ground_truth", time_limit=6.0)
+
+
+# ---- methods ------------------------------------------------------------------------------------
+def _step(gradient=None, elevation=None, n=40, yaw=0.0, alpha_goal=0.0):
+    zeros = np.zeros((n, n), np.float32)
+    frame = SimpleNamespace(
+        gradient=zeros if gradient is None else gradient,
+        elevation=zeros if elevation is None else elevation,
+        cost_scaled=zeros,
+    )
+    state = SimpleNamespace(x=0.0, y=0.0, yaw=yaw, planar=(0.0, 0.0, yaw, 0.3, 0.0))
+    return SimpleNamespace(frame=frame, state=state, alpha_goal=alpha_goal)
+
+
+def test_ego_graph_arcs_leave_the_robot_ahead_and_bend_both_ways():
+    method = EgoGraph()
+    straight = len(method.curvatures) // 2
+    assert method.curvatures[straight] == 0
+    np.testing.assert_allclose(method.left[straight], 0)
+    np.testing.assert_allclose(method.ahead[straight][-1], method.params.length)
+    # every arc is as long as the others: consecutive points 'step' apart
+    hops = np.hypot(np.diff(method.ahead, axis=1), np.diff(method.left, axis=1))
+    np.testing.assert_allclose(hops, method.params.step, rtol=1e-2)
+    assert method.left[0][-1] < 0 < method.left[-1][-1]  # right-most and left-most arcs
+
+
+def test_ego_graph_avoids_the_steep_side_and_plus_weighs_the_goal_distance():
+    n = 40
+    steep_left = np.zeros((n, n), np.float32)
+    steep_left[:, : n // 2 + 1] = 1.0  # the robot's column and all to its left (low index)
+    sim = SimpleNamespace(
+        task=SimpleNamespace(goal=(20.0, 0.0)), perception=SimpleNamespace(n=n, resolution=0.5)
+    )
+    v, omega = EgoGraph().act(sim, _step(gradient=steep_left))
+    assert v > 0 and omega < 0  # turns right, away from the steep left
+    # on flat ground both head for a goal to the left; ego-graph+ also scores the distance
+    flat = _step()
+    sim.task.goal = (0.0, 5.0)
+    plain, plus = EgoGraph(), EgoGraphPlus()
+    assert plain.act(sim, flat)[1] > 0 and plus.act(sim, flat)[1] > 0
+    cost_plain, _ = plain.scores(flat, sim.task.goal, n, 0.5)
+    cost_plus, _ = plus.scores(flat, sim.task.goal, n, 0.5)
+    assert np.all(cost_plus >= cost_plain) and not np.allclose(cost_plus, cost_plain)
+
+
+def test_dwa_treats_high_cells_as_obstacles_and_ignores_low_ones():
+    from terp_training import core
+
+    n = 40
+    wall = np.zeros((n, n), np.float32)
+    wall[: n // 2 - 1, :] = 1.0  # everything from 0.5 m ahead is 1 m higher
+    sim = SimpleNamespace(
+        task=SimpleNamespace(goal=(10.0, 0.0)),
+        perception=SimpleNamespace(mapping=lambda s: core.CellMapping.heading_aligned(n, 0.5)),
+    )
+    assert Dwa().act(sim, _step(elevation=wall)) == (0.0, 0.0)  # nothing feasible: stop
+    v, _ = Dwa({"obstacle_height": 1.5}).act(sim, _step(elevation=wall))
+    assert v > 0
+
+
+def test_unknown_methods_are_refused():
+    with pytest.raises(KeyError, match="unknown method"):
+        make_method("a_star")
+    with pytest.raises(ValueError, match="unknown scenario"):
+        make_jobs(["terp"], ["moon"], 1)
+
+
+# ---- runner -------------------------------------------------------------------------------------
+def test_every_method_sees_the_same_held_out_episodes():
+    jobs = make_jobs(["dwa", "terp"], ["medium", "high"], 2)
+    assert len(jobs) == 8
+    seeds = {(j.scenario, j.index): set() for j in jobs}
+    for j in jobs:
+        seeds[(j.scenario, j.index)].add(j.seed)
+        assert j.seed >= 2**31 + EVAL_SEED_OFFSET
+    assert all(len(s) == 1 for s in seeds.values())  # one seed per episode, whatever the method
+    # a scenario's seeds do not depend on which other scenarios run
+    alone = make_jobs(["dwa"], ["high"], 2)
+    assert [j.seed for j in alone] == [
+        j.seed for j in jobs if j.method == "dwa" and j.scenario == "high"
+    ]
+
+
+def test_same_seed_same_episode_for_a_deterministic_method():
+    job = make_jobs(["ego_graph"], ["medium"], 1)[0]
+    a, b = run_job(job, QUICK), run_job(job, QUICK)
+    assert a["trajectory"] == b["trajectory"]
+    assert a["ceg_m"] == b["ceg_m"] and a["steps"] == b["steps"] and a["outcome"] == b["outcome"]
+
+
+def test_results_resume_and_a_torn_line_is_redone(tmp_path):
+    jobs = make_jobs(["ego_graph"], ["low"], 2)
+    rows = run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+    assert sorted(r["key"] for r in rows) == sorted(j.key for j in jobs)
+    path = tmp_path / "episodes.jsonl"
+    before = path.read_text()
+    run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)  # nothing left to do
+    assert path.read_text() == before
+    # a kill mid-write leaves a torn last line: it is cut off and that episode redone
+    lines = before.splitlines(keepends=True)
+    path.write_text(lines[0] + lines[1][: len(lines[1]) // 2])
+    assert [r["key"] for r in Results(tmp_path).load()] == [json.loads(lines[0])["key"]]
+    rows = run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+    assert len(rows) == 2 and len(path.read_text().splitlines()) == 2
+    # other settings must not mix into the same folder
+    with pytest.raises(ValueError, match="other settings"):
+        run_benchmark(jobs, Settings(perception="ground_truth", time_limit=7.0), tmp_path, 1,
+                      progress=False)  # fmt: skip
+
+
+def test_a_corrupt_middle_line_is_an_error(tmp_path):
+    (tmp_path / "episodes.jsonl").write_text('{"key": "a"}\nnot json\n{"key": "b"}\n')
+    with pytest.raises(ValueError, match=r"episodes\.jsonl:2"):
+        Results(tmp_path).load()
+
+
+def test_worker_processes_give_the_same_rows_as_one_process(tmp_path):
+    jobs = make_jobs(["dwa", "ego_graph_plus"], ["curb"], 1)
+    serial = run_benchmark(jobs, QUICK, tmp_path / "serial", workers=1, progress=False)
+    parallel = run_benchmark(jobs, QUICK, tmp_path / "parallel", workers=2, progress=False)
+
+    def strip(rows):
+        drop = ("wall_s", "plan_ms_median", "plan_ms_p95", "map_ms_median")
+        return sorted(({k: v for k, v in r.items() if k not in drop} for r in rows),
+                      key=lambda r: r["key"])  # fmt: skip
+
+    assert strip(serial) == strip(parallel)
+
+
+@pytest.mark.slow
+def test_ray_cluster_runs_the_same_episodes(tmp_path):
+    ray = pytest.importorskip("ray")
+    port = 26379 + (hash(str(tmp_path)) % 500)
+    start = [sys.executable, "-m", "ray.scripts.scripts", "start", "--head", f"--port={port}",
+             "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats"]  # fmt: skip
+    subprocess.run(start, check=True, capture_output=True, timeout=120)
+    try:
+        jobs = make_jobs(["ego_graph"], ["low"], 2)
+        local = run_benchmark(jobs, QUICK, tmp_path / "local", workers=1, progress=False)
+        remote = run_benchmark(jobs, QUICK, tmp_path / "ray", ray_address=f"127.0.0.1:{port}",
+                               progress=False)  # fmt: skip
+        key = lambda r: r["key"]  # noqa: E731
+        for a, b in zip(sorted(local, key=key), sorted(remote, key=key), strict=True):
+            assert a["trajectory"] == b["trajectory"] and a["outcome"] == b["outcome"]
+    finally:
+        subprocess.run([sys.executable, "-m", "ray.scripts.scripts", "stop", "--force"],
+                       capture_output=True, timeout=120)  # fmt: skip
+        del ray
+
+
+# ---- table --------------------------------------------------------------------------------------
+def test_wilson_and_bootstrap_intervals():
+    e = table.wilson(8, 10)  # textbook: 80 %, [49.0, 94.3]
+    assert e.value == pytest.approx(80) and e.low == pytest.approx(49.0, abs=0.1)
+    assert e.high == pytest.approx(94.3, abs=0.1)
+    assert table.wilson(0, 5).low == 0 and table.wilson(5, 5).high == pytest.approx(100)
+    assert math.isnan(table.wilson(0, 0).value)
+    b = table.bootstrap_mean([1.0, 2.0, 3.0, None, float("nan")])
+    assert b.value == pytest.approx(2.0) and b.n == 3 and 1.0 <= b.low < 2.0 < b.high <= 3.0
+    assert b == table.bootstrap_mean([1.0, 2.0, 3.0])  # deterministic
+
+
+def test_summary_counts_by_hand():
+    rows = [
+        {"method": "terp", "scenario": "high", "success": s, "outcome": o, "ceg_m": c,
+         "normalized_length": n, "heading_deviation_rad": h, "plan_ms_median": 1.0,
+         "plan_ms_p95": 2.0, "map_ms_median": 3.0}
+        for s, o, c, n, h in [(True, "success", 2.0, 1.2, 10.0), (True, "success", 4.0, 1.4, 30.0),
+                              (False, "unstable", 0.5, 0.3, 1.0), (False, "stuck", 0.1, 0.1, 2.0)]
+    ]  # fmt: skip
+    g = table.summarize(rows)[("terp", "high")]
+    assert g["episodes"] == 4 and g["success"].value == pytest.approx(50)
+    assert g["ceg"].value == pytest.approx(3.0) and g["ceg"].n == 2  # successful only
+    assert g["length"].value == pytest.approx(0.75) and g["length"].n == 4  # all episodes
+    assert g["heading"].value == pytest.approx(20.0)
+    assert g["failures"] == {"unstable": 1, "stuck": 1}
+    text = table.markdown(table.summarize(rows))
+    assert "| Success rate (%) | TERP | 50 [15, 85] (4) / 73 |" in text
+
+
+# ---- the CLI in quick mode ----------------------------------------------------------------------
+def test_quick_benchmark_writes_table_and_figures(tmp_path, capsys):
+    out = tmp_path / "quick"
+    assert cli.main(["--quick", "--out", str(out), "--workers", "2", "--no-progress"]) == 0
+    rows = Results(out).load()
+    assert len(rows) == len(METHODS) * 4
+    outcomes = {o.value for o in Outcome} - {"running"}
+    for r in rows:
+        assert r["outcome"] in outcomes
+        assert r["ceg_m"] >= 0 and r["normalized_length"] >= 0 and r["steps"] > 1
+        assert math.isfinite(r["heading_deviation_rad"]) and r["plan_ms_median"] > 0
+    with (out / "table.csv").open() as f:
+        assert len(list(csv.DictReader(f))) == len(METHODS) * 4 * 4
+    text = (out / "table.md").read_text()
+    assert all(METHODS[m].label in text for m in METHODS) and "/ 73 |" in text
+    for name in ("trajectories.png", "terp_panels.png", "summary.json"):
+        assert (out / name).stat().st_size > 1000
+    assert "table.md" in capsys.readouterr().out
+
+
+def test_cli_refuses_bad_arguments(tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["--out", str(tmp_path), "--methods", "terp,a_star"])
+    assert exit_info.value.code == 2
+    with pytest.raises(SystemExit):
+        cli.main(["--out", str(tmp_path), "--episodes", "0"])
+
+
+def test_job_keys_name_method_scenario_and_seed():
+    assert Job("terp", "high", 7, 0).key == "terp/high/7"
