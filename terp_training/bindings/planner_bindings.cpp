@@ -177,7 +177,8 @@ void bindPlanner(py::module_& m) {
       py::arg("params") = py::dict(),
       "Least-cost waypoint on the exploration arc (Eq. 13-15). robot: (row, col); goal: "
       "fractional (row, col), may lie outside the grid. Returns a dict with status "
-      "(arc, widened_arc, goal, no_safe_waypoint, invalid_input), waypoint, path (k x 2), "
+      "(arc, widened_arc, rear_arc, goal, no_safe_waypoint, invalid_input), waypoint, path (k x "
+      "2), "
       "candidates (m x 2), path_cost, r_explore, mean_cost, message.");
 
   // ---- planner core: velocity stage and local planner ---------------------------------------

@@ -87,17 +87,15 @@ def run(repeats: int, maps: int) -> dict[str, object]:
                 STAGE.compute, STATE, cost, lethal, mapping, waypoint, path, frames
             )
             planner = core.LocalPlanner()
-            planner.set_goal(mapping.centre_of(-1000, n // 2 + 300))
+            goal = mapping.centre_of(-1000, n // 2 + 300)
 
-            # A new map version every call, so the waypoint is re-planned each cycle.
+            # The goal set anew every call (a new map alone re-plans only when it blocks the
+            # path), so each cycle re-plans the waypoint: the worst case.
             versions = count()
-            planner_cycle = partial(
-                lambda p, m, f, v: p.compute_velocity(*m, next(v), STATE, f),
-                planner,
-                (cost, lethal, mapping),
-                frames,
-                versions,
-            )
+
+            def planner_cycle(p=planner, m=(cost, lethal, mapping), f=frames, v=versions, g=goal):
+                p.set_goal(g)
+                return p.compute_velocity(*m, next(v), STATE, f)
 
             stage_times += timings_ms(stage_cycle, repeats)
             cycle_times += timings_ms(planner_cycle, repeats)

@@ -54,6 +54,20 @@ PlannerOutput LocalPlanner::stop(PlannerStatus status, const std::string& why) {
   return out;
 }
 
+namespace {
+
+bool pathBlocked(const CostMapView& map, const std::vector<Eigen::Vector2d>& path,
+                 const std::optional<Eigen::Vector2d>& waypoint) {
+  if (!waypoint) return true;
+  for (const Eigen::Vector2d& p : path) {
+    const Cell c = map.mapping.cellOf(p);
+    if (!map.contains(c) || (*map.lethal)(c.row, c.col)) return true;
+  }
+  return !map.contains(map.mapping.cellOf(*waypoint));
+}
+
+}  // namespace
+
 PlannerOutput LocalPlanner::computeVelocity(
     const CostMapView& map, long map_version, const RobotState& state,
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
@@ -68,13 +82,18 @@ PlannerOutput LocalPlanner::computeVelocity(
   const Eigen::Vector2d here(state.x, state.y);
   const bool near_waypoint =
       waypoint_ && (here - *waypoint_).norm() <= params_.planner.waypoint_tolerance;
+  // A new map re-plans only when it blocks the kept path (a lethal cell on it, or the path
+  // leaving the map): re-planning on every map made the waypoint flip between near-equal
+  // candidates as the heading-aligned grid turned with the robot, and it rotated in place.
+  const bool blocked =
+      planned_ && map_version != planned_version_ && pathBlocked(map, path_, waypoint_);
+  planned_version_ = map_version;  // the map the plan was last checked against
   bool replanned = false;
-  if (!planned_ || map_version != planned_version_ || near_waypoint) {
+  if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);
     last_selection_ = selectWaypoint(*map.cost, *map.lethal, map.mapping.row_step.norm(), robot,
                                      map.mapping.cellCoordinates(*goal_), params_.waypoint);
     planned_ = true;
-    planned_version_ = map_version;
     replanned = true;
     waypoint_.reset();
     path_.clear();

@@ -62,6 +62,8 @@ const char* toString(WaypointStatus status) {
       return "arc";
     case WaypointStatus::kWidenedArc:
       return "widened_arc";
+    case WaypointStatus::kRearArc:
+      return "rear_arc";
     case WaypointStatus::kGoal:
       return "goal";
     case WaypointStatus::kNoSafeWaypoint:
@@ -177,8 +179,15 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   if (leastCost(d, a2, goal, params.tie_tolerance, best)) {
     return finish(WaypointStatus::kWidenedArc, best);
   }
+  // Deviation: the paper stops here. A robot whose way towards the goal is walled off (a
+  // ridge, a curb) would then wait for ever; the rest of the circle lets it go round.
+  result.candidates =
+      arcCells(rows, cols, robot, goal, result.r_explore, resolution, 2 * half_gamma, M_PI + 1e-9);
+  if (leastCost(d, result.candidates, goal, params.tie_tolerance, best)) {
+    return finish(WaypointStatus::kRearArc, best);
+  }
   result.status = WaypointStatus::kNoSafeWaypoint;
-  result.message = "no cell of the exploration arc (nor of the widened arc) is reachable";
+  result.message = "no cell of the exploration circle is reachable";
   return result;
 }
 

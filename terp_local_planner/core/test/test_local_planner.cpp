@@ -84,9 +84,17 @@ TEST(LocalPlanner, StatusesWithoutGoalAtTheGoalAndForANewMap) {
   planner.setGoal({20.0, 0.0});
   EXPECT_TRUE(planner.computeVelocity(world.view(), 1, RobotState{}).replanned);
   EXPECT_FALSE(planner.computeVelocity(world.view(), 1, RobotState{}).replanned);
-  EXPECT_TRUE(planner.computeVelocity(world.view(), 2, RobotState{}).replanned) << "new map";
+  EXPECT_FALSE(planner.computeVelocity(world.view(), 2, RobotState{}).replanned)
+      << "a new map that leaves the path free keeps it";
   ASSERT_TRUE(planner.waypoint().has_value());
-  EXPECT_FALSE(planner.path().empty());
+  ASSERT_FALSE(planner.path().empty());
+  const Cell on_path = world.view().mapping.cellOf(planner.path()[planner.path().size() / 2]);
+  world.lethal(on_path.row, on_path.col) = true;
+  EXPECT_FALSE(planner.computeVelocity(world.view(), 2, RobotState{}).replanned)
+      << "the same map version is not looked at again";
+  EXPECT_TRUE(planner.computeVelocity(world.view(), 3, RobotState{}).replanned)
+      << "a new map blocking the path re-plans";
+  world.lethal(on_path.row, on_path.col) = false;
   RobotState nan;
   nan.x = std::nan("");
   EXPECT_EQ(planner.computeVelocity(world.view(), 2, nan).status, PlannerStatus::kInvalidInput);

@@ -189,6 +189,24 @@ TEST(WaypointSelector, BlockedArcFallsBackToTheWidenedArcOnly) {
   for (const Cell& c : w.candidates) EXPECT_GT(std::abs(angleFromAhead(c)), 45.0);
 }
 
+TEST(WaypointSelector, WalledOffGoalSideFallsBackToTheRestOfTheCircle) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  for (int r = 0; r < kN; ++r) {  // a lethal cone over +-100 degrees ahead, from 3 cells out
+    for (int c = 0; c < kN; ++c) {
+      if (std::hypot(r - 20, c - 20) >= 3 && std::abs(angleFromAhead({r, c})) <= 100) {
+        lethal(r, c) = true;
+      }
+    }
+  }
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  ASSERT_EQ(w.status, WaypointStatus::kRearArc) << w.message;
+  EXPECT_TRUE(w.ok());
+  EXPECT_GT(std::abs(angleFromAhead(w.waypoint)), 100.0);
+  expectConnected(w.path, lethal);
+  for (const Cell& c : w.candidates) EXPECT_GT(std::abs(angleFromAhead(c)), 90.0);
+}
+
 TEST(WaypointSelector, InflationClosesGapsNarrowerThanTheRobot) {
   const Grid cost = Grid::Zero(kN, kN);
   MaskGrid lethal = MaskGrid::Constant(kN, kN, false);

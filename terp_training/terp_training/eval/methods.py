@@ -224,8 +224,14 @@ class Terp(Method):
         self.version = 0
         self.last: dict[str, Any] = {}
 
+    # The authors' per-frame min-max stretches any map to 0..100, so on low terrain the top
+    # fifth of a 0.5 m range was lethal and TERP stalled; a 1 m floor under the span (in
+    # metres of attention-weighted E_N, cost_form "shifted") lifted TERP's low-terrain success
+    # from 1 to 5 of 5 in the sweep recorded in the README.
+    COSTMAP: ClassVar[dict[str, Any]] = {"min_cost_span": 1.0}
+
     def costmap(self):
-        return {"attention_model": self.attention}
+        return {**self.COSTMAP, "attention_model": self.attention}
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)

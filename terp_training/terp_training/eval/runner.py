@@ -60,7 +60,7 @@ class Settings:
     time_limit: float = 120.0  # [s]
     velocity_policy: str | None = None  # DWA-RL TorchScript file for both TERPs (None: classic)
     method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
-    costmap: dict[str, Any] = field(default_factory=dict)  # cost-map core settings, every method
+    costmap: dict[str, Any] = field(default_factory=dict)  # cost-map settings over every method's
 
     def __post_init__(self) -> None:
         if self.perception not in ("lidar", "ground_truth"):
@@ -124,7 +124,7 @@ def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
     return SimConfig(
         families=(scenario,),
         perception=settings.perception,
-        costmap={**settings.costmap, **method.costmap()},
+        costmap={**method.costmap(), **settings.costmap},
         task=TaskParams(time_limit=settings.time_limit),
     )
 

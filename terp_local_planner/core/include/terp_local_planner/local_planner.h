@@ -75,7 +75,9 @@ class LocalPlanner {
 
   void setGoal(const Eigen::Vector2d& goal);
   void clearGoal();
-  /// `map_version` changes whenever the cost-map does; a new version triggers re-planning.
+  /// `map_version` changes whenever the cost-map does; a new version re-plans when it blocks the
+  /// kept path (a lethal cell on it, or the path or waypoint off the map). Reaching the
+  /// waypoint (waypoint_tolerance) or a new goal re-plans too.
   /// `obstacles`: obstacle point frames, newest first. Never throws for bad data.
   PlannerOutput computeVelocity(const CostMapView& map, long map_version, const RobotState& state,
                                 const std::vector<std::vector<Eigen::Vector2d>>& obstacles = {});

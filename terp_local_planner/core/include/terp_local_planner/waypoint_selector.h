@@ -17,8 +17,9 @@ namespace terp_local_planner {
 enum class WaypointStatus {
   kArc,             ///< the least-cost cell of the arc A1 (Eq. 13-14)
   kWidenedArc,      ///< every A1 cell was unreachable: the least-cost cell of A2 \ A1
+  kRearArc,         ///< A2 unreachable too: the least-cost cell of the rest of the circle
   kGoal,            ///< the goal lies inside the grid and is reachable: planned to directly
-  kNoSafeWaypoint,  ///< nothing reachable on A1 or A2: stop (never a made-up waypoint)
+  kNoSafeWaypoint,  ///< nothing reachable on the whole circle: stop (never a made-up waypoint)
   kInvalidInput,    ///< see message
 };
 const char* toString(WaypointStatus status);
@@ -34,7 +35,7 @@ struct WaypointResult {
   std::vector<Cell> candidates;  ///< the candidate cells of the last arc tried
   bool ok() const {
     return status == WaypointStatus::kArc || status == WaypointStatus::kWidenedArc ||
-           status == WaypointStatus::kGoal;
+           status == WaypointStatus::kRearArc || status == WaypointStatus::kGoal;
   }
 };
 
