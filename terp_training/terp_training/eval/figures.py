@@ -31,7 +31,7 @@ COLOURS = {
 }
 
 
-def _shade(ax, terrain: Terrain) -> None:
+def shade_terrain(ax, terrain: Terrain) -> None:
     x0, x1, y0, y1 = terrain.extent
     shade = LightSource(azdeg=315, altdeg=45).shade(
         terrain.heights, cmap=plt.get_cmap("terrain"), vert_exag=2.0, blend_mode="soft"
@@ -55,7 +55,7 @@ def trajectories(rows: list[dict[str, Any]], path: Path, index: int = 0) -> Path
     for ax, scenario in zip(axes[0], scenarios, strict=True):
         group = [r for r in chosen if r["scenario"] == scenario]
         terrain = Terrain.generate(scenario, group[0]["seed"], TerrainParams())
-        _shade(ax, terrain)
+        shade_terrain(ax, terrain)
         for key in METHODS:
             for r in (r for r in group if r["method"] == key):
                 t = r["trajectory"]

@@ -87,8 +87,8 @@ class Settings:
 
 
 def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -> list[Job]:
-    """Every (method, scenario, episode); scenario k's episodes keep their seeds whatever the
-    other scenarios are (the seed depends on the scenario's place in SCENARIOS)."""
+    """Every (method, scenario, episode), episode by episode; scenario k's episodes keep their
+    seeds whatever the other scenarios are (the seed depends on its place in SCENARIOS)."""
     methods, scenarios = list(methods), list(scenarios)
     for m in methods:
         if m not in METHODS:
@@ -103,8 +103,10 @@ def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -
     }  # keeps SCENARIOS order
     for e in held_out_episodes(SCENARIOS, episodes, EVAL_SEED_OFFSET):
         seeds[e.family].append(e.seed)
+    # Episode-major order: a benchmark stopped early still has every method and scenario at
+    # (almost) the same count.
     return [
-        Job(m, s, seed, i) for s in scenarios for i, seed in enumerate(seeds[s]) for m in methods
+        Job(m, s, seeds[s][i], i) for i in range(episodes) for s in scenarios for m in methods
     ]
 
 
