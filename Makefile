@@ -59,8 +59,11 @@ demo: build
 
 # Table I (terp-eval): every method on the same held-out episodes; resumable, so an interrupted
 # run continues where it stopped. EPISODES per method and scenario, WORKERS processes.
+# The committed results/benchmark uses true-terrain maps (LiDAR episodes cost ~6x more here);
+# EVAL_ARGS="--perception lidar --out ..." for LiDAR maps in another folder.
 EPISODES ?= 50
 WORKERS ?= 2
+EVAL_ARGS ?= --perception ground_truth
 eval: build
 	@cd $(ROOT) && $(PY) -m terp_training.eval.cli --out results/benchmark \
 	  --episodes $(EPISODES) --workers $(WORKERS) $(EVAL_ARGS)
