@@ -105,9 +105,7 @@ def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -
         seeds[e.family].append(e.seed)
     # Episode-major order: a benchmark stopped early still has every method and scenario at
     # (almost) the same count.
-    return [
-        Job(m, s, seeds[s][i], i) for i in range(episodes) for s in scenarios for m in methods
-    ]
+    return [Job(m, s, seeds[s][i], i) for i in range(episodes) for s in scenarios for m in methods]
 
 
 # ---- one episode (runs in a worker) -------------------------------------------------------------
