@@ -195,6 +195,13 @@ void bindPlanner(py::module_& m) {
              const auto c = self.cellOf(toVec2(p, "point"));
              return py::make_tuple(c.row, c.col);
            })
+      .def(
+          "cell_coordinates",
+          [](const tlp::CellMapping& self, const py::sequence& p) {
+            const Eigen::Vector2d c = self.cellCoordinates(toVec2(p, "point"));
+            return py::make_tuple(c.x(), c.y());
+          },
+          "Fractional (row, col) of a point; it may lie outside the grid.")
       .def("centre_of",
            [](const tlp::CellMapping& self, int row, int col) {
              const Eigen::Vector2d p = self.centreOf({row, col});

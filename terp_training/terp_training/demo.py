@@ -51,11 +51,10 @@ class Drive:
     snapshot: dict[str, Any] | None = None
 
 
-def drive(settings: Settings, family: str, seed: int, key: str) -> Drive:
+def drive(settings: Settings, terrain: Terrain, seed: int, key: str) -> Drive:
     method = make_method(key, **settings.method_kwargs(key))
-    sim = NavigationSim(sim_config(settings, family, method))
+    sim = NavigationSim(sim_config(settings, terrain.family, method))
     try:
-        terrain = Terrain.generate(family, seed, sim.config.terrain)
         step = sim.reset(np.random.default_rng(seed), terrain=terrain)
         method.start(sim)
         waypoints: list[tuple[float, float]] = []
@@ -91,8 +90,8 @@ def drive(settings: Settings, family: str, seed: int, key: str) -> Drive:
 
 def run(out: Path, seed: int, family: str, methods: list[str], settings: Settings) -> dict:
     out.mkdir(parents=True, exist_ok=True)
-    drives = {key: drive(settings, family, seed, key) for key in methods}
     terrain = Terrain.generate(family, seed, TerrainParams())
+    drives = {key: drive(settings, terrain, seed, key) for key in methods}
     metrics = {
         "family": family,
         "seed": seed,

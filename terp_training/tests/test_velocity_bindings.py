@@ -163,3 +163,11 @@ def test_corrupt_or_mismatched_policy_files_fail_at_load(tmp_path, fixtures):
     # The fixture was exported for 10 frames: a stage with 5 frames must refuse it.
     with pytest.raises(core.ModelLoadError, match=r"policy_fixture\.pt"):
         core.VelocityStage({"obstacle_frames": 5}, policy=fixtures / "policy_fixture.pt")
+
+
+def test_cell_coordinates_of_the_heading_aligned_grid():
+    mapping = core.CellMapping.heading_aligned(40, 0.5, 1.0, 2.0, np.pi / 2)  # facing +y
+    assert mapping.cell_coordinates((1.0, 5.0)) == pytest.approx((14.0, 20.0))  # 3 m ahead
+    assert mapping.cell_coordinates((0.0, 2.0)) == pytest.approx((20.0, 18.0))  # 1 m left
+    assert mapping.cell_coordinates((1.0, 30.0)) == pytest.approx((-36.0, 20.0))  # off the grid
+    assert mapping.cell_coordinates(mapping.centre_of(7, 31)) == pytest.approx((7.0, 31.0))

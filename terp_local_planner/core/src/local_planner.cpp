@@ -86,8 +86,8 @@ PlannerOutput LocalPlanner::computeVelocity(
   // leaving the map): re-planning on every map made the waypoint flip between near-equal
   // candidates as the heading-aligned grid turned with the robot, and it rotated in place.
   const bool blocked =
-      planned_ && map_version != planned_version_ && pathBlocked(map, path_, waypoint_);
-  planned_version_ = map_version;  // the map the plan was last checked against
+      planned_ && map_version != checked_version_ && pathBlocked(map, path_, waypoint_);
+  checked_version_ = map_version;  // the map the plan was last checked against
   bool replanned = false;
   if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);

@@ -210,13 +210,12 @@ double ObstacleCritic::score(const Trajectory& t, const CriticContext& c) const 
 }
 
 int ClassicDwaPolicy::choose(const DwaRlObservation& o) {
-  const auto first = std::find(o.feasible.begin(), o.feasible.end(), char{1});
-  return first == o.feasible.end() ? -1 : static_cast<int>(first - o.feasible.begin());
+  return executedRow(o.feasible, -1);
 }
 
 int executedRow(const std::vector<char>& feasible, int row) {
   if (row >= 0 && row < static_cast<int>(feasible.size()) && feasible[row]) return row;
-  const auto first = std::find(feasible.begin(), feasible.end(), char{1});
+  const auto first = std::find(feasible.begin(), feasible.end(), char{1});  // the classic row
   return first == feasible.end() ? -1 : static_cast<int>(first - feasible.begin());
 }
 

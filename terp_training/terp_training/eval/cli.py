@@ -22,7 +22,6 @@ from terp_training.eval import figures, table
 from terp_training.eval.methods import METHODS, Terp
 from terp_training.eval.runner import (
     SCENARIOS,
-    Results,
     Settings,
     make_jobs,
     run_benchmark,
@@ -131,12 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     jobs = make_jobs(args.methods, args.scenarios, args.episodes)
     started = time.perf_counter()
     try:
-        run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)
+        rows = run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)
     except ValueError as error:
         print(f"terp-eval: {error}", file=sys.stderr)
         return 2
     keys = {j.key for j in jobs}
-    rows = [r for r in Results(args.out).load() if r["key"] in keys]
+    rows = [r for r in rows if r["key"] in keys]
     result = report(args.out, rows, settings, time.perf_counter() - started)
     print((args.out / "table.md").read_text())
     print("\n".join(result["files"]))

@@ -92,13 +92,8 @@ def terp_panels(
         step = sim.step(*method.act(sim, step))
     frame = step.frame
     n = frame.cost_scaled.shape[0]
-    goal = np.asarray(sim.task.goal)
-    # the goal in fractional (row, col) of the heading-aligned grid
     res = sim.perception.resolution
-    d = goal - np.array([step.state.x, step.state.y])
-    c, s = np.cos(step.state.yaw), np.sin(step.state.yaw)
-    ahead, left = c * d[0] + s * d[1], -s * d[0] + c * d[1]
-    goal_cell = (n / 2 - ahead / res, n / 2 - left / res)
+    goal_cell = sim.perception.mapping(step.state).cell_coordinates(sim.task.goal)
     plan = core.select_waypoint(frame.cost_scaled, frame.lethal, res, (n // 2, n // 2), goal_cell)
     fig, axes = plt.subplots(1, 4, figsize=(22, 5.4), constrained_layout=True)
     panels = (

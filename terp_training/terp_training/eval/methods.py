@@ -125,10 +125,10 @@ class EgoGraph(Method):
         self.curvatures = np.linspace(-1.0, 1.0, p.arcs) * p.max_omega / p.speed
         s = np.arange(1, round(p.length / p.step) + 1) * p.step  # (m,) arc length
         k = self.curvatures[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            straight = np.abs(k) < 1e-9
-            self.ahead = np.where(straight, s, np.sin(k * s) / np.where(straight, 1.0, k))
-            self.left = np.where(straight, 0.0, (1 - np.cos(k * s)) / np.where(straight, 1.0, k))
+        straight = np.abs(k) < 1e-9
+        radius_k = np.where(straight, 1.0, k)  # k, or 1 where the arc is straight (no division)
+        self.ahead = np.where(straight, s, np.sin(k * s) / radius_k)
+        self.left = np.where(straight, 0.0, (1 - np.cos(k * s)) / radius_k)
         self.end_yaw = self.curvatures * p.length  # heading change along each arc [rad]
         self.last: dict[str, Any] = {}
 

@@ -25,13 +25,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from tqdm import tqdm
 
 from terp_training import core
 from terp_training.eval.methods import METHODS, Method, make_method
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import TaskParams
-from terp_training.sim.terrain import FAMILIES, Terrain
+from terp_training.sim.terrain import Terrain
 from terp_training.train.heldout import held_out_episodes
 
 SCENARIOS = ("low", "medium", "high", "curb")
@@ -98,11 +99,9 @@ def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -
             raise ValueError(f"unknown scenario {s!r}; known: {', '.join(SCENARIOS)}")
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    seeds = {
-        e.family: [] for e in held_out_episodes(SCENARIOS, 1, EVAL_SEED_OFFSET)
-    }  # keeps SCENARIOS order
+    seeds: dict[str, list[int]] = {}
     for e in held_out_episodes(SCENARIOS, episodes, EVAL_SEED_OFFSET):
-        seeds[e.family].append(e.seed)
+        seeds.setdefault(e.family, []).append(e.seed)
     # Episode-major order: a benchmark stopped early still has every method and scenario at
     # (almost) the same count.
     return [Job(m, s, seeds[s][i], i) for i in range(episodes) for s in scenarios for m in methods]
@@ -119,8 +118,7 @@ def _cached(key: Any, build: Callable[[], Any]) -> Any:
 
 
 def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
-    if scenario not in FAMILIES:
-        raise ValueError(f"unknown scenario {scenario!r}")
+    """The simulation of `method`'s episodes in `scenario` (SimConfig rejects unknown ones)."""
     return SimConfig(
         families=(scenario,),
         perception=settings.perception,
@@ -131,10 +129,7 @@ def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
 
 def run_job(job: Job, settings: Settings) -> dict[str, Any]:
     """Drives one episode; returns its result row (JSON-ready)."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    import torch
-
-    torch.set_num_threads(1)
+    torch.set_num_threads(1)  # workers share the cores: one intra-op thread each
     settings_key = json.dumps(asdict(settings), sort_keys=True)
     method: Method = _cached(
         ("method", job.method, settings_key),

@@ -97,7 +97,7 @@ class LocalPlanner {
   std::optional<Eigen::Vector2d> waypoint_;
   std::vector<Eigen::Vector2d> path_;
   WaypointResult last_selection_;
-  long planned_version_ = 0;
+  long checked_version_ = 0;
   bool planned_ = false;
 };
 
