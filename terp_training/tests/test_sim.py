@@ -228,6 +228,19 @@ def test_husky_tracks_commands_on_flat_ground(world):
         )
 
 
+def test_husky_on_a_diagonal_wheel_pair_still_turns_in_place(world):
+    # A medium-elevation terrain (benchmark episode medium/1) where the Husky facing -x stands on
+    # its front-left and rear-right wheels only; under Bullet's default cone friction it spun its
+    # wheels without yawing at every one of these poses (dyaw ~1 deg in 2 s).
+    terrain = Terrain.generate("medium", 2147504649)
+    for x in (5.9, 6.1, 6.3):
+        s0 = world.reset(terrain, x, 8.6, math.pi)
+        world.command(0.0, 0.5)
+        s = [world.step() for _ in range(20)][-1]
+        turned = math.degrees((s.yaw - s0.yaw + math.pi) % (2 * math.pi) - math.pi)
+        assert turned > 30.0, f"x={x}: turned {turned:.1f} deg for 0.5 rad/s over 2 s"
+
+
 def test_pose_is_base_footprint_on_the_ground(world):
     terrain = flat_with(lambda x: 0.3 + 0.0 * x)
     s = world.reset(terrain, 1.0, 2.0, 0.5)

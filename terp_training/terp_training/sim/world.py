@@ -15,6 +15,14 @@ over an effective track (`track_scale` x the geometric one; Clearpath's own cont
 plus a PI loop on the measured yaw rate, run at the physics rate: the robot then turns at the
 commanded rate wherever its wheels can, which is what every planner here assumes.
 
+Friction: Bullet's default friction cone couples the two friction directions of a contact, so
+the budget mu N is shared between rolling and the axle direction. A Husky has no suspension; on
+uneven ground it often stands on one diagonal wheel pair, whose contacts then carry large lateral
+forces, and the cone leaves those wheels too little rolling friction to yaw the robot: it spins its
+wheels in place whatever it is commanded (traced in a medium-elevation benchmark episode; 6 of 18
+nearby poses could not turn in place). The worlds therefore use Bullet's box friction (each
+direction limited to mu N on its own), under which the same poses all turn at the commanded rate.
+
 Poses are of ``base_footprint`` (the point on the ground under the robot's centre), not of
 pybullet's inertial frame.
 """
@@ -152,6 +160,7 @@ class HuskyWorld:
         p.resetSimulation()
         p.setGravity(0, 0, -9.81)
         p.setTimeStep(1.0 / self.params.physics_hz)
+        p.setPhysicsEngineParameter(enableConeFriction=0)  # box friction: see the module docstring
         self.terrain = terrain
         self.terrain_body = self._build_terrain(terrain)
         if not math.isfinite(float(terrain.height_at(x, y))):
