@@ -25,6 +25,20 @@ LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<Velocity
   params_.validate();
 }
 
+std::optional<Eigen::Vector2d> planExitPoint(const std::vector<Eigen::Vector2d>& plan,
+                                             const Eigen::Vector2d& robot,
+                                             const Eigen::AlignedBox2d& map) {
+  if (plan.empty()) return std::nullopt;
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < plan.size(); ++i) {
+    if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
+  }
+  for (std::size_t i = nearest; i < plan.size(); ++i) {
+    if (!map.contains(plan[i])) return i > nearest ? plan[i - 1] : plan[i];
+  }
+  return plan.back();
+}
+
 void LocalPlanner::setGoal(const Eigen::Vector2d& goal) {
   goal_ = goal;
   resetPlan();

@@ -107,5 +107,23 @@ TEST(LocalPlanner, StatusesWithoutGoalAtTheGoalAndForANewMap) {
   EXPECT_EQ(blocked.omega, 0.0);
 }
 
+TEST(PlanExitPoint, IsTheLastPlanPointInsideTheMapAfterTheRobot) {
+  const Eigen::AlignedBox2d map(Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5));
+  std::vector<Eigen::Vector2d> plan;
+  for (int i = -3; i <= 12; ++i) plan.emplace_back(i, 0.5 * i);  // leaves at x = 5
+  const auto g = planExitPoint(plan, {0.2, 0.0}, map);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_EQ(*g, Eigen::Vector2d(5, 2.5));
+  // A plan that comes back into the map after leaving it: the first exit counts.
+  plan = {{0, 0}, {3, 0}, {7, 0}, {3, 3}, {1, 1}};
+  EXPECT_EQ(*planExitPoint(plan, {0, 0}, map), Eigen::Vector2d(3, 0));
+  // The earlier part of the plan (behind the robot) does not count.
+  plan = {{-9, 0}, {-4, 0}, {0, 0}, {2, 1}};
+  EXPECT_EQ(*planExitPoint(plan, {0, 0}, map), Eigen::Vector2d(2, 1)) << "never leaves: the end";
+  // The nearest plan point already outside: that point (the direction to head for).
+  EXPECT_EQ(*planExitPoint({{8, 0}, {9, 0}}, {0, 0}, map), Eigen::Vector2d(8, 0));
+  EXPECT_FALSE(planExitPoint({}, {0, 0}, map).has_value());
+}
+
 }  // namespace
 }  // namespace terp_local_planner

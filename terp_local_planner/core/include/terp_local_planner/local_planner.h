@@ -2,6 +2,7 @@
 // re-planning and goal handling. What the nav_core adapter and the standalone node drive.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,6 +64,14 @@ struct PlannerOutput {
   WaypointResult waypoint;   ///< the last waypoint selection (cells of the map it was made on)
   VelocityCommand velocity;  ///< this cycle's velocity stage (empty when stopped before it)
 };
+
+/// The local goal g for a global plan (paper Sec. IV-D): starting from the plan point nearest to
+/// `robot`, the last point before the plan first leaves `map` (the local cost-map's bounds), or
+/// the plan's last point when it never leaves. All in the cost-map's frame [m]. Returns nullopt
+/// for an empty plan.
+std::optional<Eigen::Vector2d> planExitPoint(const std::vector<Eigen::Vector2d>& plan,
+                                             const Eigen::Vector2d& robot,
+                                             const Eigen::AlignedBox2d& map);
 
 /// Call order: construct, setGoal(), then computeVelocity() once per control period with the
 /// newest cost-map. All positions are in one planar frame (odom), in which `map.mapping` places
