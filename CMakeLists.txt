@@ -17,8 +17,11 @@ option(TERP_BUILD_BENCHMARKS "Build the benchmark harnesses" ON)
 option(TERP_BUILD_PYTHON "Build the pybind11 module of terp_training" ON)
 option(TERP_WITH_TORCH "Load TorchScript models with libtorch" ON)
 
+# The ROS packages the adapters and nodes use (all packaged by Debian 12).
+set(TERP_ROS_COMPONENTS roscpp roslib tf2 tf2_ros tf2_eigen tf2_geometry_msgs sensor_msgs nav_msgs
+  geometry_msgs visualization_msgs diagnostic_updater)
 if(TERP_WITH_ROS)
-  find_package(catkin QUIET COMPONENTS roscpp)
+  find_package(catkin QUIET COMPONENTS ${TERP_ROS_COMPONENTS})
   if(NOT catkin_FOUND)
     message(STATUS "terp: catkin not found, building without ROS")
   endif()
@@ -34,9 +37,9 @@ endif()
 
 if(catkin_FOUND)
   catkin_package(
-    INCLUDE_DIRS terp_costmap_layer/core/include
-    LIBRARIES terp_costmap_core
-    CATKIN_DEPENDS roscpp
+    INCLUDE_DIRS terp_costmap_layer/core/include terp_local_planner/core/include
+    LIBRARIES terp_costmap_core terp_planner_core
+    CATKIN_DEPENDS ${TERP_ROS_COMPONENTS}
     DEPENDS EIGEN3 PCL OCTOMAP)
 else()
   enable_testing()
@@ -46,4 +49,26 @@ add_subdirectory(terp_costmap_layer)
 add_subdirectory(terp_local_planner)
 if(TERP_BUILD_PYTHON)
   add_subdirectory(terp_training)
+endif()
+
+# rostests of the nodes (test/ros): registered with catkin, so ctest runs them in the catkin build.
+if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/ros/costmap_node_io.test)
+  add_rostest(test/ros/planner_node_io.test)
+  add_rostest(test/ros/sim_closed_loop.test)
+  # The plugin XMLs against the built plugin libraries; reported as skipped (ctest's "Not Run"),
+  # never as passed, where costmap_2d and nav_core are missing and the plugins were not built.
+  if(TERP_COSTMAP_PLUGIN AND TERP_PLANNER_PLUGIN)
+    catkin_add_gtest(test_plugins test/ros/test_plugins.cpp)
+    target_include_directories(test_plugins SYSTEM PRIVATE ${catkin_INCLUDE_DIRS}
+      ${costmap_2d_INCLUDE_DIRS} ${nav_core_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
+    target_link_libraries(test_plugins ${catkin_LIBRARIES} ${costmap_2d_LIBRARIES}
+      ${pluginlib_LIBRARIES})
+    add_dependencies(test_plugins terp_costmap_layer_plugin terp_local_planner_plugin)
+  else()
+    add_test(NAME test_plugins_skipped COMMAND sh -c
+      "echo 'plugin XML test skipped: costmap_2d / nav_core not found, plugins not built'; exit 77")
+    set_tests_properties(test_plugins_skipped PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
 endif()

@@ -1,6 +1,7 @@
 # The README's commands. Each target installs what is missing first (tools/setup.sh), so both
 # work on a fresh Debian 12 machine as root and are idempotent.
-#   make test       every test: lint, the catkin build of the cores, C++ gtests (ctest), pytest
+#   make test       every test: lint, C++ gtests (ctest), pytest, then the catkin workspace build
+#                   and the rostests (node I/O, the closed loop through ROS)
 #   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
 #   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
@@ -13,7 +14,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint catkin-check demo eval benchmark clean
+.PHONY: all setup build test lint ros-build rostest demo eval benchmark clean
 
 all: build
 
@@ -38,21 +39,31 @@ lint: setup
 	@clang-format --dry-run --Werror $(addprefix $(ROOT)/,$(CXX_SOURCES))
 	@echo "lint: ok"
 
-# The same CMakeLists as a catkin package (catkin_package(), devel space): configure and build
-# the two core libraries. The ROS adapters and their rostests arrive with the ROS issue.
-catkin-check: setup
-	@mkdir -p $(BUILD)-catkin
-	@cmake -S $(ROOT) -B $(BUILD)-catkin -DTERP_WITH_ROS=ON -DPYTHON_EXECUTABLE=/usr/bin/python3 \
-	  -DPython3_EXECUTABLE=/usr/bin/python3 -DTERP_WITH_TORCH=OFF -DTERP_BUILD_PYTHON=OFF \
-	  -DTERP_BUILD_TESTS=OFF -DTERP_BUILD_BENCHMARKS=OFF > $(BUILD)-catkin/configure.log 2>&1 \
-	  || { cat $(BUILD)-catkin/configure.log; exit 1; }
-	@grep -q "catkin 0" $(BUILD)-catkin/configure.log || { echo "catkin-check: catkin not used"; exit 1; }
-	@cmake --build $(BUILD)-catkin -j$(JOBS) --target terp_costmap_core terp_planner_core > /dev/null
-	@echo "catkin-check: ok"
+# The catkin workspace build-ws (src/terp links to this checkout), built by catkin_make: the cores
+# with libtorch, the ROS adapters and nodes, and the rostests. (catkin build works too: README.)
+WS := $(ROOT)/build-ws
+ros-build: setup
+	@mkdir -p $(WS)/src
+	@ln -sfn $(ROOT) $(WS)/src/terp
+	@cd $(WS) && catkin_make -j$(JOBS) -DCMAKE_BUILD_TYPE=Release \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
+	  -DTERP_PYTHON=$(PY) -DTERP_BUILD_PYTHON=OFF -DTERP_BUILD_TESTS=OFF \
+	  -DTERP_BUILD_BENCHMARKS=OFF > $(WS)/build.log 2>&1 || { tail -60 $(WS)/build.log; exit 1; }
+	@echo "ros-build: ok"
 
-test: build lint catkin-check
+# The rostests (node I/O, the closed loop) and the plugin test (skipped, and said so, where the
+# plugins are not built) through ctest, which fails when a test fails (catkin_make run_tests exits
+# 0 regardless), then catkin_test_results over their XML.
+rostest: ros-build
+	@rm -rf $(WS)/build/test_results
+	@source $(VENV)/bin/activate && source $(WS)/devel/setup.bash && \
+	  ctest --test-dir $(WS)/build --output-on-failure
+	@catkin_test_results $(WS)/build/test_results
+
+test: build lint
 	@ctest --test-dir $(BUILD) --output-on-failure
 	@cd $(ROOT) && $(PY) -m pytest -q terp_training/tests
+	@$(MAKE) --no-print-directory rostest
 
 demo: build
 	@cd $(ROOT) && $(PY) -m terp_training.demo --out out/demo
@@ -77,4 +88,4 @@ benchmark: build
 	@$(MAKE) --no-print-directory eval
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-catkin
+	rm -rf $(BUILD) $(WS)

@@ -14,10 +14,36 @@
   <buildtool_depend>catkin</buildtool_depend>
 
   <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
+  <depend>tf2_geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_updater</depend>
   <depend>eigen</depend>
   <depend>libpcl-all-dev</depend>
   <depend>octomap</depend>
   <build_depend>pybind11-dev</build_depend>
 
+  <!-- Optional: the costmap_2d layer and nav_core planner plugins are built only where these are
+       found (Debian 12 packages neither); the standalone nodes need none of them. -->
+  <build_depend>pluginlib</build_depend>
+  <build_depend>costmap_2d</build_depend>
+  <build_depend>nav_core</build_depend>
+  <exec_depend>pluginlib</exec_depend>
+
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+
+  <export>
+    <costmap_2d plugin="${prefix}/costmap_plugins.xml"/>
+    <nav_core plugin="${prefix}/blp_plugin.xml"/>
+  </export>
 </package>

@@ -33,11 +33,11 @@ from terp_training import core
 from terp_training.envs.attn_drl import AttnDrlRewardParams, observation
 from terp_training.export.torchscript import load_torchscript
 from terp_training.params import Params, param
+from terp_training.paths import models_dir
 from terp_training.sim.metrics import wrap_angle
 from terp_training.sim.navigation import NavigationSim, StepResult
 
-REPO = Path(__file__).resolve().parents[3]
-MODELS = REPO / "models"
+MODELS = models_dir()
 
 
 class Method(ABC):

@@ -1,0 +1,7 @@
+# terp_costmap_node (and the costmap_2d layer) under ~: any key of the cost-map core or of
+# CostmapRosParams (README, "ROS"); unknown keys stop the node at start-up. Unset keys keep the
+# core's defaults; attention_model defaults to the shipped models/attention.pt.
+min_cost_span: 1.0      # floor of the cost scaling span, as TERP uses it in the evaluation
+update_rate: 10.0       # [Hz] one cost-map per scan of the simulated VLP-16
+cloud_timeout: 1.0      # [s] no cloud for longer: no cost-map (the planner then stops)
+output_resolution: 0.25 # [m/cell] of the OccupancyGrid

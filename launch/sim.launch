@@ -1,0 +1,33 @@
+<!-- The closed loop through ROS: the simulated Husky (terp_sim_bridge) on a seeded terrain, TERP's
+     cost-map and planner nodes, and the episode's goal; everything on the bridge's /clock.
+     roslaunch terp sim.launch family:=high seed:=3 rviz:=true
+     Needs the project's venv on PATH (source .venv/bin/activate) for the bridge. -->
+<launch>
+  <arg name="family" default="medium"/>
+  <arg name="seed" default="0"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="attention_model" default="$(find terp)/models/attention.pt"/>
+  <arg name="rviz" default="false"/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">
+    <param name="family" value="$(arg family)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+  </node>
+
+  <node pkg="terp" type="terp_costmap_node" name="terp_costmap" output="screen" required="true">
+    <rosparam file="$(find terp)/config/terp_costmap.yaml" command="load"/>
+    <param name="attention_model" value="$(arg attention_model)"/>
+    <param name="robot_frame" value="base_footprint"/>
+    <remap from="~cloud" to="/points"/>
+  </node>
+
+  <node pkg="terp" type="terp_planner_node" name="terp_planner" output="screen" required="true">
+    <rosparam file="$(find terp)/config/terp_planner.yaml" command="load"/>
+    <remap from="costmap" to="/terp_costmap/costmap"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find terp)/launch/terp.rviz"/>
+</launch>

@@ -1,0 +1,75 @@
+// Core parameter structs (param_fields.h) from the ROS parameter server: the struct's own
+// declaration says which names exist, so the ROS side has no second list of defaults or ranges.
+#pragma once
+
+#include <ros/node_handle.h>
+#include <ros/param.h>
+
+#include <XmlRpcValue.h>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "terp_costmap_layer/param_fields.h"
+
+namespace terp_costmap_layer {
+
+/// A parameter-server value as a ParamValue. Throws ParameterError naming `name` for anything but
+/// a bool, an int, a double or a string.
+inline ParamValue fromXmlRpc(const std::string& name, XmlRpc::XmlRpcValue& v) {
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return static_cast<bool>(v);
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return static_cast<long>(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return static_cast<double>(v);
+    case XmlRpc::XmlRpcValue::TypeString:
+      return static_cast<std::string>(v);
+    default:
+      throw ParameterError("parameter '" + name + "': expected a bool, number or string, got " +
+                           v.toXml());
+  }
+}
+
+/// `params` with every field of P that is set under `nh`'s namespace, then validated.
+/// Throws ParameterError (wrong type, out of range) naming the parameter.
+template <class P>
+P readParams(const ros::NodeHandle& nh, P params = P{}) {
+  ParamMap values;
+  P::forEachField(params, [&](const ParamField& f, auto&) {
+    XmlRpc::XmlRpcValue v;
+    if (nh.getParam(f.name, v)) values[f.name] = fromXmlRpc(f.name, v);
+  });
+  applyParams(params, values);
+  params.validate();
+  return params;
+}
+
+/// The field names of P.
+template <class P>
+std::set<std::string> fieldNames() {
+  std::set<std::string> out;
+  for (const ParamField& f : paramFields<P>()) out.insert(f.name);
+  return out;
+}
+
+/// Parameters directly under `nh`'s namespace that are not in `known`: a typo in a launch file or
+/// YAML must not pass silently. Sub-namespaces (e.g. a plugin's own) are not looked into.
+inline std::vector<std::string> unknownParams(const ros::NodeHandle& nh,
+                                              const std::set<std::string>& known) {
+  std::vector<std::string> names, out;
+  if (!ros::param::getParamNames(names)) return out;
+  const std::string prefix = nh.getNamespace() == "/" ? "/" : nh.getNamespace() + "/";
+  std::set<std::string> seen;
+  for (const std::string& full : names) {
+    if (full.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = full.substr(prefix.size());
+    const std::string key = rest.substr(0, rest.find('/'));
+    if (key.empty() || rest.find('/') != std::string::npos || !seen.insert(key).second) continue;
+    if (!known.count(key)) out.push_back(key);
+  }
+  return out;
+}
+
+}  // namespace terp_costmap_layer

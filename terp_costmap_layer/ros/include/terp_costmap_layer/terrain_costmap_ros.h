@@ -1,0 +1,125 @@
+// The cost-map core's ROS side, shared by terp_costmap_node and the costmap_2d layer: parameters
+// from the server, PointCloud2 -> world points through tf2, and a frame at the robot's pose.
+// Message conversion and the rules for bad input live here once; the core knows no ROS.
+#pragma once
+
+#include <geometry_msgs/Transform.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "terp_costmap_layer/param_fields.h"
+#include "terp_costmap_layer/terrain_costmap.h"
+
+namespace terp_costmap_layer {
+
+/// Settings of the ROS side (the core's are TerrainCostmapParams, read from the same namespace).
+struct CostmapRosParams {
+  std::string global_frame = "odom";      ///< world-fixed frame of the elevation map and the output
+  std::string robot_frame = "base_link";  ///< frame whose pose the robot-centred grid follows
+  std::string cloud_topic = "cloud";      ///< sensor_msgs/PointCloud2 input (any frame with tf)
+  double tf_timeout = 0.1;                ///< [s] wait for a cloud's or the robot's transform
+  double cloud_timeout = 1.0;             ///< [s] no cloud for this long: the map is stale
+  double update_rate = 5.0;               ///< [Hz] standalone node: cost-map computations
+  double output_resolution = 0.25;        ///< [m/cell] standalone node: OccupancyGrid cells
+  bool publish_debug = true;              ///< publish E_N, A and C as 32FC1 images
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"global_frame", "", 0, 0, "world-fixed frame of the map and output"},
+      s.global_frame);
+    f(ParamField{"robot_frame", "", 0, 0, "frame the robot-centred grid follows"}, s.robot_frame);
+    f(ParamField{"cloud_topic", "", 0, 0, "PointCloud2 input topic"}, s.cloud_topic);
+    f(ParamField{"tf_timeout", "s", 0.0, 10.0, "wait for a transform"}, s.tf_timeout);
+    f(ParamField{"cloud_timeout", "s", 0.01, 600.0, "no cloud for this long: stale map"},
+      s.cloud_timeout);
+    f(ParamField{"update_rate", "Hz", 0.1, 100.0, "standalone node: cost-map rate"}, s.update_rate);
+    f(ParamField{"output_resolution", "m", 0.01, 10.0, "standalone node: OccupancyGrid cells"},
+      s.output_resolution);
+    f(ParamField{"publish_debug", "", 0, 0, "publish E_N, A and C images"}, s.publish_debug);
+  }
+  void validate() const;
+};
+
+/// "" when `cloud` has float32 x, y and z fields and data for width x height points, else why not.
+std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud);
+
+/// The points of a cloud that passed checkCloudLayout(), transformed by `to_world`, N x 3.
+/// Non-finite points stay non-finite: the core drops and counts them.
+PointMatrix cloudToWorld(const sensor_msgs::PointCloud2& cloud, const Eigen::Isometry3d& to_world);
+
+/// The planar pose (x, y, z and yaw) of a transform.
+RobotPose poseFromTransform(const geometry_msgs::Transform& t);
+
+/// costmap_2d value -> OccupancyGrid value: 255 -> -1 (unknown), 253..254 -> 100 (lethal),
+/// 0..252 -> 0..99 (linear, rounded).
+std::int8_t occupancyFromCostmapValue(std::uint8_t value);
+
+/// A world-aligned window as an OccupancyGrid in `frame` (row iy, column ix = data[iy * w + ix]).
+nav_msgs::OccupancyGrid toOccupancyGrid(const WorldCostWindow& window, const std::string& frame,
+                                        const ros::Time& stamp);
+
+/// A heading-aligned grid as a 32FC1 image (row 0 = farthest ahead, column 0 = farthest right).
+sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp);
+
+/// The attention model shipped with the package (models/attention.pt of the 'terp' package found
+/// through rospack): the default of the node and the layer. Throws ParameterError when the
+/// package cannot be found.
+std::string shippedModel();
+
+/// Counts of what happened to the clouds received so far.
+struct CloudCounters {
+  std::size_t used = 0;            ///< inserted into the elevation map
+  std::size_t malformed = 0;       ///< dropped: wrong fields or size
+  std::size_t no_transform = 0;    ///< dropped: no transform to global_frame in time
+  std::size_t points_dropped = 0;  ///< non-finite points the core dropped from used clouds
+};
+
+/// Call order: construct (subscribes the cloud topic), then update() whenever a cost-map is
+/// wanted. Cloud callbacks and update() may run on different threads.
+class TerrainCostmapROS {
+ public:
+  /// Reads TerrainCostmapParams and CostmapRosParams from `nh` (a private namespace) and loads the
+  /// attention model (default: shippedModel()). Throws ParameterError (a bad or unknown parameter)
+  /// or ModelLoadError (the model's path) so that the caller fails at start-up. `extra_params`:
+  /// other names the caller reads from the same namespace.
+  TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
+                    const std::set<std::string>& extra_params = {});
+
+  /// A frame at the robot's current pose, or nullopt with the reason in `why` (no cloud yet, the
+  /// last one older than cloud_timeout, or no robot transform).
+  std::optional<TerrainFrame> update(std::string& why);
+
+  const CostmapRosParams& rosParams() const { return ros_params_; }
+  const TerrainCostmapParams& coreParams() const { return core_params_; }
+  CloudCounters counters() const;
+  /// Stamp of the newest cloud inserted (zero before the first).
+  ros::Time lastCloudStamp() const;
+  void reset();
+
+ private:
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg);
+
+  ros::NodeHandle nh_;
+  tf2_ros::Buffer& tf_;
+  CostmapRosParams ros_params_;
+  TerrainCostmapParams core_params_;
+  std::unique_ptr<TerrainCostmap> core_;
+  ros::Subscriber cloud_sub_;
+  ros::Publisher normalized_pub_, attention_pub_, cost_pub_;
+  mutable std::mutex mutex_;  // guards core_, counters_, last_cloud_
+  CloudCounters counters_;
+  ros::Time last_cloud_;
+};
+
+}  // namespace terp_costmap_layer

@@ -1,0 +1,45 @@
+// terp_costmap_node: PointCloud2 + tf in, TERP's attention-weighted cost-map out, without
+// move_base. Publishes ~costmap (nav_msgs/OccupancyGrid in global_frame: 0..99 traversable cost,
+// 100 lethal, -1 unknown), stamped with the newest cloud's time, and the debug images of
+// TerrainCostmapROS. Parameters: the core's (README) and CostmapRosParams, all under ~.
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <exception>
+#include <memory>
+
+#include "terp_costmap_layer/terrain_costmap_ros.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "terp_costmap_node");
+  ros::NodeHandle pnh("~");
+  tf2_ros::Buffer tf;
+  tf2_ros::TransformListener listener(tf);
+  std::unique_ptr<terp_costmap_layer::TerrainCostmapROS> costmap;
+  try {
+    costmap = std::make_unique<terp_costmap_layer::TerrainCostmapROS>(pnh, tf);
+  } catch (const std::exception& e) {
+    ROS_FATAL("terp_costmap_node: %s", e.what());
+    return 1;
+  }
+  const auto& rp = costmap->rosParams();
+  const auto& geometry_params = costmap->coreParams().elevation;
+  ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
+  const ros::Timer timer = pnh.createTimer(ros::Duration(1.0 / rp.update_rate), [&](const auto&) {
+    std::string why;
+    const auto frame = costmap->update(why);
+    if (!frame) {
+      ROS_WARN_THROTTLE(5.0, "terp_costmap_node: no cost-map: %s", why.c_str());
+      return;
+    }
+    const terp_costmap_layer::GridGeometry geometry{geometry_params.grid_size,
+                                                    geometry_params.resolution};
+    const auto window = terp_costmap_layer::resampleToWorld(
+        frame->costmap_values, geometry, frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
+    pub.publish(
+        terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
+  });
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,245 @@
+#include "terp_costmap_layer/terrain_costmap_ros.h"
+
+#include <ros/package.h>
+#include <sensor_msgs/PointField.h>
+#include <tf2/utils.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "terp_costmap_layer/ros_params.h"
+
+namespace terp_costmap_layer {
+
+void CostmapRosParams::validate() const {
+  checkRanges(*this);
+  if (global_frame.empty() || robot_frame.empty() || cloud_topic.empty()) {
+    throw ParameterError(
+        "parameters 'global_frame', 'robot_frame' and 'cloud_topic' must not be "
+        "empty");
+  }
+}
+
+std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
+  if (cloud.is_bigendian) return "big-endian data is not supported";
+  std::uint32_t end = 0;
+  for (const char* name : {"x", "y", "z"}) {
+    const sensor_msgs::PointField* field = nullptr;
+    for (const auto& f : cloud.fields) {
+      if (f.name == name) field = &f;
+    }
+    if (!field) return std::string("no '") + name + "' field";
+    if (field->datatype != sensor_msgs::PointField::FLOAT32 || field->count < 1) {
+      return std::string("field '") + name + "' is not float32";
+    }
+    end = std::max(end, field->offset + 4u);
+  }
+  if (cloud.point_step < end) return "point_step is smaller than the x, y, z fields";
+  if (cloud.row_step < static_cast<std::uint64_t>(cloud.width) * cloud.point_step) {
+    return "row_step is smaller than width x point_step";
+  }
+  if (cloud.data.size() < static_cast<std::uint64_t>(cloud.row_step) * cloud.height) {
+    return "data holds " + std::to_string(cloud.data.size()) +
+           " bytes, less than row_step x height";
+  }
+  return "";
+}
+
+PointMatrix cloudToWorld(const sensor_msgs::PointCloud2& cloud, const Eigen::Isometry3d& to_world) {
+  std::uint32_t offset[3] = {0, 0, 0};
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    for (const auto& f : cloud.fields) {
+      if (f.name == names[k]) offset[k] = f.offset;
+    }
+  }
+  const Eigen::Isometry3f t = to_world.cast<float>();
+  PointMatrix out(static_cast<Eigen::Index>(cloud.width) * cloud.height, 3);
+  Eigen::Index i = 0;
+  for (std::uint32_t row = 0; row < cloud.height; ++row) {
+    const std::uint8_t* base = cloud.data.data() + static_cast<std::size_t>(row) * cloud.row_step;
+    for (std::uint32_t col = 0; col < cloud.width; ++col, ++i) {
+      const std::uint8_t* point = base + static_cast<std::size_t>(col) * cloud.point_step;
+      Eigen::Vector3f p;
+      for (int k = 0; k < 3; ++k) std::memcpy(&p[k], point + offset[k], sizeof(float));
+      if (p.allFinite()) p = t * p;
+      out.row(i) = p.transpose();
+    }
+  }
+  return out;
+}
+
+RobotPose poseFromTransform(const geometry_msgs::Transform& t) {
+  RobotPose pose;
+  pose.x = t.translation.x;
+  pose.y = t.translation.y;
+  pose.z = t.translation.z;
+  pose.yaw = tf2::getYaw(t.rotation);
+  return pose;
+}
+
+std::int8_t occupancyFromCostmapValue(std::uint8_t value) {
+  if (value == costmap_values::kNoInformation) return -1;
+  if (value > costmap_values::kMaxTraversable) return 100;
+  return static_cast<std::int8_t>(std::lround(value * 99.0 / costmap_values::kMaxTraversable));
+}
+
+nav_msgs::OccupancyGrid toOccupancyGrid(const WorldCostWindow& window, const std::string& frame,
+                                        const ros::Time& stamp) {
+  nav_msgs::OccupancyGrid grid;
+  grid.header.frame_id = frame;
+  grid.header.stamp = stamp;
+  grid.info.map_load_time = stamp;
+  grid.info.resolution = static_cast<float>(window.resolution);
+  grid.info.width = static_cast<std::uint32_t>(window.size_x);
+  grid.info.height = static_cast<std::uint32_t>(window.size_y);
+  grid.info.origin.position.x = window.origin_x;
+  grid.info.origin.position.y = window.origin_y;
+  grid.info.origin.orientation.w = 1.0;
+  grid.data.resize(window.data.size());
+  for (std::size_t i = 0; i < window.data.size(); ++i) {
+    grid.data[i] = occupancyFromCostmapValue(window.data[i]);
+  }
+  return grid;
+}
+
+sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp) {
+  sensor_msgs::Image image;
+  image.header.frame_id = frame;
+  image.header.stamp = stamp;
+  image.height = static_cast<std::uint32_t>(grid.rows());
+  image.width = static_cast<std::uint32_t>(grid.cols());
+  image.encoding = "32FC1";
+  image.is_bigendian = 0;
+  image.step = image.width * sizeof(float);
+  image.data.resize(static_cast<std::size_t>(image.step) * image.height);
+  std::memcpy(image.data.data(), grid.data(), image.data.size());  // both row-major float
+  return image;
+}
+
+std::string shippedModel() {
+  const std::string package = ros::package::getPath("terp");
+  if (package.empty()) {
+    throw ParameterError(
+        "the package 'terp' is not on ROS_PACKAGE_PATH, so its shipped "
+        "attention model cannot be found: set attention_model");
+  }
+  return package + "/models/attention.pt";
+}
+
+TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
+                                     const std::set<std::string>& extra_params)
+    : nh_(nh), tf_(tf) {
+  std::set<std::string> known = fieldNames<TerrainCostmapParams>();
+  const std::set<std::string> ros_names = fieldNames<CostmapRosParams>();
+  known.insert(ros_names.begin(), ros_names.end());
+  known.insert(extra_params.begin(), extra_params.end());
+  const std::vector<std::string> unknown = unknownParams(nh_, known);
+  if (!unknown.empty()) {
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    throw ParameterError("unknown parameter(s) under " + nh_.getNamespace() + ": " + list);
+  }
+  ros_params_ = readParams<CostmapRosParams>(nh_);
+  TerrainCostmapParams defaults;
+  if (!nh_.hasParam("attention_model")) defaults.attention.attention_model = shippedModel();
+  core_params_ = readParams<TerrainCostmapParams>(nh_, defaults);
+  core_ = std::make_unique<TerrainCostmap>(core_params_);
+  cloud_sub_ = nh_.subscribe(ros_params_.cloud_topic, 2, &TerrainCostmapROS::onCloud, this);
+  if (ros_params_.publish_debug) {
+    normalized_pub_ = nh_.advertise<sensor_msgs::Image>("normalized_elevation", 1);
+    attention_pub_ = nh_.advertise<sensor_msgs::Image>("attention", 1);
+    cost_pub_ = nh_.advertise<sensor_msgs::Image>("cost", 1);
+  }
+  ROS_INFO("terp costmap: attention %s, %d x %d cells of %.2f m, cloud from '%s'",
+           core_->attentionModel().description().c_str(), core_params_.elevation.grid_size,
+           core_params_.elevation.grid_size, core_params_.elevation.resolution,
+           cloud_sub_.getTopic().c_str());
+}
+
+void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+  const std::string bad = checkCloudLayout(*msg);
+  if (!bad.empty()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counters_.malformed;
+    ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a malformed cloud (%zu so far): %s",
+                      counters_.malformed, bad.c_str());
+    return;
+  }
+  geometry_msgs::TransformStamped sensor, robot;
+  const ros::Duration timeout(ros_params_.tf_timeout);
+  try {
+    sensor = tf_.lookupTransform(ros_params_.global_frame, msg->header.frame_id, msg->header.stamp,
+                                 timeout);
+    robot = tf_.lookupTransform(ros_params_.global_frame, ros_params_.robot_frame,
+                                msg->header.stamp, timeout);
+  } catch (const tf2::TransformException& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counters_.no_transform;
+    ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud without a transform (%zu so far): %s",
+                      counters_.no_transform, e.what());
+    return;
+  }
+  const PointMatrix points = cloudToWorld(*msg, tf2::transformToEigen(sensor));
+  std::lock_guard<std::mutex> lock(mutex_);
+  const InsertStats stats = core_->addCloud(points, poseFromTransform(robot.transform));
+  ++counters_.used;
+  if (stats.non_finite > 0) {
+    counters_.points_dropped += stats.non_finite;
+    ROS_WARN_THROTTLE(10.0, "terp costmap: %zu non-finite points dropped so far",
+                      counters_.points_dropped);
+  }
+  last_cloud_ = msg->header.stamp;
+}
+
+std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
+  const ros::Time last = lastCloudStamp();
+  if (last.isZero()) {
+    why = "no cloud received on '" + cloud_sub_.getTopic() + "' yet";
+    return std::nullopt;
+  }
+  const double age = (ros::Time::now() - last).toSec();
+  if (age > ros_params_.cloud_timeout) {
+    why = "the newest cloud is " + std::to_string(age) + " s old (cloud_timeout " +
+          std::to_string(ros_params_.cloud_timeout) + " s)";
+    return std::nullopt;
+  }
+  geometry_msgs::TransformStamped robot;
+  try {
+    robot = tf_.lookupTransform(ros_params_.global_frame, ros_params_.robot_frame, ros::Time(0),
+                                ros::Duration(ros_params_.tf_timeout));
+  } catch (const tf2::TransformException& e) {
+    why = std::string("no robot pose: ") + e.what();
+    return std::nullopt;
+  }
+  TerrainFrame frame;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    frame = core_->compute(poseFromTransform(robot.transform));
+  }
+  if (ros_params_.publish_debug) {
+    normalized_pub_.publish(toImage(frame.normalized_elevation, ros_params_.robot_frame, last));
+    attention_pub_.publish(toImage(frame.attention, ros_params_.robot_frame, last));
+    cost_pub_.publish(toImage(frame.cost.scaled, ros_params_.robot_frame, last));
+  }
+  return frame;
+}
+
+CloudCounters TerrainCostmapROS::counters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return counters_;
+}
+
+ros::Time TerrainCostmapROS::lastCloudStamp() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_cloud_;
+}
+
+void TerrainCostmapROS::reset() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  core_->clear();
+  last_cloud_ = ros::Time();
+}
+
+}  // namespace terp_costmap_layer

@@ -1,0 +1,127 @@
+#include "terp_local_planner/planner_ros.h"
+
+#include <tf2/utils.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace terp_local_planner {
+
+void PlannerRosParams::validate() const {
+  terp_costmap_layer::checkRanges(*this);
+  if (global_frame.empty()) throw ParameterError("parameter 'global_frame' must not be empty");
+}
+
+namespace {
+PlannerMap emptyMap(int size_x, int size_y, double origin_x, double origin_y, double resolution) {
+  if (size_x <= 0 || size_y <= 0 || !(resolution > 0)) {
+    throw std::invalid_argument("cost grid: empty or with a non-positive resolution");
+  }
+  PlannerMap map;
+  map.cost = Grid::Zero(size_y, size_x);
+  map.lethal = MaskGrid::Constant(size_y, size_x, false);
+  map.mapping = CellMapping::worldAligned(origin_x, origin_y, resolution);
+  return map;
+}
+}  // namespace
+
+PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid) {
+  const auto& q = grid.info.origin.orientation;
+  if (std::abs(tf2::getYaw(q)) > 1e-6) {
+    throw std::invalid_argument("cost grid: a rotated origin is not supported");
+  }
+  const int w = static_cast<int>(grid.info.width), h = static_cast<int>(grid.info.height);
+  if (grid.data.size() != static_cast<std::size_t>(w) * h) {
+    throw std::invalid_argument("cost grid: " + std::to_string(grid.data.size()) + " values for " +
+                                std::to_string(w) + " x " + std::to_string(h));
+  }
+  PlannerMap map = emptyMap(w, h, grid.info.origin.position.x, grid.info.origin.position.y,
+                            grid.info.resolution);
+  for (int i = 0; i < w * h; ++i) {
+    const int v = grid.data[i];
+    if (v < 0 || v >= 100) {
+      map.lethal.data()[i] = true;
+      map.cost.data()[i] = 99.f;
+    } else {
+      map.cost.data()[i] = static_cast<float>(v);
+    }
+  }
+  return map;
+}
+
+PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, double origin_x,
+                             double origin_y, double resolution) {
+  PlannerMap map = emptyMap(size_x, size_y, origin_x, origin_y, resolution);
+  for (int i = 0; i < size_x * size_y; ++i) {
+    if (data[i] > 252) {
+      map.lethal.data()[i] = true;
+      map.cost.data()[i] = 99.f;
+    } else {
+      map.cost.data()[i] = static_cast<float>(data[i] * 99.0 / 252.0);
+    }
+  }
+  return map;
+}
+
+RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {
+  RobotState s;
+  s.x = odom.pose.pose.position.x;
+  s.y = odom.pose.pose.position.y;
+  s.yaw = tf2::getYaw(odom.pose.pose.orientation);
+  s.v = odom.twist.twist.linear.x;
+  s.omega = odom.twist.twist.angular.z;
+  return s;
+}
+
+geometry_msgs::Twist safeTwist(double v, double omega, const VelocityParams& limits) {
+  geometry_msgs::Twist t;
+  if (!std::isfinite(v) || !std::isfinite(omega)) return t;
+  t.linear.x = std::clamp(v, std::min(limits.min_v, 0.0), limits.max_v);
+  t.angular.z = std::clamp(omega, -limits.max_omega, limits.max_omega);
+  return t;
+}
+
+visualization_msgs::MarkerArray planMarkers(const PlannerOutput& out, const LocalPlanner& planner,
+                                            const CellMapping& mapping, const std::string& frame,
+                                            const ros::Time& stamp) {
+  visualization_msgs::MarkerArray array;
+  const auto marker = [&](int id, const char* ns, int type, float r, float g, float b) {
+    visualization_msgs::Marker m;
+    m.header.frame_id = frame;
+    m.header.stamp = stamp;
+    m.ns = ns;
+    m.id = id;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = m.scale.y = m.scale.z = 0.15;
+    m.color.r = r, m.color.g = g, m.color.b = b, m.color.a = 1.0;
+    return m;
+  };
+  const auto point = [](const Eigen::Vector2d& p) {
+    geometry_msgs::Point q;
+    q.x = p.x(), q.y = p.y(), q.z = 0.1;
+    return q;
+  };
+  auto candidates = marker(0, "arc_candidates", visualization_msgs::Marker::POINTS, 0.2, 0.4, 1.0);
+  for (const Cell& c : out.waypoint.candidates)
+    candidates.points.push_back(point(mapping.centreOf(c)));
+  auto path = marker(1, "least_cost_path", visualization_msgs::Marker::LINE_STRIP, 1.0, 0.5, 0.0);
+  path.scale.x = 0.05;
+  for (const auto& p : planner.path()) path.points.push_back(point(p));
+  auto waypoint = marker(2, "waypoint", visualization_msgs::Marker::SPHERE, 1.0, 0.0, 0.0);
+  waypoint.scale.x = waypoint.scale.y = waypoint.scale.z = 0.4;
+  if (planner.waypoint()) {
+    waypoint.pose.position = point(*planner.waypoint());
+  } else {
+    waypoint.action = visualization_msgs::Marker::DELETE;
+  }
+  // A line strip needs two points and POINTS at least one; empty ones are deleted instead.
+  if (candidates.points.empty()) candidates.action = visualization_msgs::Marker::DELETE;
+  if (path.points.size() < 2) path.action = visualization_msgs::Marker::DELETE;
+  array.markers = {candidates, path, waypoint};
+  return array;
+}
+
+}  // namespace terp_local_planner

@@ -1,0 +1,187 @@
+// terp_planner_node: cost-map + odometry + goal in, cmd_vel out, without move_base.
+// Subscribes costmap (nav_msgs/OccupancyGrid, terp_costmap_node's encoding), odom
+// (nav_msgs/Odometry) and goal (geometry_msgs/PoseStamped, any frame with tf); publishes cmd_vel
+// (geometry_msgs/Twist) at control_rate, ~markers and /diagnostics. A stale cost-map or odometry,
+// a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics).
+// Parameters: the planner core's (README) and PlannerRosParams, all under ~.
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <exception>
+#include <memory>
+#include <optional>
+
+#include "terp_costmap_layer/ros_params.h"
+#include "terp_local_planner/planner_ros.h"
+
+namespace terp_local_planner {
+namespace {
+
+class PlannerNode {
+ public:
+  PlannerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : pnh_(pnh), listener_(tf_) {
+    using terp_costmap_layer::fieldNames;
+    std::set<std::string> known = fieldNames<PlannerParams>();
+    for (const auto& n : fieldNames<PlannerRosParams>()) known.insert(n);
+    known.insert("diagnostic_period");  // diagnostic_updater's own
+    const auto unknown = terp_costmap_layer::unknownParams(pnh_, known);
+    if (!unknown.empty()) {
+      std::string list;
+      for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+      throw ParameterError("unknown parameter(s) under " + pnh_.getNamespace() + ": " + list);
+    }
+    ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_);
+    core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
+    std::unique_ptr<VelocityPolicy> policy;
+    if (!ros_params_.velocity_policy.empty()) {
+      policy =
+          loadTorchScriptPolicy(ros_params_.velocity_policy, core_params_.velocity.numSamples(),
+                                core_params_.velocity.obstacle_frames);
+    }
+    planner_ = std::make_unique<LocalPlanner>(core_params_, std::move(policy));
+    cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+    if (ros_params_.publish_markers) {
+      marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+    }
+    costmap_sub_ = nh.subscribe("costmap", 1, &PlannerNode::onCostmap, this);
+    odom_sub_ = nh.subscribe("odom", 1, &PlannerNode::onOdom, this);
+    goal_sub_ = nh.subscribe("goal", 1, &PlannerNode::onGoal, this);
+    diagnostics_.setHardwareID("terp_planner");
+    diagnostics_.add("planner", this, &PlannerNode::diagnose);
+    timer_ = pnh_.createTimer(ros::Duration(1.0 / ros_params_.control_rate), &PlannerNode::onTimer,
+                              this);
+    ROS_INFO("terp_planner_node: %s velocity stage, costmap '%s', odom '%s', goal '%s'",
+             ros_params_.velocity_policy.empty() ? "classic DWA" : "DWA-RL",
+             costmap_sub_.getTopic().c_str(), odom_sub_.getTopic().c_str(),
+             goal_sub_.getTopic().c_str());
+  }
+
+ private:
+  void onCostmap(const nav_msgs::OccupancyGridConstPtr& msg) {
+    try {
+      map_ = fromOccupancyGrid(*msg);
+      map_stamp_ = msg->header.stamp;
+      map_frame_ = msg->header.frame_id;
+      ++map_version_;
+    } catch (const std::invalid_argument& e) {
+      ROS_WARN_THROTTLE(2.0, "terp_planner_node: dropped a cost-map: %s", e.what());
+    }
+  }
+  void onOdom(const nav_msgs::OdometryConstPtr& msg) { odom_ = *msg; }
+  void onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
+    try {
+      const auto goal = tf_.transform(*msg, ros_params_.global_frame, ros::Duration(0.2));
+      planner_->setGoal(Eigen::Vector2d(goal.pose.position.x, goal.pose.position.y));
+      goal_set_ = true;
+      goal_announced_ = false;
+      ROS_INFO("terp_planner_node: new goal (%.2f, %.2f) in %s", goal.pose.position.x,
+               goal.pose.position.y, ros_params_.global_frame.c_str());
+    } catch (const tf2::TransformException& e) {
+      ROS_WARN("terp_planner_node: ignored a goal in '%s': %s", msg->header.frame_id.c_str(),
+               e.what());
+    }
+  }
+
+  /// Why the robot must stop now, or "" when the inputs are fresh and consistent.
+  std::string inputProblem(const ros::Time& now) const {
+    if (!goal_set_) return "no goal";
+    if (!map_) return "no cost-map received";
+    if (map_frame_ != ros_params_.global_frame) {
+      return "cost-map in '" + map_frame_ + "', expected '" + ros_params_.global_frame + "'";
+    }
+    const double map_age = (now - map_stamp_).toSec();
+    if (map_age > ros_params_.costmap_timeout) {
+      return "stale cost-map (" + std::to_string(map_age) + " s old)";
+    }
+    if (!odom_) return "no odometry received";
+    if (odom_->header.frame_id != ros_params_.global_frame) {
+      return "odometry in '" + odom_->header.frame_id + "', expected '" + ros_params_.global_frame +
+             "'";
+    }
+    const double odom_age = (now - odom_->header.stamp).toSec();
+    if (odom_age > ros_params_.odom_timeout) {
+      return "stale odometry (" + std::to_string(odom_age) + " s old)";
+    }
+    return "";
+  }
+
+  void onTimer(const ros::TimerEvent&) {
+    const ros::Time now = ros::Time::now();
+    geometry_msgs::Twist cmd;  // zero unless the planner moves
+    status_ = inputProblem(now);
+    if (status_.empty()) {
+      const PlannerOutput out =
+          planner_->computeVelocity(map_->view(), map_version_, stateFromOdometry(*odom_));
+      if (out.replanned) plan_mapping_ = map_->mapping;
+      status_ = toString(out.status);
+      if (!out.message.empty()) status_ += ": " + out.message;
+      moving_ = out.status == PlannerStatus::kMoving;
+      if (moving_) {
+        cmd = safeTwist(out.v, out.omega, core_params_.velocity);
+      } else if (out.status == PlannerStatus::kGoalReached) {
+        if (!goal_announced_) ROS_INFO("terp_planner_node: goal reached");
+        goal_announced_ = true;
+      } else {
+        ROS_WARN_THROTTLE(2.0, "terp_planner_node: stopped: %s", status_.c_str());
+      }
+      if (marker_pub_) {
+        marker_pub_.publish(
+            planMarkers(out, *planner_, plan_mapping_, ros_params_.global_frame, now));
+      }
+    } else {
+      moving_ = false;
+      if (status_ != "no goal")
+        ROS_WARN_THROTTLE(2.0, "terp_planner_node: stopped: %s", status_.c_str());
+    }
+    cmd_pub_.publish(cmd);
+    diagnostics_.update();
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    using diagnostic_msgs::DiagnosticStatus;
+    const bool idle = status_ == "no goal" || status_ == toString(PlannerStatus::kGoalReached);
+    stat.summary(moving_ || idle ? DiagnosticStatus::OK : DiagnosticStatus::WARN, status_);
+    stat.add("cost-map version", map_version_);
+  }
+
+  ros::NodeHandle pnh_;
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener listener_;
+  PlannerRosParams ros_params_;
+  PlannerParams core_params_;
+  std::unique_ptr<LocalPlanner> planner_;
+  ros::Publisher cmd_pub_, marker_pub_;
+  ros::Subscriber costmap_sub_, odom_sub_, goal_sub_;
+  ros::Timer timer_;
+  diagnostic_updater::Updater diagnostics_;
+  std::optional<PlannerMap> map_;
+  CellMapping plan_mapping_;
+  ros::Time map_stamp_;
+  std::string map_frame_;
+  long map_version_ = 0;
+  std::optional<nav_msgs::Odometry> odom_;
+  bool goal_set_ = false, goal_announced_ = false, moving_ = false;
+  std::string status_ = "no goal";
+};
+
+}  // namespace
+}  // namespace terp_local_planner
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "terp_planner_node");
+  try {
+    terp_local_planner::PlannerNode node{ros::NodeHandle(), ros::NodeHandle("~")};
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("terp_planner_node: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

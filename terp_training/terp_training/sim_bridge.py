@@ -1,0 +1,269 @@
+"""terp_sim_bridge: the simulated Husky (terp_training.sim) as a ROS robot.
+
+One seeded episode of `NavigationSim` (terrain family, start and goal from `seed`), stepped at the
+simulation's control rate and paced to `real_time_factor`; the bridge owns ROS time:
+
+- publishes /clock (run the graph with use_sim_time), ``points`` (sensor_msgs/PointCloud2, one
+  VLP-16 scan in the sensor frame), ``odom`` (nav_msgs/Odometry, odom -> base_footprint, twist in
+  the body frame), ``imu`` (sensor_msgs/Imu: orientation with roll and pitch, yaw rate), tf
+  odom -> base_footprint (dynamic) and base_footprint -> velodyne (static), and, latched, ``goal``
+  (geometry_msgs/PoseStamped), ``~outcome`` and ``~metrics`` (std_msgs/String: the episode's
+  outcome and its metrics as JSON once it ends);
+- subscribes ``cmd_vel`` (geometry_msgs/Twist); a command older than `cmd_timeout` [s of sim
+  time] is replaced by zero.
+
+ROS time starts at 1 s (time zero means "unset" to ROS); for the first `warmup` seconds the clock
+and the sensors run while the episode waits, so the nodes can start and map before its clock
+(timeout, stuck test) starts.
+
+The message builders are plain functions of the simulation's state (tested without a master).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from terp_training.params import Params, param
+from terp_training.sim.lidar import Vlp16
+from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.terrain import FAMILIES
+from terp_training.sim.world import HuskyState
+
+CLOCK_START = 1.0  # [s] ROS time of the first step
+
+
+@dataclass(frozen=True)
+class BridgeParams(Params):
+    """The bridge's private parameters (~name)."""
+
+    family: str = param("medium", "", None, None, "terrain family: low, medium, high, curb, ...")
+    seed: int = param(0, "", 0, 2**31 - 1, "seeds the terrain, the task and the LiDAR noise")
+    real_time_factor: float = param(1.0, "", 0.0, 100.0, "sim time per wall time (0: no pacing)")
+    cmd_timeout: float = param(0.5, "s", 0.0, 10.0, "older commands count as zero (sim time)")
+    scan_every: int = param(1, "", 1, 100, "a LiDAR scan every this many control steps")
+    warmup: float = param(3.0, "s", 0.0, 600.0, "clock and sensors run, the robot waits (sim time)")
+    odom_frame: str = param("odom", "", None, None, "world-fixed frame")
+    base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
+    sensor_frame: str = param("velodyne", "", None, None, "LiDAR frame")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.family not in FAMILIES:
+            raise ValueError(f"family must be one of {FAMILIES}, got {self.family!r}")
+
+
+def quaternion(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the rotation R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
+
+
+def cloud_msg(points: np.ndarray, stamp, frame: str):
+    """A PointCloud2 of float32 x, y, z from (N, 3) points [m]."""
+    from sensor_msgs.msg import PointCloud2, PointField
+    from std_msgs.msg import Header
+
+    pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 3)
+    msg = PointCloud2()
+    msg.header = Header(stamp=stamp, frame_id=frame)
+    msg.height, msg.width = 1, len(pts)
+    msg.fields = [PointField(n, 4 * i, PointField.FLOAT32, 1) for i, n in enumerate("xyz")]
+    msg.is_bigendian, msg.is_dense = False, True
+    msg.point_step, msg.row_step = 12, 12 * len(pts)
+    msg.data = pts.tobytes()
+    return msg
+
+
+def odom_msg(state: HuskyState, stamp, odom_frame: str, base_frame: str):
+    """Odometry of base_footprint in the odom frame; the twist in the body frame."""
+    from nav_msgs.msg import Odometry
+
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, odom_frame, base_frame
+    p = msg.pose.pose
+    p.position.x, p.position.y, p.position.z = state.x, state.y, state.z
+    q = quaternion(state.roll, state.pitch, state.yaw)
+    p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = q
+    msg.twist.twist.linear.x = state.v
+    msg.twist.twist.angular.z = state.omega
+    return msg
+
+
+def transform_msg(parent: str, child: str, stamp, xyz, q=(0.0, 0.0, 0.0, 1.0)):
+    from geometry_msgs.msg import TransformStamped
+
+    t = TransformStamped()
+    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
+    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = xyz
+    r = t.transform.rotation
+    r.x, r.y, r.z, r.w = q
+    return t
+
+
+def imu_msg(state: HuskyState, stamp, frame: str):
+    """Orientation (roll, pitch, yaw) and yaw rate; no acceleration (covariance[0] = -1)."""
+    from sensor_msgs.msg import Imu
+
+    msg = Imu()
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    q = quaternion(state.roll, state.pitch, state.yaw)
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = q
+    msg.angular_velocity.z = state.omega
+    msg.linear_acceleration_covariance[0] = -1.0
+    return msg
+
+
+def pose_stamped_msg(x: float, y: float, stamp, frame: str):
+    from geometry_msgs.msg import PoseStamped
+
+    msg = PoseStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    msg.pose.position.x, msg.pose.position.y = x, y
+    msg.pose.orientation.w = 1.0
+    return msg
+
+
+def read_private_params(rospy) -> BridgeParams:
+    """BridgeParams from ~name; unknown ~names are an error (a typo must not pass silently)."""
+    ns = rospy.get_name() + "/"
+    names = {f.name for f in fields(BridgeParams)}
+    unknown = sorted(
+        n[len(ns) :]
+        for n in rospy.get_param_names()
+        if n.startswith(ns) and n[len(ns) :] not in names
+    )
+    if unknown:
+        raise KeyError(f"unknown parameters {unknown} under {ns}; known: {sorted(names)}")
+    return BridgeParams.from_dict(
+        {n: rospy.get_param("~" + n) for n in names if rospy.has_param("~" + n)}
+    )
+
+
+class SimBridge:
+    """Runs the episode; call `run()` after rospy.init_node()."""
+
+    def __init__(self, params: BridgeParams) -> None:
+        import rospy
+        import tf2_ros
+        from geometry_msgs.msg import PoseStamped, Twist
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import Imu, PointCloud2
+        from std_msgs.msg import String
+
+        self.rospy, self.params = rospy, params
+        self.sim = NavigationSim(SimConfig(families=(params.family,)), perceive=False)
+        self.rng = np.random.default_rng(params.seed)
+        self.step = self.sim.reset(self.rng, family=params.family)
+        self.lidar = Vlp16(self.sim.world, self.sim.config.lidar)
+        self._clock_type, self._string = Clock, String
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.cloud_pub = rospy.Publisher("points", PointCloud2, queue_size=2)
+        self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
+        self.imu_pub = rospy.Publisher("imu", Imu, queue_size=10)
+        self.goal_pub = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
+        self.outcome_pub = rospy.Publisher("~outcome", String, queue_size=1, latch=True)
+        self.metrics_pub = rospy.Publisher("~metrics", String, queue_size=1, latch=True)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._cmd = (0.0, 0.0)
+        self._clock = CLOCK_START  # [s] ROS time now
+        self._cmd_time = -math.inf  # [s] ROS time of the newest command
+        rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
+
+    def _on_cmd(self, msg) -> None:
+        v, omega = msg.linear.x, msg.angular.z
+        if math.isfinite(v) and math.isfinite(omega):
+            self._cmd, self._cmd_time = (v, omega), self._clock
+        else:
+            self.rospy.logwarn_throttle(2.0, "terp_sim_bridge: ignored a non-finite cmd_vel")
+
+    def _publish(self, index: int) -> None:
+        p, s = self.params, self.step.state
+        stamp = self.rospy.Time.from_sec(self._clock)
+        self.clock_pub.publish(self._clock_type(clock=stamp))
+        self.tf.sendTransform(
+            transform_msg(
+                p.odom_frame,
+                p.base_frame,
+                stamp,
+                (s.x, s.y, s.z),
+                quaternion(s.roll, s.pitch, s.yaw),
+            )
+        )
+        self.odom_pub.publish(odom_msg(s, stamp, p.odom_frame, p.base_frame))
+        self.imu_pub.publish(imu_msg(s, stamp, p.base_frame))
+        if index % p.scan_every == 0:
+            points = self.lidar.scan(self.rng, frame="sensor")
+            self.cloud_pub.publish(cloud_msg(points, stamp, p.sensor_frame))
+
+    def run(self) -> None:
+        p, lp = self.params, self.sim.config.lidar
+        start = self.rospy.Time.from_sec(self._clock)
+        self.static_tf.sendTransform(
+            transform_msg(p.base_frame, p.sensor_frame, start, (lp.mount_x, 0.0, lp.mount_z))
+        )
+        gx, gy = self.sim.task.goal
+        dt = 1.0 / self.sim.config.husky.control_hz
+        self._publish(0)
+        self.goal_pub.publish(pose_stamped_msg(gx, gy, start, p.odom_frame))
+        self.rospy.loginfo(
+            "terp_sim_bridge: %s terrain, seed %d: start (%.1f, %.1f), goal (%.1f, %.1f)",
+            p.family, p.seed, *self.sim.task.start, gx, gy,
+        )  # fmt: skip
+        wall0, clock0, index = time.monotonic(), self._clock, 0
+        while not self.rospy.is_shutdown() and not self.sim.done:
+            self._clock += dt
+            index += 1
+            if self._clock - clock0 > p.warmup:
+                fresh = self._clock - self._cmd_time <= p.cmd_timeout
+                self.step = self.sim.step(*(self._cmd if fresh else (0.0, 0.0)))
+            self._publish(index)
+            if p.real_time_factor > 0:
+                ahead = (self._clock - clock0) / p.real_time_factor - (time.monotonic() - wall0)
+                if ahead > 0:
+                    time.sleep(ahead)
+        if self.sim.done:
+            metrics = {
+                k: (v if not isinstance(v, float) or math.isfinite(v) else None)
+                for k, v in self.sim.metrics().items()
+                if isinstance(v, int | float | str)
+            }
+            self.outcome_pub.publish(
+                self._string(data=f"{self.sim.outcome.value}: {self.sim.cause}")
+            )
+            self.metrics_pub.publish(self._string(data=json.dumps(metrics)))
+            self.rospy.loginfo("terp_sim_bridge: %s (%s)", self.sim.outcome.value, self.sim.cause)
+        # Keep /clock moving so the rest of the graph (and a rostest) can wind down on sim time.
+        while not self.rospy.is_shutdown():
+            self._clock += dt
+            self.clock_pub.publish(self._clock_type(clock=self.rospy.Time.from_sec(self._clock)))
+            time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
+
+
+def main() -> None:
+    import rospy
+
+    rospy.init_node("terp_sim_bridge")
+    try:
+        params = read_private_params(rospy)
+    except (KeyError, TypeError, ValueError) as e:
+        rospy.logfatal(f"terp_sim_bridge: {e}")
+        raise SystemExit(1) from e
+    SimBridge(params).run()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,75 @@
+"""The ROS bridge's message builders and parameters (no master needed) and the package paths."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from terp_training import paths
+from terp_training.sim.world import HuskyState
+from terp_training.sim_bridge import BridgeParams, cloud_msg, imu_msg, odom_msg, quaternion
+
+rospy = pytest.importorskip("rospy")
+point_cloud2 = pytest.importorskip("sensor_msgs.point_cloud2")
+
+
+def state(**kw) -> HuskyState:
+    base = dict(t=1.0, x=1.0, y=-2.0, z=0.3, roll=0.1, pitch=-0.2, yaw=2.5, v=0.4, omega=-0.3)
+    return HuskyState(**{**base, **kw}, up_z=1.0)
+
+
+def test_quaternion_matches_scipy_for_roll_pitch_yaw():
+    for r, p, y in [(0.0, 0.0, 0.0), (0.1, -0.2, 2.5), (-1.0, 0.7, -3.0)]:
+        expected = Rotation.from_euler("ZYX", [y, p, r]).as_quat()  # (x, y, z, w)
+        got = np.array(quaternion(r, p, y))
+        assert np.allclose(got, expected) or np.allclose(got, -expected)
+
+
+def test_cloud_round_trips_through_point_cloud2():
+    pts = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32)
+    msg = cloud_msg(pts, rospy.Time(3, 0), "velodyne")
+    assert msg.header.frame_id == "velodyne" and msg.width == 50
+    back = np.array(list(point_cloud2.read_points(msg, field_names=("x", "y", "z"))))
+    assert np.array_equal(back.astype(np.float32), pts)
+
+
+def test_odometry_and_imu_carry_pose_and_body_twist():
+    s = state()
+    odom = odom_msg(s, rospy.Time(2, 0), "odom", "base_footprint")
+    assert (odom.header.frame_id, odom.child_frame_id) == ("odom", "base_footprint")
+    assert (odom.pose.pose.position.x, odom.pose.pose.position.y) == (1.0, -2.0)
+    q = odom.pose.pose.orientation
+    yaw = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_euler("ZYX")[0]
+    assert yaw == pytest.approx(2.5)
+    assert (odom.twist.twist.linear.x, odom.twist.twist.angular.z) == (0.4, -0.3)
+    imu = imu_msg(s, rospy.Time(2, 0), "base_footprint")
+    assert imu.angular_velocity.z == -0.3 and imu.linear_acceleration_covariance[0] == -1.0
+
+
+def test_bridge_params_are_validated():
+    assert BridgeParams().family == "medium"
+    with pytest.raises(ValueError, match="family"):
+        BridgeParams(family="moon")
+    with pytest.raises(ValueError, match="real_time_factor"):
+        BridgeParams(real_time_factor=-1.0)
+    with pytest.raises(KeyError, match="unknown"):
+        BridgeParams.from_dict({"sead": 3})
+    assert math.isfinite(BridgeParams().warmup)
+
+
+def test_package_root_from_rospkg_or_the_source_tree(monkeypatch, tmp_path):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    assert paths.package_root() == paths.SOURCE_ROOT
+    assert (paths.models_dir() / "attention.pt").exists()
+    other = tmp_path / "terp"
+    other.mkdir()
+    (other / "package.xml").write_text(
+        (paths.SOURCE_ROOT / "package.xml").read_text(encoding="utf-8"), encoding="utf-8"
+    )
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path))
+    assert paths.package_root() == other  # ROS's answer wins where it has one
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "nowhere"))
+    assert paths.package_root() == paths.SOURCE_ROOT

@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""rostest: terp_costmap_node turns clouds into an OccupancyGrid with the expected lethal cells."""
+
+import math
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Log
+from sensor_msgs import point_cloud2
+from sensor_msgs.msg import PointCloud2, PointField
+
+SENSOR_HEIGHT = 0.6  # [m] velodyne above base_link (on the ground)
+BOX = (3.0, 3.6, -0.4, 0.4, 1.0)  # x0, x1, y0, y1 [m] in odom, height [m]
+
+
+def transform(parent: str, child: str, z: float) -> TransformStamped:
+    t = TransformStamped()
+    t.header.stamp = rospy.Time.now()
+    t.header.frame_id, t.child_frame_id = parent, child
+    t.transform.translation.z = z
+    t.transform.rotation.w = 1.0
+    return t
+
+
+def scene_points() -> np.ndarray:
+    """Flat ground (z = 0) within 8 m and the top and sides of a box, in the sensor frame."""
+    g = np.arange(-8.0, 8.0, 0.1)
+    x, y = np.meshgrid(g, g)
+    ground = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    x0, x1, y0, y1, h = BOX
+    bx, by = np.meshgrid(np.arange(x0, x1, 0.05), np.arange(y0, y1, 0.05))
+    top = np.column_stack([bx.ravel(), by.ravel(), np.full(bx.size, h)])
+    bz = np.arange(0.0, h, 0.05)
+    side = np.array([(x0, yy, zz) for yy in np.arange(y0, y1, 0.05) for zz in bz])
+    pts = np.vstack([ground, top, side])
+    pts[:, 2] -= SENSOR_HEIGHT
+    return pts.astype(np.float32)
+
+
+class CostmapNodeIO(unittest.TestCase):
+    def setUp(self):
+        self.grids: list[OccupancyGrid] = []
+        self.logs: list[str] = []
+        rospy.Subscriber("/terp_costmap/costmap", OccupancyGrid, self.grids.append)
+        rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m.msg))
+        self.tf = tf2_ros.StaticTransformBroadcaster()
+        self.tf.sendTransform(
+            [transform("odom", "base_link", 0.0), transform("base_link", "velodyne", SENSOR_HEIGHT)]
+        )
+        self.cloud_pub = rospy.Publisher("/points", PointCloud2, queue_size=2)
+        self.points = scene_points()
+
+    def publish_cloud(self):
+        header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
+        self.cloud_pub.publish(point_cloud2.create_cloud_xyz32(header, self.points))
+
+    def cell(self, grid: OccupancyGrid, x: float, y: float) -> int:
+        ix = math.floor((x - grid.info.origin.position.x) / grid.info.resolution)
+        iy = math.floor((y - grid.info.origin.position.y) / grid.info.resolution)
+        self.assertTrue(0 <= ix < grid.info.width and 0 <= iy < grid.info.height, (x, y))
+        return grid.data[iy * grid.info.width + ix]
+
+    def test_box_is_lethal_and_ground_free(self):
+        deadline = time.time() + 30.0
+        while not self.grids and time.time() < deadline:
+            self.publish_cloud()
+            rospy.sleep(0.1)
+        for _ in range(10):  # a few more scans, then read the newest grid
+            self.publish_cloud()
+            rospy.sleep(0.1)
+        self.assertTrue(self.grids, "no cost-map within 30 s")
+        grid = self.grids[-1]
+        self.assertEqual(grid.header.frame_id, "odom")
+        self.assertEqual(len(grid.data), grid.info.width * grid.info.height)
+        self.assertEqual(self.cell(grid, 3.3, 0.0), 100, "box not lethal")
+        for x, y in [(-3.0, 0.0), (0.0, 3.0), (1.5, -2.0)]:
+            self.assertLess(self.cell(grid, x, y), 20, f"ground at ({x}, {y}) not free")
+
+    def test_malformed_cloud_is_dropped_with_a_warning(self):
+        bad = PointCloud2()
+        bad.header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
+        bad.height, bad.width, bad.point_step, bad.row_step = 1, 2, 8, 16
+        bad.fields = [
+            PointField("x", 0, PointField.FLOAT32, 1),
+            PointField("y", 4, PointField.FLOAT32, 1),
+        ]
+        bad.data = bytes(16)
+        deadline = time.time() + 20.0
+        while time.time() < deadline and not any("malformed" in m for m in self.logs):
+            self.cloud_pub.publish(bad)
+            rospy.sleep(0.2)
+        self.assertTrue(any("no 'z' field" in m for m in self.logs), self.logs[-5:])
+
+
+if __name__ == "__main__":
+    rospy.init_node("costmap_node_io")
+    rostest.rosrun("terp", "costmap_node_io", CostmapNodeIO)

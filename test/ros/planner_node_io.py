@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""rostest: terp_planner_node drives toward the goal within its limits and stops on stale input."""
+
+import math
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid, Odometry
+
+MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
+
+
+def free_grid() -> OccupancyGrid:
+    g = OccupancyGrid()
+    g.header.frame_id = "odom"
+    g.info.resolution = 0.25
+    g.info.width = g.info.height = 80  # 20 m x 20 m around the origin
+    g.info.origin.position.x = g.info.origin.position.y = -10.0
+    g.info.origin.orientation.w = 1.0
+    g.data = [0] * (80 * 80)
+    return g
+
+
+class PlannerNodeIO(unittest.TestCase):
+    def setUp(self):
+        self.cmds: list[tuple[float, float, float]] = []  # (time, v, omega)
+        rospy.Subscriber("/cmd_vel", Twist, self.on_cmd)
+        self.grid_pub = rospy.Publisher("/terp_costmap/costmap", OccupancyGrid, queue_size=1)
+        self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=1)
+        self.goal_pub = rospy.Publisher("/goal", PoseStamped, queue_size=1, latch=True)
+        self.publish_map = True
+        self.running = True
+        self.thread = threading.Thread(target=self.feed, daemon=True)
+        self.thread.start()
+
+    def tearDown(self):
+        self.running = False
+        self.thread.join()
+
+    def on_cmd(self, msg: Twist):
+        self.cmds.append((time.time(), msg.linear.x, msg.angular.z))
+
+    def feed(self):
+        grid = free_grid()
+        rate = rospy.Rate(20)
+        while self.running and not rospy.is_shutdown():
+            now = rospy.Time.now()
+            if self.publish_map:
+                grid.header.stamp = now
+                self.grid_pub.publish(grid)
+            odom = Odometry()
+            odom.header.stamp, odom.header.frame_id = now, "odom"
+            odom.child_frame_id = "base_link"
+            odom.pose.pose.orientation.w = 1.0
+            self.odom_pub.publish(odom)
+            rate.sleep()
+
+    def wait_for(self, predicate, timeout: float) -> bool:
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if predicate():
+                return True
+            rospy.sleep(0.05)
+        return False
+
+    def test_drives_to_the_goal_within_limits_then_stops_on_a_stale_map(self):
+        self.assertTrue(self.wait_for(lambda: len(self.cmds) > 5, 20.0), "no cmd_vel")
+        self.assertTrue(all(v == 0.0 and w == 0.0 for _, v, w in self.cmds), "moved without goal")
+        goal = PoseStamped()
+        goal.header.stamp, goal.header.frame_id = rospy.Time.now(), "odom"
+        goal.pose.position.x, goal.pose.orientation.w = 6.0, 1.0
+        self.goal_pub.publish(goal)
+        self.assertTrue(self.wait_for(lambda: self.cmds[-1][1] > 0.05, 10.0), "never drove")
+        for _, v, w in self.cmds:
+            self.assertTrue(math.isfinite(v) and math.isfinite(w))
+            self.assertTrue(0.0 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
+        self.publish_map = False  # the cost-map goes stale (costmap_timeout 0.5 s)
+        stopped_at = time.time()
+        self.assertTrue(
+            self.wait_for(
+                lambda: self.cmds[-1][0] > stopped_at + 0.6 and self.cmds[-1][1] == 0.0, 5.0
+            ),
+            "still moving on a stale cost-map",
+        )
+        rospy.sleep(1.5)
+        late = [c for c in self.cmds if c[0] > stopped_at + 1.0]
+        self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
+
+
+if __name__ == "__main__":
+    rospy.init_node("planner_node_io")
+    rostest.rosrun("terp", "planner_node_io", PlannerNodeIO)

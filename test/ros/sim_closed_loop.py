@@ -1,0 +1,36 @@
+#!/usr/bin/env python3
+"""rostest: the simulated Husky, driven by the TERP nodes through ROS topics, reaches its goal."""
+
+import math
+import time
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import Twist
+from std_msgs.msg import String
+
+MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
+
+
+class SimClosedLoop(unittest.TestCase):
+    def test_reaches_the_goal(self):
+        outcome: list[str] = []
+        cmds: list[tuple[float, float]] = []
+        rospy.Subscriber("/terp_sim_bridge/outcome", String, lambda m: outcome.append(m.data))
+        rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
+        timeout = rospy.get_param("~timeout", 240.0)  # [s] wall time
+        deadline = time.time() + timeout
+        while not outcome and time.time() < deadline and not rospy.is_shutdown():
+            time.sleep(0.2)
+        self.assertTrue(outcome, f"the episode did not end within {timeout} s of wall time")
+        self.assertTrue(outcome[0].startswith("success"), outcome[0])
+        self.assertGreater(len(cmds), 50)
+        for v, w in cmds:
+            self.assertTrue(math.isfinite(v) and math.isfinite(w))
+            self.assertTrue(-1e-9 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
+
+
+if __name__ == "__main__":
+    rospy.init_node("sim_closed_loop")
+    rostest.rosrun("terp", "sim_closed_loop", SimClosedLoop)
