@@ -60,12 +60,19 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   # The plugin XMLs against the built plugin libraries; reported as skipped (ctest's "Not Run"),
   # never as passed, where costmap_2d and nav_core are missing and the plugins were not built.
   if(TERP_COSTMAP_PLUGIN AND TERP_PLANNER_PLUGIN)
+    # The test loads the plugins through pluginlib, as move_base does: it does not link them,
+    # it only borrows their include paths (costmap_2d, nav_core, pluginlib).
     catkin_add_gtest(test_plugins test/ros/test_plugins.cpp)
-    target_include_directories(test_plugins SYSTEM PRIVATE ${catkin_INCLUDE_DIRS}
-      ${costmap_2d_INCLUDE_DIRS} ${nav_core_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
-    target_link_libraries(test_plugins ${catkin_LIBRARIES} ${costmap_2d_LIBRARIES}
-      ${pluginlib_LIBRARIES})
+    target_include_directories(test_plugins SYSTEM PRIVATE
+      $<TARGET_PROPERTY:terp_costmap_layer_plugin,INTERFACE_INCLUDE_DIRECTORIES>
+      $<TARGET_PROPERTY:terp_local_planner_plugin,INTERFACE_INCLUDE_DIRECTORIES>)
+    target_link_libraries(test_plugins
+      $<TARGET_PROPERTY:terp_costmap_layer_plugin,INTERFACE_LINK_LIBRARIES>)
     add_dependencies(test_plugins terp_costmap_layer_plugin terp_local_planner_plugin)
+    find_package(move_base QUIET)
+    if(move_base_FOUND)
+      add_rostest(test/ros/sim_move_base.test)
+    endif()
   else()
     add_test(NAME test_plugins_skipped COMMAND sh -c
       "echo 'plugin XML test skipped: costmap_2d / nav_core not found, plugins not built'; exit 77")

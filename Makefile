@@ -39,9 +39,10 @@ lint: setup
 	@clang-format --dry-run --Werror $(addprefix $(ROOT)/,$(CXX_SOURCES))
 	@echo "lint: ok"
 
-# The catkin workspace build-ws (src/terp links to this checkout), built by catkin_make: the cores
+# The catkin workspace .catkin-ws (src/terp links to this checkout; hidden, because roslaunch
+# follows links when it looks for files but skips dot folders), built by catkin_make: the cores
 # with libtorch, the ROS adapters and nodes, and the rostests. (catkin build works too: README.)
-WS := $(ROOT)/build-ws
+WS := $(ROOT)/.catkin-ws
 ros-build: setup
 	@mkdir -p $(WS)/src
 	@ln -sfn $(ROOT) $(WS)/src/terp

@@ -31,10 +31,10 @@
 
   <!-- Optional: the costmap_2d layer and nav_core planner plugins are built only where these are
        found (Debian 12 packages neither); the standalone nodes need none of them. -->
-  <build_depend>pluginlib</build_depend>
-  <build_depend>costmap_2d</build_depend>
-  <build_depend>nav_core</build_depend>
-  <exec_depend>pluginlib</exec_depend>
+  <!-- (pluginlib finds exported plugins only in packages that depend on the base's package) -->
+  <depend>pluginlib</depend>
+  <depend>costmap_2d</depend>
+  <depend>nav_core</depend>
 
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

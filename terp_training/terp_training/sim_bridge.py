@@ -246,10 +246,12 @@ class SimBridge:
             )
             self.metrics_pub.publish(self._string(data=json.dumps(metrics)))
             self.rospy.loginfo("terp_sim_bridge: %s (%s)", self.sim.outcome.value, self.sim.cause)
-        # Keep /clock moving so the rest of the graph (and a rostest) can wind down on sim time.
+        # Keep the clock, odometry and tf going (the robot stands where the episode ended) so the
+        # rest of the graph, and a rostest, can wind down on sim time.
         while not self.rospy.is_shutdown():
             self._clock += dt
-            self.clock_pub.publish(self._clock_type(clock=self.rospy.Time.from_sec(self._clock)))
+            index += 1
+            self._publish(index)
             time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
 
 

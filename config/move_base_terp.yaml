@@ -1,0 +1,51 @@
+# move_base with TERP (load into move_base's namespace; launch/move_base_terp.launch does).
+# The terrain layer goes into both costmaps; TERP is the local planner. Every key of the layer and
+# the planner is listed in the README ("ROS"); unknown keys stop them at start-up.
+base_local_planner: terp_local_planner/TerpLocalPlannerROS
+controller_frequency: 10.0        # [Hz] TERP's velocity stage plans for a 0.1 s control period
+planner_frequency: 1.0
+recovery_behavior_enabled: true
+
+local_costmap:
+  global_frame: odom
+  robot_base_frame: base_link
+  rolling_window: true            # TERP's map is robot-centred: a 20 m x 20 m window
+  width: 20.0
+  height: 20.0
+  resolution: 0.25
+  update_frequency: 5.0
+  publish_frequency: 2.0
+  transform_tolerance: 0.3
+  plugins:
+    - {name: terp_terrain, type: "terp_costmap_layer::TerpCostmapLayer"}
+  terp_terrain:
+    cloud_topic: /velodyne_points # absolute: the robot's LiDAR
+    combination_method: max       # or overwrite
+    robot_frame_height: 0.0       # [m] base_link above the ground (a real Husky: ~0.13)
+    min_cost_span: 1.0            # as TERP uses it in the evaluation
+    cloud_timeout: 1.0
+
+global_costmap:                   # outdoors without a static map: a larger rolling window
+  global_frame: odom
+  robot_base_frame: base_link
+  rolling_window: true
+  width: 60.0
+  height: 60.0
+  resolution: 0.5
+  update_frequency: 2.0
+  publish_frequency: 0.5
+  transform_tolerance: 0.3
+  plugins:
+    - {name: terp_terrain, type: "terp_costmap_layer::TerpCostmapLayer"}
+  terp_terrain:
+    cloud_topic: /velodyne_points
+    combination_method: max
+    min_cost_span: 1.0
+    publish_debug: false
+
+TerpLocalPlannerROS:              # the planner core's keys (README); these are the defaults
+  max_v: 0.65                     # [m/s]
+  max_omega: 0.4                  # [rad/s]
+  goal_tolerance: 1.0             # [m]
+  velocity_policy: ""             # classic DWA choice; or $(find terp)/models/dwa_rl_policy.pt
+  odom_timeout: 0.5               # [s]

@@ -1,0 +1,43 @@
+// TerpCostmapLayer: TERP's attention-weighted terrain cost-map as a costmap_2d layer.
+//
+// Subscribes a PointCloud2 (TerrainCostmapROS: tf2 into the costmap's global frame, the core's
+// OctoMap, E_N, A, C); updateBounds computes a frame at the robot's pose, writes it into the
+// layer's own grid and marks the union of this and the previous frame's window; updateCosts
+// combines the layer into the master grid with `combination_method`: "max" (updateWithMax) or
+// "overwrite" (updateWithOverwrite: every cell TERP observed replaces the master's). Parameters:
+// those of TerrainCostmapROS under the layer's namespace, plus `enabled` and
+// `combination_method`. Built only where costmap_2d is found.
+#pragma once
+
+#include <costmap_2d/costmap_layer.h>
+
+#include <memory>
+#include <string>
+
+#include "terp_costmap_layer/terrain_costmap_ros.h"
+
+namespace terp_costmap_layer {
+
+class TerpCostmapLayer : public costmap_2d::CostmapLayer {
+ public:
+  void onInitialize() override;
+  void updateBounds(double robot_x, double robot_y, double robot_yaw, double* min_x, double* min_y,
+                    double* max_x, double* max_y) override;
+  void updateCosts(costmap_2d::Costmap2D& master, int min_i, int min_j, int max_i,
+                   int max_j) override;
+  void reset() override;
+  void activate() override;
+  void deactivate() override;
+
+ private:
+  /// Writes 255 over the cells of the last frame's window (before a new frame replaces it).
+  void clearLastWindow();
+
+  std::unique_ptr<TerrainCostmapROS> terp_;
+  bool overwrite_ = false;
+  // The last window written, in world coordinates [m] of the global frame, if there is one.
+  double last_min_wx_ = 0, last_min_wy_ = 0, last_max_wx_ = 0, last_max_wy_ = 0;
+  bool has_last_ = false;
+};
+
+}  // namespace terp_costmap_layer

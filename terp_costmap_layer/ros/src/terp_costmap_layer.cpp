@@ -1,0 +1,122 @@
+#include "terp_costmap_layer/terp_costmap_layer.h"
+
+#include <costmap_2d/cost_values.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <algorithm>
+
+PLUGINLIB_EXPORT_CLASS(terp_costmap_layer::TerpCostmapLayer, costmap_2d::Layer)
+
+namespace terp_costmap_layer {
+
+static_assert(costmap_values::kLethal == costmap_2d::LETHAL_OBSTACLE &&
+                  costmap_values::kNoInformation == costmap_2d::NO_INFORMATION &&
+                  costmap_values::kInscribed == costmap_2d::INSCRIBED_INFLATED_OBSTACLE,
+              "the core's restated costmap_2d values must match costmap_2d's");
+
+void TerpCostmapLayer::onInitialize() {
+  ros::NodeHandle nh("~/" + name_);
+  // The costmap's own frames are the defaults, so a layer needs no frame parameters.
+  if (!nh.hasParam("global_frame")) {
+    nh.setParam("global_frame", layered_costmap_->getGlobalFrameID());
+  }
+  // The layer is "<costmap>/<layer>": the costmap's own parameters sit one level up.
+  const std::string costmap_ns =
+      name_.substr(0, name_.rfind('/') == std::string::npos ? 0 : name_.rfind('/'));
+  std::string robot_frame;
+  if (!nh.hasParam("robot_frame") &&
+      ros::NodeHandle("~/" + costmap_ns).getParam("robot_base_frame", robot_frame)) {
+    nh.setParam("robot_frame", robot_frame);
+  }
+  nh.param("enabled", enabled_, true);
+  std::string method;
+  nh.param<std::string>("combination_method", method, "max");
+  if (method != "max" && method != "overwrite") {
+    throw ParameterError("parameter 'combination_method' must be \"max\" or \"overwrite\", got \"" +
+                         method + "\"");
+  }
+  overwrite_ = method == "overwrite";
+  terp_ = std::make_unique<TerrainCostmapROS>(
+      nh, *tf_, std::set<std::string>{"enabled", "combination_method"});
+  current_ = true;
+  default_value_ = costmap_2d::NO_INFORMATION;
+  matchSize();
+}
+
+void TerpCostmapLayer::clearLastWindow() {
+  if (!has_last_) return;
+  // The window is kept in world coordinates: a rolling costmap may have moved its origin since.
+  int x0, y0, x1, y1;
+  worldToMapEnforceBounds(last_min_wx_ + 0.5 * resolution_, last_min_wy_ + 0.5 * resolution_, x0,
+                          y0);
+  worldToMapEnforceBounds(last_max_wx_ - 0.5 * resolution_, last_max_wy_ - 0.5 * resolution_, x1,
+                          y1);
+  for (int y = y0; y <= y1; ++y) {
+    std::fill(costmap_ + y * size_x_ + x0, costmap_ + y * size_x_ + x1 + 1,
+              costmap_2d::NO_INFORMATION);
+  }
+}
+
+void TerpCostmapLayer::updateBounds(double, double, double, double* min_x, double* min_y,
+                                    double* max_x, double* max_y) {
+  if (!enabled_) return;
+  std::string why;
+  const auto frame = terp_->update(why);
+  if (!frame) {
+    current_ = false;
+    ROS_WARN_THROTTLE(5.0, "%s: no TERP cost-map: %s", name_.c_str(), why.c_str());
+    return;
+  }
+  current_ = true;
+  const auto& ep = terp_->coreParams().elevation;
+  const WorldCostWindow w =
+      resampleToWorld(frame->costmap_values, GridGeometry{ep.grid_size, ep.resolution},
+                      frame->elevation.pose, origin_x_, origin_y_, resolution_);
+  // Forget the previous window, and report it as touched so the master forgets it too.
+  clearLastWindow();
+  if (has_last_) {
+    touch(last_min_wx_, last_min_wy_, min_x, min_y, max_x, max_y);
+    touch(last_max_wx_, last_max_wy_, min_x, min_y, max_x, max_y);
+  }
+  const int sx = static_cast<int>(size_x_), sy = static_cast<int>(size_y_);
+  const int x0 = std::clamp(w.min_ix, 0, sx), x1 = std::clamp(w.max_ix, 0, sx);
+  const int y0 = std::clamp(w.min_iy, 0, sy), y1 = std::clamp(w.max_iy, 0, sy);
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      costmap_[y * size_x_ + x] = w.data[(y - w.min_iy) * w.size_x + (x - w.min_ix)];
+    }
+  }
+  has_last_ = x1 > x0 && y1 > y0;
+  if (!has_last_) return;
+  last_min_wx_ = origin_x_ + x0 * resolution_, last_min_wy_ = origin_y_ + y0 * resolution_;
+  last_max_wx_ = origin_x_ + x1 * resolution_, last_max_wy_ = origin_y_ + y1 * resolution_;
+  touch(last_min_wx_, last_min_wy_, min_x, min_y, max_x, max_y);
+  touch(last_max_wx_, last_max_wy_, min_x, min_y, max_x, max_y);
+}
+
+void TerpCostmapLayer::updateCosts(costmap_2d::Costmap2D& master, int min_i, int min_j, int max_i,
+                                   int max_j) {
+  if (!enabled_) return;
+  if (overwrite_) {
+    updateWithOverwrite(master, min_i, min_j, max_i, max_j);
+  } else {
+    updateWithMax(master, min_i, min_j, max_i, max_j);
+  }
+}
+
+void TerpCostmapLayer::reset() {
+  terp_->reset();
+  resetMaps();
+  has_last_ = false;
+  current_ = true;
+}
+
+void TerpCostmapLayer::activate() {
+  reset();
+}
+
+void TerpCostmapLayer::deactivate() {
+  has_last_ = false;
+}
+
+}  // namespace terp_costmap_layer

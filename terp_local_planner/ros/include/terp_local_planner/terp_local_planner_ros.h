@@ -1,0 +1,56 @@
+// TerpLocalPlannerROS: the TERP local planner core as a nav_core::BaseLocalPlanner for move_base.
+//
+// setPlan() keeps the global plan (in the costmap's global frame); each computeVelocityCommands()
+// takes as the goal g the plan's point where it leaves the local costmap (planExitPoint), or its
+// final pose, and runs the waypoint selection and the velocity stage on the costmap's values
+// (fromCostmapValues). It returns false, so that move_base starts its recovery behaviours, when
+// the planner stops for lack of a safe waypoint or a feasible velocity; isGoalReached() compares
+// the robot with the plan's final pose. Odometry (topic `odom`) gives the current velocity.
+// Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout` and
+// `publish_markers`, under the planner's namespace. Built only where nav_core is found.
+#pragma once
+
+#include <costmap_2d/costmap_2d_ros.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_core/base_local_planner.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "terp_local_planner/planner_ros.h"
+
+namespace terp_local_planner {
+
+class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
+ public:
+  void initialize(std::string name, tf2_ros::Buffer* tf,
+                  costmap_2d::Costmap2DROS* costmap_ros) override;
+  bool setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) override;
+  bool computeVelocityCommands(geometry_msgs::Twist& cmd_vel) override;
+  bool isGoalReached() override;
+
+ private:
+  std::optional<RobotState> robotState();
+
+  tf2_ros::Buffer* tf_ = nullptr;
+  costmap_2d::Costmap2DROS* costmap_ros_ = nullptr;
+  PlannerRosParams ros_params_;
+  PlannerParams core_params_;
+  std::unique_ptr<LocalPlanner> planner_;
+  ros::Subscriber odom_sub_;
+  ros::Publisher marker_pub_;
+  std::mutex odom_mutex_;
+  std::optional<nav_msgs::Odometry> odom_;
+  std::vector<Eigen::Vector2d> plan_;  // in the costmap's global frame
+  std::optional<Eigen::Vector2d> local_goal_;
+  long map_version_ = 0;
+  bool initialized_ = false;
+};
+
+}  // namespace terp_local_planner

@@ -1,0 +1,156 @@
+#include "terp_local_planner/terp_local_planner_ros.h"
+
+#include <tf2/utils.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <set>
+
+#include "terp_costmap_layer/ros_params.h"
+
+PLUGINLIB_EXPORT_CLASS(terp_local_planner::TerpLocalPlannerROS, nav_core::BaseLocalPlanner)
+
+namespace terp_local_planner {
+
+namespace {
+// A new local goal closer than this to the kept one is not a new goal (setGoal re-plans).
+constexpr double kGoalUpdateDistance = 0.5;  // [m]
+}  // namespace
+
+void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
+                                     costmap_2d::Costmap2DROS* costmap_ros) {
+  if (initialized_) {
+    ROS_WARN("%s: initialize() called twice; ignored", name.c_str());
+    return;
+  }
+  tf_ = tf;
+  costmap_ros_ = costmap_ros;
+  ros::NodeHandle pnh("~/" + name);
+  std::set<std::string> known = terp_costmap_layer::fieldNames<PlannerParams>();
+  known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic"});
+  const auto unknown = terp_costmap_layer::unknownParams(pnh, known);
+  if (!unknown.empty()) {
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    throw ParameterError("unknown parameter(s) under " + pnh.getNamespace() + ": " + list);
+  }
+  PlannerRosParams defaults;
+  defaults.global_frame = costmap_ros_->getGlobalFrameID();
+  ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
+  core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
+  std::unique_ptr<VelocityPolicy> policy;
+  if (!ros_params_.velocity_policy.empty()) {
+    policy = loadTorchScriptPolicy(ros_params_.velocity_policy, core_params_.velocity.numSamples(),
+                                   core_params_.velocity.obstacle_frames);
+  }
+  planner_ = std::make_unique<LocalPlanner>(core_params_, std::move(policy));
+  std::string odom_topic;
+  pnh.param<std::string>("odom_topic", odom_topic, "odom");
+  odom_sub_ = ros::NodeHandle().subscribe<nav_msgs::Odometry>(
+      odom_topic, 1, [this](const nav_msgs::OdometryConstPtr& msg) {
+        std::lock_guard<std::mutex> lock(odom_mutex_);
+        odom_ = *msg;
+      });
+  if (ros_params_.publish_markers) {
+    marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  }
+  initialized_ = true;
+  ROS_INFO("%s: TERP local planner (%s velocity stage) on costmap '%s'", name.c_str(),
+           ros_params_.velocity_policy.empty() ? "classic DWA" : "DWA-RL",
+           costmap_ros_->getName().c_str());
+}
+
+bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) {
+  if (!initialized_) {
+    ROS_ERROR("TerpLocalPlannerROS: setPlan() before initialize()");
+    return false;
+  }
+  const std::string& frame = costmap_ros_->getGlobalFrameID();
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(plan.size());
+  try {
+    for (const auto& pose : plan) {
+      const auto p =
+          pose.header.frame_id == frame ? pose : tf_->transform(pose, frame, ros::Duration(0.1));
+      points.emplace_back(p.pose.position.x, p.pose.position.y);
+    }
+  } catch (const tf2::TransformException& e) {
+    ROS_ERROR("TerpLocalPlannerROS: cannot bring the plan into '%s': %s", frame.c_str(), e.what());
+    return false;
+  }
+  plan_ = std::move(points);
+  local_goal_.reset();
+  planner_->clearGoal();
+  return !plan_.empty();
+}
+
+std::optional<RobotState> TerpLocalPlannerROS::robotState() {
+  geometry_msgs::PoseStamped pose;
+  if (!costmap_ros_->getRobotPose(pose)) return std::nullopt;
+  RobotState s;
+  s.x = pose.pose.position.x;
+  s.y = pose.pose.position.y;
+  s.yaw = tf2::getYaw(pose.pose.orientation);
+  std::lock_guard<std::mutex> lock(odom_mutex_);
+  if (odom_ && (ros::Time::now() - odom_->header.stamp).toSec() <= ros_params_.odom_timeout) {
+    s.v = odom_->twist.twist.linear.x;
+    s.omega = odom_->twist.twist.angular.z;
+  } else {
+    ROS_WARN_THROTTLE(5.0,
+                      "TerpLocalPlannerROS: no fresh odometry; the dynamic window is "
+                      "centred on zero velocity");
+  }
+  return s;
+}
+
+bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel) {
+  cmd_vel = geometry_msgs::Twist();
+  if (!initialized_ || plan_.empty()) return false;
+  const auto state = robotState();
+  if (!state) {
+    ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: no robot pose: stopping");
+    return false;
+  }
+  costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
+  PlannerMap map;
+  {
+    std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
+    map = fromCostmapValues(costmap->getCharMap(), static_cast<int>(costmap->getSizeInCellsX()),
+                            static_cast<int>(costmap->getSizeInCellsY()), costmap->getOriginX(),
+                            costmap->getOriginY(), costmap->getResolution());
+  }
+  const Eigen::AlignedBox2d bounds(
+      Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
+      Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
+                      costmap->getOriginY() + costmap->getSizeInMetersY()));
+  const auto goal = planExitPoint(plan_, {state->x, state->y}, bounds);
+  if (goal && (!local_goal_ || (*goal - *local_goal_).norm() > kGoalUpdateDistance)) {
+    local_goal_ = goal;
+    planner_->setGoal(*goal);
+  }
+  const PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state);
+  if (marker_pub_) {
+    marker_pub_.publish(planMarkers(out, *planner_, map.mapping, costmap_ros_->getGlobalFrameID(),
+                                    ros::Time::now()));
+  }
+  switch (out.status) {
+    case PlannerStatus::kMoving:
+      cmd_vel = safeTwist(out.v, out.omega, core_params_.velocity);
+      return true;
+    case PlannerStatus::kGoalReached:
+      return true;  // at the local goal: zero; isGoalReached() decides about the final one
+    default:
+      ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: %s%s%s", toString(out.status),
+                        out.message.empty() ? "" : ": ", out.message.c_str());
+      return false;
+  }
+}
+
+bool TerpLocalPlannerROS::isGoalReached() {
+  if (!initialized_ || plan_.empty()) return false;
+  const auto state = robotState();
+  return state && (Eigen::Vector2d(state->x, state->y) - plan_.back()).norm() <=
+                      core_params_.planner.goal_tolerance;
+}
+
+}  // namespace terp_local_planner
