@@ -19,7 +19,7 @@ option(TERP_WITH_TORCH "Load TorchScript models with libtorch" ON)
 
 # The ROS packages the adapters and nodes use (all packaged by Debian 12).
 set(TERP_ROS_COMPONENTS roscpp roslib tf2 tf2_ros tf2_eigen tf2_geometry_msgs sensor_msgs nav_msgs
-  geometry_msgs visualization_msgs diagnostic_updater)
+  geometry_msgs visualization_msgs diagnostic_updater dynamic_reconfigure)
 if(TERP_WITH_ROS)
   find_package(catkin QUIET COMPONENTS ${TERP_ROS_COMPONENTS})
   if(NOT catkin_FOUND)
@@ -36,6 +36,12 @@ if(TERP_BUILD_TESTS)
 endif()
 
 if(catkin_FOUND)
+  # dynamic_reconfigure Config types from the cores' field declarations (cfg/terp_cfg.py).
+  generate_dynamic_reconfigure_options(cfg/TerpCostmap.cfg cfg/TerpPlanner.cfg)
+  foreach(_cfg TerpCostmap TerpPlanner)  # they read these too: regenerate when they change
+    add_custom_command(OUTPUT ${CATKIN_DEVEL_PREFIX}/include/terp/${_cfg}Config.h APPEND
+      DEPENDS ${PROJECT_SOURCE_DIR}/cfg/terp_cfg.py ${PROJECT_SOURCE_DIR}/config/param_fields.json)
+  endforeach()
   catkin_package(
     INCLUDE_DIRS terp_costmap_layer/core/include terp_local_planner/core/include
     LIBRARIES terp_costmap_core terp_planner_core

@@ -24,6 +24,7 @@
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>libpcl-all-dev</depend>
   <depend>octomap</depend>

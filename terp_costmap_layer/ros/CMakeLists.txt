@@ -6,6 +6,9 @@ target_include_directories(terp_costmap_ros PUBLIC
 target_include_directories(terp_costmap_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(terp_costmap_ros PUBLIC terp_costmap_core ${catkin_LIBRARIES})
 target_compile_options(terp_costmap_ros PRIVATE -Wall -Wextra)
+# The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
+target_include_directories(terp_costmap_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+add_dependencies(terp_costmap_ros ${PROJECT_NAME}_gencfg)
 
 add_executable(terp_costmap_node src/terp_costmap_node.cpp)
 target_link_libraries(terp_costmap_node PRIVATE terp_costmap_ros)

@@ -6,6 +6,9 @@ target_include_directories(terp_planner_ros PUBLIC
 target_include_directories(terp_planner_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(terp_planner_ros PUBLIC terp_planner_core ${catkin_LIBRARIES})
 target_compile_options(terp_planner_ros PRIVATE -Wall -Wextra)
+# The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
+target_include_directories(terp_planner_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+add_dependencies(terp_planner_ros ${PROJECT_NAME}_gencfg)
 
 add_executable(terp_planner_node src/terp_planner_node.cpp)
 # ros_params.h comes from the cost-map side.

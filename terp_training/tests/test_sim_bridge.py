@@ -73,3 +73,12 @@ def test_package_root_from_rospkg_or_the_source_tree(monkeypatch, tmp_path):
     assert paths.package_root() == other  # ROS's answer wins where it has one
     monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "nowhere"))
     assert paths.package_root() == paths.SOURCE_ROOT
+
+
+def test_param_fields_json_matches_the_cores():
+    # cfg/*.cfg (dynamic_reconfigure) read this file; it must say what the compiled cores say.
+    from terp_training import param_fields
+
+    assert param_fields.PATH.read_text(encoding="utf-8") == param_fields.render(), (
+        "config/param_fields.json is out of date: run python -m terp_training.param_fields"
+    )

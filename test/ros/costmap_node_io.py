@@ -5,6 +5,7 @@ import math
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import numpy as np
 import rospy
 import rostest
@@ -81,6 +82,26 @@ class CostmapNodeIO(unittest.TestCase):
         self.assertEqual(self.cell(grid, 3.3, 0.0), 100, "box not lethal")
         for x, y in [(-3.0, 0.0), (0.0, 3.0), (1.5, -2.0)]:
             self.assertLess(self.cell(grid, x, y), 20, f"ground at ({x}, {y}) not free")
+
+    def newest_grid_after(self, t: float, timeout: float = 20.0) -> OccupancyGrid:
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            self.publish_cloud()
+            rospy.sleep(0.1)
+            if self.grids and self.grids[-1].header.stamp.to_sec() > t + 0.5:
+                return self.grids[-1]
+        self.fail(f"no cost-map within {timeout} s")
+
+    def test_dynamic_reconfigure_changes_the_core_and_rejects_bad_values(self):
+        client = dynamic_reconfigure.client.Client("/terp_costmap", timeout=20.0)
+        self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 100)
+        config = client.update_configuration({"c_max": 100.0})  # scaled 100 is no longer > c_max
+        self.assertEqual(config["c_max"], 100.0)
+        self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 99)
+        config = client.update_configuration({"unknown_cells": "bogus"})
+        self.assertEqual(config["unknown_cells"], "filled", "an invalid value must be refused")
+        self.assertEqual(config["c_max"], 100.0)
+        client.update_configuration({"c_max": 80.0})
 
     def test_malformed_cloud_is_dropped_with_a_warning(self):
         bad = PointCloud2()

@@ -6,6 +6,7 @@ import threading
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, Twist
@@ -78,6 +79,12 @@ class PlannerNodeIO(unittest.TestCase):
         for _, v, w in self.cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             self.assertTrue(0.0 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
+        client = dynamic_reconfigure.client.Client("/terp_planner", timeout=20.0)
+        self.assertEqual(client.update_configuration({"max_v": 0.3})["max_v"], 0.3)
+        changed = time.time()
+        rospy.sleep(2.0)
+        late = [v for t, v, _ in self.cmds if t > changed + 0.3]
+        self.assertTrue(late and max(late) <= 0.3 + 1e-9 and max(late) > 0.05, late[-5:])
         self.publish_map = False  # the cost-map goes stale (costmap_timeout 0.5 s)
         stopped_at = time.time()
         self.assertTrue(

@@ -68,10 +68,9 @@ void TerpCostmapLayer::updateBounds(double, double, double, double* min_x, doubl
     return;
   }
   current_ = true;
-  const auto& ep = terp_->coreParams().elevation;
   const WorldCostWindow w =
-      resampleToWorld(frame->costmap_values, GridGeometry{ep.grid_size, ep.resolution},
-                      frame->elevation.pose, origin_x_, origin_y_, resolution_);
+      resampleToWorld(frame->costmap_values, frame->elevation.geometry, frame->elevation.pose,
+                      origin_x_, origin_y_, resolution_);
   // Forget the previous window, and report it as touched so the master forgets it too.
   clearLastWindow();
   if (has_last_) {

@@ -24,7 +24,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& rp = costmap->rosParams();
-  const auto& geometry_params = costmap->coreParams().elevation;
   ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
   const ros::Timer timer = pnh.createTimer(ros::Duration(1.0 / rp.update_rate), [&](const auto&) {
     std::string why;
@@ -33,10 +32,9 @@ int main(int argc, char** argv) {
       ROS_WARN_THROTTLE(5.0, "terp_costmap_node: no cost-map: %s", why.c_str());
       return;
     }
-    const terp_costmap_layer::GridGeometry geometry{geometry_params.grid_size,
-                                                    geometry_params.resolution};
     const auto window = terp_costmap_layer::resampleToWorld(
-        frame->costmap_values, geometry, frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
+        frame->costmap_values, frame->elevation.geometry, frame->elevation.pose, 0.0, 0.0,
+        rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
   });

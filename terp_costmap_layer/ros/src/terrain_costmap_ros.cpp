@@ -146,6 +146,15 @@ TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
   if (!nh_.hasParam("attention_model")) defaults.attention.attention_model = shippedModel();
   core_params_ = readParams<TerrainCostmapParams>(nh_, defaults);
   core_ = std::make_unique<TerrainCostmap>(core_params_);
+  reconfigure_ = std::make_unique<ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>(
+      nh_, core_params_, [this](const TerrainCostmapParams& next) {
+        auto core = std::make_unique<TerrainCostmap>(next);  // throws for a bad model: rejected
+        std::lock_guard<std::mutex> lock(mutex_);
+        core_ = std::move(core);
+        core_params_ = next;
+        last_cloud_ = ros::Time();
+        ROS_WARN("terp costmap: new parameters: the elevation map starts afresh");
+      });
   cloud_sub_ = nh_.subscribe(ros_params_.cloud_topic, 2, &TerrainCostmapROS::onCloud, this);
   if (ros_params_.publish_debug) {
     normalized_pub_ = nh_.advertise<sensor_msgs::Image>("normalized_elevation", 1);
@@ -224,6 +233,11 @@ std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
     cost_pub_.publish(toImage(frame.cost.scaled, ros_params_.robot_frame, last));
   }
   return frame;
+}
+
+TerrainCostmapParams TerrainCostmapROS::coreParams() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return core_params_;
 }
 
 CloudCounters TerrainCostmapROS::counters() const {

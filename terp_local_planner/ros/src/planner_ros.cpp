@@ -13,6 +13,12 @@ void PlannerRosParams::validate() const {
   if (global_frame.empty()) throw ParameterError("parameter 'global_frame' must not be empty");
 }
 
+std::unique_ptr<VelocityPolicy> makeVelocityPolicy(const std::string& path,
+                                                   const PlannerParams& params) {
+  if (path.empty()) return nullptr;
+  return loadTorchScriptPolicy(path, params.velocity.numSamples(), params.velocity.obstacle_frames);
+}
+
 namespace {
 PlannerMap emptyMap(int size_x, int size_y, double origin_x, double origin_y, double resolution) {
   if (size_x <= 0 || size_y <= 0 || !(resolution > 0)) {

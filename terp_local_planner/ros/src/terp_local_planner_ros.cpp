@@ -38,12 +38,18 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
   ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
-  std::unique_ptr<VelocityPolicy> policy;
-  if (!ros_params_.velocity_policy.empty()) {
-    policy = loadTorchScriptPolicy(ros_params_.velocity_policy, core_params_.velocity.numSamples(),
-                                   core_params_.velocity.obstacle_frames);
-  }
-  planner_ = std::make_unique<LocalPlanner>(core_params_, std::move(policy));
+  planner_ = std::make_unique<LocalPlanner>(
+      core_params_, makeVelocityPolicy(ros_params_.velocity_policy, core_params_));
+  reconfigure_ = std::make_unique<
+      terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
+      pnh, core_params_, [this](const PlannerParams& next) {
+        auto planner = std::make_unique<LocalPlanner>(
+            next, makeVelocityPolicy(ros_params_.velocity_policy, next));
+        std::lock_guard<std::mutex> lock(planner_mutex_);
+        planner_ = std::move(planner);
+        core_params_ = next;
+        local_goal_.reset();  // set again on the next cycle
+      });
   std::string odom_topic;
   pnh.param<std::string>("odom_topic", odom_topic, "odom");
   odom_sub_ = ros::NodeHandle().subscribe<nav_msgs::Odometry>(
@@ -78,6 +84,7 @@ bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>&
     ROS_ERROR("TerpLocalPlannerROS: cannot bring the plan into '%s': %s", frame.c_str(), e.what());
     return false;
   }
+  std::lock_guard<std::mutex> lock(planner_mutex_);
   plan_ = std::move(points);
   local_goal_.reset();
   planner_->clearGoal();
@@ -123,6 +130,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
       Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
       Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
                       costmap->getOriginY() + costmap->getSizeInMetersY()));
+  std::lock_guard<std::mutex> lock(planner_mutex_);
   const auto goal = planExitPoint(plan_, {state->x, state->y}, bounds);
   if (goal && (!local_goal_ || (*goal - *local_goal_).norm() > kGoalUpdateDistance)) {
     local_goal_ = goal;
@@ -149,6 +157,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
 bool TerpLocalPlannerROS::isGoalReached() {
   if (!initialized_ || plan_.empty()) return false;
   const auto state = robotState();
+  std::lock_guard<std::mutex> lock(planner_mutex_);
   return state && (Eigen::Vector2d(state->x, state->y) - plan_.back()).norm() <=
                       core_params_.planner.goal_tolerance;
 }

@@ -18,6 +18,9 @@
 #include <memory>
 #include <optional>
 
+#include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
+
+#include "terp_costmap_layer/reconfigure.h"
 #include "terp_costmap_layer/ros_params.h"
 #include "terp_local_planner/planner_ros.h"
 
@@ -39,13 +42,17 @@ class PlannerNode {
     }
     ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_);
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
-    std::unique_ptr<VelocityPolicy> policy;
-    if (!ros_params_.velocity_policy.empty()) {
-      policy =
-          loadTorchScriptPolicy(ros_params_.velocity_policy, core_params_.velocity.numSamples(),
-                                core_params_.velocity.obstacle_frames);
-    }
-    planner_ = std::make_unique<LocalPlanner>(core_params_, std::move(policy));
+    planner_ = std::make_unique<LocalPlanner>(
+        core_params_, makeVelocityPolicy(ros_params_.velocity_policy, core_params_));
+    reconfigure_ = std::make_unique<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig,
+                                                                          PlannerParams>>(
+        pnh_, core_params_, [this](const PlannerParams& next) {
+          // A new planner (the policy reloaded for the new window); the goal carries over.
+          planner_ = std::make_unique<LocalPlanner>(
+              next, makeVelocityPolicy(ros_params_.velocity_policy, next));
+          core_params_ = next;
+          if (goal_) planner_->setGoal(*goal_);
+        });
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     if (ros_params_.publish_markers) {
       marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
@@ -78,8 +85,8 @@ class PlannerNode {
   void onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
     try {
       const auto goal = tf_.transform(*msg, ros_params_.global_frame, ros::Duration(0.2));
-      planner_->setGoal(Eigen::Vector2d(goal.pose.position.x, goal.pose.position.y));
-      goal_set_ = true;
+      goal_ = Eigen::Vector2d(goal.pose.position.x, goal.pose.position.y);
+      planner_->setGoal(*goal_);
       goal_announced_ = false;
       ROS_INFO("terp_planner_node: new goal (%.2f, %.2f) in %s", goal.pose.position.x,
                goal.pose.position.y, ros_params_.global_frame.c_str());
@@ -91,7 +98,7 @@ class PlannerNode {
 
   /// Why the robot must stop now, or "" when the inputs are fresh and consistent.
   std::string inputProblem(const ros::Time& now) const {
-    if (!goal_set_) return "no goal";
+    if (!goal_) return "no goal";
     if (!map_) return "no cost-map received";
     if (map_frame_ != ros_params_.global_frame) {
       return "cost-map in '" + map_frame_ + "', expected '" + ros_params_.global_frame + "'";
@@ -157,6 +164,8 @@ class PlannerNode {
   PlannerRosParams ros_params_;
   PlannerParams core_params_;
   std::unique_ptr<LocalPlanner> planner_;
+  std::unique_ptr<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
+      reconfigure_;
   ros::Publisher cmd_pub_, marker_pub_;
   ros::Subscriber costmap_sub_, odom_sub_, goal_sub_;
   ros::Timer timer_;
@@ -167,7 +176,8 @@ class PlannerNode {
   std::string map_frame_;
   long map_version_ = 0;
   std::optional<nav_msgs::Odometry> odom_;
-  bool goal_set_ = false, goal_announced_ = false, moving_ = false;
+  std::optional<Eigen::Vector2d> goal_;
+  bool goal_announced_ = false, moving_ = false;
   std::string status_ = "no goal";
 };
 

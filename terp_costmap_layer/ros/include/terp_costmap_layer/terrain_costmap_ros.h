@@ -18,7 +18,10 @@
 #include <set>
 #include <string>
 
+#include <terp/TerpCostmapConfig.h>  // generated from cfg/TerpCostmap.cfg
+
 #include "terp_costmap_layer/param_fields.h"
+#include "terp_costmap_layer/reconfigure.h"
 #include "terp_costmap_layer/terrain_costmap.h"
 
 namespace terp_costmap_layer {
@@ -89,8 +92,9 @@ struct CloudCounters {
 /// wanted. Cloud callbacks and update() may run on different threads.
 class TerrainCostmapROS {
  public:
-  /// Reads TerrainCostmapParams and CostmapRosParams from `nh` (a private namespace) and loads the
-  /// attention model (default: shippedModel()). Throws ParameterError (a bad or unknown parameter)
+  /// Reads TerrainCostmapParams and CostmapRosParams from `nh` (a private namespace), loads the
+  /// attention model (default: shippedModel()) and serves the core's parameters through
+  /// dynamic_reconfigure (a change rebuilds the core: the elevation map starts afresh). Throws ParameterError (a bad or unknown parameter)
   /// or ModelLoadError (the model's path) so that the caller fails at start-up. `extra_params`:
   /// other names the caller reads from the same namespace.
   TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
@@ -101,7 +105,8 @@ class TerrainCostmapROS {
   std::optional<TerrainFrame> update(std::string& why);
 
   const CostmapRosParams& rosParams() const { return ros_params_; }
-  const TerrainCostmapParams& coreParams() const { return core_params_; }
+  /// The core's parameters in force (a copy: dynamic_reconfigure may change them).
+  TerrainCostmapParams coreParams() const;
   CloudCounters counters() const;
   /// Stamp of the newest cloud inserted (zero before the first).
   ros::Time lastCloudStamp() const;
@@ -117,9 +122,10 @@ class TerrainCostmapROS {
   std::unique_ptr<TerrainCostmap> core_;
   ros::Subscriber cloud_sub_;
   ros::Publisher normalized_pub_, attention_pub_, cost_pub_;
-  mutable std::mutex mutex_;  // guards core_, counters_, last_cloud_
+  mutable std::mutex mutex_;  // guards core_, core_params_, counters_, last_cloud_
   CloudCounters counters_;
   ros::Time last_cloud_;
+  std::unique_ptr<ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>> reconfigure_;
 };
 
 }  // namespace terp_costmap_layer

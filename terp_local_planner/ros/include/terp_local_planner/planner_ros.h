@@ -9,6 +9,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "terp_local_planner/local_planner.h"
@@ -38,6 +39,12 @@ struct PlannerRosParams {
   }
   void validate() const;
 };
+
+/// The velocity policy a `velocity_policy` parameter names: null (the classic DWA choice) for "",
+/// else the TorchScript DWA-RL file, loaded for `params`' window (throws ModelLoadError with the
+/// path).
+std::unique_ptr<VelocityPolicy> makeVelocityPolicy(const std::string& path,
+                                                   const PlannerParams& params);
 
 /// A world-aligned cost grid as the planner core reads it.
 struct PlannerMap {

@@ -7,7 +7,8 @@
 // the planner stops for lack of a safe waypoint or a feasible velocity; isGoalReached() compares
 // the robot with the plan's final pose. Odometry (topic `odom`) gives the current velocity.
 // Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout` and
-// `publish_markers`, under the planner's namespace. Built only where nav_core is found.
+// `publish_markers`, under the planner's namespace; the core's are also served through
+// dynamic_reconfigure. Built only where nav_core is found.
 #pragma once
 
 #include <costmap_2d/costmap_2d_ros.h>
@@ -23,6 +24,9 @@
 #include <string>
 #include <vector>
 
+#include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
+
+#include "terp_costmap_layer/reconfigure.h"
 #include "terp_local_planner/planner_ros.h"
 
 namespace terp_local_planner {
@@ -42,7 +46,10 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   costmap_2d::Costmap2DROS* costmap_ros_ = nullptr;
   PlannerRosParams ros_params_;
   PlannerParams core_params_;
+  std::mutex planner_mutex_;  // planner_ and core_params_: reconfiguration runs on another thread
   std::unique_ptr<LocalPlanner> planner_;
+  std::unique_ptr<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
+      reconfigure_;
   ros::Subscriber odom_sub_;
   ros::Publisher marker_pub_;
   std::mutex odom_mutex_;
