@@ -32,9 +32,9 @@ int main(int argc, char** argv) {
       ROS_WARN_THROTTLE(5.0, "terp_costmap_node: no cost-map: %s", why.c_str());
       return;
     }
-    const auto window = terp_costmap_layer::resampleToWorld(
-        frame->costmap_values, frame->elevation.geometry, frame->elevation.pose, 0.0, 0.0,
-        rp.output_resolution);
+    const auto window =
+        terp_costmap_layer::resampleToWorld(frame->costmap_values, frame->elevation.geometry,
+                                            frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
   });

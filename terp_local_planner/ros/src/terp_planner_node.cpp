@@ -44,8 +44,8 @@ class PlannerNode {
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
     planner_ = std::make_unique<LocalPlanner>(
         core_params_, makeVelocityPolicy(ros_params_.velocity_policy, core_params_));
-    reconfigure_ = std::make_unique<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig,
-                                                                          PlannerParams>>(
+    reconfigure_ = std::make_unique<
+        terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
         pnh_, core_params_, [this](const PlannerParams& next) {
           // A new planner (the policy reloaded for the new window); the goal carries over.
           planner_ = std::make_unique<LocalPlanner>(

@@ -94,9 +94,10 @@ class TerrainCostmapROS {
  public:
   /// Reads TerrainCostmapParams and CostmapRosParams from `nh` (a private namespace), loads the
   /// attention model (default: shippedModel()) and serves the core's parameters through
-  /// dynamic_reconfigure (a change rebuilds the core: the elevation map starts afresh). Throws ParameterError (a bad or unknown parameter)
-  /// or ModelLoadError (the model's path) so that the caller fails at start-up. `extra_params`:
-  /// other names the caller reads from the same namespace.
+  /// dynamic_reconfigure (a change rebuilds the core: the elevation map starts afresh). Throws
+  /// ParameterError (a bad or unknown parameter) or ModelLoadError (the model's path) so that the
+  /// caller fails at start-up. `extra_params`: other names the caller reads from the same
+  /// namespace.
   TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
                     const std::set<std::string>& extra_params = {});
 
