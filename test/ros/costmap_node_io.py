@@ -2,6 +2,7 @@
 """rostest: terp_costmap_node turns clouds into an OccupancyGrid with the expected lethal cells."""
 
 import math
+import subprocess
 import time
 import unittest
 
@@ -102,6 +103,20 @@ class CostmapNodeIO(unittest.TestCase):
         self.assertEqual(config["unknown_cells"], "filled", "an invalid value must be refused")
         self.assertEqual(config["c_max"], 100.0)
         client.update_configuration({"c_max": 80.0})
+
+    def test_bad_start_up_parameters_stop_the_node_with_the_reason(self):
+        for arg, expected in [
+            ("_attention_model:=/nowhere/attention.pt", "/nowhere/attention.pt"),
+            ("_c_maks:=50", "c_maks"),
+            ("_c_max:=150", "c_max"),
+        ]:
+            name = "bad_costmap_" + str(abs(hash(arg)) % 1000)
+            run = subprocess.run(
+                ["rosrun", "terp", "terp_costmap_node", f"__name:={name}", arg],
+                capture_output=True, text=True, timeout=60,
+            )  # fmt: skip
+            self.assertNotEqual(run.returncode, 0, arg)
+            self.assertIn(expected, run.stdout + run.stderr, arg)
 
     def test_malformed_cloud_is_dropped_with_a_warning(self):
         bad = PointCloud2()
