@@ -29,3 +29,19 @@ def package_root() -> Path:
 def models_dir() -> Path:
     """The shipped TorchScript models and their cards."""
     return package_root() / "models"
+
+
+def configs_dir() -> Path:
+    """The shipped training configs (TOML)."""
+    return package_root() / "terp_training" / "configs"
+
+
+def resolve_config(value: str | Path) -> Path:
+    """A config path as given when it exists, else a shipped config by name (``attn_drl`` or
+    ``attn_drl.toml`` -> configs_dir()/attn_drl.toml) when that exists, else `value` unchanged (the
+    loader then says it is missing)."""
+    path = Path(value)
+    if path.exists():
+        return path
+    shipped = configs_dir() / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
+    return shipped if shipped.exists() else path

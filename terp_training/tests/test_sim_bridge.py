@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -82,3 +83,14 @@ def test_param_fields_json_matches_the_cores():
     assert param_fields.PATH.read_text(encoding="utf-8") == param_fields.render(), (
         "config/param_fields.json is out of date: run python -m terp_training.param_fields"
     )
+
+
+def test_configs_resolve_by_path_or_by_shipped_name(tmp_path):
+    shipped = paths.configs_dir() / "attn_drl.toml"
+    assert shipped.exists()
+    assert paths.resolve_config("attn_drl") == shipped
+    assert paths.resolve_config("attn_drl.toml") == shipped
+    own = tmp_path / "attn_drl.toml"
+    own.write_text("", encoding="utf-8")
+    assert paths.resolve_config(own) == own  # a path that exists wins
+    assert paths.resolve_config("no_such_config") == Path("no_such_config")

@@ -37,6 +37,7 @@ from terp_training.export.torchscript import (
 )
 from terp_training.export.trained import AttnDrlActor, load_model
 from terp_training.models.dwa_rl import DwaRlPolicyNet
+from terp_training.paths import models_dir
 from terp_training.train.algorithms import heading_demonstrator, make_single_env, sim_config
 from terp_training.train.heldout import held_out_episodes, reset_held_out, run_episode
 from terp_training.train.run import RunDir
@@ -300,7 +301,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="terp-export", description=__doc__.split("\n\n")[0])
     parser.add_argument("algo", choices=("attn-drl", "dwa-rl"))
     parser.add_argument("--run", type=Path, required=True, help="the run folder")
-    parser.add_argument("--out", type=Path, default=Path("models"), help="output folder")
+    parser.add_argument(
+        "--out", type=Path, default=models_dir(), help="output folder (default: the models/)"
+    )
     parser.add_argument("--which", choices=("final", "best"), default="final")
     parser.add_argument("--episodes", type=int, help="held-out episodes per family (0: none)")
     parser.add_argument(

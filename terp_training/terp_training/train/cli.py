@@ -15,6 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from terp_training.paths import resolve_config
 from terp_training.train.config import ALGORITHMS, ConfigError, TrainConfig
 from terp_training.train.run import RunDir, RunError, train
 
@@ -22,7 +23,11 @@ from terp_training.train.run import RunDir, RunError, train
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="terp-train", description=__doc__.split("\n\n")[0])
     parser.add_argument("algo", choices=ALGORITHMS)
-    parser.add_argument("--config", type=Path, help="TOML config (needed for a new run)")
+    parser.add_argument(
+        "--config",
+        type=resolve_config,
+        help="TOML config, or a shipped one by name (attn_drl, dwa_rl); needed for a new run",
+    )
     parser.add_argument("--run", type=Path, help="run folder (default: runs/<config name>)")
     parser.add_argument("--resume", action="store_true", help="continue the run in --run")
     parser.add_argument("--total-steps", type=int, help="override run.total_steps")
