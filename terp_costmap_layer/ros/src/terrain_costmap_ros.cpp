@@ -135,12 +135,7 @@ TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
   const std::set<std::string> ros_names = fieldNames<CostmapRosParams>();
   known.insert(ros_names.begin(), ros_names.end());
   known.insert(extra_params.begin(), extra_params.end());
-  const std::vector<std::string> unknown = unknownParams(nh_, known);
-  if (!unknown.empty()) {
-    std::string list;
-    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-    throw ParameterError("unknown parameter(s) under " + nh_.getNamespace() + ": " + list);
-  }
+  rejectUnknownParams(nh_, known);
   ros_params_ = readParams<CostmapRosParams>(nh_);
   TerrainCostmapParams defaults;
   if (!nh_.hasParam("attention_model")) defaults.attention.attention_model = shippedModel();

@@ -28,12 +28,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   ros::NodeHandle pnh("~/" + name);
   std::set<std::string> known = terp_costmap_layer::fieldNames<PlannerParams>();
   known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic"});
-  const auto unknown = terp_costmap_layer::unknownParams(pnh, known);
-  if (!unknown.empty()) {
-    std::string list;
-    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-    throw ParameterError("unknown parameter(s) under " + pnh.getNamespace() + ": " + list);
-  }
+  terp_costmap_layer::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
   ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);

@@ -34,12 +34,7 @@ class PlannerNode {
     std::set<std::string> known = fieldNames<PlannerParams>();
     for (const auto& n : fieldNames<PlannerRosParams>()) known.insert(n);
     known.insert("diagnostic_period");  // diagnostic_updater's own
-    const auto unknown = terp_costmap_layer::unknownParams(pnh_, known);
-    if (!unknown.empty()) {
-      std::string list;
-      for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-      throw ParameterError("unknown parameter(s) under " + pnh_.getNamespace() + ": " + list);
-    }
+    terp_costmap_layer::rejectUnknownParams(pnh_, known);
     ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_);
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
     planner_ = std::make_unique<LocalPlanner>(

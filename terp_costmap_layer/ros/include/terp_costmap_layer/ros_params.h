@@ -72,4 +72,13 @@ inline std::vector<std::string> unknownParams(const ros::NodeHandle& nh,
   return out;
 }
 
+/// Throws ParameterError listing the unknownParams() of `nh` when there are any.
+inline void rejectUnknownParams(const ros::NodeHandle& nh, const std::set<std::string>& known) {
+  const std::vector<std::string> unknown = unknownParams(nh, known);
+  if (unknown.empty()) return;
+  std::string list;
+  for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+  throw ParameterError("unknown parameter(s) under " + nh.getNamespace() + ": " + list);
+}
+
 }  // namespace terp_costmap_layer
