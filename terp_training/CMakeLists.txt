@@ -7,5 +7,8 @@ pybind11_add_module(_terp_core
   bindings/costmap_bindings.cpp
   bindings/planner_bindings.cpp)
 target_link_libraries(_terp_core PRIVATE terp_costmap_core terp_planner_core)
+# The ROS side's parameter structs are ROS-free headers: the module lists them too.
+target_include_directories(_terp_core PRIVATE
+  ${PROJECT_SOURCE_DIR}/terp_costmap_layer/ros/include ${PROJECT_SOURCE_DIR}/terp_local_planner/ros/include)
 set_target_properties(_terp_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/terp_training")

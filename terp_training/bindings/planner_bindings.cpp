@@ -1,6 +1,8 @@
 // Bindings of the local planner core (terp_local_planner): numpy in, numpy out.
 #include "numpy_convert.h"
+#include "terp_costmap_layer/costmap_ros_params.h"
 #include "terp_local_planner/local_planner.h"
+#include "terp_local_planner/planner_ros_params.h"
 #include "terp_local_planner/waypoint_selector.h"
 
 namespace terp_bindings {
@@ -338,6 +340,16 @@ void bindPlanner(py::module_& m) {
   m.def(
       "planner_param_fields", [] { return fieldsToList<tlp::PlannerParams>(); },
       "Every local-planner parameter (planner, waypoint, velocity): name, unit, range, default.");
+  m.def(
+      "ros_param_fields",
+      [] {
+        py::dict d;
+        d["costmap"] = fieldsToList<terp_costmap_layer::CostmapRosParams>();
+        d["planner"] = fieldsToList<tlp::PlannerRosParams>();
+        return d;
+      },
+      "The ROS side's own parameters (the nodes, the layer, the planner plugin), besides the "
+      "cores': {\"costmap\": CostmapRosParams' fields, \"planner\": PlannerRosParams'}.");
 }
 
 }  // namespace terp_bindings

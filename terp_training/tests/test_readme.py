@@ -66,3 +66,41 @@ def test_readme_lists_every_simulation_parameter_with_its_default(index, target)
     assert list(rows) == [f["name"] for f in fields]
     for f in fields:
         assert float(rows[f["name"]]) == pytest.approx(f["default"]), f["name"]
+
+
+def _cell(value) -> str:
+    """A default as the README's tables write it."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value == "":
+        return '""'
+    return str(value)
+
+
+@pytest.mark.parametrize(
+    ("index", "component"), [(9, "costmap"), (10, "planner")], ids=["costmap-ros", "planner-ros"]
+)
+def test_readme_lists_every_ros_side_parameter_with_its_default(index, component):
+    rows = readme_parameter_tables()[index]
+    fields = core.ros_param_fields()[component]
+    assert list(rows) == [f["name"] for f in fields]
+    for f in fields:
+        d = f["default"]
+        if isinstance(d, bool | str):
+            assert rows[f["name"]] == _cell(d), f["name"]
+        else:
+            assert float(rows[f["name"]]) == pytest.approx(d), f["name"]
+
+
+def test_readme_lists_every_bridge_parameter_with_its_default():
+    from terp_training.sim_bridge import BridgeParams
+
+    rows = readme_parameter_tables()[11]
+    fields = BridgeParams.fields_table()
+    assert list(rows) == [f["name"] for f in fields]
+    for f in fields:
+        d = f["default"]
+        if isinstance(d, str):
+            assert rows[f["name"]].startswith(d), f["name"]
+        else:
+            assert float(rows[f["name"]]) == pytest.approx(d), f["name"]

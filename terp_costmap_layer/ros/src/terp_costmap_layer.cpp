@@ -57,9 +57,13 @@ void TerpCostmapLayer::clearLastWindow() {
   }
 }
 
-void TerpCostmapLayer::updateBounds(double, double, double, double* min_x, double* min_y,
-                                    double* max_x, double* max_y) {
+void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, double* min_x,
+                                    double* min_y, double* max_x, double* max_y) {
   if (!enabled_) return;
+  // costmap_2d moves only the master's origin in a rolling window: each layer moves its own.
+  if (layered_costmap_->isRolling()) {
+    updateOrigin(robot_x - getSizeInMetersX() / 2, robot_y - getSizeInMetersY() / 2);
+  }
   std::string why;
   const auto frame = terp_->update(why);
   if (!frame) {

@@ -12,18 +12,9 @@
 
 namespace terp_costmap_layer {
 
-void CostmapRosParams::validate() const {
-  checkRanges(*this);
-  if (global_frame.empty() || robot_frame.empty() || cloud_topic.empty()) {
-    throw ParameterError(
-        "parameters 'global_frame', 'robot_frame' and 'cloud_topic' must not be "
-        "empty");
-  }
-}
-
 std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
   if (cloud.is_bigendian) return "big-endian data is not supported";
-  std::uint32_t end = 0;
+  std::uint64_t end = 0;  // 64 bits: a corrupt offset must not wrap around
   for (const char* name : {"x", "y", "z"}) {
     const sensor_msgs::PointField* field = nullptr;
     for (const auto& f : cloud.fields) {
@@ -33,7 +24,7 @@ std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
     if (field->datatype != sensor_msgs::PointField::FLOAT32 || field->count < 1) {
       return std::string("field '") + name + "' is not float32";
     }
-    end = std::max(end, field->offset + 4u);
+    end = std::max<std::uint64_t>(end, static_cast<std::uint64_t>(field->offset) + 4u);
   }
   if (cloud.point_step < end) return "point_step is smaller than the x, y, z fields";
   if (cloud.row_step < static_cast<std::uint64_t>(cloud.width) * cloud.point_step) {
@@ -219,7 +210,12 @@ std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
   }
   TerrainFrame frame;
   {
+    // A reconfiguration may have replaced the core (and its map) since the checks above.
     std::lock_guard<std::mutex> lock(mutex_);
+    if (last_cloud_.isZero()) {
+      why = "the map was reset (new parameters); waiting for the next cloud";
+      return std::nullopt;
+    }
     frame = core_->compute(poseFromTransform(robot.transform));
   }
   if (ros_params_.publish_debug) {
@@ -228,6 +224,12 @@ std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
     cost_pub_.publish(toImage(frame.cost.scaled, ros_params_.robot_frame, last));
   }
   return frame;
+}
+
+TerrainCostmapROS::~TerrainCostmapROS() {
+  // No callback may run into members being destroyed.
+  cloud_sub_.shutdown();
+  reconfigure_.reset();
 }
 
 TerrainCostmapParams TerrainCostmapROS::coreParams() const {

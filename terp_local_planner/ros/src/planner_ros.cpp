@@ -8,11 +8,6 @@
 
 namespace terp_local_planner {
 
-void PlannerRosParams::validate() const {
-  terp_costmap_layer::checkRanges(*this);
-  if (global_frame.empty()) throw ParameterError("parameter 'global_frame' must not be empty");
-}
-
 std::unique_ptr<VelocityPolicy> makeVelocityPolicy(const std::string& path,
                                                    const PlannerParams& params) {
   if (path.empty()) return nullptr;

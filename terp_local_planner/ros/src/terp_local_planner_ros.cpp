@@ -66,24 +66,34 @@ bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>&
     ROS_ERROR("TerpLocalPlannerROS: setPlan() before initialize()");
     return false;
   }
+  std::lock_guard<std::mutex> lock(planner_mutex_);
+  global_plan_ = plan;
+  local_goal_.reset();
+  planner_->clearGoal();
+  return !plan.empty();
+}
+
+std::optional<std::vector<Eigen::Vector2d>> TerpLocalPlannerROS::planInCostmapFrame() const {
+  // Brought into the costmap's frame on every cycle, at the latest transform, so that
+  // localisation corrections (map -> odom) reach the plan.
   const std::string& frame = costmap_ros_->getGlobalFrameID();
   std::vector<Eigen::Vector2d> points;
-  points.reserve(plan.size());
+  points.reserve(global_plan_.size());
   try {
-    for (const auto& pose : plan) {
-      const auto p =
-          pose.header.frame_id == frame ? pose : tf_->transform(pose, frame, ros::Duration(0.1));
+    geometry_msgs::TransformStamped t;
+    const std::string& from = global_plan_.front().header.frame_id;
+    if (from != frame) t = tf_->lookupTransform(frame, from, ros::Time(0), ros::Duration(0.1));
+    for (const auto& pose : global_plan_) {
+      geometry_msgs::PoseStamped p = pose;
+      if (from != frame) tf2::doTransform(pose, p, t);
       points.emplace_back(p.pose.position.x, p.pose.position.y);
     }
   } catch (const tf2::TransformException& e) {
-    ROS_ERROR("TerpLocalPlannerROS: cannot bring the plan into '%s': %s", frame.c_str(), e.what());
-    return false;
+    ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: cannot bring the plan into '%s': %s",
+                      frame.c_str(), e.what());
+    return std::nullopt;
   }
-  std::lock_guard<std::mutex> lock(planner_mutex_);
-  plan_ = std::move(points);
-  local_goal_.reset();
-  planner_->clearGoal();
-  return !plan_.empty();
+  return points;
 }
 
 std::optional<RobotState> TerpLocalPlannerROS::robotState() {
@@ -107,7 +117,7 @@ std::optional<RobotState> TerpLocalPlannerROS::robotState() {
 
 bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel) {
   cmd_vel = geometry_msgs::Twist();
-  if (!initialized_ || plan_.empty()) return false;
+  if (!initialized_) return false;
   const auto state = robotState();
   if (!state) {
     ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: no robot pose: stopping");
@@ -115,25 +125,39 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   }
   costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
   PlannerMap map;
+  Eigen::AlignedBox2d bounds;
   {
+    // One consistent copy: the costmap's update thread may move a rolling window's origin.
     std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
     map = fromCostmapValues(costmap->getCharMap(), static_cast<int>(costmap->getSizeInCellsX()),
                             static_cast<int>(costmap->getSizeInCellsY()), costmap->getOriginX(),
                             costmap->getOriginY(), costmap->getResolution());
+    bounds =
+        Eigen::AlignedBox2d(Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
+                            Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
+                                            costmap->getOriginY() + costmap->getSizeInMetersY()));
   }
-  const Eigen::AlignedBox2d bounds(
-      Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
-      Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
-                      costmap->getOriginY() + costmap->getSizeInMetersY()));
   std::lock_guard<std::mutex> lock(planner_mutex_);
-  const auto goal = planExitPoint(plan_, {state->x, state->y}, bounds);
-  if (goal && (!local_goal_ || (*goal - *local_goal_).norm() > kGoalUpdateDistance)) {
+  if (global_plan_.empty()) return false;
+  const auto plan = planInCostmapFrame();
+  if (!plan) return false;
+  const auto goal = planExitPoint(*plan, {state->x, state->y}, bounds);
+  const bool final_goal = (*goal - plan->back()).norm() < 1e-9;
+  // A new local goal when it moved far enough, or when it is the plan's end (never stop short).
+  if (!local_goal_ || (*goal - *local_goal_).norm() > (final_goal ? 1e-9 : kGoalUpdateDistance)) {
     local_goal_ = goal;
     planner_->setGoal(*goal);
   }
-  const PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state);
+  PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state);
+  if (out.status == PlannerStatus::kGoalReached && (*local_goal_ - plan->back()).norm() > 1e-9) {
+    // At an intermediate local goal: head for the current exit point instead of stopping.
+    local_goal_ = goal;
+    planner_->setGoal(*goal);
+    out = planner_->computeVelocity(map.view(), map_version_, *state);
+  }
+  if (out.replanned) plan_mapping_ = map.mapping;
   if (marker_pub_) {
-    marker_pub_.publish(planMarkers(out, *planner_, map.mapping, costmap_ros_->getGlobalFrameID(),
+    marker_pub_.publish(planMarkers(out, *planner_, plan_mapping_, costmap_ros_->getGlobalFrameID(),
                                     ros::Time::now()));
   }
   switch (out.status) {
@@ -141,7 +165,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
       cmd_vel = safeTwist(out.v, out.omega, core_params_.velocity);
       return true;
     case PlannerStatus::kGoalReached:
-      return true;  // at the local goal: zero; isGoalReached() decides about the final one
+      return true;  // zero; isGoalReached() decides about the plan's end
     default:
       ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: %s%s%s", toString(out.status),
                         out.message.empty() ? "" : ": ", out.message.c_str());
@@ -150,11 +174,19 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
 }
 
 bool TerpLocalPlannerROS::isGoalReached() {
-  if (!initialized_ || plan_.empty()) return false;
+  if (!initialized_) return false;
   const auto state = robotState();
   std::lock_guard<std::mutex> lock(planner_mutex_);
-  return state && (Eigen::Vector2d(state->x, state->y) - plan_.back()).norm() <=
-                      core_params_.planner.goal_tolerance;
+  if (!state || global_plan_.empty()) return false;
+  const auto plan = planInCostmapFrame();
+  return plan && (Eigen::Vector2d(state->x, state->y) - plan->back()).norm() <=
+                     core_params_.planner.goal_tolerance;
+}
+
+TerpLocalPlannerROS::~TerpLocalPlannerROS() {
+  // No callback may run into members being destroyed.
+  odom_sub_.shutdown();
+  reconfigure_.reset();
 }
 
 }  // namespace terp_local_planner

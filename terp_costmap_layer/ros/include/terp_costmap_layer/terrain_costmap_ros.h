@@ -20,39 +20,12 @@
 
 #include <terp/TerpCostmapConfig.h>  // generated from cfg/TerpCostmap.cfg
 
+#include "terp_costmap_layer/costmap_ros_params.h"
 #include "terp_costmap_layer/param_fields.h"
 #include "terp_costmap_layer/reconfigure.h"
 #include "terp_costmap_layer/terrain_costmap.h"
 
 namespace terp_costmap_layer {
-
-/// Settings of the ROS side (the core's are TerrainCostmapParams, read from the same namespace).
-struct CostmapRosParams {
-  std::string global_frame = "odom";      ///< world-fixed frame of the elevation map and the output
-  std::string robot_frame = "base_link";  ///< frame whose pose the robot-centred grid follows
-  std::string cloud_topic = "cloud";      ///< sensor_msgs/PointCloud2 input (any frame with tf)
-  double tf_timeout = 0.1;                ///< [s] wait for a cloud's or the robot's transform
-  double cloud_timeout = 1.0;             ///< [s] no cloud for this long: the map is stale
-  double update_rate = 5.0;               ///< [Hz] standalone node: cost-map computations
-  double output_resolution = 0.25;        ///< [m/cell] standalone node: OccupancyGrid cells
-  bool publish_debug = true;              ///< publish E_N, A and C as 32FC1 images
-
-  template <class Self, class F>
-  static void forEachField(Self& s, F&& f) {
-    f(ParamField{"global_frame", "", 0, 0, "world-fixed frame of the map and output"},
-      s.global_frame);
-    f(ParamField{"robot_frame", "", 0, 0, "frame the robot-centred grid follows"}, s.robot_frame);
-    f(ParamField{"cloud_topic", "", 0, 0, "PointCloud2 input topic"}, s.cloud_topic);
-    f(ParamField{"tf_timeout", "s", 0.0, 10.0, "wait for a transform"}, s.tf_timeout);
-    f(ParamField{"cloud_timeout", "s", 0.01, 600.0, "no cloud for this long: stale map"},
-      s.cloud_timeout);
-    f(ParamField{"update_rate", "Hz", 0.1, 100.0, "standalone node: cost-map rate"}, s.update_rate);
-    f(ParamField{"output_resolution", "m", 0.01, 10.0, "standalone node: OccupancyGrid cells"},
-      s.output_resolution);
-    f(ParamField{"publish_debug", "", 0, 0, "publish E_N, A and C images"}, s.publish_debug);
-  }
-  void validate() const;
-};
 
 /// "" when `cloud` has float32 x, y and z fields and data for width x height points, else why not.
 std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud);
@@ -72,7 +45,7 @@ std::int8_t occupancyFromCostmapValue(std::uint8_t value);
 nav_msgs::OccupancyGrid toOccupancyGrid(const WorldCostWindow& window, const std::string& frame,
                                         const ros::Time& stamp);
 
-/// A heading-aligned grid as a 32FC1 image (row 0 = farthest ahead, column 0 = farthest right).
+/// A heading-aligned grid as a 32FC1 image (row 0 = farthest ahead, column 0 = farthest left).
 sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp);
 
 /// The attention model shipped with the package (models/attention.pt of the 'terp' package found
@@ -100,6 +73,9 @@ class TerrainCostmapROS {
   /// namespace.
   TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
                     const std::set<std::string>& extra_params = {});
+  ~TerrainCostmapROS();
+  TerrainCostmapROS(const TerrainCostmapROS&) = delete;
+  TerrainCostmapROS& operator=(const TerrainCostmapROS&) = delete;
 
   /// A frame at the robot's current pose, or nullopt with the reason in `why` (no cloud yet, the
   /// last one older than cloud_timeout, or no robot transform).

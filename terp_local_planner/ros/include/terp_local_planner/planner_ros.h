@@ -13,32 +13,9 @@
 #include <string>
 
 #include "terp_local_planner/local_planner.h"
+#include "terp_local_planner/planner_ros_params.h"
 
 namespace terp_local_planner {
-
-/// Settings of the ROS side (the core's are PlannerParams, read from the same namespace).
-struct PlannerRosParams {
-  std::string global_frame = "odom";  ///< frame of the cost-map, the odometry and the plan
-  double control_rate = 10.0;         ///< [Hz] standalone node: cmd_vel rate
-  double costmap_timeout = 1.0;       ///< [s] an older cost-map stops the robot
-  double odom_timeout = 0.5;          ///< [s] older odometry stops the robot
-  std::string velocity_policy;        ///< DWA-RL TorchScript file; empty: the classic DWA choice
-  bool publish_markers = true;        ///< arc candidates, least-cost path and waypoint
-
-  template <class Self, class F>
-  static void forEachField(Self& s, F&& f) {
-    f(ParamField{"global_frame", "", 0, 0, "frame of cost-map, odometry and plan"}, s.global_frame);
-    f(ParamField{"control_rate", "Hz", 0.5, 100.0, "standalone node: cmd_vel rate"},
-      s.control_rate);
-    f(ParamField{"costmap_timeout", "s", 0.01, 600.0, "older cost-map: stop"}, s.costmap_timeout);
-    f(ParamField{"odom_timeout", "s", 0.01, 600.0, "older odometry: stop"}, s.odom_timeout);
-    f(ParamField{"velocity_policy", "", 0, 0, "DWA-RL TorchScript file (empty: classic DWA)"},
-      s.velocity_policy);
-    f(ParamField{"publish_markers", "", 0, 0, "publish arc, path and waypoint markers"},
-      s.publish_markers);
-  }
-  void validate() const;
-};
 
 /// The velocity policy a `velocity_policy` parameter names: null (the classic DWA choice) for "",
 /// else the TorchScript DWA-RL file, loaded for `params`' window (throws ModelLoadError with the

@@ -33,6 +33,8 @@ namespace terp_local_planner {
 
 class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
  public:
+  TerpLocalPlannerROS() = default;
+  ~TerpLocalPlannerROS() override;
   void initialize(std::string name, tf2_ros::Buffer* tf,
                   costmap_2d::Costmap2DROS* costmap_ros) override;
   bool setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) override;
@@ -41,6 +43,9 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
 
  private:
   std::optional<RobotState> robotState();
+  /// The kept global plan in the costmap's frame at the latest transform (call with
+  /// planner_mutex_ held), or nullopt without a transform.
+  std::optional<std::vector<Eigen::Vector2d>> planInCostmapFrame() const;
 
   tf2_ros::Buffer* tf_ = nullptr;
   costmap_2d::Costmap2DROS* costmap_ros_ = nullptr;
@@ -54,7 +59,8 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   ros::Publisher marker_pub_;
   std::mutex odom_mutex_;
   std::optional<nav_msgs::Odometry> odom_;
-  std::vector<Eigen::Vector2d> plan_;  // in the costmap's global frame
+  std::vector<geometry_msgs::PoseStamped> global_plan_;  // as move_base gave it (its own frame)
+  CellMapping plan_mapping_;  // of the map the current waypoint was chosen on (markers)
   std::optional<Eigen::Vector2d> local_goal_;
   long map_version_ = 0;
   bool initialized_ = false;
