@@ -75,12 +75,13 @@ void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, doub
   const WorldCostWindow w =
       resampleToWorld(frame->costmap_values, frame->elevation.geometry, frame->elevation.pose,
                       origin_x_, origin_y_, resolution_);
-  // Forget the previous window, and report it as touched so the master forgets it too.
-  clearLastWindow();
-  if (has_last_) {
+  const auto touchLastWindow = [&] {
     touch(last_min_wx_, last_min_wy_, min_x, min_y, max_x, max_y);
     touch(last_max_wx_, last_max_wy_, min_x, min_y, max_x, max_y);
-  }
+  };
+  // Forget the previous window, and report it as touched so the master forgets it too.
+  clearLastWindow();
+  if (has_last_) touchLastWindow();
   const int sx = static_cast<int>(size_x_), sy = static_cast<int>(size_y_);
   const int x0 = std::clamp(w.min_ix, 0, sx), x1 = std::clamp(w.max_ix, 0, sx);
   const int y0 = std::clamp(w.min_iy, 0, sy), y1 = std::clamp(w.max_iy, 0, sy);
@@ -93,8 +94,7 @@ void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, doub
   if (!has_last_) return;
   last_min_wx_ = origin_x_ + x0 * resolution_, last_min_wy_ = origin_y_ + y0 * resolution_;
   last_max_wx_ = origin_x_ + x1 * resolution_, last_max_wy_ = origin_y_ + y1 * resolution_;
-  touch(last_min_wx_, last_min_wy_, min_x, min_y, max_x, max_y);
-  touch(last_max_wx_, last_max_wy_, min_x, min_y, max_x, max_y);
+  touchLastWindow();
 }
 
 void TerpCostmapLayer::updateCosts(costmap_2d::Costmap2D& master, int min_i, int min_j, int max_i,

@@ -12,14 +12,24 @@
 
 namespace terp_costmap_layer {
 
+namespace {
+constexpr const char* kXyz[3] = {"x", "y", "z"};
+
+/// The cloud's field called `name` (the last one, if repeated), or null.
+const sensor_msgs::PointField* findField(const sensor_msgs::PointCloud2& cloud, const char* name) {
+  const sensor_msgs::PointField* field = nullptr;
+  for (const auto& f : cloud.fields) {
+    if (f.name == name) field = &f;
+  }
+  return field;
+}
+}  // namespace
+
 std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
   if (cloud.is_bigendian) return "big-endian data is not supported";
   std::uint64_t end = 0;  // 64 bits: a corrupt offset must not wrap around
-  for (const char* name : {"x", "y", "z"}) {
-    const sensor_msgs::PointField* field = nullptr;
-    for (const auto& f : cloud.fields) {
-      if (f.name == name) field = &f;
-    }
+  for (const char* name : kXyz) {
+    const sensor_msgs::PointField* field = findField(cloud, name);
     if (!field) return std::string("no '") + name + "' field";
     if (field->datatype != sensor_msgs::PointField::FLOAT32 || field->count < 1) {
       return std::string("field '") + name + "' is not float32";
@@ -38,13 +48,8 @@ std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
 }
 
 PointMatrix cloudToWorld(const sensor_msgs::PointCloud2& cloud, const Eigen::Isometry3d& to_world) {
-  std::uint32_t offset[3] = {0, 0, 0};
-  const char* names[3] = {"x", "y", "z"};
-  for (int k = 0; k < 3; ++k) {
-    for (const auto& f : cloud.fields) {
-      if (f.name == names[k]) offset[k] = f.offset;
-    }
-  }
+  std::uint32_t offset[3];
+  for (int k = 0; k < 3; ++k) offset[k] = findField(cloud, kXyz[k])->offset;
   const Eigen::Isometry3f t = to_world.cast<float>();
   PointMatrix out(static_cast<Eigen::Index>(cloud.width) * cloud.height, 3);
   Eigen::Index i = 0;

@@ -8,21 +8,33 @@
 
 namespace terp_local_planner {
 
-std::unique_ptr<VelocityPolicy> makeVelocityPolicy(const std::string& path,
-                                                   const PlannerParams& params) {
-  if (path.empty()) return nullptr;
-  return loadTorchScriptPolicy(path, params.velocity.numSamples(), params.velocity.obstacle_frames);
+std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
+                                               const std::string& velocity_policy) {
+  std::unique_ptr<VelocityPolicy> policy;
+  if (!velocity_policy.empty()) {
+    policy = loadTorchScriptPolicy(velocity_policy, params.velocity.numSamples(),
+                                   params.velocity.obstacle_frames);
+  }
+  return std::make_unique<LocalPlanner>(params, std::move(policy));
 }
 
 namespace {
-PlannerMap emptyMap(int size_x, int size_y, double origin_x, double origin_y, double resolution) {
+/// A world-aligned planner map from row-major cell values: `lethal(v)` cells are lethal (cost 99),
+/// the others cost `cost(v)`.
+template <class T, class IsLethal, class Cost>
+PlannerMap toPlannerMap(const T* data, int size_x, int size_y, double origin_x, double origin_y,
+                        double resolution, IsLethal lethal, Cost cost) {
   if (size_x <= 0 || size_y <= 0 || !(resolution > 0)) {
     throw std::invalid_argument("cost grid: empty or with a non-positive resolution");
   }
   PlannerMap map;
-  map.cost = Grid::Zero(size_y, size_x);
-  map.lethal = MaskGrid::Constant(size_y, size_x, false);
+  map.cost = Grid(size_y, size_x);
+  map.lethal = MaskGrid(size_y, size_x);
   map.mapping = CellMapping::worldAligned(origin_x, origin_y, resolution);
+  for (int i = 0; i < size_x * size_y; ++i) {
+    map.lethal.data()[i] = lethal(data[i]);
+    map.cost.data()[i] = map.lethal.data()[i] ? 99.f : cost(data[i]);
+  }
   return map;
 }
 }  // namespace
@@ -37,32 +49,17 @@ PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid) {
     throw std::invalid_argument("cost grid: " + std::to_string(grid.data.size()) + " values for " +
                                 std::to_string(w) + " x " + std::to_string(h));
   }
-  PlannerMap map = emptyMap(w, h, grid.info.origin.position.x, grid.info.origin.position.y,
-                            grid.info.resolution);
-  for (int i = 0; i < w * h; ++i) {
-    const int v = grid.data[i];
-    if (v < 0 || v >= 100) {
-      map.lethal.data()[i] = true;
-      map.cost.data()[i] = 99.f;
-    } else {
-      map.cost.data()[i] = static_cast<float>(v);
-    }
-  }
-  return map;
+  return toPlannerMap(
+      grid.data.data(), w, h, grid.info.origin.position.x, grid.info.origin.position.y,
+      grid.info.resolution, [](std::int8_t v) { return v < 0 || v >= 100; },
+      [](std::int8_t v) { return static_cast<float>(v); });
 }
 
 PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, double origin_x,
                              double origin_y, double resolution) {
-  PlannerMap map = emptyMap(size_x, size_y, origin_x, origin_y, resolution);
-  for (int i = 0; i < size_x * size_y; ++i) {
-    if (data[i] > 252) {
-      map.lethal.data()[i] = true;
-      map.cost.data()[i] = 99.f;
-    } else {
-      map.cost.data()[i] = static_cast<float>(data[i] * 99.0 / 252.0);
-    }
-  }
-  return map;
+  return toPlannerMap(
+      data, size_x, size_y, origin_x, origin_y, resolution, [](std::uint8_t v) { return v > 252; },
+      [](std::uint8_t v) { return static_cast<float>(v * 99.0 / 252.0); });
 }
 
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {

@@ -33,13 +33,11 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
   ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
-  planner_ = std::make_unique<LocalPlanner>(
-      core_params_, makeVelocityPolicy(ros_params_.velocity_policy, core_params_));
+  planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
   reconfigure_ = std::make_unique<
       terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
       pnh, core_params_, [this](const PlannerParams& next) {
-        auto planner = std::make_unique<LocalPlanner>(
-            next, makeVelocityPolicy(ros_params_.velocity_policy, next));
+        auto planner = makeLocalPlanner(next, ros_params_.velocity_policy);
         std::lock_guard<std::mutex> lock(planner_mutex_);
         planner_ = std::move(planner);
         core_params_ = next;

@@ -37,14 +37,12 @@ class PlannerNode {
     terp_costmap_layer::rejectUnknownParams(pnh_, known);
     ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_);
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
-    planner_ = std::make_unique<LocalPlanner>(
-        core_params_, makeVelocityPolicy(ros_params_.velocity_policy, core_params_));
+    planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
     reconfigure_ = std::make_unique<
         terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
         pnh_, core_params_, [this](const PlannerParams& next) {
           // A new planner (the policy reloaded for the new window); the goal carries over.
-          planner_ = std::make_unique<LocalPlanner>(
-              next, makeVelocityPolicy(ros_params_.velocity_policy, next));
+          planner_ = makeLocalPlanner(next, ros_params_.velocity_policy);
           core_params_ = next;
           if (goal_) planner_->setGoal(*goal_);
         });

@@ -17,11 +17,11 @@
 
 namespace terp_local_planner {
 
-/// The velocity policy a `velocity_policy` parameter names: null (the classic DWA choice) for "",
-/// else the TorchScript DWA-RL file, loaded for `params`' window (throws ModelLoadError with the
-/// path).
-std::unique_ptr<VelocityPolicy> makeVelocityPolicy(const std::string& path,
-                                                   const PlannerParams& params);
+/// The planner core for `params` with the velocity policy a `velocity_policy` parameter names:
+/// the classic DWA choice for "", else the TorchScript DWA-RL file, loaded for `params`' window
+/// (throws ModelLoadError with the path).
+std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
+                                               const std::string& velocity_policy);
 
 /// A world-aligned cost grid as the planner core reads it.
 struct PlannerMap {
