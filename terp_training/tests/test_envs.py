@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import terp_training.envs  # noqa: F401  (registers the envs)
 from terp_training.envs.attn_drl import TerpAttnDrlEnv
 from terp_training.envs.dwa_rl import TerpDwaRlEnv
+from terp_training.train.heldout import HeldOutEpisode, reset_held_out
 
 ENV_IDS = ["TerpAttnDRL-v0", "TerpDwaRL-v0"]
 
@@ -167,6 +168,44 @@ def test_dwa_rl_obstacles_move_and_are_seen():
     assert np.all(moved > 0.05)
     assert len(env._frames) == 6  # one laser frame per step, newest first
     env.close()
+
+
+def drive(env, seed: int, pick) -> str:
+    """One episode of TerpDwaRL-v0 with `pick(info)` choosing the row; its outcome."""
+    _, info = reset_held_out(env, HeldOutEpisode("flat", seed))
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(pick(info))
+        done = terminated or truncated
+    return info["outcome"]
+
+
+@pytest.mark.slow
+def test_dwa_rl_teacher_foresees_an_obstacle_the_classic_choice_runs_into():
+    """Held-out card episode 5: an obstacle crosses from the side; the classic choice stops in
+    its lane and is hit, the teacher (true velocities, 3 s ahead) lets it pass."""
+    env = TerpDwaRlEnv(teacher={})
+    seed = 2**31 + 500 + 5
+    assert drive(env, seed, lambda info: max(info["classic"], 0)) == "collision"
+    assert drive(env, seed, lambda info: info["teacher"]) == "success"
+    env.close()
+
+
+def test_dwa_rl_teacher_row_is_a_row_of_the_window_and_needs_a_teacher():
+    env = TerpDwaRlEnv(teacher={"horizon": 2.0, "margin": 0.5})
+    _, info = env.reset(seed=3)
+    assert 0 <= info["teacher"] < env.action_space.n
+    _, _, _, _, info = env.step(info["teacher"])
+    assert 0 <= info["teacher"] < env.action_space.n
+    env.close()
+    plain = TerpDwaRlEnv()
+    _, info = plain.reset(seed=3)
+    assert "teacher" not in info
+    with pytest.raises(RuntimeError, match="without a teacher"):
+        plain.teacher_row()
+    plain.close()
+    with pytest.raises(ValueError, match="horizon"):
+        TerpDwaRlEnv(teacher={"horizon": 0.0})
 
 
 def test_unknown_sim_settings_are_errors():

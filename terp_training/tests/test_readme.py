@@ -54,6 +54,7 @@ SIM_PARAMS = [
     "terp_training.sim.navigation:ObstacleParams",
     "terp_training.envs.attn_drl:AttnDrlRewardParams",
     "terp_training.envs.dwa_rl:DwaRlRewardParams",
+    "terp_training.envs.dwa_rl:DwaRlTeacherParams",
 ]
 
 
@@ -78,7 +79,7 @@ def _cell(value) -> str:
 
 
 @pytest.mark.parametrize(
-    ("index", "component"), [(9, "costmap"), (10, "planner")], ids=["costmap-ros", "planner-ros"]
+    ("index", "component"), [(10, "costmap"), (11, "planner")], ids=["costmap-ros", "planner-ros"]
 )
 def test_readme_lists_every_ros_side_parameter_with_its_default(index, component):
     rows = readme_parameter_tables()[index]
@@ -95,7 +96,7 @@ def test_readme_lists_every_ros_side_parameter_with_its_default(index, component
 def test_readme_lists_every_bridge_parameter_with_its_default():
     from terp_training.sim_bridge import BridgeParams
 
-    rows = readme_parameter_tables()[11]
+    rows = readme_parameter_tables()[12]
     fields = BridgeParams.fields_table()
     assert list(rows) == [f["name"] for f in fields]
     for f in fields:

@@ -11,16 +11,19 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from terp_training.export.cli import export_attn_drl, export_dwa_rl
 from terp_training.export.torchscript import load_torchscript
 from terp_training.export.trained import load_model
 from terp_training.gridio import load_grid
-from terp_training.models.dwa_rl import DwaRlPolicyNet
+from terp_training.models.dwa_rl import policy_logits
 from terp_training.train import cli
+from terp_training.train.algorithms import LabelledRolloutBuffer, TeacherLabels, TeacherPPO
 from terp_training.train.config import ConfigError, TrainConfig
 from terp_training.train.heldout import HELD_OUT_BASE, held_out_episodes
 from terp_training.train.run import RunDir, RunError, train
@@ -78,11 +81,28 @@ def attn_run(tmp_path_factory) -> RunDir:
     return RunDir(path)
 
 
-@pytest.fixture(scope="module")
-def dwa_run(tmp_path_factory) -> RunDir:
-    path = tmp_path_factory.mktemp("runs") / "dwa"
-    train(TrainConfig.from_dict(TINY_DWA), path, progress=False)
+@pytest.fixture(scope="module", params=["mlp", "row_scorer"])
+def dwa_run(request, tmp_path_factory) -> RunDir:
+    """A tiny DWA-RL run with each policy network."""
+    path = tmp_path_factory.mktemp("runs") / f"dwa_{request.param}"
+    data = {**TINY_DWA, "algo": {**TINY_DWA["algo"], "policy": request.param, "row_arch": [16]}}
+    train(TrainConfig.from_dict(data), path, progress=False)
     return RunDir(path)
+
+
+@pytest.fixture(scope="module")
+def teacher_run(tmp_path_factory) -> RunDir:
+    """A tiny DWA-RL run that imitates the privileged teacher."""
+    path = tmp_path_factory.mktemp("runs") / "dwa_teacher"
+    algo = {**TINY_DWA["algo"], "policy": "row_scorer", "row_arch": [16], "teacher_epochs": 2}
+    train(TrainConfig.from_dict({**TINY_DWA, "algo": algo}), path, progress=False)
+    return RunDir(path)
+
+
+def initial_rank_logits(policy) -> torch.Tensor:
+    """The logits an all-zero observation gets: the rank prior alone for either network."""
+    with torch.inference_mode():
+        return policy_logits(policy)(torch.zeros(1, 144, 10, 4))[0]
 
 
 # ---- config --------------------------------------------------------------------------------------
@@ -216,14 +236,16 @@ def test_dwa_rl_logs_finite_losses_and_moves_weights(dwa_run):
     initial = load_model(dwa_run, "initial").policy.state_dict()
     final = load_model(dwa_run, "final").policy.state_dict()
     assert moved(initial, final) > 1e-5
-    bias = initial["action_net.bias"]  # rank_bias 2: row 0 starts e^2 likelier than row 143
-    assert float(bias[0] - bias[-1]) == pytest.approx(2.0) and bool(torch.all(bias.diff() < 0))
+    # rank_bias 2: row 0 starts about e^2 likelier than row 143, falling row by row.
+    logits = initial_rank_logits(load_model(dwa_run, "initial").policy)
+    assert float(logits[0] - logits[-1]) == pytest.approx(2.0, abs=0.05)
+    assert bool(torch.all(logits.diff() < 0))
     assert [r["step"] for r in dwa_run.eval_rows()] == [128]
 
 
 def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
     model = load_model(dwa_run)
-    net = DwaRlPolicyNet.from_ppo(model.policy)
+    net = policy_logits(model.policy)
     obs = torch.rand(3, 144, 10, 4)
     with torch.inference_mode():
         logits = model.policy.get_distribution(obs).distribution.logits
@@ -238,6 +260,60 @@ def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
     np.testing.assert_allclose(
         out.ravel(), load_grid(tmp_path / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
     )
+
+
+class CountingEnv(gym.Env):
+    """Observation k (every entry) at the k-th call of reset/step, info["teacher"] = k % 5,
+    episodes of 3 steps: a label that names the observation it belongs to."""
+
+    observation_space = gym.spaces.Box(0.0, 1e6, (2,), np.float32)
+    action_space = gym.spaces.Discrete(5)
+
+    def __init__(self) -> None:
+        self.k, self.t = 0, 0
+
+    def _out(self):
+        self.k += 1
+        return np.full(2, self.k, np.float32), {"teacher": self.k % 5}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return self._out()
+
+    def step(self, action):
+        self.t += 1
+        obs, info = self._out()
+        return obs, 0.0, self.t >= 3, False, info
+
+
+def test_teacher_labels_belong_to_the_observations_they_are_stored_with():
+    env = TeacherLabels(DummyVecEnv([CountingEnv, CountingEnv]))
+    model = TeacherPPO("MlpPolicy", env, n_steps=8, batch_size=8, n_epochs=1, teacher_epochs=1,
+                       seed=0)  # fmt: skip
+    model.learn(16)
+    buffer = model.rollout_buffer
+    assert isinstance(buffer, LabelledRolloutBuffer)
+    assert buffer.generator_ready  # flattened by PPO's update
+    observations, labels = buffer.labelled_observations()
+    assert labels.shape == (16,) and labels.min() >= 0
+    np.testing.assert_array_equal(labels, observations[:, 0].astype(int) % 5)
+    buffer.reset()
+    buffer.labels[:] = np.arange(16).reshape(8, 2)  # (steps, envs), unflattened
+    buffer.observations[:, :, 0] = np.arange(16).reshape(8, 2)
+    observations, labels = buffer.labelled_observations()
+    np.testing.assert_array_equal(labels, observations[:, 0])
+
+
+def test_dwa_rl_imitation_logs_its_loss_and_agreement(teacher_run, tmp_path):
+    rows = teacher_run.progress_rows()
+    loss = finite_column(rows, "train/teacher_loss")
+    assert all(0.0 < v < math.log(144) + 1.0 for v in loss)  # cross-entropy over 144 rows
+    agreement = finite_column(rows, "train/teacher_agreement")
+    assert all(0.0 <= v <= 1.0 for v in agreement)
+    export_dwa_rl(teacher_run, tmp_path, "final", per_family=1)
+    card = (tmp_path / "dwa_rl_card.md").read_text()
+    assert "privileged teacher" in card and "DwaRlRowScorer" in card
 
 
 # ---- the CLI -------------------------------------------------------------------------------------

@@ -19,6 +19,13 @@ Reward (authors' code, REFERENCE.md; the proximity term's shape is our choice):
   - proximity_weight * sum over beams of max(0, 1 - range / proximity_range)
   - collision_penalty on touching an obstacle (other failures: - failure_penalty)
   + arrival_bonus within the goal tolerance. A timeout truncates.
+
+Privileged teacher (`teacher` settings, training and cards only): ``info["teacher"]`` is the row a
+planner would pick that knows every obstacle's true velocity: the window's samples rolled out by
+the same core over a longer horizon, each obstacle moved along its current velocity, and the
+first row (in the stage's cost order) that keeps `margin` between the robot's centre and every
+obstacle's surface, else the row with the most clearance. No deployed component has this
+knowledge; it is the label source for learning to anticipate from the stacked frames.
 """
 
 from __future__ import annotations
@@ -48,6 +55,12 @@ class DwaRlRewardParams(Params):
     proximity_range: float = param(1.0, "m", 0.01, 10.0, "beams shorter than this cost")
 
 
+@dataclass(frozen=True)
+class DwaRlTeacherParams(Params):
+    horizon: float = param(3.0, "s", 0.1, 10.0, "rollout horizon of the teacher's prediction")
+    margin: float = param(0.7, "m", 0.0, 5.0, "clearance kept, robot centre to obstacle surface")
+
+
 DEFAULT_CONFIG = SimConfig(
     families=("flat",),
     task=TaskParams(
@@ -64,7 +77,8 @@ LASER_HEIGHT = 0.35  # m above base_footprint: above the wheels, below the top p
 
 class TerpDwaRlEnv(SimEnv):
     """See the module docstring. `velocity` overrides the core's VelocityParams (e.g.
-    {"v_samples": 6}); `sim` overrides SimConfig settings like TerpAttnDrlEnv's."""
+    {"v_samples": 6}); `sim` overrides SimConfig settings like TerpAttnDrlEnv's; `teacher`
+    (DwaRlTeacherParams overrides, {} for the defaults) adds ``info["teacher"]``."""
 
     def __init__(
         self,
@@ -73,13 +87,20 @@ class TerpDwaRlEnv(SimEnv):
         reward: dict[str, Any] | None = None,
         velocity: dict[str, Any] | None = None,
         config: SimConfig | None = None,
+        teacher: dict[str, Any] | None = None,
     ) -> None:
         self.reward_params = DwaRlRewardParams.from_dict(reward)
+        self.teacher_params = None if teacher is None else DwaRlTeacherParams.from_dict(teacher)
         super().__init__(DEFAULT_CONFIG, families, sim, config)
         velocity = dict(velocity or {})
         velocity.setdefault("control_period", 1.0 / self.config.husky.control_hz)
         self.stage = core.VelocityStage(velocity)  # classic DWA policy: gives info["classic"]
+        self.teacher_stage = None  # the same window rolled out further (the teacher's)
+        if self.teacher_params is not None:
+            longer = velocity | {"sim_time": self.teacher_params.horizon}
+            self.teacher_stage = core.VelocityStage(longer)
         defaults = {f["name"]: f["default"] for f in core.planner_param_fields()}
+        self.rollout_dt = float(velocity.get("sim_dt", defaults["sim_dt"]))  # [s]
         k_v = int(velocity.get("v_samples", defaults["v_samples"]))
         k_w = int(velocity.get("omega_samples", defaults["omega_samples"]))
         self.frames_kept = int(velocity.get("obstacle_frames", defaults["obstacle_frames"]))
@@ -121,7 +142,8 @@ class TerpDwaRlEnv(SimEnv):
             info_extra["metrics"] = self.sim.metrics()
         else:
             self._window = self._evaluate(self._last)
-        return self._observation(), reward, terminated, truncated, self._info() | info_extra
+        info = self._info(current=not (terminated or truncated)) | info_extra
+        return self._observation(), reward, terminated, truncated, info
 
     # ---- pieces --------------------------------------------------------------------------------
     def _sense(self) -> None:
@@ -164,15 +186,41 @@ class TerpDwaRlEnv(SimEnv):
             r -= p.failure_penalty
         return float(r)
 
+    def teacher_row(self) -> int:
+        """The privileged teacher's row for the current window (see the module docstring)."""
+        if self.teacher_stage is None or self.teacher_params is None:
+            raise RuntimeError("this env was made without a teacher")
+        assert self._last is not None and self._window is not None and self.sim.task is not None
+        state = self._last.state
+        free = np.zeros_like(self._last.frame.cost_scaled)
+        longer = self.teacher_stage.compute(
+            state.planar, free, free.astype(bool), self.sim.perception.mapping(state),
+            tuple(self.sim.task.goal),
+        )  # fmt: skip
+        # Same window and sample order as the stage's, only longer rollouts.
+        poses = np.asarray(longer["trajectories"])[:, :, :2]  # (samples, steps, 2)
+        t = np.arange(1, poses.shape[1] + 1) * self.rollout_dt
+        clearance = np.full(poses.shape[0], np.inf)
+        radius = self.config.obstacles.radius
+        for o in self.sim.obstacles:
+            ahead = o.position + np.outer(t, o.speed * o.direction)  # (steps, 2)
+            gap = np.linalg.norm(poses - ahead[None], axis=2).min(axis=1) - radius
+            clearance = np.minimum(clearance, gap)
+        by_row = clearance[np.asarray(self._window["order"])]
+        safe = np.nonzero(by_row > self.teacher_params.margin)[0]
+        return int(safe[0]) if safe.size else int(np.argmax(by_row))
+
     def _observation(self) -> np.ndarray:
         assert self._window is not None
         return np.asarray(self._window["observation"], dtype=np.float32)
 
-    def _info(self) -> dict[str, Any]:
+    def _info(self, current: bool = True) -> dict[str, Any]:
+        """`current`: the window belongs to the latest state (not so after the last step)."""
         assert self._last is not None and self._window is not None
         order = np.asarray(self._window["order"])
         classic = int(self._window["sample"])
-        return {
+        extra = {"teacher": self.teacher_row()} if self.teacher_stage and current else {}
+        return extra | {
             "outcome": self._last.outcome.value,
             "cause": self._last.cause,
             "d_goal": self._last.d_goal,

@@ -36,7 +36,7 @@ from terp_training.export.torchscript import (
     torchscript_quietly,
 )
 from terp_training.export.trained import AttnDrlActor, load_model
-from terp_training.models.dwa_rl import DwaRlPolicyNet
+from terp_training.models.dwa_rl import policy_logits
 from terp_training.paths import models_dir
 from terp_training.train.algorithms import heading_demonstrator, make_single_env, sim_config
 from terp_training.train.heldout import held_out_episodes, reset_held_out, run_episode
@@ -243,12 +243,19 @@ def _attention_section(run: RunDir, out: Path, config, trained: Path) -> list[st
     return lines
 
 
+def _dwa_network(algo) -> str:
+    if algo.policy == "row_scorer":
+        return (f"one MLP {list(algo.row_arch)} shared by the 144 rows plus a learnt rank weight, "
+                "`DwaRlRowScorer`")  # fmt: skip
+    return f"MLP {list(algo.net_arch)}"
+
+
 def export_dwa_rl(
     run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
 ) -> dict[str, Any]:
     config = run.load_config()
     model = load_model(run, which)
-    net = DwaRlPolicyNet.from_ppo(model.policy)
+    net = policy_logits(model.policy)
     env = make_single_env(config, families=("flat",))
     obs, _ = reset_held_out(env, held_out_episodes(("flat",), 1, CARD_SEED_OFFSET)[0])
     env.close()
@@ -272,10 +279,14 @@ def export_dwa_rl(
     def classic(obs, info):
         return max(info["classic"], 0)
 
+    def teacher(obs, info):
+        return info["teacher"]
+
+    policies = {"DWA-RL policy": act, "classic DWA": classic}
+    if config.algo.teacher_epochs > 0:  # the upper bound the policy was taught towards
+        policies["privileged teacher"] = teacher
     families = list(config.env.families)
-    results = _evaluate(
-        config, families, per_family, time_limit, {"DWA-RL policy": act, "classic DWA": classic}
-    )
+    results = _evaluate(config, families, per_family, time_limit, policies)
     summary = _publish(
         run,
         out,
@@ -283,10 +294,10 @@ def export_dwa_rl(
         "DWA-RL (PPO) training",
         "DWA-RL velocity policy",
         [
-            "PPO (stable-baselines3, MLP [144, 144, 144]) on `TerpDwaRL-v0`: the C++ velocity "
-            "stage's sorted 144 x 10 x 4 dynamic-window observation, Discrete(144) actions, "
-            "4 moving obstacles crossing the start-goal line on flat ground. The classic DWA row "
-            "is the same core's minimum-cost choice on the same episodes."
+            f"PPO (stable-baselines3, {_dwa_network(config.algo)}) on `TerpDwaRL-v0`: the C++ "
+            "velocity stage's sorted 144 x 10 x 4 dynamic-window observation, Discrete(144) "
+            "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
+            "classic DWA row is the same core's minimum-cost choice on the same episodes."
         ],
         files,
         results,

@@ -1,14 +1,19 @@
-"""The DWA-RL policy network (Patel et al., ICRA 2021): an MLP over the sorted dynamic window.
+"""The DWA-RL policy networks (Patel et al., ICRA 2021) over the sorted dynamic window.
 
 Input: the observation the C++ velocity stage builds, (B, samples, frames, 4); output: one logit
 per row (B, samples). The stage takes the feasible row with the highest logit, so every command
-stays inside the dynamic window whatever the network says. DWA-RL's policy and value MLPs are
-[144, 144, 144].
+stays inside the dynamic window whatever the network says.
+
+- `DwaRlPolicyNet`: DWA-RL's MLP ([144, 144, 144] policy and value) over the flattened window;
+- `DwaRlRowScorer` / `RowScorerPolicy`: one MLP shared by all rows (see its docstring).
 """
 
 from __future__ import annotations
 
+import copy
+
 import torch
+from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
 
 
@@ -43,3 +48,103 @@ class DwaRlPolicyNet(nn.Module):
         for mine, theirs in zip(ours, [*mlp, policy.action_net], strict=True):
             mine.load_state_dict(theirs.state_dict())
         return net.eval()
+
+
+class DwaRlRowScorer(nn.Module):
+    """One small MLP shared by every row: the logit of row i is f(row i's frames x 4 values)
+    + rank_weight * i / (samples - 1).
+
+    The stage sorts the rows by cost, so what makes a row good is in its own values (its
+    proximity to each past obstacle frame, its goal cost, its (v, omega)), not in which of
+    144 inputs it arrives on; a flat MLP has to learn the same rule 144 times, this learns
+    it once (144 x fewer weights in the first layer). The rank term is the sorted order the
+    authors found necessary, as one learnt weight. Deviation from DWA-RL's MLP, measured in
+    models/dwa_rl_card.md.
+    """
+
+    def __init__(self, samples: int = 144, frames: int = 10, hidden: tuple[int, ...] = (64, 64)):
+        super().__init__()
+        self.samples, self.frames = samples, frames
+        layers: list[nn.Module] = []
+        width = frames * 4
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.Tanh()]
+            width = h
+        self.body = nn.Sequential(*layers)
+        self.head = nn.Linear(width, 1)
+        self.rank_weight = nn.Parameter(torch.zeros(()))
+        self.register_buffer("rank", torch.linspace(0.0, 1.0, samples))
+
+    def row_features(self, observation: torch.Tensor) -> torch.Tensor:
+        """(B, samples, frames, 4) -> (B, samples, hidden[-1])."""
+        rows = observation.reshape(observation.shape[0], self.samples, self.frames * 4)
+        return self.body(rows)
+
+    def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        logits = self.head(self.row_features(observation)).squeeze(-1)
+        return logits + self.rank_weight * self.rank
+
+
+class RowScorerExtractor(nn.Module):
+    """SB3's mlp_extractor for `RowScorerPolicy`: the actor's latent is already the logits;
+    the critic pools a second row network's features over the rows (mean and max)."""
+
+    def __init__(self, samples: int, frames: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.actor = DwaRlRowScorer(samples, frames, hidden)
+        self.critic = DwaRlRowScorer(samples, frames, hidden)
+        self.latent_dim_pi = samples
+        self.latent_dim_vf = 2 * hidden[-1]
+
+    def forward_actor(self, features: torch.Tensor) -> torch.Tensor:
+        return self.actor(features)
+
+    def forward_critic(self, features: torch.Tensor) -> torch.Tensor:
+        rows = self.critic.row_features(features)
+        return torch.cat([rows.mean(dim=1), rows.amax(dim=1)], dim=1)
+
+    def forward(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.forward_actor(features), self.forward_critic(features)
+
+
+class RowScorerPolicy(ActorCriticPolicy):
+    """PPO policy over the sorted dynamic window with `DwaRlRowScorer` as the actor: the
+    distribution's logits are the scorer's output (no action layer mixes rows). `rank_bias`
+    starts the rank weight at -rank_bias, near the classic cost ranking."""
+
+    def __init__(self, *args, row_arch: tuple[int, ...] = (64, 64), rank_bias: float = 0.0,
+                 **kwargs) -> None:  # fmt: skip
+        self.row_arch = tuple(row_arch)
+        self.rank_bias = float(rank_bias)
+        super().__init__(*args, **kwargs)
+
+    def _build_mlp_extractor(self) -> None:
+        samples, frames, _ = self.observation_space.shape
+        self.mlp_extractor = RowScorerExtractor(samples, frames, self.row_arch)
+
+    def _build(self, lr_schedule) -> None:
+        super()._build(lr_schedule)
+        self.action_net = nn.Identity()
+        actor = self.mlp_extractor.actor
+        with torch.no_grad():
+            # Small initial logits, as SB3 does for its action layer, so the rank term leads.
+            nn.init.orthogonal_(actor.head.weight, gain=0.01)
+            actor.head.bias.zero_()
+            actor.rank_weight.fill_(-self.rank_bias)
+        self.optimizer = self.optimizer_class(
+            self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs
+        )
+
+    def _get_constructor_parameters(self) -> dict:
+        return super()._get_constructor_parameters() | {
+            "row_arch": self.row_arch,
+            "rank_bias": self.rank_bias,
+        }
+
+
+def policy_logits(policy: ActorCriticPolicy) -> nn.Module:
+    """The logits network of a trained PPO policy of either kind, as a plain module taking
+    the observation (B, samples, frames, 4): what terp-export scripts."""
+    if isinstance(policy, RowScorerPolicy):
+        return copy.deepcopy(policy.mlp_extractor.actor).eval()
+    return DwaRlPolicyNet.from_ppo(policy)

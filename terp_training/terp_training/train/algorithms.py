@@ -14,18 +14,19 @@ import torch
 import torch.nn.functional as F
 from stable_baselines3 import DDPG, PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.buffers import DictReplayBuffer
+from stable_baselines3.common.buffers import DictReplayBuffer, RolloutBuffer
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
 
 from terp_training.envs import AttnDrlRewardParams, TerpAttnDrlEnv, TerpDwaRlEnv
 from terp_training.envs.attn_drl import DEFAULT_CONFIG as ATTN_DEFAULTS
 from terp_training.envs.common import make_config
 from terp_training.envs.dwa_rl import DEFAULT_CONFIG as DWA_DEFAULTS
 from terp_training.models.attn_drl import AttnDrlFeatures
+from terp_training.models.dwa_rl import RowScorerPolicy
 from terp_training.sim.navigation import SimConfig
 from terp_training.train.config import DdpgParams, PpoParams, TrainConfig
 
@@ -53,12 +54,22 @@ def sim_config(config: TrainConfig, families: tuple[str, ...] | None = None) -> 
     return make_config(defaults, {**config.env.sim, "families": families or config.env.families})
 
 
-def make_single_env(config: TrainConfig, families: tuple[str, ...] | None = None) -> gym.Env:
-    """One env of the config's algorithm (unscaled reward); `families` overrides the config's."""
+def make_single_env(
+    config: TrainConfig, families: tuple[str, ...] | None = None, teacher: bool | None = None
+) -> gym.Env:
+    """One env of the config's algorithm (unscaled reward); `families` overrides the config's.
+    `teacher` (dwa-rl): give ``info["teacher"]``; None: when the run imitates it."""
     env, sim = config.env, sim_config(config, families)
     if config.run.algo == "attn-drl":
         return TerpAttnDrlEnv(config=sim, reward=env.reward)
-    return TerpDwaRlEnv(config=sim, reward=env.reward, velocity=env.velocity)
+    if teacher is None:
+        teacher = config.algo.teacher_epochs > 0
+    return TerpDwaRlEnv(
+        config=sim,
+        reward=env.reward,
+        velocity=env.velocity,
+        teacher=dict(env.teacher) if teacher else None,
+    )
 
 
 def make_vec_env(config: TrainConfig, seed: int) -> VecEnv:
@@ -67,9 +78,123 @@ def make_vec_env(config: TrainConfig, seed: int) -> VecEnv:
     def factory() -> gym.Env:
         return ScaledReward(Monitor(make_single_env(config)), config.env.reward_scale)
 
-    vec = DummyVecEnv([factory] * config.run.n_envs)
+    vec: VecEnv = DummyVecEnv([factory] * config.run.n_envs)
     vec.seed(seed)
+    if config.run.algo == "dwa-rl" and config.algo.teacher_epochs > 0:
+        vec = TeacherLabels(vec)
     return vec
+
+
+# ---- DWA-RL: PPO with imitation of a privileged teacher -----------------------------------------
+class TeacherLabels(VecEnvWrapper):
+    """Keeps the privileged teacher's row (``info["teacher"]``, -1 if none) of every env's
+    current and previous observation; `previous` belongs to the observation a step acted on."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.current = np.full(venv.num_envs, -1, dtype=np.int64)
+        self.previous = self.current.copy()
+
+    @staticmethod
+    def _labels(infos) -> np.ndarray:
+        return np.array([int(i.get("teacher", -1)) for i in infos], dtype=np.int64)
+
+    def reset(self):
+        obs = self.venv.reset()
+        self.current = self._labels(self.venv.reset_infos)
+        self.previous = self.current.copy()
+        return obs
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        # A finished env has already been reset: its new observation's info is the reset's.
+        newest = [
+            self.venv.reset_infos[i] if done else info
+            for i, (done, info) in enumerate(zip(dones, infos, strict=True))
+        ]
+        self.previous, self.current = self.current, self._labels(newest)
+        return obs, rewards, dones, infos
+
+
+class LabelledRolloutBuffer(RolloutBuffer):
+    """A rollout buffer that also keeps the teacher's row of every stored observation."""
+
+    source: TeacherLabels | None = None
+
+    def reset(self) -> None:
+        super().reset()
+        self.labels = np.full((self.buffer_size, self.n_envs), -1, dtype=np.int64)
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        if self.source is not None:
+            self.labels[self.pos] = self.source.previous
+        super().add(*args, **kwargs)
+
+    def labelled_observations(self) -> tuple[np.ndarray, np.ndarray]:
+        """(observations (N, *shape), their labels (N,)), in the same order before and after
+        SB3's get() has flattened the buffer env by env (it does not know the labels)."""
+        labels = self.labels.swapaxes(0, 1).reshape(-1)
+        if self.generator_ready:  # already swapped and flattened
+            return self.observations, labels
+        return self.swap_and_flatten(self.observations), labels
+
+
+class TeacherPPO(PPO):
+    """PPO whose every update is followed by `teacher_epochs` passes of imitation on the same
+    rollout: cross-entropy between the policy and the privileged teacher's row for each visited
+    observation (DAgger, Ross et al. 2011: the student's own states, the teacher's labels), until
+    `teacher_until` steps; then plain PPO. `teacher_epochs = 0` is plain PPO.
+
+    Why: PPO alone, 40 k steps, never learnt to anticipate the crossing obstacles (it collided
+    as often as the classic choice or more, models/dwa_rl_card.md), while a planner that knows
+    their velocities avoids them; the stacked frames carry their motion, and labels are a far
+    denser signal than one -10 000 per collision."""
+
+    def __init__(self, *args: Any, teacher_epochs: int = 0, teacher_until: int = 10**9,
+                 **kwargs: Any) -> None:  # fmt: skip
+        self.teacher_epochs = teacher_epochs
+        self.teacher_until = teacher_until
+        super().__init__(*args, **kwargs)
+
+    def _setup_model(self) -> None:
+        if self.teacher_epochs > 0:
+            self.rollout_buffer_class = LabelledRolloutBuffer
+        super()._setup_model()
+        if isinstance(self.rollout_buffer, LabelledRolloutBuffer):
+            env = self.env
+            while isinstance(env, VecEnvWrapper) and not isinstance(env, TeacherLabels):
+                env = env.venv
+            self.rollout_buffer.source = env if isinstance(env, TeacherLabels) else None
+
+    def train(self) -> None:
+        super().train()
+        if self.teacher_epochs > 0 and self.num_timesteps <= self.teacher_until:
+            self._imitate()
+
+    def _imitate(self) -> None:
+        buffer = self.rollout_buffer
+        assert isinstance(buffer, LabelledRolloutBuffer)
+        observations, labels = buffer.labelled_observations()
+        obs = torch.as_tensor(observations, device=self.device)
+        labels = torch.as_tensor(labels, device=self.device)
+        known = labels >= 0
+        obs, labels = obs[known], labels[known]
+        if labels.numel() == 0:
+            raise RuntimeError("no teacher labels in the rollout (env not in TeacherLabels?)")
+        self.policy.set_training_mode(True)
+        losses = []
+        for _ in range(self.teacher_epochs):
+            for batch in torch.randperm(labels.numel()).split(self.batch_size):
+                loss = -self.policy.get_distribution(obs[batch]).log_prob(labels[batch]).mean()
+                self.policy.optimizer.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+                self.policy.optimizer.step()
+                losses.append(loss.item())
+        with torch.no_grad():
+            chosen = self.policy.get_distribution(obs).distribution.probs.argmax(dim=1)
+        self.logger.record("train/teacher_loss", float(np.mean(losses)))
+        self.logger.record("train/teacher_agreement", float((chosen == labels).float().mean()))
 
 
 DEFAULT_SCALING = AttnDrlRewardParams()  # the env's default (v, omega) <-> action scaling
@@ -283,8 +408,16 @@ def build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None) -
             verbose=0,
         )
     q: PpoParams = config.algo
-    model = PPO(
-        "MlpPolicy",
+    if q.policy == "row_scorer":
+        policy, policy_kwargs = RowScorerPolicy, {"row_arch": q.row_arch, "rank_bias": q.rank_bias}
+    else:
+        policy = "MlpPolicy"
+        policy_kwargs = {
+            "net_arch": {"pi": list(q.net_arch), "vf": list(q.net_arch)},
+            "activation_fn": torch.nn.Tanh,
+        }
+    model = TeacherPPO(
+        policy,
         env,
         learning_rate=q.learning_rate,
         n_steps=q.n_steps,
@@ -294,15 +427,14 @@ def build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None) -
         gae_lambda=q.gae_lambda,
         clip_range=q.clip_range,
         ent_coef=q.ent_coef,
-        policy_kwargs={
-            "net_arch": {"pi": list(q.net_arch), "vf": list(q.net_arch)},
-            "activation_fn": torch.nn.Tanh,
-        },
+        teacher_epochs=q.teacher_epochs,
+        teacher_until=q.teacher_until,
+        policy_kwargs=policy_kwargs,
         tensorboard_log=tensorboard_dir,
         seed=seed,
         verbose=0,
     )
-    if q.rank_bias > 0:
+    if q.policy == "mlp" and q.rank_bias > 0:
         # Rows come sorted by the stage's total cost (row 0: the classic DWA choice's
         # neighbourhood), so a bias falling with the row index starts the policy near the
         # classic ranking instead of a uniform draw over all 144 (v, omega) samples.
@@ -312,4 +444,4 @@ def build_model(config: TrainConfig, env: VecEnv, tensorboard_dir: str | None) -
     return model
 
 
-ALGORITHM_CLASSES: dict[str, type[BaseAlgorithm]] = {"attn-drl": DemoDDPG, "dwa-rl": PPO}
+ALGORITHM_CLASSES: dict[str, type[BaseAlgorithm]] = {"attn-drl": DemoDDPG, "dwa-rl": TeacherPPO}

@@ -3,7 +3,8 @@
     [run]    RunParams: algorithm, seed, steps, checkpoints, threads
     [env]    EnvParams: terrain families, reward scale; [env.sim] SimConfig overrides
              ("part.key" = value, see envs.common.make_config), [env.reward] reward overrides,
-             [env.velocity] (dwa-rl) VelocityParams overrides
+             [env.velocity] (dwa-rl) VelocityParams overrides, [env.teacher] (dwa-rl)
+             DwaRlTeacherParams overrides
     [algo]   DdpgParams (attn-drl) or PpoParams (dwa-rl)
     [eval]   EvalParams: held-out evaluation during training
 
@@ -24,6 +25,7 @@ from terp_training.params import Params, param
 from terp_training.sim.navigation import families_arg
 
 ALGORITHMS = ("attn-drl", "dwa-rl")
+PPO_POLICIES = ("mlp", "row_scorer")
 
 
 class ConfigError(ValueError):
@@ -63,6 +65,7 @@ class EnvParams(Params):
     sim: dict = field(default_factory=dict)  # SimConfig overrides, checked by the env
     reward: dict = field(default_factory=dict)  # reward parameter overrides
     velocity: dict = field(default_factory=dict)  # dwa-rl: VelocityParams overrides
+    teacher: dict = field(default_factory=dict)  # dwa-rl: DwaRlTeacherParams overrides
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -105,7 +108,8 @@ class DdpgParams(Params):
 
 @dataclass(frozen=True)
 class PpoParams(Params):
-    """PPO (SB3) for DWA-RL; policy and value MLPs [144, 144, 144] as in DWA-RL."""
+    """PPO (SB3) for DWA-RL: DWA-RL's flat MLPs (policy "mlp", net_arch) or one MLP shared by
+    the rows (policy "row_scorer", row_arch; models/dwa_rl.py)."""
 
     learning_rate: float = param(3e-4, "", 1e-7, 1.0, "Adam learning rate")
     n_steps: int = param(512, "steps", 8, 10**6, "rollout length per env per update")
@@ -115,14 +119,23 @@ class PpoParams(Params):
     gae_lambda: float = param(0.95, "", 0.0, 1.0, "GAE lambda")
     clip_range: float = param(0.2, "", 0.0, 1.0, "PPO ratio clip")
     ent_coef: float = param(0.01, "", 0.0, 1.0, "entropy bonus")
-    net_arch: tuple[int, ...] = param((144, 144, 144), "", None, None, "policy and value MLP")
+    policy: str = param("mlp", "", None, None, "mlp (DWA-RL's) or row_scorer")
+    net_arch: tuple[int, ...] = param((144, 144, 144), "", None, None, "mlp: policy and value")
+    row_arch: tuple[int, ...] = param((64, 64), "", None, None, "row_scorer: per-row MLP")
     rank_bias: float = param(
         0.0, "", 0.0, 50.0, "initial logit of row i: -rank_bias * i / (rows - 1) (0: uniform)"
     )
+    teacher_epochs: int = param(
+        0, "", 0, 100, "passes of imitation of the privileged teacher per rollout (0: off)"
+    )
+    teacher_until: int = param(10**9, "steps", 0, 10**9, "imitate until this many steps")
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.policy not in PPO_POLICIES:
+            raise ValueError(f"algo.policy must be one of {PPO_POLICIES}, got {self.policy!r}")
         object.__setattr__(self, "net_arch", _arch(self.net_arch, "algo.net_arch"))
+        object.__setattr__(self, "row_arch", _arch(self.row_arch, "algo.row_arch"))
 
 
 @dataclass(frozen=True)
