@@ -147,8 +147,10 @@ class TeacherPPO(PPO):
 
     Why: PPO alone, 40 k steps, never learnt to anticipate the crossing obstacles (it collided
     as often as the classic choice or more, models/dwa_rl_card.md), while a planner that knows
-    their velocities avoids them; the stacked frames carry their motion, and labels are a far
-    denser signal than one -10 000 per collision."""
+    their velocities avoids them, and labels are a far denser signal than one -10 000 per
+    collision. Measured since: with the row scorer it had not lowered collisions by 17 k steps,
+    and offline cloning showed why: the observation barely predicts the teacher's choice
+    (README, "Shipped models"). Kept for a richer observation."""
 
     def __init__(self, *args: Any, teacher_epochs: int = 0, teacher_until: int = 10**9,
                  **kwargs: Any) -> None:  # fmt: skip
