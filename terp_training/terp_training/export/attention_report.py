@@ -24,6 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import ListedColormap
 
 from terp_training import core
 from terp_training.sim.navigation import NavigationSim, SimConfig
@@ -127,7 +128,7 @@ def draw(path: Path, stats, frames, picks: list[int]) -> Path:
             if "lethal" in title:
                 key = "uniform" if "uniform" in title else "trained"
                 lethal = np.ma.masked_where(~f[key].lethal, np.ones_like(f[key].cost_scaled))
-                ax.imshow(lethal, cmap="autumn", alpha=0.8, vmin=0, vmax=1)
+                ax.imshow(lethal, cmap=ListedColormap(["red"]), alpha=0.8, vmin=0, vmax=1)
             centre = f["uniform"].normalized_elevation.shape[0] // 2
             ax.plot([centre], [centre], "w^", ms=6)
             fig.colorbar(image, ax=ax, fraction=0.046)
