@@ -17,16 +17,21 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
 
 
+def tanh_layers(width: int, hidden: tuple[int, ...]) -> tuple[list[nn.Module], int]:
+    """Linear + Tanh for each width in `hidden`, from `width` inputs; the layers and the output
+    width."""
+    layers: list[nn.Module] = []
+    for h in hidden:
+        layers += [nn.Linear(width, h), nn.Tanh()]
+        width = h
+    return layers, width
+
+
 class DwaRlPolicyNet(nn.Module):
     def __init__(self, samples: int = 144, frames: int = 10, hidden: tuple[int, ...] = (144,) * 3):
         super().__init__()
-        layers: list[nn.Module] = [nn.Flatten()]
-        width = samples * frames * 4
-        for h in hidden:
-            layers += [nn.Linear(width, h), nn.Tanh()]
-            width = h
-        layers.append(nn.Linear(width, samples))
-        self.net = nn.Sequential(*layers)
+        layers, width = tanh_layers(samples * frames * 4, hidden)
+        self.net = nn.Sequential(nn.Flatten(), *layers, nn.Linear(width, samples))
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
         return self.net(observation)
@@ -64,25 +69,28 @@ class DwaRlRowScorer(nn.Module):
 
     def __init__(self, samples: int = 144, frames: int = 10, hidden: tuple[int, ...] = (64, 64)):
         super().__init__()
-        self.samples, self.frames = samples, frames
-        layers: list[nn.Module] = []
-        width = frames * 4
-        for h in hidden:
-            layers += [nn.Linear(width, h), nn.Tanh()]
-            width = h
-        self.body = nn.Sequential(*layers)
-        self.head = nn.Linear(width, 1)
+        self.body = RowFeatures(samples, frames, hidden)
+        self.head = nn.Linear(hidden[-1], 1)
         self.rank_weight = nn.Parameter(torch.zeros(()))
         self.register_buffer("rank", torch.linspace(0.0, 1.0, samples))
 
-    def row_features(self, observation: torch.Tensor) -> torch.Tensor:
-        """(B, samples, frames, 4) -> (B, samples, hidden[-1])."""
-        rows = observation.reshape(observation.shape[0], self.samples, self.frames * 4)
-        return self.body(rows)
+    def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        logits = self.head(self.body(observation)).squeeze(-1)
+        return logits + self.rank_weight * self.rank
+
+
+class RowFeatures(nn.Module):
+    """(B, samples, frames, 4) -> (B, samples, hidden[-1]): one Tanh MLP applied to each row."""
+
+    def __init__(self, samples: int, frames: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.samples, self.frames = samples, frames
+        layers, _ = tanh_layers(frames * 4, hidden)
+        self.mlp = nn.Sequential(*layers)
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
-        logits = self.head(self.row_features(observation)).squeeze(-1)
-        return logits + self.rank_weight * self.rank
+        rows = observation.reshape(observation.shape[0], self.samples, self.frames * 4)
+        return self.mlp(rows)
 
 
 class RowScorerExtractor(nn.Module):
@@ -92,7 +100,7 @@ class RowScorerExtractor(nn.Module):
     def __init__(self, samples: int, frames: int, hidden: tuple[int, ...]) -> None:
         super().__init__()
         self.actor = DwaRlRowScorer(samples, frames, hidden)
-        self.critic = DwaRlRowScorer(samples, frames, hidden)
+        self.critic = RowFeatures(samples, frames, hidden)
         self.latent_dim_pi = samples
         self.latent_dim_vf = 2 * hidden[-1]
 
@@ -100,7 +108,7 @@ class RowScorerExtractor(nn.Module):
         return self.actor(features)
 
     def forward_critic(self, features: torch.Tensor) -> torch.Tensor:
-        rows = self.critic.row_features(features)
+        rows = self.critic(features)
         return torch.cat([rows.mean(dim=1), rows.amax(dim=1)], dim=1)
 
     def forward(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
