@@ -270,6 +270,39 @@ def test_lidar_points_lie_on_the_terrain_surface(world):
     assert ranges.max() <= scan.params.max_range + 4 * noise
 
 
+def test_planar_laser_sees_every_obstacle_around_the_moving_robot():
+    # Eight cylinders 2 m around a Husky driving on flat ground: every scan of the DWA-RL laser
+    # ring hits each of them and never the robot. (At 0.35 m the ring started inside the
+    # chassis' collision box: a third to two thirds of its rays hit the robot, some scans none
+    # of the obstacles.)
+    w = HuskyWorld()
+    try:
+        w.reset(Terrain.generate("flat", 0), 0.0, 0.0, 0.0)
+        angles = np.arange(8) * math.pi / 4
+        centres = 2.0 * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        for x, y in centres:
+            w.add_obstacle(x, y, 0.3, 1.0)
+        laser = Vlp16(w, LidarParams())
+        w.command(0.3, 0.2)
+        for _ in range(20):
+            w.step()
+            ranges, points = laser.planar_scan()
+            assert len(points) == np.count_nonzero(ranges < 8.0)
+            pos, _ = w.base_footprint()
+            seen = np.arctan2(*(points - pos[:2]).T[::-1])
+            for b in np.arctan2(*(centres - pos[:2]).T[::-1]):
+                gap = np.abs((seen - b + math.pi) % (2 * math.pi) - math.pi)
+                assert gap.min() < 0.1, f"no hit within 6 deg of the obstacle at {b:.2f} rad"
+            origin = pos + np.array([0.0, 0.0, 0.5])
+            dirs = np.stack([np.cos(seen), np.sin(seen), np.zeros_like(seen)], axis=1)
+            hits = w.client.rayTestBatch(
+                np.broadcast_to(origin, dirs.shape).tolist(), (origin + 8.0 * dirs).tolist()
+            )
+            assert all(h[0] != w.robot for h in hits)
+    finally:
+        w.close()
+
+
 def test_large_scans_are_batched_within_the_ray_limit(world):
     world.reset(Terrain.generate("low", 1), 0.0, 0.0, 0.0)
     big = Vlp16(world, LidarParams(azimuth_samples=1200, range_noise=0.0))  # 19 200 rays

@@ -72,7 +72,10 @@ DEFAULT_CONFIG = SimConfig(
 )
 LASER_BEAMS = 180
 LASER_RANGE = 8.0  # m
-LASER_HEIGHT = 0.35  # m above base_footprint: above the wheels, below the top plate
+# [m] above base_footprint, over the chassis (its collision box reaches 0.42 m). At 0.35 m the
+# ring started inside the box: 44-112 of the 180 rays hit the robot and were dropped, and whole
+# scans came back empty with obstacles around.
+LASER_HEIGHT = 0.5
 
 
 class TerpDwaRlEnv(SimEnv):

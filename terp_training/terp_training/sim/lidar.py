@@ -111,7 +111,7 @@ class Vlp16:
         return origin + dirs[keep] * ranges[:, None]
 
     def planar_scan(
-        self, beams: int = 180, height: float = 0.35, max_range: float = 8.0
+        self, beams: int = 180, height: float = 0.5, max_range: float = 8.0
     ) -> tuple[np.ndarray, np.ndarray]:
         """A horizontal 2-D laser ring `height` [m] above base_footprint (obstacle sensing).
 
