@@ -93,8 +93,8 @@ py::dict commandToDict(const tlp::VelocityCommand& c) {
   d["omega"] = c.omega;
   d["sample"] = c.sample;
   const auto& o = c.observation;
-  py::array_t<float> obs(
-      {static_cast<py::ssize_t>(o.samples), static_cast<py::ssize_t>(o.frames), py::ssize_t{4}});
+  py::array_t<float> obs({static_cast<py::ssize_t>(o.samples), static_cast<py::ssize_t>(o.frames),
+                          py::ssize_t{tlp::kObservationFeatures}});
   if (!o.data.empty())
     std::memcpy(obs.mutable_data(), o.data.data(), o.data.size() * sizeof(float));
   d["observation"] = obs;
@@ -240,6 +240,24 @@ void bindPlanner(py::module_& m) {
       "feasible, else the classic choice; -1 (stop) when no row is feasible.");
 
   m.def(
+      "estimate_motion",
+      [](const py::object& newest, const py::object& older, double age, const py::dict& params) {
+        const auto p = paramsFromDict<tlp::VelocityParams>(params);
+        const auto m =
+            tlp::estimateMotion(toPoints2d(newest, "newest"), toPoints2d(older, "older"), age, p);
+        py::array_t<double> out({static_cast<py::ssize_t>(m.velocities.size()), py::ssize_t{2}});
+        auto o = out.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < m.velocities.size(); ++i) {
+          o(i, 0) = m.velocities[i].x();
+          o(i, 1) = m.velocities[i].y();
+        }
+        return out;
+      },
+      py::arg("newest"), py::arg("older"), py::arg("age"), py::arg("params") = py::dict(),
+      "(N, 2) velocities [m/s] of the newest frame's (N, 2) points, from the clusters matched "
+      "in a frame `age` [s] older (the velocity stage's obstacle prediction).");
+
+  m.def(
       "dynamic_window_samples",
       [](double v, double omega, const py::dict& params) {
         const auto p = paramsFromDict<tlp::VelocityParams>(params);
@@ -254,6 +272,8 @@ void bindPlanner(py::module_& m) {
       },
       py::arg("v"), py::arg("omega"), py::arg("params") = py::dict(),
       "The (v, omega) samples of the dynamic window, K_v x K_omega rows, v major.");
+
+  m.attr("OBSERVATION_FEATURES") = tlp::kObservationFeatures;
 
   py::class_<tlp::VelocityStage>(m, "VelocityStage",
                                  "DWA-RL velocity stage: dynamic window, critics, observation, "
@@ -286,7 +306,7 @@ void bindPlanner(py::module_& m) {
           py::arg("state"), py::arg("cost"), py::arg("lethal"), py::arg("mapping"),
           py::arg("waypoint"), py::arg("path") = py::none(), py::arg("obstacles") = py::list(),
           "state: (x, y, yaw, v, omega); obstacles: (N, 2) point frames, newest first. Returns "
-          "status, v, omega, sample, observation (S, K, 4), order, feasible, total, samples, "
+          "status, v, omega, sample, observation (S, K, 5), order, feasible, total, samples, "
           "trajectories (S, steps, 3).")
       .def_property_readonly("policy_description", [](const tlp::VelocityStage& self) {
         return self.policy().description();

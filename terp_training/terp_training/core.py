@@ -7,6 +7,7 @@ index decreasing to the robot's left.
 """
 
 from terp_training._terp_core import (
+    OBSERVATION_FEATURES,
     CellMapping,
     LocalPlanner,
     ModelLoadError,
@@ -17,6 +18,7 @@ from terp_training._terp_core import (
     compute_cost_map,
     dynamic_window_samples,
     elevation_gradient,
+    estimate_motion,
     executed_row,
     grid_dijkstra,
     heading_gradient_vector,
@@ -32,6 +34,7 @@ from terp_training._terp_core import (
 )
 
 __all__ = [
+    "OBSERVATION_FEATURES",
     "CellMapping",
     "LocalPlanner",
     "ModelLoadError",
@@ -42,6 +45,7 @@ __all__ = [
     "compute_cost_map",
     "dynamic_window_samples",
     "elevation_gradient",
+    "estimate_motion",
     "executed_row",
     "grid_dijkstra",
     "heading_gradient_vector",

@@ -10,6 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import terp_training.envs  # noqa: F401  (registers the envs)
+from terp_training import core
 from terp_training.envs.attn_drl import TerpAttnDrlEnv
 from terp_training.envs.dwa_rl import TerpDwaRlEnv
 from terp_training.train.heldout import HeldOutEpisode, reset_held_out
@@ -120,7 +121,7 @@ def test_attn_drl_failure_penalty_and_timeout_truncation():
 def test_dwa_rl_observation_comes_from_the_planner_core():
     env = TerpDwaRlEnv()
     obs, info = env.reset(seed=3)
-    assert obs.shape == (144, 10, 4) and env.action_space.n == 144
+    assert obs.shape == (144, 10, core.OBSERVATION_FEATURES) and env.action_space.n == 144
     window = env._window
     # rows sorted by total cost, (v, omega) of each row are the core's samples in that order
     order = np.asarray(window["order"])

@@ -17,6 +17,7 @@ import pytest
 import torch
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from terp_training import core
 from terp_training.export.cli import export_attn_drl, export_dwa_rl
 from terp_training.export.torchscript import load_torchscript
 from terp_training.export.trained import load_model
@@ -29,6 +30,7 @@ from terp_training.train.heldout import HELD_OUT_BASE, held_out_episodes
 from terp_training.train.run import RunDir, RunError, train
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+OBSERVATION = (1, 144, 10, core.OBSERVATION_FEATURES)  # one DWA-RL observation, batch 1
 
 TINY_ATTN = {
     "run": {"algo": "attn-drl", "total_steps": 300, "checkpoint_every": 100, "seed": 3},
@@ -102,7 +104,7 @@ def teacher_run(tmp_path_factory) -> RunDir:
 def initial_rank_logits(policy) -> torch.Tensor:
     """The logits an all-zero observation gets: the rank prior alone for either network."""
     with torch.inference_mode():
-        return policy_logits(policy)(torch.zeros(1, 144, 10, 4))[0]
+        return policy_logits(policy)(torch.zeros(OBSERVATION))[0]
 
 
 # ---- config --------------------------------------------------------------------------------------
@@ -246,7 +248,7 @@ def test_dwa_rl_logs_finite_losses_and_moves_weights(dwa_run):
 def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
     model = load_model(dwa_run)
     net = policy_logits(model.policy)
-    obs = torch.rand(3, 144, 10, 4)
+    obs = torch.rand(3, *OBSERVATION[1:])
     with torch.inference_mode():
         logits = model.policy.get_distribution(obs).distribution.logits
         # SB3 normalises logits (log-softmax): compare up to a per-row constant.
@@ -254,7 +256,9 @@ def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
     np.testing.assert_allclose(ours.numpy(), logits.numpy(), atol=1e-5)
     export_dwa_rl(dwa_run, tmp_path, "final", per_family=0)
     policy = load_torchscript(tmp_path / "dwa_rl_policy.pt")
-    golden_in = load_grid(tmp_path / "dwa_rl_policy.golden_input.txt").reshape(1, 144, 10, 4)
+    golden_in = load_grid(tmp_path / "dwa_rl_policy.golden_input.txt").reshape(
+        1, 144, 10, core.OBSERVATION_FEATURES
+    )
     with torch.inference_mode():
         out = policy(torch.from_numpy(golden_in.astype(np.float32))).numpy()
     np.testing.assert_allclose(
@@ -378,7 +382,11 @@ def test_shipped_models_reproduce_their_golden_pairs():
     policy = load_torchscript(MODELS / "dwa_rl_policy.pt")
     obs = load_grid(MODELS / "dwa_rl_policy.golden_input.txt").astype(np.float32)
     with torch.inference_mode():
-        logits = policy(torch.from_numpy(obs.reshape(1, 144, 10, 4))).numpy().ravel()
+        logits = (
+            policy(torch.from_numpy(obs.reshape(1, 144, 10, core.OBSERVATION_FEATURES)))
+            .numpy()
+            .ravel()
+        )
     np.testing.assert_allclose(
         logits, load_grid(MODELS / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
     )

@@ -72,13 +72,36 @@ def test_observation_is_sorted_normalised_and_classic_takes_the_first_feasible_r
     frames = [rng.uniform(-4, 4, size=(20, 2)) for _ in range(10)]
     cmd = STAGE.compute((0.0, 0.0, 0.0, 0.3, 0.0), cost, lethal, mapping, (5.0, 1.0), None, frames)
     obs = cmd["observation"]
-    assert obs.shape == (144, 10, 4) and obs.dtype == np.float32
+    assert obs.shape == (144, 10, core.OBSERVATION_FEATURES) and obs.dtype == np.float32
     assert np.all(np.diff(cmd["total"]) >= 0), "rows sorted by the newest frame's total cost"
     assert obs[:, :, 2].max() == pytest.approx(1.0) and obs[:, :, 3].max() == pytest.approx(1.0)
     samples = core.dynamic_window_samples(0.3, 0.0)
     np.testing.assert_allclose(obs[:, 0, :2], samples[cmd["order"]], atol=1e-6)
     first_feasible = int(np.argmax(cmd["feasible"]))
     assert cmd["sample"] == cmd["order"][first_feasible]
+
+
+def test_predicted_proximity_follows_the_estimated_motion():
+    # A 0.3 m-wide obstacle 2 m ahead-right walks left at 0.4 m/s (frames 0.1 s apart, newest
+    # first): the core estimates that velocity, and the predicted proximity (channel 4) of the
+    # straight rows exceeds what the same obstacle standing still gives.
+    blob = np.array([[0.0, 0.0], [0.1, 0.05], [0.0, 0.15]])
+    frames = [blob + (2.0, -1.6 - 0.04 * j) for j in range(10)]
+    velocity = core.estimate_motion(frames[0], frames[9], 0.9)
+    np.testing.assert_allclose(velocity, np.tile([0.0, 0.4], (3, 1)), atol=1e-9)
+    assert not core.estimate_motion(frames[0], frames[9], 0.9, {"max_obstacle_speed": 0.01}).any()
+    with pytest.raises(ValueError, match="cluster_gap"):
+        core.estimate_motion(frames[0], frames[9], 0.9, {"cluster_gap": -1.0})
+    cost = np.zeros((N, N), np.float32)
+    lethal = np.zeros((N, N), bool)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    state, goal = (0.0, 0.0, 0.0, 0.5, 0.0), (8.0, 0.0)
+    moving = STAGE.compute(state, cost, lethal, mapping, goal, None, frames)["observation"]
+    still = STAGE.compute(state, cost, lethal, mapping, goal, None, [frames[0]] * 10)
+    straight = np.abs(moving[:, 0, 1]) < 0.05
+    assert straight.any()
+    assert np.all(moving[straight, 0, 4] > still["observation"][straight, 0, 4] + 0.2)
+    np.testing.assert_array_equal(moving[:, :, 4], moving[:, :1, 4].repeat(10, axis=1))
 
 
 def test_torchscript_policy_is_obeyed_through_the_bindings(fixtures):
@@ -102,7 +125,7 @@ def test_torchscript_policy_is_obeyed_through_the_bindings(fixtures):
     row = int(np.argmax(np.where(cmd["feasible"], logits, -np.inf)))
     assert cmd["sample"] == cmd["order"][row]
     with pytest.raises(
-        core.ModelLoadError, match=r"missing\.pt' does not exist.*\(1, 144, 10, 4\)"
+        core.ModelLoadError, match=r"missing\.pt' does not exist.*\(1, 144, 10, 5\)"
     ):
         core.VelocityStage(policy=fixtures / "missing.pt")
 

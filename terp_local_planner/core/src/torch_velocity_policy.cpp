@@ -37,7 +37,7 @@ class TorchScriptPolicy : public VelocityPolicy {
     DwaRlObservation probe;
     probe.samples = samples_;
     probe.frames = frames_;
-    probe.data.assign(static_cast<std::size_t>(samples_) * frames_ * 4, 0.f);
+    probe.data.assign(static_cast<std::size_t>(samples_) * frames_ * kObservationFeatures, 0.f);
     try {
       logits(probe);
     } catch (const ModelLoadError&) {
@@ -68,7 +68,8 @@ class TorchScriptPolicy : public VelocityPolicy {
   std::string contract() const {
     std::ostringstream s;
     s << "expected a TorchScript module mapping the DWA-RL observation, float32 of shape (1, "
-      << samples_ << ", " << frames_ << ", 4), to logits of shape (1, " << samples_ << ")";
+      << samples_ << ", " << frames_ << ", " << kObservationFeatures << "), to logits of shape (1, "
+      << samples_ << ")";
     return s.str();
   }
 
@@ -77,8 +78,9 @@ class TorchScriptPolicy : public VelocityPolicy {
       throw std::invalid_argument("TorchScriptPolicy: observation shape differs from the model's");
     }
     c10::InferenceMode guard;
-    const at::Tensor x = torch::from_blob(const_cast<float*>(o.data.data()),
-                                          {1, samples_, frames_, 4}, torch::kFloat32);
+    const at::Tensor x =
+        torch::from_blob(const_cast<float*>(o.data.data()),
+                         {1, samples_, frames_, kObservationFeatures}, torch::kFloat32);
     const c10::IValue out = module_.forward({x});
     if (!out.isTensor()) {
       throw ModelLoadError("velocity policy '" + path_ + "' returned a non-tensor; " + contract());

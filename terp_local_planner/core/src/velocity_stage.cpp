@@ -153,6 +153,88 @@ double ObstacleFrame::clearance(const Trajectory& t) const {
   return std::sqrt(best2);
 }
 
+namespace {
+
+struct Cluster {
+  std::vector<int> members;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  double size = 0;  // bounding-box diagonal [m]
+};
+
+// Single-linkage clusters: points closer than `gap` (directly or through others) share one.
+std::vector<Cluster> clusters(const std::vector<Eigen::Vector2d>& points, double gap) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> label(n, -1);
+  std::vector<Cluster> out;
+  const double gap2 = gap * gap;
+  for (int seed = 0; seed < n; ++seed) {
+    if (label[seed] >= 0) continue;
+    Cluster c;
+    label[seed] = static_cast<int>(out.size());
+    c.members.push_back(seed);
+    for (std::size_t k = 0; k < c.members.size(); ++k) {  // breadth-first over neighbours
+      const Eigen::Vector2d& p = points[c.members[k]];
+      for (int j = 0; j < n; ++j) {
+        if (label[j] < 0 && (points[j] - p).squaredNorm() < gap2) {
+          label[j] = label[seed];
+          c.members.push_back(j);
+        }
+      }
+    }
+    Eigen::Vector2d lo = points[seed], hi = points[seed];
+    for (const int m : c.members) {
+      c.centroid += points[m];
+      lo = lo.cwiseMin(points[m]);
+      hi = hi.cwiseMax(points[m]);
+    }
+    c.centroid /= static_cast<double>(c.members.size());
+    c.size = (hi - lo).norm();
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
+                            const std::vector<Eigen::Vector2d>& older, double age,
+                            const VelocityParams& p) {
+  MovingPoints out;
+  out.points = newest;
+  out.velocities.assign(newest.size(), Eigen::Vector2d::Zero());
+  if (!(age > 0) || older.empty()) return out;
+  const std::vector<Cluster> before = clusters(older, p.cluster_gap);
+  const double reach = p.max_obstacle_speed * age + p.cluster_gap;
+  for (const Cluster& c : clusters(newest, p.cluster_gap)) {
+    if (c.size > p.max_obstacle_size) continue;
+    const Cluster* match = nullptr;
+    double best = reach;
+    for (const Cluster& b : before) {
+      const double d = (b.centroid - c.centroid).norm();
+      if (b.size <= p.max_obstacle_size && d <= best) {
+        best = d;
+        match = &b;
+      }
+    }
+    if (match == nullptr) continue;
+    const Eigen::Vector2d velocity = (c.centroid - match->centroid) / age;
+    for (const int m : c.members) out.velocities[m] = velocity;
+  }
+  return out;
+}
+
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o) {
+  double best2 = kInf;
+  for (std::size_t k = 0; k < t.poses.size(); ++k) {
+    const double time = static_cast<double>(k + 1) * dt;
+    const Eigen::Vector2d pose = t.poses[k].head<2>();
+    for (std::size_t i = 0; i < o.points.size(); ++i) {
+      best2 = std::min(best2, (pose - o.points[i] - time * o.velocities[i]).squaredNorm());
+    }
+  }
+  return std::sqrt(best2);
+}
+
 std::vector<ObstacleFrame> makeObstacleFrames(
     const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre) {
   std::vector<ObstacleFrame> out;
@@ -258,6 +340,15 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
 
   const int frames = params_.obstacle_frames;
   const auto samples = dynamicWindowSamples(state.v, state.omega, params_);
+  MovingPoints moving;  // the newest frame, moving as between it and the oldest frame used
+  if (!context.obstacles.empty()) {
+    const int oldest = std::min(frames, static_cast<int>(context.obstacles.size())) - 1;
+    moving = estimateMotion(context.obstacles.front().points(), context.obstacles[oldest].points(),
+                            oldest * params_.frame_period, params_);
+  }
+  VelocityParams ahead = params_;  // the rollouts of the prediction: prediction_time long
+  ahead.sim_time = params_.prediction_time;
+  std::vector<double> predicted(samples.size());
   const int n = static_cast<int>(samples.size());
   VelocityCommand cmd;
   cmd.trajectories.reserve(samples.size());
@@ -279,6 +370,9 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
                            : 0.0;
     }
     total[i] = goal_cost[i] + obstacle_.scale() * obstacle(i, 0);
+    const double clear = predictedClearance(
+        rollout(state, samples[i].first, samples[i].second, ahead), params_.sim_dt, moving);
+    predicted[i] = proximity(obstacleCost(clear, context.robot_radius), context.robot_radius);
   }
 
   DwaRlObservation& o = cmd.observation;
@@ -289,7 +383,7 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
   std::stable_sort(o.order.begin(), o.order.end(),
                    [&](int a, int b) { return total[a] < total[b]; });
   const double max_goal = *std::max_element(goal_cost.begin(), goal_cost.end());
-  o.data.assign(static_cast<std::size_t>(n) * frames * 4, 0.f);
+  o.data.assign(static_cast<std::size_t>(n) * frames * kObservationFeatures, 0.f);
   o.feasible.resize(n);
   o.total.resize(n);
   for (int row = 0; row < n; ++row) {
@@ -297,11 +391,12 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
     o.feasible[row] = feasible[i];
     o.total[row] = total[i];
     for (int j = 0; j < frames; ++j) {
-      float* cell = &o.data[(static_cast<std::size_t>(row) * frames + j) * 4];
+      float* cell = &o.data[(static_cast<std::size_t>(row) * frames + j) * kObservationFeatures];
       cell[0] = static_cast<float>(samples[i].first);
       cell[1] = static_cast<float>(samples[i].second);
       cell[2] = static_cast<float>(proximity(obstacle(i, j), context.robot_radius));
       cell[3] = max_goal > 0 ? static_cast<float>(goal_cost[i] / max_goal) : 0.f;
+      cell[4] = static_cast<float>(predicted[i]);
     }
   }
 

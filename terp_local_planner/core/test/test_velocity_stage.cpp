@@ -180,6 +180,7 @@ TEST(DwaRlObservation, SortedAndNormalisedAsComputedByHand) {
       EXPECT_FLOAT_EQ(o.at(row, j, 1), static_cast<float>(ws[i % 2]));
       EXPECT_NEAR(o.at(row, j, 2), std::min(1.0, c.robot_radius * obst[i][j]), 1e-6);
       EXPECT_NEAR(o.at(row, j, 3), goal[i] / max_goal, 1e-6);
+      EXPECT_EQ(o.at(row, j, 4), o.at(row, 0, 4));  // one value per row
     }
     EXPECT_NEAR(o.total[row], total[i], 1e-9);
     EXPECT_TRUE(o.feasible[row]);
@@ -208,6 +209,92 @@ TEST(DwaRlObservation, ProximityIsOneInsideTheRobotRadiusAndZeroWithoutObstacles
     EXPECT_FLOAT_EQ(o.at(row, 1, 2), 0.f);
     EXPECT_FALSE(o.feasible[row]);
   }
+}
+
+TEST(MovingObstacles, ClustersTakeTheirCentroidsDisplacement) {
+  // Two small obstacles (3 points each) and a 4 m wall, 0.5 s apart: one moved (+0.25, 0), one
+  // (0, -0.1); the wall's visible part shifted, but walls are held still.
+  auto blob = [](double x, double y) {
+    return std::vector<Eigen::Vector2d>{{x, y}, {x + 0.1, y}, {x, y + 0.1}};
+  };
+  std::vector<Eigen::Vector2d> older = blob(2.0, 1.0), newest = blob(2.25, 1.0);
+  for (const auto& p : blob(-1.0, 3.0)) older.push_back(p);
+  for (const auto& p : blob(-1.0, 2.9)) newest.push_back(p);
+  for (int k = 0; k <= 20; ++k) {
+    older.emplace_back(5.0, -2.0 + 0.2 * k);
+    newest.emplace_back(5.0, -1.8 + 0.2 * k);
+  }
+  newest.emplace_back(0.0, -4.0);  // new, unmatched: still
+  VelocityParams p;
+  const MovingPoints m = estimateMotion(newest, older, 0.5, p);
+  ASSERT_EQ(m.points.size(), newest.size());
+  for (std::size_t i = 0; i < newest.size(); ++i) {
+    const Eigen::Vector2d expected = i < 3   ? Eigen::Vector2d(0.5, 0.0)
+                                     : i < 6 ? Eigen::Vector2d(0.0, -0.2)
+                                             : Eigen::Vector2d::Zero();
+    EXPECT_NEAR((m.velocities[i] - expected).norm(), 0.0, 1e-9) << "point " << i;
+  }
+  // A displacement beyond max_obstacle_speed * age + cluster_gap (0.2 m) is not matched; a zero
+  // age or an empty older frame gives no motion.
+  p.max_obstacle_speed = 0.1;
+  p.cluster_gap = 0.15;
+  EXPECT_EQ(estimateMotion(newest, older, 0.5, p).velocities[0], Eigen::Vector2d::Zero());
+  EXPECT_EQ(estimateMotion(newest, older, 0.0, VelocityParams{}).velocities[0],
+            Eigen::Vector2d::Zero());
+  EXPECT_EQ(estimateMotion(newest, {}, 0.5, VelocityParams{}).velocities[0],
+            Eigen::Vector2d::Zero());
+}
+
+TEST(MovingObstacles, PredictedClearanceComparesPosesAndPointsAtTheSameTime) {
+  // The robot drives along x at 1 m/s, poses every 0.5 s; a point starts at (3, 2) and moves
+  // at (0, -1) m/s: at time t they are |(t, 0) - (3, 2 - t)| apart.
+  Trajectory t;
+  for (int k = 1; k <= 6; ++k) t.poses.emplace_back(0.5 * k, 0.0, 0.0);
+  MovingPoints m;
+  m.points = {{3.0, 2.0}};
+  m.velocities = {{0.0, -1.0}};
+  double expected = 1e9;
+  for (int k = 1; k <= 6; ++k) {
+    const double time = 0.5 * k;
+    expected = std::min(expected, std::hypot(time - 3.0, 2.0 - time));
+  }
+  EXPECT_NEAR(predictedClearance(t, 0.5, m), expected, 1e-12);
+  EXPECT_NEAR(expected, std::sqrt(0.5), 1e-12);  // t = 2.5 s: (2.5, 0) vs (3, -0.5)
+  // Held still, the same point is 2 m from the path at best (pose (3, 0)).
+  m.velocities = {{0.0, 0.0}};
+  EXPECT_NEAR(predictedClearance(t, 0.5, m), 2.0, 1e-12);
+  EXPECT_TRUE(std::isinf(predictedClearance(t, 0.5, MovingPoints{})));
+}
+
+TEST(DwaRlObservation, PredictedProximityWarnsOfACrossingObstacle) {
+  // An obstacle 1.5 m ahead and 1.5 m to the right, walking left at 0.5 m/s across the robot's
+  // line (frames 0.1 s apart, newest first): driving straight at 0.4-0.6 m/s, the robot meets
+  // it within 3 s, so every row's predicted proximity is 1, while the clearance to every frame
+  // is over 1 m.
+  Scene scene;
+  CriticContext c = scene.context();
+  c.waypoint = {10.0, 0.0};
+  c.robot_radius = 0.5;
+  std::vector<std::vector<Eigen::Vector2d>> frames;
+  for (int j = 0; j < 10; ++j) {
+    const double y = -1.5 - 0.05 * j;  // older frames further right
+    frames.push_back({{1.5, y}, {1.6, y}, {1.5, y - 0.1}});
+  }
+  c.obstacles = makeObstacleFrames(frames, {0.0, 0.0});
+  VelocityParams p;
+  p.v_samples = p.omega_samples = 3;
+  p.max_omega = 0.01;  // (nearly) straight rollouts only
+  const RobotState state{0, 0, 0, 0.5, 0.0};
+  const DwaRlObservation o = VelocityStage(p).compute(state, c).observation;
+  ASSERT_EQ(o.samples, 9);
+  for (int row = 0; row < o.samples; ++row) {
+    for (int j = 0; j < 10; ++j) EXPECT_LT(o.at(row, j, 2), 0.5f) << "row " << row;
+    EXPECT_FLOAT_EQ(o.at(row, 0, 4), 1.f) << "row " << row;
+  }
+  // With one frame there is no motion: held still, the obstacle stays over 1 m away.
+  c.obstacles = makeObstacleFrames({frames[0]}, {0.0, 0.0});
+  const DwaRlObservation still = VelocityStage(p).compute(state, c).observation;
+  for (int row = 0; row < still.samples; ++row) EXPECT_LT(still.at(row, 0, 4), 0.5f);
 }
 
 TEST(VelocityStage, ExecutedRowTrustsOnlyFeasibleChoices) {
@@ -267,7 +354,7 @@ void expectPolicyObeysGoldenLogits(const std::string& stem) {
   o.samples = 144;
   o.frames = 10;
   o.data = readValues(stem + ".golden_input.txt");
-  ASSERT_EQ(o.data.size(), 144u * 10 * 4);
+  ASSERT_EQ(o.data.size(), 144u * 10 * kObservationFeatures);
   const std::vector<float> logits = readValues(stem + ".golden_output.txt");
   ASSERT_EQ(logits.size(), 144u);
   std::vector<int> ranked(144);
@@ -300,7 +387,7 @@ TEST(TorchScriptPolicy, BadFilesFailAtLoadNamingTheFile) {
   } catch (const ModelLoadError& e) {
     EXPECT_NE(std::string(e.what()).find("'/nonexistent/policy.pt' does not exist"),
               std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("(1, 144, 10, 4)"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("(1, 144, 10, 5)"), std::string::npos);
   }
   // The attention fixture is TorchScript but has the wrong contract for a policy.
   EXPECT_THROW(loadTorchScriptPolicy(fixture("attention_fixture.pt"), 144, 10), ModelLoadError);

@@ -3,7 +3,9 @@
 Each control step the C++ planner core (``VelocityStage``) samples the dynamic window
 (K x K = 144 pairs), rolls every pair out, scores it against the k = 10 newest obstacle frames,
 the waypoint, the path and the terrain cost-map, and sorts the rows by total cost: that matrix
-is the observation, (K*K, k, 4) float32 = (v, omega, obstacle proximity, goal cost / max).
+is the observation, (K*K, k, 5) float32 = (v, omega, obstacle proximity, goal cost / max,
+predicted proximity to the obstacles moving as estimated from the frames; see the core's
+``DwaRlObservation``).
 The action is Discrete(K*K), an index into the sorted rows, so every command is dynamically
 feasible by construction. The env executes what the deployed stage would: the core's
 ``executed_row`` replaces a row that collides with the newest obstacle frame (or enters lethal
@@ -97,6 +99,7 @@ class TerpDwaRlEnv(SimEnv):
         super().__init__(DEFAULT_CONFIG, families, sim, config)
         velocity = dict(velocity or {})
         velocity.setdefault("control_period", 1.0 / self.config.husky.control_hz)
+        velocity.setdefault("frame_period", 1.0 / self.config.husky.control_hz)  # one per step
         self.stage = core.VelocityStage(velocity)  # classic DWA policy: gives info["classic"]
         self.teacher_stage = None  # the same window rolled out further (the teacher's)
         if self.teacher_params is not None:
@@ -109,7 +112,7 @@ class TerpDwaRlEnv(SimEnv):
         self.frames_kept = int(velocity.get("obstacle_frames", defaults["obstacle_frames"]))
         # (v, omega) within the robot's limits; both costs are divided by their maximum.
         self.observation_space = gym.spaces.Box(
-            -100.0, 100.0, (k_v * k_w, self.frames_kept, 4), np.float32
+            -100.0, 100.0, (k_v * k_w, self.frames_kept, core.OBSERVATION_FEATURES), np.float32
         )
         self.action_space = gym.spaces.Discrete(k_v * k_w)
         self._frames: deque[np.ndarray] = deque(maxlen=self.frames_kept)

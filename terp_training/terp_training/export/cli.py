@@ -295,7 +295,7 @@ def export_dwa_rl(
         "DWA-RL velocity policy",
         [
             f"PPO (stable-baselines3, {_dwa_network(config.algo)}) on `TerpDwaRL-v0`: the C++ "
-            "velocity stage's sorted 144 x 10 x 4 dynamic-window observation, Discrete(144) "
+            "velocity stage's sorted 144 x 10 x 5 dynamic-window observation, Discrete(144) "
             "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
             "classic DWA row is the same core's minimum-cost choice on the same episodes."
         ],

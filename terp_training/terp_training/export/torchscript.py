@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from terp_training.core import OBSERVATION_FEATURES
 from terp_training.gridio import save_grid
 
 
@@ -106,16 +107,19 @@ def export_policy(
     golden_observation: np.ndarray,
     metadata: dict[str, Any],
 ) -> Path:
-    """Scripts a DWA-RL policy, observation (1, S, K, 4) -> logits (1, S), with its golden pair.
+    """Scripts a DWA-RL policy, observation (1, S, K, F) -> logits (1, S), with its golden pair
+    (F = core.OBSERVATION_FEATURES).
 
-    The golden input is written as an (S K) x 4 grid (row-major: the memory of S x K x 4)."""
+    The golden input is written as an (S K) x F grid (row-major: the memory of S x K x F)."""
     path = Path(path)
     obs = np.asarray(golden_observation, dtype=np.float32)
-    if obs.ndim != 3 or obs.shape[2] != 4:
-        raise ValueError(f"golden_observation must be (samples, frames, 4), got {obs.shape}")
+    f = OBSERVATION_FEATURES
+    if obs.ndim != 3 or obs.shape[2] != f:
+        raise ValueError(f"golden_observation must be (samples, frames, {f}), got {obs.shape}")
     samples, frames, _ = obs.shape
     describe = (
-        f"observation input of {path.name} ({samples} x {frames} x 4, as {samples * frames} x 4)",
+        f"observation input of {path.name} ({samples} x {frames} x {f}, as {samples * frames}"
+        f" x {f})",
         f"logits output of {path.name} (1 x {samples})",
     )
     _export(module, path, obs[None], (1, samples), describe, metadata)

@@ -1,6 +1,7 @@
 """The DWA-RL policy networks (Patel et al., ICRA 2021) over the sorted dynamic window.
 
-Input: the observation the C++ velocity stage builds, (B, samples, frames, 4); output: one logit
+Input: the observation the C++ velocity stage builds, (B, samples, frames, F) with F =
+`core.OBSERVATION_FEATURES` values per row and frame; output: one logit
 per row (B, samples). The stage takes the feasible row with the highest logit, so every command
 stays inside the dynamic window whatever the network says.
 
@@ -16,6 +17,8 @@ import torch
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
 
+from terp_training.core import OBSERVATION_FEATURES as FEATURES
+
 
 def tanh_layers(width: int, hidden: tuple[int, ...]) -> tuple[list[nn.Module], int]:
     """Linear + Tanh for each width in `hidden`, from `width` inputs; the layers and the output
@@ -30,7 +33,7 @@ def tanh_layers(width: int, hidden: tuple[int, ...]) -> tuple[list[nn.Module], i
 class DwaRlPolicyNet(nn.Module):
     def __init__(self, samples: int = 144, frames: int = 10, hidden: tuple[int, ...] = (144,) * 3):
         super().__init__()
-        layers, width = tanh_layers(samples * frames * 4, hidden)
+        layers, width = tanh_layers(samples * frames * FEATURES, hidden)
         self.net = nn.Sequential(nn.Flatten(), *layers, nn.Linear(width, samples))
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
@@ -45,9 +48,9 @@ class DwaRlPolicyNet(nn.Module):
         if not all(isinstance(a, nn.Tanh) for a in acts):
             raise ValueError(f"the PPO policy must use Tanh activations, has {acts}")
         samples = policy.action_net.out_features
-        frames, rest = divmod(mlp[0].in_features if mlp else 0, samples * 4)
+        frames, rest = divmod(mlp[0].in_features if mlp else 0, samples * FEATURES)
         if rest or frames < 1:
-            raise ValueError(f"{mlp[0].in_features} inputs are not {samples} x frames x 4")
+            raise ValueError(f"{mlp[0].in_features} inputs are not {samples} x frames x {FEATURES}")
         net = cls(samples, frames, tuple(m.out_features for m in mlp))
         ours = [m for m in net.net if isinstance(m, nn.Linear)]
         for mine, theirs in zip(ours, [*mlp, policy.action_net], strict=True):
@@ -56,7 +59,7 @@ class DwaRlPolicyNet(nn.Module):
 
 
 class DwaRlRowScorer(nn.Module):
-    """One small MLP shared by every row: the logit of row i is f(row i's frames x 4 values)
+    """One small MLP shared by every row: the logit of row i is f(row i's frames x F values)
     + rank_weight * i / (samples - 1).
 
     The stage sorts the rows by cost, so what makes a row good is in its own values (its
@@ -80,16 +83,16 @@ class DwaRlRowScorer(nn.Module):
 
 
 class RowFeatures(nn.Module):
-    """(B, samples, frames, 4) -> (B, samples, hidden[-1]): one Tanh MLP applied to each row."""
+    """(B, samples, frames, F) -> (B, samples, hidden[-1]): one Tanh MLP applied to each row."""
 
     def __init__(self, samples: int, frames: int, hidden: tuple[int, ...]) -> None:
         super().__init__()
         self.samples, self.frames = samples, frames
-        layers, _ = tanh_layers(frames * 4, hidden)
+        layers, _ = tanh_layers(frames * FEATURES, hidden)
         self.mlp = nn.Sequential(*layers)
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
-        rows = observation.reshape(observation.shape[0], self.samples, self.frames * 4)
+        rows = observation.reshape(observation.shape[0], self.samples, self.frames * FEATURES)
         return self.mlp(rows)
 
 
@@ -152,7 +155,7 @@ class RowScorerPolicy(ActorCriticPolicy):
 
 def policy_logits(policy: ActorCriticPolicy) -> nn.Module:
     """The logits network of a trained PPO policy of either kind, as a plain module taking
-    the observation (B, samples, frames, 4): what terp-export scripts."""
+    the observation (B, samples, frames, F): what terp-export scripts."""
     if isinstance(policy, RowScorerPolicy):
         return copy.deepcopy(policy.mlp_extractor.actor).eval()
     return DwaRlPolicyNet.from_ppo(policy)

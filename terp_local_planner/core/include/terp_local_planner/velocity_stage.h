@@ -34,6 +34,12 @@ struct VelocityParams {
   double path_scale = 0.6;      ///< weight of the distance from the rollout end to the path
   double terrain_scale = 1.0;   ///< weight of the terrain cost along the rollout
   double obstacle_scale = 0.5;  ///< weight of 1 / clearance to the newest obstacle frame
+  // Moving-obstacle prediction (the observation's fifth value; see DwaRlObservation).
+  double frame_period = 0.1;        ///< [s] time between two obstacle frames
+  double prediction_time = 3.0;     ///< [s] horizon of the predicted clearance
+  double cluster_gap = 0.3;         ///< [m] points closer than this belong to one obstacle
+  double max_obstacle_speed = 1.5;  ///< [m/s] fastest obstacle matched between frames
+  double max_obstacle_size = 2.0;   ///< [m] larger clusters (walls, slopes) are held still
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -56,6 +62,14 @@ struct VelocityParams {
       s.terrain_scale);
     f(ParamField{"obstacle_scale", "", 0.0, 1e6, "weight: 1 / obstacle clearance [1/m]"},
       s.obstacle_scale);
+    f(ParamField{"frame_period", "s", 0.01, 10.0, "time between obstacle frames"}, s.frame_period);
+    f(ParamField{"prediction_time", "s", 0.1, 20.0, "horizon of the predicted clearance"},
+      s.prediction_time);
+    f(ParamField{"cluster_gap", "m", 0.01, 5.0, "points closer are one obstacle"}, s.cluster_gap);
+    f(ParamField{"max_obstacle_speed", "m/s", 0.0, 20.0, "fastest obstacle matched"},
+      s.max_obstacle_speed);
+    f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
+      s.max_obstacle_size);
   }
   void validate() const;
   int numSamples() const { return v_samples * omega_samples; }
@@ -121,12 +135,32 @@ class ObstacleFrame {
   /// Smallest distance [m] between the trajectory's poses and the points (+inf if none).
   double clearance(const Trajectory& t) const;
   std::size_t size() const { return points_.size(); }
+  const std::vector<Eigen::Vector2d>& points() const { return points_; }
 
  private:
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
   std::vector<Eigen::Vector2d> points_;  ///< ascending distance to centre_
   std::vector<double> distance_;
 };
+
+/// Obstacle points with a velocity each [m, m/s], predicted to move at constant velocity.
+struct MovingPoints {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<Eigen::Vector2d> velocities;
+};
+
+/// The newest frame's points, each with the velocity of its obstacle: both frames are split
+/// into clusters (single linkage, gaps under cluster_gap), and a newest cluster no larger than
+/// max_obstacle_size (its bounding-box diagonal) takes the displacement of the nearest older
+/// cluster centroid within max_obstacle_speed * age + cluster_gap, divided by `age` [s] (the
+/// time between the two frames). Unmatched and larger clusters get zero velocity.
+MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
+                            const std::vector<Eigen::Vector2d>& older, double age,
+                            const VelocityParams& params);
+
+/// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point
+/// moved to that time (+inf if none).
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles);
 
 /// Frames of raw points, newest first, sorted around `centre`.
 std::vector<ObstacleFrame> makeObstacleFrames(
@@ -189,9 +223,12 @@ class ObstacleCritic : public TrajectoryCritic {
   double score(const Trajectory& t, const CriticContext& c) const override;
 };
 
+/// Values per (row, frame) of the DWA-RL observation.
+constexpr int kObservationFeatures = 5;
+
 /// The DWA-RL observation (Patel et al. 2021), built once here for the planner and the
-/// training env: for each sample i and obstacle frame j (newest first), the 4 values
-///   (v_i, omega_i, proximity_ij, goal_cost_i / max_i goal_cost),
+/// training env: for each sample i and obstacle frame j (newest first), the 5 values
+///   (v_i, omega_i, proximity_ij, goal_cost_i / max_i goal_cost, predicted_i),
 /// with proximity = min(1, robot_radius / clearance) against frame j (1 when closer than the
 /// robot radius, 0 for a missing or empty frame) and goal_cost the weighted non-obstacle critics
 /// (an infeasible terrain score counts as 1); rows sorted by the newest frame's total cost
@@ -199,14 +236,23 @@ class ObstacleCritic : public TrajectoryCritic {
 /// the robot radius), ascending, ties by sample index. Deviation: the authors divide the
 /// obstacle matrix by its maximum, which hides how close obstacles are whenever one sample
 /// collides; proximity keeps that on a fixed scale. A goal column whose maximum is 0 is left at 0.
+///
+/// predicted_i (our addition, the same in every frame, as v, omega and the goal cost are) is the
+/// proximity of sample i rolled out for prediction_time to the newest frame's points moving as
+/// estimateMotion() finds between the newest and the oldest frame. Why: a clearance between a
+/// whole rollout and a past frame says where an obstacle was, not where it will be when the
+/// robot gets there; learners given only the k frames did not anticipate crossing obstacles
+/// (models/dwa_rl_card.md).
 struct DwaRlObservation {
   int samples = 0;
   int frames = 0;
-  std::vector<float> data;     ///< samples x frames x 4, row-major
+  std::vector<float> data;     ///< samples x frames x kObservationFeatures, row-major
   std::vector<int> order;      ///< order[row] = index of the sample in that row
   std::vector<char> feasible;  ///< per row (sorted order): every critic >= 0
   std::vector<double> total;   ///< per row: the classic DWA total cost (lower is better)
-  float at(int row, int frame, int k) const { return data[(row * frames + frame) * 4 + k]; }
+  float at(int row, int frame, int k) const {
+    return data[(row * frames + frame) * kObservationFeatures + k];
+  }
 };
 
 /// The row the stage executes when a policy picks `row` (sorted order): `row` when it is
@@ -230,7 +276,7 @@ class ClassicDwaPolicy : public VelocityPolicy {
   std::string description() const override { return "classic DWA (least total cost)"; }
 };
 
-/// Loads a TorchScript module mapping a float32 observation (1, samples, frames, 4) to logits
+/// Loads a TorchScript module mapping a float32 observation (1, samples, frames, 5) to logits
 /// (1, samples); the stage takes the feasible row with the highest logit. Throws
 /// terp_costmap_layer::ModelLoadError (missing, corrupt, wrong shapes) naming the file.
 std::unique_ptr<VelocityPolicy> loadTorchScriptPolicy(const std::string& path, int samples,
