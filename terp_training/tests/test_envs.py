@@ -196,14 +196,18 @@ def test_dwa_rl_teacher_row_is_a_row_of_the_window_and_needs_a_teacher():
     env = TerpDwaRlEnv(teacher={"horizon": 2.0, "margin": 0.5})
     _, info = env.reset(seed=3)
     assert 0 <= info["teacher"] < env.action_space.n
-    _, _, _, _, info = env.step(info["teacher"])
-    assert 0 <= info["teacher"] < env.action_space.n
+    for _ in range(30):
+        _, _, _, _, info = env.step(info["teacher"])
+        safe = info["teacher_safe"]
+        assert safe.shape == (env.action_space.n,) and safe.dtype == bool
+        if safe.any():  # the teacher's row is its first safe row
+            assert info["teacher"] == int(np.argmax(safe))
     env.close()
     plain = TerpDwaRlEnv()
     _, info = plain.reset(seed=3)
     assert "teacher" not in info
     with pytest.raises(RuntimeError, match="without a teacher"):
-        plain.teacher_row()
+        plain.teacher_choice()
     plain.close()
     with pytest.raises(ValueError, match="horizon"):
         TerpDwaRlEnv(teacher={"horizon": 0.0})

@@ -267,8 +267,9 @@ def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
 
 
 class CountingEnv(gym.Env):
-    """Observation k (every entry) at the k-th call of reset/step, info["teacher"] = k % 5,
-    episodes of 3 steps: a label that names the observation it belongs to."""
+    """Observation k (every entry) at the k-th call of reset/step, info["teacher"] = k % 5 and
+    info["teacher_safe"] = rows k % 5 and (k + 2) % 5, episodes of 3 steps: labels that name
+    the observation they belong to."""
 
     observation_space = gym.spaces.Box(0.0, 1e6, (2,), np.float32)
     action_space = gym.spaces.Discrete(5)
@@ -278,7 +279,8 @@ class CountingEnv(gym.Env):
 
     def _out(self):
         self.k += 1
-        return np.full(2, self.k, np.float32), {"teacher": self.k % 5}
+        safe = np.isin(np.arange(5), [self.k % 5, (self.k + 2) % 5])
+        return np.full(2, self.k, np.float32), {"teacher": self.k % 5, "teacher_safe": safe}
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -299,22 +301,42 @@ def test_teacher_labels_belong_to_the_observations_they_are_stored_with():
     buffer = model.rollout_buffer
     assert isinstance(buffer, LabelledRolloutBuffer)
     assert buffer.generator_ready  # flattened by PPO's update
-    observations, labels = buffer.labelled_observations()
-    assert labels.shape == (16,) and labels.min() >= 0
-    np.testing.assert_array_equal(labels, observations[:, 0].astype(int) % 5)
+    observations, labels, safe = buffer.labelled_observations()
+    assert labels.shape == (16,) and labels.min() >= 0 and safe.shape == (16, 5)
+    k = observations[:, 0].astype(int)
+    np.testing.assert_array_equal(labels, k % 5)
+    np.testing.assert_array_equal(
+        np.nonzero(safe)[1].reshape(16, 2), np.sort([k % 5, (k + 2) % 5], 0).T
+    )
     buffer.reset()
     buffer.labels[:] = np.arange(16).reshape(8, 2)  # (steps, envs), unflattened
+    buffer.safe[:, :, 0] = np.arange(16).reshape(8, 2) % 3 == 0
     buffer.observations[:, :, 0] = np.arange(16).reshape(8, 2)
-    observations, labels = buffer.labelled_observations()
+    observations, labels, safe = buffer.labelled_observations()
     np.testing.assert_array_equal(labels, observations[:, 0])
+    np.testing.assert_array_equal(safe[:, 0], observations[:, 0] % 3 == 0)
+
+
+def test_imitation_loss_is_minus_log_p_of_the_safe_rows_plus_the_weighted_row_term():
+    env = TeacherLabels(DummyVecEnv([CountingEnv]))
+    model = TeacherPPO("MlpPolicy", env, n_steps=8, batch_size=8, teacher_epochs=1, seed=0,
+                       row_weight=0.5)  # fmt: skip
+    obs = torch.tensor([[1.0, 1.0], [2.0, 2.0]])
+    rows = torch.tensor([0, 3])
+    safe = torch.tensor([[True, False, True, False, False], [False] * 5])  # none in state 2
+    with torch.no_grad():
+        p = model.policy.get_distribution(obs).distribution.probs
+        expected = 0.5 * -torch.log(p[[0, 1], rows]).mean() - torch.log(p[0, 0] + p[0, 2])
+        loss = model.imitation_loss(obs, rows, safe)
+    assert loss.item() == pytest.approx(expected.item(), rel=1e-5)
 
 
 def test_dwa_rl_imitation_logs_its_loss_and_agreement(teacher_run, tmp_path):
     rows = teacher_run.progress_rows()
     loss = finite_column(rows, "train/teacher_loss")
-    assert all(0.0 < v < math.log(144) + 1.0 for v in loss)  # cross-entropy over 144 rows
-    agreement = finite_column(rows, "train/teacher_agreement")
-    assert all(0.0 <= v <= 1.0 for v in agreement)
+    assert all(v > 0.0 for v in loss)
+    for key in ("train/teacher_agreement", "train/teacher_safe_choice"):
+        assert all(0.0 <= v <= 1.0 for v in finite_column(rows, key))
     export_dwa_rl(teacher_run, tmp_path, "final", per_family=1)
     card = (tmp_path / "dwa_rl_card.md").read_text()
     assert "privileged teacher" in card and "DwaRlRowScorer" in card

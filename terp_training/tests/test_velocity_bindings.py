@@ -86,7 +86,7 @@ def test_predicted_proximity_follows_the_estimated_motion():
     # first): the core estimates that velocity, and the predicted proximity (channel 4) of the
     # straight rows exceeds what the same obstacle standing still gives.
     blob = np.array([[0.0, 0.0], [0.1, 0.05], [0.0, 0.15]])
-    frames = [blob + (2.0, -1.6 - 0.04 * j) for j in range(10)]
+    frames = [blob + np.array([2.0, -1.6 - 0.04 * j]) for j in range(10)]
     velocity = core.estimate_motion(frames[0], frames[9], 0.9)
     np.testing.assert_allclose(velocity, np.tile([0.0, 0.4], (3, 1)), atol=1e-9)
     assert not core.estimate_motion(frames[0], frames[9], 0.9, {"max_obstacle_speed": 0.01}).any()

@@ -25,9 +25,10 @@ Reward (authors' code, REFERENCE.md; the proximity term's shape is our choice):
 Privileged teacher (`teacher` settings, training and cards only): ``info["teacher"]`` is the row a
 planner would pick that knows every obstacle's true velocity: the window's samples rolled out by
 the same core over a longer horizon, each obstacle moved along its current velocity, and the
-first row (in the stage's cost order) that keeps `margin` between the robot's centre and every
-obstacle's surface, else the row with the most clearance. No deployed component has this
-knowledge; it is the label source for learning to anticipate from the stacked frames.
+first feasible row (in the stage's cost order) that keeps `margin` between the robot's centre
+and every obstacle's surface, else the row with the most clearance; ``info["teacher_safe"]``
+flags every feasible row that keeps the margin. No deployed component has this knowledge; it is
+the label source for learning to anticipate from the observation.
 """
 
 from __future__ import annotations
@@ -192,8 +193,9 @@ class TerpDwaRlEnv(SimEnv):
             r -= p.failure_penalty
         return float(r)
 
-    def teacher_row(self) -> int:
-        """The privileged teacher's row for the current window (see the module docstring)."""
+    def teacher_choice(self) -> tuple[int, np.ndarray]:
+        """The privileged teacher's row for the current window and its safe rows (bool per
+        row, sorted order; see the module docstring)."""
         if self.teacher_stage is None or self.teacher_params is None:
             raise RuntimeError("this env was made without a teacher")
         assert self._last is not None and self._window is not None and self.sim.task is not None
@@ -213,8 +215,9 @@ class TerpDwaRlEnv(SimEnv):
             gap = np.linalg.norm(poses - ahead[None], axis=2).min(axis=1) - radius
             clearance = np.minimum(clearance, gap)
         by_row = clearance[np.asarray(self._window["order"])]
-        safe = np.nonzero(by_row > self.teacher_params.margin)[0]
-        return int(safe[0]) if safe.size else int(np.argmax(by_row))
+        safe = (by_row > self.teacher_params.margin) & np.asarray(self._window["feasible"], bool)
+        first = np.nonzero(safe)[0]
+        return (int(first[0]) if first.size else int(np.argmax(by_row))), safe
 
     def _observation(self) -> np.ndarray:
         assert self._window is not None
@@ -225,7 +228,9 @@ class TerpDwaRlEnv(SimEnv):
         assert self._last is not None and self._window is not None
         order = np.asarray(self._window["order"])
         classic = int(self._window["sample"])
-        extra = {"teacher": self.teacher_row()} if self.teacher_stage and current else {}
+        extra = {}
+        if self.teacher_stage and current:
+            extra["teacher"], extra["teacher_safe"] = self.teacher_choice()
         return extra | {
             "outcome": self._last.outcome.value,
             "cause": self._last.cause,

@@ -87,12 +87,12 @@ class RowFeatures(nn.Module):
 
     def __init__(self, samples: int, frames: int, hidden: tuple[int, ...]) -> None:
         super().__init__()
-        self.samples, self.frames = samples, frames
-        layers, _ = tanh_layers(frames * FEATURES, hidden)
+        self.samples, self.width = samples, frames * FEATURES  # plain ints for TorchScript
+        layers, _ = tanh_layers(self.width, hidden)
         self.mlp = nn.Sequential(*layers)
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
-        rows = observation.reshape(observation.shape[0], self.samples, self.frames * FEATURES)
+        rows = observation.reshape(observation.shape[0], self.samples, self.width)
         return self.mlp(rows)
 
 

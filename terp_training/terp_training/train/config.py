@@ -129,6 +129,9 @@ class PpoParams(Params):
         0, "", 0, 100, "passes of imitation of the privileged teacher per rollout (0: off)"
     )
     teacher_until: int = param(10**9, "steps", 0, 10**9, "imitate until this many steps")
+    teacher_row_weight: float = param(
+        0.1, "", 0.0, 100.0, "imitation: weight of the teacher's row beside its safe rows"
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
