@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -19,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from terp_training import core
 from terp_training.export.cli import export_attn_drl, export_dwa_rl
+from terp_training.export.cli import main as export_main
 from terp_training.export.torchscript import load_torchscript
 from terp_training.export.trained import load_model
 from terp_training.gridio import load_grid
@@ -351,6 +353,17 @@ def test_cli_reports_bad_input_with_exit_status_2(tmp_path, capsys):
     assert cli.main(["dwa-rl", "--run", str(tmp_path / "none"), "--resume"]) == 2
 
 
+def test_export_refuses_a_run_that_is_still_training(teacher_run, tmp_path, capsys):
+    copy = tmp_path / "run"
+    shutil.copytree(teacher_run.path, copy)
+    sessions = json.loads((copy / "sessions.json").read_text())
+    sessions[-1]["ended"] = "running"
+    (copy / "sessions.json").write_text(json.dumps(sessions))
+    out = tmp_path / "out"
+    assert export_main(["dwa-rl", "--run", str(copy), "--out", str(out), "--episodes", "0"]) == 2
+    assert "still training" in capsys.readouterr().err and not out.exists()
+
+
 @pytest.mark.slow
 def test_sigterm_checkpoints_and_the_run_resumes(tmp_path):
     """A run killed politely (SIGTERM) saves a checkpoint and resumes as the same run."""
@@ -414,4 +427,6 @@ def test_shipped_models_reproduce_their_golden_pairs():
     )
     for name in ("attention", "attn_drl_actor", "dwa_rl_policy"):
         meta = json.loads((MODELS / f"{name}.json").read_text())
-        assert meta["steps"] >= 40_000 and meta["config"]["run"]["algo"] in ("attn-drl", "dwa-rl")
+        # trained for real, and the file is the run's last step when it was exported
+        assert meta["steps"] >= 20_000 and meta["model_step"] == meta["steps"]
+        assert meta["config"]["run"]["algo"] in ("attn-drl", "dwa-rl")

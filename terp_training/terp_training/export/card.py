@@ -59,11 +59,12 @@ def plot_curves(run: RunDir, path: Path, title: str) -> Path:
         ("train/actor_loss", "tab:purple"),
         ("train/value_loss", "tab:red"),
         ("train/policy_gradient_loss", "tab:purple"),
+        ("train/teacher_loss", "tab:orange"),  # TeacherPPO's imitation
     ):
         x, y = series(key)
         if len(x):
             axes[1].plot(x, y, color=color, label=key.split("/")[1])
-    axes[1].set(title="losses", xlabel="env steps")
+    axes[1].set(title="losses (symmetric log scale)", xlabel="env steps", yscale="symlog")
     axes[1].legend(loc="best")
     if evals:
         steps = sorted({r["step"] for r in evals})

@@ -250,6 +250,14 @@ def _dwa_network(algo) -> str:
     return f"MLP {list(algo.net_arch)}"
 
 
+def _dwa_training(algo) -> str:
+    if algo.teacher_epochs == 0:
+        return ""
+    until = f" until {algo.teacher_until} steps" if algo.teacher_until < 10**9 else ""
+    return (f", each update followed by {algo.teacher_epochs} passes of imitation of the "
+            f"privileged teacher's safe rows and row (`TeacherPPO`){until}")  # fmt: skip
+
+
 def export_dwa_rl(
     run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
 ) -> dict[str, Any]:
@@ -294,7 +302,8 @@ def export_dwa_rl(
         "DWA-RL (PPO) training",
         "DWA-RL velocity policy",
         [
-            f"PPO (stable-baselines3, {_dwa_network(config.algo)}) on `TerpDwaRL-v0`: the C++ "
+            f"PPO (stable-baselines3, {_dwa_network(config.algo)}{_dwa_training(config.algo)}) "
+            "on `TerpDwaRL-v0`: the C++ "
             "velocity stage's sorted 144 x 10 x 5 dynamic-window observation, Discrete(144) "
             "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
             "classic DWA row is the same core's minimum-cost choice on the same episodes."
@@ -327,6 +336,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if run.load_config().run.algo != args.algo:
         print(f"terp-export: {args.run} is not a {args.algo} run", file=sys.stderr)
+        return 2
+    if run_summary(run)["ended"] == "running":
+        # Exporting a run that is still training takes its last checkpoint, while the card,
+        # written minutes later, would report the run's later steps.
+        why = "its process died: `terp-train --resume` records that"
+        print(f"terp-export: {args.run} is still training (or {why}); export it when its "
+              "session has ended", file=sys.stderr)  # fmt: skip
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     export = export_attn_drl if args.algo == "attn-drl" else export_dwa_rl
