@@ -47,5 +47,5 @@ TerpLocalPlannerROS:              # the planner core's keys (README); these are 
   max_v: 0.65                     # [m/s]
   max_omega: 0.4                  # [rad/s]
   goal_tolerance: 1.0             # [m]
-  velocity_policy: ""             # classic DWA choice; or $(find terp)/models/dwa_rl_policy.pt
+  # velocity_policy: unset = the shipped models/dwa_rl_policy.pt; "classic" = classic DWA
   odom_timeout: 0.5               # [s]

@@ -4,4 +4,5 @@
 control_rate: 10.0      # [Hz] cmd_vel
 costmap_timeout: 1.0    # [s] an older cost-map stops the robot
 odom_timeout: 0.5       # [s] older odometry stops the robot
-velocity_policy: ""     # classic DWA choice; with models/dwa_rl_policy.pt TERP arrives less often (README)
+# velocity_policy: unset = the shipped models/dwa_rl_policy.pt; "classic" = the classic DWA
+# choice; or a TorchScript file

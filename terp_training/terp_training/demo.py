@@ -3,11 +3,10 @@
 Each control step runs the deployed pipeline through the bindings: the simulated VLP-16's cloud
 -> the C++ cost-map core (voxel filter, OctoMap, E, E_N, the shipped attention model
 ``models/attention.pt``, cost-map) -> the C++ planner core (least-cost waypoint on the
-exploration arc by Dijkstra, adaptive radius, velocity stage) -> (v, omega) -> pybullet. Maps
-and plans run at the 10 Hz control rate. The velocity stage takes the classic DWA choice:
-with the shipped DWA-RL policy TERP arrives less often on uneven terrain (README, "TERP with
-the DWA-RL policy"). The same episode
-is driven by the classic DWA baseline for contrast (``--methods`` picks any of terp-eval's).
+exploration arc by Dijkstra, adaptive radius, velocity stage with the shipped DWA-RL policy
+``models/dwa_rl_policy.pt``) -> (v, omega) -> pybullet. Maps and plans run at the 10 Hz control
+rate. The same episode is driven by the classic DWA baseline for contrast (``--methods`` picks
+any of terp-eval's).
 
 Writes ``drive.png`` (terrain with the trajectories and TERP's waypoints, elevation profile,
 roll/pitch, TERP's cost-map 3 s in with its plan) and ``metrics.json`` (paper Sec. V-B metrics).

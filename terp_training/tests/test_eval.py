@@ -13,7 +13,14 @@ import numpy as np
 import pytest
 
 from terp_training.eval import cli, table
-from terp_training.eval.methods import METHODS, Dwa, EgoGraph, EgoGraphPlus, make_method
+from terp_training.eval.methods import (
+    METHODS,
+    Dwa,
+    EgoGraph,
+    EgoGraphPlus,
+    make_method,
+    velocity_policy_file,
+)
 from terp_training.eval.runner import (
     EVAL_SEED_OFFSET,
     Job,
@@ -91,6 +98,18 @@ def test_unknown_methods_are_refused():
         make_method("a_star")
     with pytest.raises(ValueError, match="unknown scenario"):
         make_jobs(["terp"], ["moon"], 1)
+
+
+def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
+    assert velocity_policy_file(None) == velocity_policy_file("shipped")
+    assert velocity_policy_file("shipped").endswith("models/dwa_rl_policy.pt")
+    assert velocity_policy_file("classic") is None
+    with pytest.raises(FileNotFoundError, match="no DWA-RL policy"):
+        velocity_policy_file(tmp_path / "none.pt")
+    assert Settings().method_kwargs("terp") == {"velocity_policy": "shipped"}
+    assert "velocity_policy" not in Settings().method_kwargs("dwa")
+    with pytest.raises(SystemExit):
+        cli.main(["--out", str(tmp_path), "--velocity-policy", str(tmp_path / "none.pt")])
 
 
 # ---- runner -------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "terp_local_planner/planner_ros.h"
 
+#include <ros/package.h>
 #include <tf2/utils.h>
 
 #include <algorithm>
@@ -8,10 +9,25 @@
 
 namespace terp_local_planner {
 
+std::string shippedPolicy() {
+  const std::string package = ros::package::getPath("terp");
+  if (package.empty()) {
+    throw ParameterError(
+        "the package 'terp' is not on ROS_PACKAGE_PATH, so its shipped DWA-RL policy cannot be "
+        "found: set velocity_policy (a TorchScript file, or 'classic')");
+  }
+  return package + "/models/dwa_rl_policy.pt";
+}
+
 std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
                                                const std::string& velocity_policy) {
+  if (velocity_policy.empty()) {
+    throw ParameterError(
+        "parameter 'velocity_policy' is empty: name a DWA-RL TorchScript file, or 'classic' for "
+        "the classic DWA choice");
+  }
   std::unique_ptr<VelocityPolicy> policy;
-  if (!velocity_policy.empty()) {
+  if (velocity_policy != kClassicPolicy) {
     policy = loadTorchScriptPolicy(velocity_policy, params.velocity.numSamples(),
                                    params.velocity.obstacle_frames);
   }

@@ -31,6 +31,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   terp_costmap_layer::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
+  if (!pnh.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
   ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
@@ -55,7 +56,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   }
   initialized_ = true;
   ROS_INFO("%s: TERP local planner (%s velocity stage) on costmap '%s'", name.c_str(),
-           ros_params_.velocity_policy.empty() ? "classic DWA" : "DWA-RL",
+           ros_params_.velocity_policy == kClassicPolicy ? "classic DWA" : "DWA-RL",
            costmap_ros_->getName().c_str());
 }
 

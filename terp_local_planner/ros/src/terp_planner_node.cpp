@@ -35,7 +35,9 @@ class PlannerNode {
     for (const auto& n : fieldNames<PlannerRosParams>()) known.insert(n);
     known.insert("diagnostic_period");  // diagnostic_updater's own
     terp_costmap_layer::rejectUnknownParams(pnh_, known);
-    ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_);
+    PlannerRosParams defaults;
+    if (!pnh_.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
+    ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_, defaults);
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
     planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
     reconfigure_ = std::make_unique<
@@ -58,7 +60,7 @@ class PlannerNode {
     timer_ = pnh_.createTimer(ros::Duration(1.0 / ros_params_.control_rate), &PlannerNode::onTimer,
                               this);
     ROS_INFO("terp_planner_node: %s velocity stage, costmap '%s', odom '%s', goal '%s'",
-             ros_params_.velocity_policy.empty() ? "classic DWA" : "DWA-RL",
+             ros_params_.velocity_policy == kClassicPolicy ? "classic DWA" : "DWA-RL",
              costmap_sub_.getTopic().c_str(), odom_sub_.getTopic().c_str(),
              goal_sub_.getTopic().c_str());
   }

@@ -63,8 +63,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--perception", choices=("lidar", "ground_truth"),
                    help="maps from the simulated VLP-16 (default) or the true terrain")  # fmt: skip
     p.add_argument("--time-limit", type=float, help="episode limit [s] (default 120)")
-    p.add_argument("--velocity-policy", type=Path,
-                   help="DWA-RL TorchScript policy for TERP (default: classic DWA)")  # fmt: skip
+    p.add_argument("--velocity-policy", default="shipped",
+                   help="TERP's velocity stage: shipped (models/dwa_rl_policy.pt, the default), "
+                   "classic (the classic DWA choice) or a DWA-RL TorchScript file")  # fmt: skip
     p.add_argument("--costmap", action="append", default=[], metavar="KEY=VALUE",
                    type=_setting, help="a cost-map core setting for every method (repeatable), "
                    "e.g. min_cost_span=1.0")  # fmt: skip
@@ -80,8 +81,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
             setattr(args, key, value)
     if args.episodes < 1 or args.workers < 1:
         p.error("--episodes and --workers must be >= 1")
-    if args.velocity_policy is not None and not args.velocity_policy.exists():
-        p.error(f"--velocity-policy {args.velocity_policy} does not exist")
+    policy = args.velocity_policy
+    if policy not in ("shipped", "classic") and not Path(policy).exists():
+        p.error(f"--velocity-policy {policy} does not exist")
     return args
 
 
@@ -124,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = Settings(
         perception=args.perception,
         time_limit=args.time_limit,
-        velocity_policy=str(args.velocity_policy) if args.velocity_policy else None,
+        velocity_policy=args.velocity_policy,
         costmap=dict(args.costmap),
     )
     jobs = make_jobs(args.methods, args.scenarios, args.episodes)

@@ -200,12 +200,25 @@ class AttnDrl(Method):
 
 
 # ---- TERP ---------------------------------------------------------------------------------------
+def velocity_policy_file(name: str | Path | None) -> str | None:
+    """The DWA-RL policy file TERP's velocity stage loads: "shipped" or None ->
+    models/dwa_rl_policy.pt, "classic" -> None (the classic DWA choice), else the path."""
+    if name is None or str(name) == "shipped":
+        name = MODELS / "dwa_rl_policy.pt"
+    if str(name) == "classic":
+        return None
+    if not Path(name).exists():
+        raise FileNotFoundError(f"no DWA-RL policy at {name}")
+    return str(name)
+
+
 class Terp(Method):
     """The TERP planner core (least-cost waypoint on the exploration arc by Dijkstra, adaptive
     radius, velocity stage) on the attention-weighted cost-map of the C++ cost-map core.
 
     `attention`: a TorchScript attention model, or "uniform" (TERP without attention);
-    `velocity_policy`: a DWA-RL TorchScript policy, or None for the classic DWA choice."""
+    `velocity_policy`: a DWA-RL TorchScript policy, "shipped" (models/dwa_rl_policy.pt, also for
+    None) or "classic" (the classic DWA choice)."""
 
     key, label = "terp", "TERP"
 
@@ -218,7 +231,7 @@ class Terp(Method):
         self.attention = str(attention or MODELS / "attention.pt")
         if self.attention != "uniform" and not Path(self.attention).exists():
             raise FileNotFoundError(f"no attention model at {self.attention}")
-        self.velocity_policy = str(velocity_policy) if velocity_policy else None
+        self.velocity_policy = velocity_policy_file(velocity_policy)
         self.params = dict(params or {})
         self.planner: core.LocalPlanner | None = None
         self.version = 0

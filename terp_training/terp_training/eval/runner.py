@@ -59,7 +59,7 @@ class Settings:
 
     perception: str = "lidar"  # "lidar" (simulated VLP-16 -> OctoMap) or "ground_truth"
     time_limit: float = 120.0  # [s]
-    velocity_policy: str | None = None  # DWA-RL TorchScript file for both TERPs (None: classic)
+    velocity_policy: str = "shipped"  # both TERPs': "shipped" (models/), "classic" or a file
     method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
     costmap: dict[str, Any] = field(default_factory=dict)  # cost-map settings over every method's
 

@@ -18,10 +18,15 @@
 namespace terp_local_planner {
 
 /// The planner core for `params` with the velocity policy a `velocity_policy` parameter names:
-/// the classic DWA choice for "", else the TorchScript DWA-RL file, loaded for `params`' window
-/// (throws ModelLoadError with the path).
+/// the classic DWA choice for kClassicPolicy, else the TorchScript DWA-RL file, loaded for
+/// `params`' window (throws ModelLoadError with the path; ParameterError for "").
 std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
                                                const std::string& velocity_policy);
+
+/// The DWA-RL policy shipped with the package (models/dwa_rl_policy.pt of the 'terp' package
+/// found by rospack): what the node and the plugin run when velocity_policy is not set. Throws
+/// ParameterError when the package cannot be found.
+std::string shippedPolicy();
 
 /// A world-aligned cost grid as the planner core reads it.
 struct PlannerMap {

@@ -8,14 +8,18 @@
 
 namespace terp_local_planner {
 
+/// The velocity_policy value that selects the classic DWA choice.
+inline constexpr const char* kClassicPolicy = "classic";
+
 /// Settings of the ROS side (the core's are PlannerParams, read from the same namespace).
+/// velocity_policy: the node and the plugin use shippedPolicy() when it is not set.
 struct PlannerRosParams {
   std::string global_frame = "odom";  ///< frame of the cost-map, the odometry and the plan
   double control_rate = 10.0;         ///< [Hz] standalone node: cmd_vel rate
   double costmap_timeout = 1.0;       ///< [s] an older cost-map stops the robot
   double odom_timeout = 0.5;          ///< [s] older odometry stops the robot
-  std::string velocity_policy;        ///< DWA-RL TorchScript file; empty: the classic DWA choice
-  bool publish_markers = true;        ///< arc candidates, least-cost path and waypoint
+  std::string velocity_policy = kClassicPolicy;  ///< DWA-RL TorchScript file, or "classic"
+  bool publish_markers = true;                   ///< arc candidates, least-cost path and waypoint
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -24,7 +28,7 @@ struct PlannerRosParams {
       s.control_rate);
     f(ParamField{"costmap_timeout", "s", 0.01, 600.0, "older cost-map: stop"}, s.costmap_timeout);
     f(ParamField{"odom_timeout", "s", 0.01, 600.0, "older odometry: stop"}, s.odom_timeout);
-    f(ParamField{"velocity_policy", "", 0, 0, "DWA-RL TorchScript file (empty: classic DWA)"},
+    f(ParamField{"velocity_policy", "", 0, 0, "DWA-RL TorchScript file, or 'classic' (DWA)"},
       s.velocity_policy);
     f(ParamField{"publish_markers", "", 0, 0, "publish arc, path and waypoint markers"},
       s.publish_markers);
