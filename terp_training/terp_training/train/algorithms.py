@@ -171,19 +171,18 @@ class TeacherPPO(PPO):
     loss of a state is -log P(the teacher's safe rows) (where it has one) plus `row_weight` x
     the cross-entropy toward the teacher's own row.
 
+    Why imitation: PPO alone (40 k steps, four-value observation) never learnt to anticipate
+    the crossing obstacles, while a planner that knows their velocities avoids them, and labels
+    are a far denser signal than one -10 000 per collision. The shipped policy is this with the
+    row scorer on the five-value observation (models/dwa_rl_card.md).
+
     Why the safe-set term: rows next to each other in the window are near-duplicates, so the
     teacher's exact row is a noisy target; cloning it alone (offline, 8 k states, the
     five-value observation) reached 58 % validation accuracy, below the 76 % of always taking
     row 0, and drove as the classic choice (12 arrivals, 8 collisions in the card's first 20
     episodes). The safe-set term alone put 99 % of the argmax choices on safe rows but drifted
-    from the goal (16 arrivals, 1 stuck); both, with row_weight 0.1: 19 arrivals, 1 collision.
-
-    Why: PPO alone, 40 k steps, never learnt to anticipate the crossing obstacles (it collided
-    as often as the classic choice or more, models/dwa_rl_card.md), while a planner that knows
-    their velocities avoids them, and labels are a far denser signal than one -10 000 per
-    collision. Measured since: with the row scorer it had not lowered collisions by 17 k steps,
-    and offline cloning showed why: the observation barely predicts the teacher's choice
-    (README, "Shipped models"). Kept for a richer observation."""
+    from the goal (16 arrivals, 3 collisions, 1 stuck); both, with row_weight 0.1: 19
+    arrivals, 1 collision."""
 
     def __init__(self, *args: Any, teacher_epochs: int = 0, teacher_until: int = 10**9,
                  row_weight: float = 0.1, **kwargs: Any) -> None:  # fmt: skip
