@@ -1,6 +1,5 @@
 #include "terp_costmap_layer/terrain_costmap_ros.h"
 
-#include <ros/package.h>
 #include <sensor_msgs/PointField.h>
 #include <tf2/utils.h>
 #include <tf2_eigen/tf2_eigen.h>
@@ -115,13 +114,7 @@ sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros
 }
 
 std::string shippedModel() {
-  const std::string package = ros::package::getPath("terp");
-  if (package.empty()) {
-    throw ParameterError(
-        "the package 'terp' is not on ROS_PACKAGE_PATH, so its shipped "
-        "attention model cannot be found: set attention_model");
-  }
-  return package + "/models/attention.pt";
+  return shippedModelFile("attention.pt", "attention_model");
 }
 
 TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,

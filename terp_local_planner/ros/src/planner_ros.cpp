@@ -1,6 +1,5 @@
 #include "terp_local_planner/planner_ros.h"
 
-#include <ros/package.h>
 #include <tf2/utils.h>
 
 #include <algorithm>
@@ -8,16 +7,6 @@
 #include <stdexcept>
 
 namespace terp_local_planner {
-
-std::string shippedPolicy() {
-  const std::string package = ros::package::getPath("terp");
-  if (package.empty()) {
-    throw ParameterError(
-        "the package 'terp' is not on ROS_PACKAGE_PATH, so its shipped DWA-RL policy cannot be "
-        "found: set velocity_policy (a TorchScript file, or 'classic')");
-  }
-  return package + "/models/dwa_rl_policy.pt";
-}
 
 std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
                                                const std::string& velocity_policy) {

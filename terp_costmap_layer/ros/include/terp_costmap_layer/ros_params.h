@@ -3,6 +3,7 @@
 #pragma once
 
 #include <ros/node_handle.h>
+#include <ros/package.h>
 #include <ros/param.h>
 
 #include <XmlRpcValue.h>
@@ -13,6 +14,18 @@
 #include "terp_costmap_layer/param_fields.h"
 
 namespace terp_costmap_layer {
+
+/// models/`file` of the 'terp' package found by rospack: what a model parameter (`param`)
+/// defaults to on the ROS side. Throws ParameterError naming `param` when the package is not
+/// on ROS_PACKAGE_PATH.
+inline std::string shippedModelFile(const std::string& file, const std::string& param) {
+  const std::string package = ros::package::getPath("terp");
+  if (package.empty()) {
+    throw ParameterError("the package 'terp' is not on ROS_PACKAGE_PATH, so its shipped " + file +
+                         " cannot be found: set " + param);
+  }
+  return package + "/models/" + file;
+}
 
 /// A parameter-server value as a ParamValue. Throws ParameterError naming `name` for anything but
 /// a bool, an int, a double or a string.
