@@ -47,6 +47,10 @@ void VelocityParams::validate() const {
     throw ParameterError("parameter 'sim_dt' = " + std::to_string(sim_dt) +
                          ": must not exceed sim_time = " + std::to_string(sim_time));
   }
+  if (sim_dt > prediction_time) {
+    throw ParameterError("parameter 'sim_dt' = " + std::to_string(sim_dt) +
+                         ": must not exceed prediction_time = " + std::to_string(prediction_time));
+  }
 }
 
 bool RobotState::isFinite() const {

@@ -343,6 +343,10 @@ TEST(VelocityStage, BadInputStopsWithAStatus) {
   VelocityParams bad;
   bad.min_v = 1.0;
   EXPECT_THROW(VelocityStage{bad}, ParameterError);
+  VelocityParams short_prediction;
+  short_prediction.sim_dt = 0.5;
+  short_prediction.prediction_time = 0.3;  // no rollout step to predict at
+  EXPECT_THROW(VelocityStage{short_prediction}, ParameterError);
   EXPECT_STREQ(toString(VelocityStatus::kNoFeasibleSample), "no_feasible_sample");
 }
 
