@@ -4,6 +4,9 @@ add_library(terp_planner_ros src/planner_ros.cpp)
 target_include_directories(terp_planner_ros PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(terp_planner_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+# ros_params.h (shippedModelFile) comes from the cost-map side.
+target_include_directories(terp_planner_ros PRIVATE
+  ${PROJECT_SOURCE_DIR}/terp_costmap_layer/ros/include)
 target_link_libraries(terp_planner_ros PUBLIC terp_planner_core ${catkin_LIBRARIES})
 target_compile_options(terp_planner_ros PRIVATE -Wall -Wextra)
 # The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).

@@ -352,7 +352,7 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
   }
   VelocityParams ahead = params_;  // the rollouts of the prediction: prediction_time long
   ahead.sim_time = params_.prediction_time;
-  std::vector<double> predicted(samples.size());
+  std::vector<double> predicted(samples.size(), 0.0);  // 0: no obstacle point to predict
   const int n = static_cast<int>(samples.size());
   VelocityCommand cmd;
   cmd.trajectories.reserve(samples.size());
@@ -374,9 +374,11 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
                            : 0.0;
     }
     total[i] = goal_cost[i] + obstacle_.scale() * obstacle(i, 0);
-    const double clear = predictedClearance(
-        rollout(state, samples[i].first, samples[i].second, ahead), params_.sim_dt, moving);
-    predicted[i] = proximity(obstacleCost(clear, context.robot_radius), context.robot_radius);
+    if (!moving.points.empty()) {  // without points the longer rollout is not needed
+      const double clear = predictedClearance(
+          rollout(state, samples[i].first, samples[i].second, ahead), params_.sim_dt, moving);
+      predicted[i] = proximity(obstacleCost(clear, context.robot_radius), context.robot_radius);
+    }
   }
 
   DwaRlObservation& o = cmd.observation;

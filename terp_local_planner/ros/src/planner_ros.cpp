@@ -6,7 +6,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "terp_costmap_layer/ros_params.h"  // shippedModelFile
+
 namespace terp_local_planner {
+
+std::string shippedPolicy() {
+  return terp_costmap_layer::shippedModelFile("dwa_rl_policy.pt",
+                                              "velocity_policy (a TorchScript file, or 'classic')");
+}
 
 std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
                                                const std::string& velocity_policy) {

@@ -31,9 +31,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   terp_costmap_layer::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
-  if (!pnh.hasParam("velocity_policy"))
-    defaults.velocity_policy = terp_costmap_layer::shippedModelFile(
-        "dwa_rl_policy.pt", "velocity_policy (a TorchScript file, or 'classic')");
+  if (!pnh.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
   ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);

@@ -36,9 +36,7 @@ class PlannerNode {
     known.insert("diagnostic_period");  // diagnostic_updater's own
     terp_costmap_layer::rejectUnknownParams(pnh_, known);
     PlannerRosParams defaults;
-    if (!pnh_.hasParam("velocity_policy"))
-      defaults.velocity_policy = terp_costmap_layer::shippedModelFile(
-          "dwa_rl_policy.pt", "velocity_policy (a TorchScript file, or 'classic')");
+    if (!pnh_.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
     ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_, defaults);
     core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
     planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);

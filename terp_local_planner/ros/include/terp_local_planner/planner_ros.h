@@ -23,6 +23,11 @@ namespace terp_local_planner {
 std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
                                                const std::string& velocity_policy);
 
+/// The DWA-RL policy shipped with the package (models/dwa_rl_policy.pt of the 'terp' package
+/// found by rospack): what the node and the plugin run when velocity_policy is not set. Throws
+/// ParameterError when the package cannot be found.
+std::string shippedPolicy();
+
 /// A world-aligned cost grid as the planner core reads it.
 struct PlannerMap {
   Grid cost;        ///< 0..99

@@ -12,8 +12,8 @@ namespace terp_local_planner {
 inline constexpr const char* kClassicPolicy = "classic";
 
 /// Settings of the ROS side (the core's are PlannerParams, read from the same namespace).
-/// velocity_policy: the node and the plugin run the package's models/dwa_rl_policy.pt when it is
-/// not set (terp_costmap_layer::shippedModelFile).
+/// velocity_policy: the node and the plugin run shippedPolicy() (planner_ros.h) when it is not
+/// set.
 struct PlannerRosParams {
   std::string global_frame = "odom";  ///< frame of the cost-map, the odometry and the plan
   double control_rate = 10.0;         ///< [Hz] standalone node: cmd_vel rate
