@@ -116,12 +116,9 @@ class TeacherLabels(VecEnvWrapper):
         self.current = TeacherLabel.of([{}] * venv.num_envs, self.n_actions)
         self.previous = self.current
 
-    def _labels(self, infos) -> TeacherLabel:
-        return TeacherLabel.of(infos, self.n_actions)
-
     def reset(self):
         obs = self.venv.reset()
-        self.current = self._labels(self.venv.reset_infos)
+        self.current = TeacherLabel.of(self.venv.reset_infos, self.n_actions)
         self.previous = self.current
         return obs
 
@@ -132,7 +129,7 @@ class TeacherLabels(VecEnvWrapper):
             self.venv.reset_infos[i] if done else info
             for i, (done, info) in enumerate(zip(dones, infos, strict=True))
         ]
-        self.previous, self.current = self.current, self._labels(newest)
+        self.previous, self.current = self.current, TeacherLabel.of(newest, self.n_actions)
         return obs, rewards, dones, infos
 
 
