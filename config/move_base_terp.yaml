@@ -23,6 +23,7 @@ local_costmap:
     combination_method: max       # or overwrite
     robot_frame_height: 0.0       # [m] base_link above the ground (a real Husky: ~0.13)
     min_cost_span: 1.0            # as TERP uses it in the evaluation
+    slope_weight: 3.0             # [m] cost of a 45 deg slope, as in the evaluation
     cloud_timeout: 1.0
 
 global_costmap:                   # outdoors without a static map: a larger rolling window
@@ -41,6 +42,7 @@ global_costmap:                   # outdoors without a static map: a larger roll
     cloud_topic: /velodyne_points
     combination_method: max
     min_cost_span: 1.0
+    slope_weight: 3.0
     publish_debug: false
 
 TerpLocalPlannerROS:              # the planner core's keys (README); these are the defaults

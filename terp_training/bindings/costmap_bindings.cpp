@@ -1,4 +1,6 @@
 // Bindings of the cost-map core (terp_costmap_layer): numpy in, numpy out.
+#include <optional>
+
 #include "numpy_convert.h"
 #include "terp_costmap_layer/attention_model.h"
 #include "terp_costmap_layer/cost_map.h"
@@ -76,10 +78,15 @@ void bindCostmap(py::module_& m) {
       "Unobserved cells take the value of the nearest observed cell (Euclidean).");
   m.def(
       "compute_cost_map",
-      [](const py::array& e_n, const py::array& a, const py::dict& params) {
+      [](const py::array& e_n, const py::array& a, const py::dict& params,
+         const std::optional<py::array>& g) {
         const CostParams p = paramsFromDict<CostParams>(params);
-        const CostMap c =
-            computeCostMap(toGrid(e_n, "normalized_elevation"), toGrid(a, "attention"), p);
+        const Grid en = toGrid(e_n, "normalized_elevation");
+        if (!g && p.slope_weight > 0) {
+          throw py::value_error("compute_cost_map: slope_weight > 0 needs the gradient G");
+        }
+        const Grid grad = g ? toGrid(*g, "gradient") : Grid::Zero(en.rows(), en.cols());
+        const CostMap c = computeCostMap(en, grad, toGrid(a, "attention"), p);
         py::dict d;
         d["raw"] = toNumpy<float>(c.raw);
         d["scaled"] = toNumpy<float>(c.scaled);
@@ -87,7 +94,9 @@ void bindCostmap(py::module_& m) {
         return d;
       },
       py::arg("normalized_elevation"), py::arg("attention"), py::arg("params") = py::dict(),
-      "Eq. 11-12: dict(raw=E_N*A, scaled=0..100, lethal=scaled>c_max). `params`: cost keys.");
+      py::arg("gradient") = py::none(),
+      "Eq. 11-12: dict(raw=(E_N + slope_weight G)*A, scaled=0..100, lethal=scaled>c_max). "
+      "`params`: cost keys; `gradient` G (needed when slope_weight > 0).");
   m.def(
       "resample_to_world",
       [](const py::array& values, double resolution, const py::sequence& pose, double origin_x,

@@ -46,6 +46,20 @@ def test_single_operations_match_the_golden_files(golden):
     np.testing.assert_allclose(cost["scaled"], golden("terrain_cost_scaled"), atol=1e-3)
 
 
+def test_slope_weight_adds_the_gradient_and_needs_it():
+    e_n = np.zeros((4, 4), dtype=np.float32)
+    e_n[0, 0] = 0.5  # high, flat
+    g = np.zeros((4, 4), dtype=np.float32)
+    g[0, 1] = 1.0  # low, 45 deg
+    a = np.ones((4, 4), dtype=np.float32)
+    cost = core.compute_cost_map(e_n, a, {"slope_weight": 0.25}, gradient=g)
+    assert cost["raw"][0, 1] == pytest.approx(0.25)
+    assert cost["raw"][0, 0] == pytest.approx(0.5)
+    assert core.compute_cost_map(e_n, a)["raw"][0, 1] == 0.0
+    with pytest.raises(ValueError, match="needs the gradient"):
+        core.compute_cost_map(e_n, a, {"slope_weight": 0.25})
+
+
 def test_heading_vector_is_the_column_ahead_nearest_first():
     g = np.arange(64, dtype=np.float32).reshape(8, 8)
     np.testing.assert_array_equal(core.heading_gradient_vector(g), [28, 20, 12, 4])

@@ -6,24 +6,28 @@
 
 namespace terp_costmap_layer {
 
-CostMap computeCostMap(const Grid& normalized_elevation, const Grid& attention,
-                       const CostParams& params) {
-  if (normalized_elevation.rows() != attention.rows() ||
-      normalized_elevation.cols() != attention.cols()) {
-    throw std::invalid_argument("computeCostMap: E_N and A differ in shape");
+CostMap computeCostMap(const Grid& normalized_elevation, const Grid& gradient,
+                       const Grid& attention, const CostParams& params) {
+  const auto same_shape = [&](const Grid& g) {
+    return g.rows() == normalized_elevation.rows() && g.cols() == normalized_elevation.cols();
+  };
+  if (!same_shape(attention) || !same_shape(gradient)) {
+    throw std::invalid_argument("computeCostMap: E_N, G and A differ in shape");
   }
-  if (!normalized_elevation.allFinite() || !attention.allFinite()) {
-    throw std::invalid_argument("computeCostMap: E_N or A contains NaN or infinity");
+  if (!normalized_elevation.allFinite() || !gradient.allFinite() || !attention.allFinite()) {
+    throw std::invalid_argument("computeCostMap: E_N, G or A contains NaN or infinity");
   }
   CostMap out;
   if (normalized_elevation.size() == 0) return out;
+  const float slope_weight = static_cast<float>(params.slope_weight);
   if (params.costForm() == CostForm::kAuthors) {
-    out.raw = normalized_elevation.cwiseProduct(attention);
+    out.raw = (normalized_elevation.array() + slope_weight * gradient.array()) * attention.array();
   } else {
     const float mean_abs = attention.cwiseAbs().mean();
     const float scale = mean_abs > 0.f ? 1.f / mean_abs : 1.f;
-    out.raw = (normalized_elevation.array() - normalized_elevation.minCoeff()) * attention.array() *
-              scale;
+    out.raw = (normalized_elevation.array() - normalized_elevation.minCoeff() +
+               slope_weight * gradient.array()) *
+              attention.array() * scale;
   }
   const float lo = out.raw.minCoeff();
   const float span = std::max(out.raw.maxCoeff() - lo, static_cast<float>(params.min_cost_span));

@@ -75,7 +75,8 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
   frame.timings.attention_ms = msSince(start);
 
   start = std::chrono::steady_clock::now();
-  frame.cost = computeCostMap(frame.normalized_elevation, frame.attention, params_.cost);
+  frame.cost =
+      computeCostMap(frame.normalized_elevation, frame.gradient, frame.attention, params_.cost);
   frame.costmap_values = toCostmapValues(frame.cost, frame.elevation.observed, params_.cost);
   frame.timings.cost_ms = msSince(start);
   return frame;

@@ -17,10 +17,15 @@ Grid row(std::initializer_list<float> values) {
   return g;
 }
 
+// The cost-map without a slope term (G = 0).
+CostMap costOf(const Grid& en, const Grid& a, const CostParams& p) {
+  return computeCostMap(en, Grid::Zero(en.rows(), en.cols()), a, p);
+}
+
 TEST(CostMap, ScalesToHundredAndThresholdsAboveCMax) {
   CostParams p;  // c_max 80
   const Grid en = row({0.f, 4.f, 5.f, 2.f});
-  const CostMap c = computeCostMap(en, Grid::Ones(1, 4), p);
+  const CostMap c = costOf(en, Grid::Ones(1, 4), p);
   EXPECT_FLOAT_EQ(c.scaled(0, 0), 0.f);
   EXPECT_FLOAT_EQ(c.scaled(0, 1), 80.f);  // exactly C_max: not lethal (Eq. 12 is strict)
   EXPECT_FLOAT_EQ(c.scaled(0, 2), 100.f);
@@ -29,7 +34,28 @@ TEST(CostMap, ScalesToHundredAndThresholdsAboveCMax) {
   EXPECT_TRUE(c.lethal(0, 2));
   EXPECT_EQ(c.lethal.count(), 1);
   p.c_max = 30.0;
-  EXPECT_EQ(computeCostMap(en, Grid::Ones(1, 4), p).lethal.count(), 3);
+  EXPECT_EQ(costOf(en, Grid::Ones(1, 4), p).lethal.count(), 3);
+}
+
+TEST(CostMap, SlopeWeightAddsTheGradientBeforeTheAttention) {
+  // Low but steep ground (cell 1) against high flat ground (cell 2).
+  const Grid en = row({0.f, 0.f, 0.5f});
+  const Grid g = row({0.f, 1.f, 0.f});
+  CostParams p;
+  EXPECT_FLOAT_EQ(computeCostMap(en, g, Grid::Ones(1, 3), p).raw(0, 1), 0.f) << "off by default";
+  p.slope_weight = 0.25;
+  const CostMap c = computeCostMap(en, g, Grid::Ones(1, 3), p);
+  EXPECT_FLOAT_EQ(c.raw(0, 1), 0.25f);
+  EXPECT_FLOAT_EQ(c.scaled(0, 1), 50.f);
+  // weighted by A / mean|A| like E_N: mean|A| = 4/3
+  const CostMap w = computeCostMap(en, g, row({1.f, 2.f, 1.f}), p);
+  EXPECT_FLOAT_EQ(w.raw(0, 1), 0.25f * 2.f * 0.75f);
+  EXPECT_FLOAT_EQ(w.raw(0, 2), 0.5f * 0.75f);
+  p.cost_form = "authors";
+  const CostMap a = computeCostMap(row({-0.13f, -0.13f, 0.5f}), g, row({1.f, 2.f, 1.f}), p);
+  EXPECT_FLOAT_EQ(a.raw(0, 0), -0.13f);
+  EXPECT_FLOAT_EQ(a.raw(0, 1), (-0.13f + 0.25f) * 2.f);
+  EXPECT_THROW(computeCostMap(en, Grid::Zero(1, 2), Grid::Ones(1, 3), p), std::invalid_argument);
 }
 
 TEST(CostMap, AttentionWeightsTheElevationElementWise) {
@@ -37,13 +63,13 @@ TEST(CostMap, AttentionWeightsTheElevationElementWise) {
   const Grid a = row({0.f, 2.f, 1.f});
   CostParams authors;
   authors.cost_form = "authors";
-  const CostMap c = computeCostMap(en, a, authors);
+  const CostMap c = costOf(en, a, authors);
   EXPECT_FLOAT_EQ(c.raw(0, 0), 0.f);
   EXPECT_FLOAT_EQ(c.raw(0, 1), 2.f);
   EXPECT_FLOAT_EQ(c.raw(0, 2), -0.13f);
   EXPECT_TRUE(c.lethal(0, 1));
   // shifted (default): (E_N - min E_N) * A / mean|A|, mean|A| = 1 here
-  const CostMap s = computeCostMap(en, a, CostParams{});
+  const CostMap s = costOf(en, a, CostParams{});
   EXPECT_FLOAT_EQ(s.raw(0, 0), 0.f);
   EXPECT_FLOAT_EQ(s.raw(0, 1), 2.26f);
   EXPECT_FLOAT_EQ(s.raw(0, 2), 0.f);
@@ -57,17 +83,17 @@ TEST(CostMap, ShiftedFormNeverMakesAttendedLowGroundCheaper) {
   const Grid a = row({1.f, 5.f, 1.f});
   CostParams authors;
   authors.cost_form = "authors";
-  const CostMap c = computeCostMap(en, a, authors);
+  const CostMap c = costOf(en, a, authors);
   EXPECT_NEAR(c.scaled(0, 0), 100.f * 0.52f / 1.15f, 1e-3);
   EXPECT_FLOAT_EQ(c.scaled(0, 1), 0.f);
-  const CostMap s = computeCostMap(en, a, CostParams{});
+  const CostMap s = costOf(en, a, CostParams{});
   EXPECT_FLOAT_EQ(s.scaled(0, 0), 0.f);
   EXPECT_FLOAT_EQ(s.scaled(0, 1), 0.f);
   EXPECT_FLOAT_EQ(s.scaled(0, 2), 100.f);
   // A / mean|A| puts min_cost_span in metres whatever the model's scale: 10 x A, same map
   CostParams floor;
   floor.min_cost_span = 1.0;
-  const CostMap once = computeCostMap(en, a, floor), ten = computeCostMap(en, a * 10.f, floor);
+  const CostMap once = costOf(en, a, floor), ten = costOf(en, a * 10.f, floor);
   EXPECT_TRUE(once.scaled.isApprox(ten.scaled));
   EXPECT_NEAR(once.scaled(0, 2), 100.f * 0.63f * 3.f / 7.f, 1e-3);  // mean|A| = 7/3
 }
@@ -79,37 +105,35 @@ TEST(CostMap, UniformMaskGivesTheSameScaledMapInBothForms) {
   for (Eigen::Index i = 0; i < en.size(); ++i) en.data()[i] = u(rng);
   CostParams authors;
   authors.cost_form = "authors";
-  EXPECT_TRUE(
-      computeCostMap(en, Grid::Ones(6, 6), authors)
-          .scaled.isApprox(computeCostMap(en, Grid::Ones(6, 6), CostParams{}).scaled, 1e-5f));
+  EXPECT_TRUE(costOf(en, Grid::Ones(6, 6), authors)
+                  .scaled.isApprox(costOf(en, Grid::Ones(6, 6), CostParams{}).scaled, 1e-5f));
 }
 
 TEST(CostMap, FlatMapsAreFreeAndMinSpanKeepsNearFlatOnesFree) {
-  const CostMap flat = computeCostMap(Grid::Constant(3, 3, -0.13f), Grid::Ones(3, 3), CostParams{});
+  const CostMap flat = costOf(Grid::Constant(3, 3, -0.13f), Grid::Ones(3, 3), CostParams{});
   EXPECT_TRUE(flat.scaled.isZero());
   EXPECT_FALSE(flat.lethal.any());
 
   const Grid pebble = row({0.f, 0.f, 0.01f});  // 1 cm of unevenness
-  EXPECT_TRUE(computeCostMap(pebble, Grid::Ones(1, 3), CostParams{}).lethal(0, 2))
+  EXPECT_TRUE(costOf(pebble, Grid::Ones(1, 3), CostParams{}).lethal(0, 2))
       << "per-frame min-max (authors) stretches any bump to 100";
   CostParams floor;
   floor.min_cost_span = 1.0;
-  const CostMap c = computeCostMap(pebble, Grid::Ones(1, 3), floor);
+  const CostMap c = costOf(pebble, Grid::Ones(1, 3), floor);
   EXPECT_FLOAT_EQ(c.scaled(0, 2), 1.f);
   EXPECT_FALSE(c.lethal.any());
 }
 
 TEST(CostMap, BadInputThrows) {
-  EXPECT_THROW(computeCostMap(Grid::Zero(2, 2), Grid::Ones(3, 3), CostParams{}),
-               std::invalid_argument);
+  EXPECT_THROW(costOf(Grid::Zero(2, 2), Grid::Ones(3, 3), CostParams{}), std::invalid_argument);
   Grid nan = Grid::Zero(2, 2);
   nan(1, 1) = std::nanf("");
-  EXPECT_THROW(computeCostMap(nan, Grid::Ones(2, 2), CostParams{}), std::invalid_argument);
+  EXPECT_THROW(costOf(nan, Grid::Ones(2, 2), CostParams{}), std::invalid_argument);
 }
 
 TEST(CostmapValues, LinearUpToCMaxLethalAndUnknownPolicies) {
   CostParams p;
-  const CostMap c = computeCostMap(row({0.f, 4.f, 5.f, 2.f}), Grid::Ones(1, 4), p);
+  const CostMap c = costOf(row({0.f, 4.f, 5.f, 2.f}), Grid::Ones(1, 4), p);
   MaskGrid observed = MaskGrid::Constant(1, 4, true);
   observed(0, 3) = false;
   const CostGrid filled = toCostmapValues(c, observed, p);
@@ -135,8 +159,7 @@ TEST(CostmapValues, ObservedCellsAreNeverNoInformationOrInscribed) {
       a.data()[i] = std::abs(height(rng));
     }
     p.c_max = 100.0 * trial / 49.0;
-    const CostGrid v =
-        toCostmapValues(computeCostMap(en, a, p), MaskGrid::Constant(20, 20, true), p);
+    const CostGrid v = toCostmapValues(costOf(en, a, p), MaskGrid::Constant(20, 20, true), p);
     EXPECT_FALSE((v.array() == cv::kNoInformation).any());
     EXPECT_FALSE((v.array() == cv::kInscribed).any());
   }
@@ -147,7 +170,7 @@ TEST(CostMap, MatchesTheNumpyGoldenFiles) {
   using test::readGrid;
   const Grid en = readGrid(fixturePath("terrain_normalized_elevation.txt"));
   const Grid a = readGrid(fixturePath("attention_fixture.golden_output.txt"));
-  const CostMap c = computeCostMap(en, a, CostParams{});
+  const CostMap c = costOf(en, a, CostParams{});
   const Grid scaled = readGrid(fixturePath("terrain_cost_scaled.txt"));
   EXPECT_LT((c.scaled - scaled).cwiseAbs().maxCoeff(), 1e-3f);
   const CostGrid v = toCostmapValues(c, MaskGrid::Constant(40, 40, true), CostParams{});

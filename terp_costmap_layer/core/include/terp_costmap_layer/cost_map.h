@@ -20,16 +20,18 @@ constexpr std::uint8_t kNoInformation = 255;
 
 /// One frame's cost-map on the robot-centred heading-aligned grid.
 struct CostMap {
-  Grid raw;         ///< C = E_N (element-wise) A, in [m] x [units of A] (Eq. 11)
+  Grid raw;         ///< C = (E_N + slope_weight G) (element-wise) A (Eq. 11; see CostForm)
   Grid scaled;      ///< C min-max scaled to 0..100 (authors' scale)
   MaskGrid lethal;  ///< scaled > c_max (Eq. 12: "infinite" cost)
 };
 
-/// Eq. 11-12: C = E_N * A; scaled = 100 (C - min C) / max(max C - min C, min_cost_span), or all
-/// zero when that span is 0; lethal where scaled > c_max. Throws std::invalid_argument if the
+/// Eq. 11-12: C = T * A with the terrain term T = E_N + slope_weight G (cost_form "authors") or
+/// T = E_N - min E_N + slope_weight G, C = T * A / mean|A| ("shifted"); scaled = 100 (C - min C) /
+/// max(max C - min C, min_cost_span), or all zero when that span is 0; lethal where scaled >
+/// c_max. `gradient` is G = |grad E| (elevationGradient()). Throws std::invalid_argument if the
 /// shapes differ or an input is not finite.
-CostMap computeCostMap(const Grid& normalized_elevation, const Grid& attention,
-                       const CostParams& params);
+CostMap computeCostMap(const Grid& normalized_elevation, const Grid& gradient,
+                       const Grid& attention, const CostParams& params);
 
 /// costmap_2d values for one frame: traversable cells map linearly from scaled 0..c_max onto
 /// 0..252 (rounded), lethal cells are 254. Cells not in `observed` are written as the filled cost

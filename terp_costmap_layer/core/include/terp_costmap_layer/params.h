@@ -64,10 +64,14 @@ enum class CostForm {
 /// cell: most of the map then scales above C_max. Shifted, a higher attention always means a
 /// higher cost; with a uniform mask both forms give the same scaled map. A / mean|A| gives
 /// min_cost_span the unit of E_N (metres) for any attention model.
+/// Addition (slope_weight, 0 = off as the authors): slope_weight x G joins E_N before the
+/// weighting. E_N alone makes low ground cheap whatever its slope, and the least-cost path then
+/// follows the contour lines of a hillside down into the pits, across the slope.
 struct CostParams {
-  double ground_clearance = 0.13;        ///< c [m], Husky datasheet (paper Eq. 3)
-  double c_max = 80.0;                   ///< C_max on the 0..100 scale; authors 80
-  double min_cost_span = 0.0;            ///< [m, weighted] floor of max(C) - min(C); 0 = authors
+  double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
+  double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
+  double min_cost_span = 0.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
+  double slope_weight = 0.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
   std::string cost_form = "shifted";     ///< "shifted" or "authors"
 
@@ -80,6 +84,10 @@ struct CostParams {
                  "lower bound of the min-max scaling span; keeps near-flat maps from being "
                  "stretched to lethal (0 = pure per-frame min-max as the authors)"},
       s.min_cost_span);
+    f(ParamField{"slope_weight", "m", 0.0, 100.0,
+                 "adds slope_weight x G (|grad E|, 1 = 45 deg) to E_N before the weighting, so "
+                 "steep ground costs as much as that many metres of elevation (0 = authors)"},
+      s.slope_weight);
     f(ParamField{"unknown_cells", "", 0, 0, "\"filled\" (NN-filled cost) or \"no_information\""},
       s.unknown_cells);
     f(ParamField{"cost_form", "", 0, 0,
