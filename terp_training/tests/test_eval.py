@@ -7,6 +7,7 @@ import json
 import math
 import subprocess
 import sys
+from dataclasses import asdict
 from types import SimpleNamespace
 
 import numpy as np
@@ -18,6 +19,7 @@ from terp_training.eval.methods import (
     Dwa,
     EgoGraph,
     EgoGraphPlus,
+    Terp,
     make_method,
     velocity_policy_file,
 )
@@ -153,6 +155,41 @@ def test_results_resume_and_a_torn_line_is_redone(tmp_path):
     with pytest.raises(ValueError, match="other settings"):
         run_benchmark(jobs, Settings(perception="ground_truth", time_limit=7.0), tmp_path, 1,
                       progress=False)  # fmt: skip
+
+
+def _as_if_run(folder, jobs):
+    """Rows for `jobs` in `folder`, so that run_benchmark has nothing left to run."""
+    for job in jobs:
+        Results(folder).append({"key": job.key})
+
+
+def test_a_folder_keeps_each_methods_configuration(tmp_path, monkeypatch):
+    terp = make_jobs(["terp_no_attention"], ["low"], 1)
+    _as_if_run(tmp_path, terp)
+    run_benchmark(terp, QUICK, tmp_path, workers=1, progress=False)
+    settings = tmp_path / "settings.json"
+    recorded = json.loads(settings.read_text())["methods"]["terp_no_attention"]
+    assert recorded["costmap"]["slope_weight"] == Terp.COSTMAP["slope_weight"]
+    assert recorded["velocity_policy"].startswith("dwa_rl_policy.pt sha256:")
+    # a method new to the folder is added beside the earlier one
+    dwa = make_jobs(["dwa"], ["low"], 1)
+    _as_if_run(tmp_path, dwa)
+    run_benchmark(dwa, QUICK, tmp_path, workers=1, progress=False)
+    assert set(json.loads(settings.read_text())["methods"]) == {"terp_no_attention", "dwa"}
+    # the code's configuration changed since those episodes: refused, saying what changed
+    monkeypatch.setattr(Terp, "COSTMAP", {**Terp.COSTMAP, "slope_weight": 0.5})
+    with pytest.raises(ValueError, match=r"terp_no_attention: costmap\.slope_weight: 3\.0 -> 0\.5"):
+        run_benchmark(terp, QUICK, tmp_path, workers=1, progress=False)
+    run_benchmark(dwa, QUICK, tmp_path, workers=1, progress=False)  # DWA's did not change
+
+
+def test_a_folder_of_an_older_runner_is_resumed_with_a_warning(tmp_path):
+    jobs = make_jobs(["dwa"], ["low"], 1)
+    _as_if_run(tmp_path, jobs)
+    (tmp_path / "settings.json").write_text(json.dumps(asdict(QUICK)))  # no "methods"
+    with pytest.warns(UserWarning, match="cannot be checked"):
+        run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+    assert "dwa" in json.loads((tmp_path / "settings.json").read_text())["methods"]
 
 
 def test_a_corrupt_middle_line_is_an_error(tmp_path):

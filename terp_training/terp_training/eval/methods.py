@@ -20,9 +20,10 @@ ROS plugins run.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -50,6 +51,11 @@ class Method(ABC):
         """Cost-map core settings this method's episodes run with (default: uniform mask)."""
         return {}
 
+    def configuration(self) -> dict[str, Any]:
+        """What besides the code decides this method's episodes: its parameters and its model
+        files (by content). A results folder records it, so a resumed run cannot mix two."""
+        return {}
+
     def start(self, sim: NavigationSim) -> None:  # noqa: B027 (optional hook)
         """A new episode has begun in `sim` (its task is set)."""
 
@@ -61,6 +67,12 @@ class Method(ABC):
         """What the method planned last (for figures): any of "waypoint", "path" (k x 2 world
         points), "candidates", "arcs"; empty when it plans nothing visible."""
         return {}
+
+
+def file_fingerprint(path: str | Path) -> str:
+    """ "<file name> sha256:<first 16 hex digits>": how a results folder records a model."""
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    return f"{Path(path).name} sha256:{digest}"
 
 
 def _goal(sim: NavigationSim) -> tuple[float, float]:
@@ -86,6 +98,9 @@ class Dwa(Method):
     def __init__(self, params: dict[str, Any] | None = None) -> None:
         self.params = DwaParams.from_dict(params)
         self.stage = core.VelocityStage({"terrain_scale": 0.0, "path_scale": 0.0})
+
+    def configuration(self):
+        return {"params": asdict(self.params)}
 
     def act(self, sim, step):
         frame = step.frame
@@ -131,6 +146,9 @@ class EgoGraph(Method):
         self.left = np.where(straight, 0.0, (1 - np.cos(k * s)) / radius_k)
         self.end_yaw = self.curvatures * p.length  # heading change along each arc [rad]
         self.last: dict[str, Any] = {}
+
+    def configuration(self):
+        return {"params": asdict(self.params)}
 
     def scores(self, step: StepResult, goal: tuple[float, float], n: int, res: float):
         """(costs (arcs,), inf off the map; arc points in the world (arcs, m, 2))."""
@@ -190,6 +208,9 @@ class AttnDrl(Method):
         self.actor = load_torchscript(self.path)
         self.scaling = AttnDrlRewardParams()
 
+    def configuration(self):
+        return {"actor": file_fingerprint(self.path)}
+
     def act(self, sim, step):
         obs = observation(step)
         with torch.inference_mode():
@@ -248,6 +269,13 @@ class Terp(Method):
 
     def costmap(self):
         return {**self.COSTMAP, "attention_model": self.attention}
+
+    def configuration(self):
+        policy = self.velocity_policy
+        return {
+            "planner": self.params,
+            "velocity_policy": file_fingerprint(policy) if policy else "classic",
+        }
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)

@@ -17,6 +17,7 @@ import json
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
@@ -29,7 +30,7 @@ import torch
 from tqdm import tqdm
 
 from terp_training import core
-from terp_training.eval.methods import METHODS, Method, make_method
+from terp_training.eval.methods import METHODS, Method, file_fingerprint, make_method
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import TaskParams
 from terp_training.sim.terrain import Terrain
@@ -85,6 +86,17 @@ class Settings:
         if key in self.method_params:
             kwargs["params"] = self.method_params[key]
         return kwargs
+
+
+def method_configuration(key: str, settings: Settings) -> dict[str, Any]:
+    """What `key`'s episodes run with under `settings`, JSON-ready: its cost-map settings (model
+    files by content) and Method.configuration()."""
+    method = make_method(key, **settings.method_kwargs(key))
+    costmap = {**method.costmap(), **settings.costmap}
+    model = costmap.get("attention_model", "uniform")
+    if model != "uniform":
+        costmap["attention_model"] = file_fingerprint(model)
+    return json.loads(json.dumps({"costmap": costmap, **method.configuration()}))
 
 
 def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -> list[Job]:
@@ -231,7 +243,7 @@ def run_benchmark(
 ) -> list[dict[str, Any]]:
     """Runs every job not yet in out/episodes.jsonl; returns all rows (old and new)."""
     results = Results(out)
-    _check_settings(out, settings)
+    _check_settings(out, settings, [m for m in METHODS if any(j.method == m for j in jobs)])
     done = results.done()
     todo = [j for j in jobs if j.key not in done]
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="episodes", unit="ep",
@@ -245,20 +257,53 @@ def run_benchmark(
     return results.load()
 
 
-def _check_settings(out: Path, settings: Settings) -> None:
-    """Results of one folder share one Settings: a resumed run must not mix in others."""
+def _check_settings(out: Path, settings: Settings, methods: list[str]) -> None:
+    """Results of one folder share one Settings, and each method keeps one configuration
+    (method_configuration()): a resumed run must not mix in others. The folder's settings.json
+    records both; a method new to the folder is added to it."""
     path = Path(out) / "settings.json"
     mine = asdict(settings)
+    configurations = {m: method_configuration(m, settings) for m in methods}
     if path.exists():
         stored = json.loads(path.read_text())
+        recorded = stored.pop("methods", None)
         if stored != mine:
             raise ValueError(
                 f"{out} holds results made with other settings ({stored}); use another --out "
                 "or the same settings"
             )
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(mine, indent=2) + "\n")
+        if recorded is None:
+            warnings.warn(
+                f"{path} does not record the methods' configurations (made by an older "
+                "terp-eval): the episodes in it cannot be checked; recording the current ones",
+                stacklevel=3,
+            )
+            recorded = {}
+        changed = {
+            m: _differences(recorded[m], c)
+            for m, c in configurations.items()
+            if m in recorded and recorded[m] != c
+        }
+        if changed:
+            what = "; ".join(f"{m}: {', '.join(d)}" for m, d in changed.items())
+            raise ValueError(
+                f"{out} holds episodes of methods configured otherwise than now ({what}); use "
+                "another --out, or restore that configuration"
+            )
+        configurations = {**recorded, **configurations}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({**mine, "methods": configurations}, indent=2) + "\n")
+
+
+def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
+    """'key.sub: old -> new' for every leaf where two JSON values differ."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        return [
+            d
+            for k in sorted(set(old) | set(new))
+            for d in _differences(old.get(k), new.get(k), f"{prefix}{k}.")
+        ]
+    return [] if old == new else [f"{prefix.rstrip('.')}: {old!r} -> {new!r}"]
 
 
 def _local_results(
