@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from terp_training.eval import figures, table
-from terp_training.eval.methods import METHODS, Terp
+from terp_training.eval.methods import METHODS, Terp, velocity_policy_file
 from terp_training.eval.runner import (
     SCENARIOS,
     Settings,
@@ -81,9 +81,10 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
             setattr(args, key, value)
     if args.episodes < 1 or args.workers < 1:
         p.error("--episodes and --workers must be >= 1")
-    policy = args.velocity_policy
-    if policy not in ("shipped", "classic") and not Path(policy).exists():
-        p.error(f"--velocity-policy {policy} does not exist")
+    try:
+        velocity_policy_file(args.velocity_policy)
+    except FileNotFoundError as error:
+        p.error(f"--velocity-policy: {error}")
     return args
 
 
