@@ -31,6 +31,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PCL 1.10 REQUIRED COMPONENTS common filters)
 find_package(octomap REQUIRED)
 include(cmake/TerpTorch.cmake)
+include(cmake/TerpLinkCheck.cmake)
 if(TERP_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
@@ -43,18 +44,24 @@ if(catkin_FOUND)
       DEPENDS ${PROJECT_SOURCE_DIR}/cfg/terp_cfg.py ${PROJECT_SOURCE_DIR}/config/param_fields.json)
   endforeach()
   catkin_package(
-    INCLUDE_DIRS terp_costmap_layer/core/include terp_local_planner/core/include
-    LIBRARIES terp_costmap_core terp_planner_core
+    INCLUDE_DIRS terp_common/include terp_costmap_layer/core/include terp_local_planner/core/include
+    LIBRARIES terp_torchscript terp_costmap_core terp_planner_core
     CATKIN_DEPENDS ${TERP_ROS_COMPONENTS}
     DEPENDS EIGEN3 PCL OCTOMAP)
 else()
   enable_testing()
 endif()
 
+add_subdirectory(terp_common)
 add_subdirectory(terp_costmap_layer)
 add_subdirectory(terp_local_planner)
 if(TERP_BUILD_PYTHON)
   add_subdirectory(terp_training)
+endif()
+terp_check_links(terp_planner_core)
+if(TERP_BUILD_TESTS)
+  add_test(NAME test_link_check COMMAND ${CMAKE_COMMAND} -P
+    ${PROJECT_SOURCE_DIR}/test/cmake/test_link_check.cmake)
 endif()
 
 # rostests of the nodes (test/ros): registered with catkin, so ctest runs them in the catkin build.

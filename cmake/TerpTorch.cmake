@@ -1,4 +1,5 @@
-# Finds libtorch for the one translation unit that loads TorchScript models. Looks in
+# Finds libtorch for the one translation unit that loads TorchScript models
+# (terp_common/src/torchscript_module.cpp). Looks in
 # CMAKE_PREFIX_PATH / Torch_DIR first, then asks the Python interpreter (TERP_PYTHON, default the
 # project's .venv) for torch.utils.cmake_prefix_path, so the torch wheel's libtorch is used.
 set(TERP_TORCH_FOUND OFF)
@@ -29,15 +30,3 @@ if(TERP_WITH_TORCH)
                     "(pass -DCMAKE_PREFIX_PATH=<torch cmake prefix> or -DTERP_PYTHON=<python>)")
   endif()
 endif()
-
-# terp_torch_door(<target> <torch source> <fallback source>): adds the one source file of
-# <target> that includes libtorch (and links libtorch privately), or its fallback without it.
-function(terp_torch_door target torch_source fallback_source)
-  if(TERP_TORCH_FOUND)
-    target_sources(${target} PRIVATE ${torch_source})
-    target_link_libraries(${target} PRIVATE ${TORCH_LIBRARIES})
-    set_source_files_properties(${torch_source} PROPERTIES COMPILE_FLAGS "${TORCH_CXX_FLAGS}")
-  else()
-    target_sources(${target} PRIVATE ${fallback_source})
-  endif()
-endfunction()

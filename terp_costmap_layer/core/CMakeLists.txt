@@ -11,11 +11,9 @@ target_include_directories(terp_costmap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(terp_costmap_core SYSTEM PUBLIC
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(terp_costmap_core PUBLIC Eigen3::Eigen ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_link_libraries(terp_costmap_core PUBLIC terp_common terp_torchscript Eigen3::Eigen ${PCL_LIBRARIES}
+  ${OCTOMAP_LIBRARIES})
 target_compile_options(terp_costmap_core PRIVATE -Wall -Wextra)
-
-# libtorch stays behind one door: only this file includes it, and only this target links it.
-terp_torch_door(terp_costmap_core src/torch_attention_model.cpp src/no_torch_attention_model.cpp)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_costmap_core

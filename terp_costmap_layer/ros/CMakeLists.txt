@@ -2,7 +2,8 @@
 # and the standalone terp_costmap_node. Built only as a catkin package.
 add_library(terp_costmap_ros src/terrain_costmap_ros.cpp)
 target_include_directories(terp_costmap_ros PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/terp_common/ros/include>)
 target_include_directories(terp_costmap_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(terp_costmap_ros PUBLIC terp_costmap_core ${catkin_LIBRARIES})
 target_compile_options(terp_costmap_ros PRIVATE -Wall -Wextra)

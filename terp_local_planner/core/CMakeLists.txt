@@ -1,23 +1,32 @@
-# terp_planner_core: the ROS-free local planner (least-cost waypoints by Dijkstra, Eq. 13-15).
+# terp_planner_core: the ROS-free local planner (least-cost waypoints by Dijkstra, Eq. 13-15, and
+# the DWA-RL velocity stage). It links what both cores share and the TorchScript door, never the
+# cost-map core (PCL, OctoMap): cmake/TerpLinkCheck.cmake holds it to that.
 add_library(terp_planner_core
   src/params.cpp
   src/grid_dijkstra.cpp
   src/waypoint_selector.cpp
+  src/dynamic_window.cpp
+  src/rollout.cpp
+  src/obstacle_tracker.cpp
+  src/critics/goal_distance_critic.cpp
+  src/critics/path_distance_critic.cpp
+  src/critics/terrain_cost_critic.cpp
+  src/critics/obstacle_critic.cpp
+  src/trajectory_scorer.cpp
+  src/dwa_rl_observation.cpp
+  src/velocity_policy.cpp
   src/velocity_stage.cpp
   src/local_planner.cpp)
 target_include_directories(terp_planner_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-# Shares the grid types and the parameter machinery of the cost-map core (headers only).
-target_link_libraries(terp_planner_core PUBLIC terp_costmap_core)
+target_link_libraries(terp_planner_core PUBLIC terp_common PRIVATE terp_torchscript)
 target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
-
-# libtorch behind one door, as in the cost-map core.
-terp_torch_door(terp_planner_core src/torch_velocity_policy.cpp src/no_torch_velocity_policy.cpp)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
     test/test_local_planner.cpp)
-  target_link_libraries(test_planner_core PRIVATE terp_planner_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
+    GTest::gtest_main)
   target_compile_definitions(test_planner_core PRIVATE
     TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
     TERP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

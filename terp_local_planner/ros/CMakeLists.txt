@@ -1,12 +1,10 @@
 # The planner core's ROS side (terp_planner_ros: shared by the node and the nav_core plugin) and
 # the standalone terp_planner_node. Built only as a catkin package.
-add_library(terp_planner_ros src/planner_ros.cpp)
+add_library(terp_planner_ros src/planner_conversions.cpp src/planner_factory.cpp)
 target_include_directories(terp_planner_ros PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/terp_common/ros/include>)
 target_include_directories(terp_planner_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-# ros_params.h (shippedModelFile) comes from the cost-map side.
-target_include_directories(terp_planner_ros PRIVATE
-  ${PROJECT_SOURCE_DIR}/terp_costmap_layer/ros/include)
 target_link_libraries(terp_planner_ros PUBLIC terp_planner_core ${catkin_LIBRARIES})
 target_compile_options(terp_planner_ros PRIVATE -Wall -Wextra)
 # The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
@@ -14,9 +12,6 @@ target_include_directories(terp_planner_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATK
 add_dependencies(terp_planner_ros ${PROJECT_NAME}_gencfg)
 
 add_executable(terp_planner_node src/terp_planner_node.cpp)
-# ros_params.h comes from the cost-map side.
-target_include_directories(terp_planner_node PRIVATE
-  ${PROJECT_SOURCE_DIR}/terp_costmap_layer/ros/include)
 target_link_libraries(terp_planner_node PRIVATE terp_planner_ros)
 target_compile_options(terp_planner_node PRIVATE -Wall -Wextra)
 
@@ -35,8 +30,6 @@ if(nav_core_FOUND AND costmap_2d_FOUND AND pluginlib_FOUND)
   add_library(terp_local_planner_plugin src/terp_local_planner_ros.cpp)
   target_include_directories(terp_local_planner_plugin SYSTEM PUBLIC
     ${nav_core_INCLUDE_DIRS} ${costmap_2d_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
-  target_include_directories(terp_local_planner_plugin PRIVATE
-    ${PROJECT_SOURCE_DIR}/terp_costmap_layer/ros/include)
   target_link_libraries(terp_local_planner_plugin PUBLIC terp_planner_ros
     ${nav_core_LIBRARIES} ${costmap_2d_LIBRARIES} ${pluginlib_LIBRARIES})
   target_compile_options(terp_local_planner_plugin PRIVATE -Wall -Wextra)

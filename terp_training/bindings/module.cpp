@@ -2,8 +2,8 @@
 // so training, evaluation and the robot run the same code.
 #include <pybind11/pybind11.h>
 
+#include "terp_common/param_fields.h"
 #include "terp_costmap_layer/attention_model.h"
-#include "terp_costmap_layer/param_fields.h"
 
 namespace terp_bindings {
 void bindCostmap(pybind11::module_& m);
@@ -14,10 +14,9 @@ PYBIND11_MODULE(_terp_core, m) {
   m.doc() =
       "TERP C++ cores (cost-map and local planner). Grids are n x n, row-major, robot at cell "
       "(n/2, n/2), row index decreasing straight ahead and column index decreasing to the left.";
-  pybind11::register_exception<terp_costmap_layer::ParameterError>(m, "ParameterError",
-                                                                   PyExc_ValueError);
-  pybind11::register_exception<terp_costmap_layer::ModelLoadError>(m, "ModelLoadError",
-                                                                   PyExc_RuntimeError);
+  pybind11::register_exception<terp_common::ParameterError>(m, "ParameterError", PyExc_ValueError);
+  pybind11::register_exception<terp_common::ModelLoadError>(m, "ModelLoadError",
+                                                            PyExc_RuntimeError);
   terp_bindings::bindCostmap(m);
   terp_bindings::bindPlanner(m);
 }

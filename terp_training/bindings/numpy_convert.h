@@ -10,12 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "terp_common/param_fields.h"
 #include "terp_costmap_layer/grid.h"
-#include "terp_costmap_layer/param_fields.h"
 
 namespace terp_bindings {
 
 namespace py = pybind11;
+using namespace terp_common;
 using namespace terp_costmap_layer;
 
 // ---- numpy <-> Eigen, with errors that say what was expected -------------------------------

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "terp_costmap_layer/ros_params.h"
+#include "terp_common/ros_params.h"
 
 namespace terp_costmap_layer {
 
@@ -114,23 +114,24 @@ sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros
 }
 
 std::string shippedModel() {
-  return shippedModelFile("attention.pt", "attention_model");
+  return terp_common::shippedModelFile("attention.pt", "attention_model");
 }
 
 TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
                                      const std::set<std::string>& extra_params)
     : nh_(nh), tf_(tf) {
-  std::set<std::string> known = fieldNames<TerrainCostmapParams>();
-  const std::set<std::string> ros_names = fieldNames<CostmapRosParams>();
+  std::set<std::string> known = terp_common::fieldNames<TerrainCostmapParams>();
+  const std::set<std::string> ros_names = terp_common::fieldNames<CostmapRosParams>();
   known.insert(ros_names.begin(), ros_names.end());
   known.insert(extra_params.begin(), extra_params.end());
-  rejectUnknownParams(nh_, known);
-  ros_params_ = readParams<CostmapRosParams>(nh_);
+  terp_common::rejectUnknownParams(nh_, known);
+  ros_params_ = terp_common::readParams<CostmapRosParams>(nh_);
   TerrainCostmapParams defaults;
   if (!nh_.hasParam("attention_model")) defaults.attention.attention_model = shippedModel();
-  core_params_ = readParams<TerrainCostmapParams>(nh_, defaults);
+  core_params_ = terp_common::readParams<TerrainCostmapParams>(nh_, defaults);
   core_ = std::make_unique<TerrainCostmap>(core_params_);
-  reconfigure_ = std::make_unique<ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>(
+  reconfigure_ = std::make_unique<
+      terp_common::ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>(
       nh_, core_params_, [this](const TerrainCostmapParams& next) {
         auto core = std::make_unique<TerrainCostmap>(next);  // throws for a bad model: rejected
         std::lock_guard<std::mutex> lock(mutex_);

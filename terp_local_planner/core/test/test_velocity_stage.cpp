@@ -7,13 +7,17 @@
 #include <random>
 #include <sstream>
 
-#include "terp_costmap_layer/attention_model.h"
+#include "terp_common/torchscript_module.h"
+#include "terp_local_planner/critics/goal_distance_critic.h"
+#include "terp_local_planner/critics/obstacle_critic.h"
+#include "terp_local_planner/critics/path_distance_critic.h"
+#include "terp_local_planner/critics/terrain_cost_critic.h"
 #include "terp_local_planner/velocity_stage.h"
 
 namespace terp_local_planner {
 namespace {
 
-using terp_costmap_layer::ModelLoadError;
+using terp_common::ModelLoadError;
 
 std::string fixture(const std::string& name) {
   return std::string(TERP_FIXTURE_DIR) + "/" + name;
@@ -45,16 +49,6 @@ struct Scene {
     return c;
   }
 };
-
-TEST(CellMapping, HeadingAlignedAndWorldAlignedCells) {
-  const CellMapping h = CellMapping::headingAligned(40, 0.5);
-  EXPECT_EQ(h.cellOf({0.0, 0.0}), (Cell{20, 20}));
-  EXPECT_EQ(h.cellOf({3.0, 0.0}), (Cell{14, 20}));  // ahead: smaller row
-  EXPECT_EQ(h.cellOf({0.0, 1.0}), (Cell{20, 18}));  // left: smaller column
-  EXPECT_TRUE(h.centreOf({14, 18}).isApprox(Eigen::Vector2d(3.0, 1.0)));
-  const CellMapping w = CellMapping::worldAligned(-5.0, 2.0, 0.25);
-  EXPECT_EQ(w.cellOf({-5.0 + 0.3, 2.0 + 0.6}), (Cell{2, 1}));
-}
 
 TEST(DynamicWindow, SamplesSpanTheClippedWindowVMajor) {
   VelocityParams p;  // 12 x 12, acc 1.0 m/s^2 and 3.2 rad/s^2 over 0.1 s
@@ -93,17 +87,76 @@ TEST(Critics, EachScoresOneThing) {
   c.path = {{0.0, 1.0}, {4.0, 1.0}};
   EXPECT_DOUBLE_EQ(PathDistanceCritic(1.0).score(t, c), 1.0);
   scene.cost.setConstant(50.f);
-  EXPECT_DOUBLE_EQ(TerrainCostCritic(1.0).score(t, c), 0.5);
+  TerrainCostCritic terrain(1.0);
+  terrain.prepare(c);
+  EXPECT_DOUBLE_EQ(terrain.score(t, c), 0.5);
   scene.lethal(c.map.mapping.cellOf({2.0, 0.0}).row, c.map.mapping.cellOf({2.0, 0.0}).col) = true;
-  EXPECT_LT(TerrainCostCritic(1.0).score(t, c), 0.0) << "a lethal cell is infeasible";
+  EXPECT_LT(terrain.score(t, c), 0.0) << "a lethal cell is infeasible";
+  scene.lethal.setConstant(false);
+  scene.lethal(c.map.mapping.cellOf({2.0, 0.5}).row, c.map.mapping.cellOf({2.0, 0.5}).col) = true;
+  EXPECT_LT(terrain.score(t, c), 0.0) << "a lethal cell under the footprint is infeasible";
+  c.robot_radius = 0.2;
+  terrain.prepare(c);
+  EXPECT_DOUBLE_EQ(terrain.score(t, c), 0.5) << "a smaller footprint misses it";
+  c.robot_radius = 0.55;
   Trajectory outside;
   outside.poses = {{30.0, 0.0, 0.0}};
-  EXPECT_LT(TerrainCostCritic(1.0).score(outside, c), 0.0) << "leaving the map is infeasible";
+  EXPECT_LT(terrain.score(outside, c), 0.0) << "leaving the map is infeasible";
   c.obstacles = makeObstacleFrames({{{2.0, 0.5}}}, {0.0, 0.0});
   c.robot_radius = 0.3;
   EXPECT_DOUBLE_EQ(ObstacleCritic(1.0).score(t, c), 2.0);  // 1 / 0.5 m
   c.robot_radius = 0.6;
   EXPECT_LT(ObstacleCritic(1.0).score(t, c), 0.0) << "closer than the radius collides";
+}
+
+// A critic that rules out turning left, to show how the scorer treats an extra critic.
+class NoLeftTurnCritic : public TrajectoryCritic {
+ public:
+  using TrajectoryCritic::TrajectoryCritic;
+  std::string name() const override { return "no_left_turn"; }
+  double score(const Trajectory& t, const CriticContext&) const override {
+    return t.omega > 0 ? -1.0 : 0.25;
+  }
+  double infeasibleCost() const override { return 2.0; }
+};
+
+TEST(TrajectoryScorer, SumsWeightedCriticsByColumnAndAnyNegativeIsInfeasible) {
+  VelocityParams p;
+  p.goal_scale = 2.0;
+  p.path_scale = 0.5;
+  p.terrain_scale = 3.0;
+  p.obstacle_scale = 0.25;
+  auto critics = makeCritics(p);
+  std::vector<std::string> names;
+  for (const auto& c : critics) names.push_back(c->name());
+  EXPECT_EQ(names, (std::vector<std::string>{"goal_distance", "path_distance", "terrain_cost",
+                                             "obstacle"}));
+  critics.push_back(std::make_unique<NoLeftTurnCritic>(4.0));
+  TrajectoryScorer scorer(std::move(critics));
+  Scene scene;
+  scene.cost.setConstant(50.f);
+  CriticContext c = scene.context();
+  c.path = {{0.0, 1.0}, {4.0, 1.0}};
+  c.obstacles = makeObstacleFrames({{{2.0, 0.5}}}, {0.0, 0.0});
+  c.robot_radius = 0.3;
+  scorer.prepare(c);
+  Trajectory t;
+  t.poses = {{1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}};
+  TrajectoryScore s = scorer.score(t, c);
+  EXPECT_TRUE(s.feasible);
+  // goal 2 m, path 1 m, terrain 0.5, no-left-turn 0.25; obstacle 1 / 0.5 m.
+  EXPECT_DOUBLE_EQ(s.goal_cost, 2.0 * 2.0 + 0.5 * 1.0 + 3.0 * 0.5 + 4.0 * 0.25);
+  EXPECT_DOUBLE_EQ(s.total, s.goal_cost + 0.25 * 2.0);
+  t.omega = 0.1;
+  s = scorer.score(t, c);
+  EXPECT_FALSE(s.feasible);
+  EXPECT_DOUBLE_EQ(s.goal_cost, 2.0 * 2.0 + 0.5 * 1.0 + 3.0 * 0.5 + 4.0 * 2.0);
+  c.robot_radius = 0.6;  // the obstacle now collides: it counts with kCollisionCost
+  t.omega = 0.0;
+  scorer.prepare(c);
+  s = scorer.score(t, c);
+  EXPECT_FALSE(s.feasible);
+  EXPECT_DOUBLE_EQ(s.total, s.goal_cost + 0.25 * kCollisionCost);
 }
 
 TEST(ObstacleFrame, EarlyStoppingClearanceIsExact) {
@@ -374,17 +427,17 @@ void expectPolicyObeysGoldenLogits(const std::string& stem) {
 }
 
 TEST(TorchScriptPolicy, FixtureIsObeyedAmongFeasibleRows) {
-  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  if (!terp_common::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
   expectPolicyObeysGoldenLogits(fixture("policy_fixture"));
 }
 
 TEST(TorchScriptPolicy, ShippedPolicyIsObeyedAmongFeasibleRows) {
-  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  if (!terp_common::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
   expectPolicyObeysGoldenLogits(std::string(TERP_MODELS_DIR) + "/dwa_rl_policy");
 }
 
 TEST(TorchScriptPolicy, BadFilesFailAtLoadNamingTheFile) {
-  if (!terp_costmap_layer::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  if (!terp_common::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
   try {
     loadTorchScriptPolicy("/nonexistent/policy.pt", 144, 10);
     FAIL() << "no error";

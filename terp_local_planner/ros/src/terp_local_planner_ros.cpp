@@ -6,7 +6,7 @@
 
 #include <set>
 
-#include "terp_costmap_layer/ros_params.h"
+#include "terp_common/ros_params.h"
 
 PLUGINLIB_EXPORT_CLASS(terp_local_planner::TerpLocalPlannerROS, nav_core::BaseLocalPlanner)
 
@@ -26,24 +26,24 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   tf_ = tf;
   costmap_ros_ = costmap_ros;
   ros::NodeHandle pnh("~/" + name);
-  std::set<std::string> known = terp_costmap_layer::fieldNames<PlannerParams>();
+  std::set<std::string> known = terp_common::fieldNames<PlannerParams>();
   known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic"});
-  terp_costmap_layer::rejectUnknownParams(pnh, known);
+  terp_common::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
   if (!pnh.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
-  ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh, defaults);
-  core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh);
+  ros_params_ = terp_common::readParams<PlannerRosParams>(pnh, defaults);
+  core_params_ = terp_common::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
-  reconfigure_ = std::make_unique<
-      terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
-      pnh, core_params_, [this](const PlannerParams& next) {
-        auto planner = makeLocalPlanner(next, ros_params_.velocity_policy);
-        std::lock_guard<std::mutex> lock(planner_mutex_);
-        planner_ = std::move(planner);
-        core_params_ = next;
-        local_goal_.reset();  // set again on the next cycle
-      });
+  reconfigure_ =
+      std::make_unique<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
+          pnh, core_params_, [this](const PlannerParams& next) {
+            auto planner = makeLocalPlanner(next, ros_params_.velocity_policy);
+            std::lock_guard<std::mutex> lock(planner_mutex_);
+            planner_ = std::move(planner);
+            core_params_ = next;
+            local_goal_.reset();  // set again on the next cycle
+          });
   std::string odom_topic;
   pnh.param<std::string>("odom_topic", odom_topic, "odom");
   odom_sub_ = ros::NodeHandle().subscribe<nav_msgs::Odometry>(

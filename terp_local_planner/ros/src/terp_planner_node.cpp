@@ -20,9 +20,10 @@
 
 #include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
 
-#include "terp_costmap_layer/reconfigure.h"
-#include "terp_costmap_layer/ros_params.h"
-#include "terp_local_planner/planner_ros.h"
+#include "terp_common/reconfigure.h"
+#include "terp_common/ros_params.h"
+#include "terp_local_planner/planner_conversions.h"
+#include "terp_local_planner/planner_factory.h"
 
 namespace terp_local_planner {
 namespace {
@@ -30,24 +31,24 @@ namespace {
 class PlannerNode {
  public:
   PlannerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : pnh_(pnh), listener_(tf_) {
-    using terp_costmap_layer::fieldNames;
+    using terp_common::fieldNames;
     std::set<std::string> known = fieldNames<PlannerParams>();
     for (const auto& n : fieldNames<PlannerRosParams>()) known.insert(n);
     known.insert("diagnostic_period");  // diagnostic_updater's own
-    terp_costmap_layer::rejectUnknownParams(pnh_, known);
+    terp_common::rejectUnknownParams(pnh_, known);
     PlannerRosParams defaults;
     if (!pnh_.hasParam("velocity_policy")) defaults.velocity_policy = shippedPolicy();
-    ros_params_ = terp_costmap_layer::readParams<PlannerRosParams>(pnh_, defaults);
-    core_params_ = terp_costmap_layer::readParams<PlannerParams>(pnh_);
+    ros_params_ = terp_common::readParams<PlannerRosParams>(pnh_, defaults);
+    core_params_ = terp_common::readParams<PlannerParams>(pnh_);
     planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
-    reconfigure_ = std::make_unique<
-        terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
-        pnh_, core_params_, [this](const PlannerParams& next) {
-          // A new planner (the policy reloaded for the new window); the goal carries over.
-          planner_ = makeLocalPlanner(next, ros_params_.velocity_policy);
-          core_params_ = next;
-          if (goal_) planner_->setGoal(*goal_);
-        });
+    reconfigure_ =
+        std::make_unique<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
+            pnh_, core_params_, [this](const PlannerParams& next) {
+              // A new planner (the policy reloaded for the new window); the goal carries over.
+              planner_ = makeLocalPlanner(next, ros_params_.velocity_policy);
+              core_params_ = next;
+              if (goal_) planner_->setGoal(*goal_);
+            });
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     if (ros_params_.publish_markers) {
       marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
@@ -159,7 +160,7 @@ class PlannerNode {
   PlannerRosParams ros_params_;
   PlannerParams core_params_;
   std::unique_ptr<LocalPlanner> planner_;
-  std::unique_ptr<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
+  std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
   ros::Publisher cmd_pub_, marker_pub_;
   ros::Subscriber costmap_sub_, odom_sub_, goal_sub_;

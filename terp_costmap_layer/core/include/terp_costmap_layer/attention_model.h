@@ -1,11 +1,13 @@
-// The attention mask A (paper Eq. 7) behind one interface. Only torch_attention_model.cpp sees
-// libtorch; everything else, tests included, uses this header.
+// The attention mask A (paper Eq. 7) behind one interface. TorchScript files are run through
+// terp_common's TorchScriptModule, the project's one door to libtorch.
 #pragma once
 
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "terp_common/errors.h"
+#include "terp_common/torchscript_module.h"
 #include "terp_costmap_layer/grid.h"
 #include "terp_costmap_layer/params.h"
 
@@ -41,15 +43,8 @@ class FixedAttention : public AttentionModel {
   Grid mask_;
 };
 
-/// Thrown when an attention model file cannot be used; the message names the file and the
-/// expected input/output shapes.
-class ModelLoadError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Whether this build can load TorchScript files (it links libtorch).
-bool torchScriptSupported();
+using terp_common::ModelLoadError;
+using terp_common::torchScriptSupported;
 
 /// Loads a TorchScript module mapping a float32 tensor E_N of shape (1, 1, n, n) to A with n x n
 /// elements (shape (1, n, n), (1, 1, n, n) or (n, n)). The file is checked at load by one forward

@@ -5,9 +5,19 @@
 
 #include <string>
 
-#include "terp_costmap_layer/param_fields.h"
+#include "terp_common/param_fields.h"
 
 namespace terp_costmap_layer {
+
+using terp_common::applyParams;
+using terp_common::checkRanges;
+using terp_common::kUnbounded;
+using terp_common::ParameterError;
+using terp_common::ParamField;
+using terp_common::paramFields;
+using terp_common::ParamMap;
+using terp_common::ParamValue;
+using terp_common::toParamMap;
 
 /// ElevationMapper: point cloud -> OctoMap -> robot-centred, heading-aligned max-elevation grid.
 struct ElevationMapParams {

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "terp_costmap_layer/param_fields.h"
+#include "terp_costmap_layer/params.h"
 
 namespace terp_costmap_layer {
 

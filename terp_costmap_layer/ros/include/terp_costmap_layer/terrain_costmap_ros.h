@@ -20,9 +20,9 @@
 
 #include <terp/TerpCostmapConfig.h>  // generated from cfg/TerpCostmap.cfg
 
+#include "terp_common/param_fields.h"
+#include "terp_common/reconfigure.h"
 #include "terp_costmap_layer/costmap_ros_params.h"
-#include "terp_costmap_layer/param_fields.h"
-#include "terp_costmap_layer/reconfigure.h"
 #include "terp_costmap_layer/terrain_costmap.h"
 
 namespace terp_costmap_layer {
@@ -102,7 +102,8 @@ class TerrainCostmapROS {
   mutable std::mutex mutex_;  // guards core_, core_params_, counters_, last_cloud_
   CloudCounters counters_;
   ros::Time last_cloud_;
-  std::unique_ptr<ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>> reconfigure_;
+  std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>
+      reconfigure_;
 };
 
 }  // namespace terp_costmap_layer

@@ -4,19 +4,14 @@
 
 #include <vector>
 
-#include "terp_costmap_layer/grid.h"
+#include "terp_common/grid.h"
 
 namespace terp_local_planner {
 
-using terp_costmap_layer::Grid;
-using terp_costmap_layer::MaskGrid;
-
-struct Cell {
-  int row = 0;
-  int col = 0;
-  bool operator==(const Cell& o) const { return row == o.row && col == o.col; }
-  bool operator!=(const Cell& o) const { return !(*this == o); }
-};
+using terp_common::Cell;
+using terp_common::CellMapping;
+using terp_common::Grid;
+using terp_common::MaskGrid;
 
 /// Cumulative costs from one source cell. `cost(r, c)` is +inf where unreachable.
 struct DijkstraResult {

@@ -13,39 +13,6 @@
 
 namespace terp_local_planner {
 
-struct LocalPlannerParams {
-  double goal_tolerance = 1.0;      ///< [m] goal reached within this distance (paper: 1 m)
-  double waypoint_tolerance = 0.5;  ///< [m] re-plan when this close to the waypoint (authors)
-
-  template <class Self, class F>
-  static void forEachField(Self& s, F&& f) {
-    f(ParamField{"goal_tolerance", "m", 0.01, 100.0, "goal reached within this distance"},
-      s.goal_tolerance);
-    f(ParamField{"waypoint_tolerance", "m", 0.01, 100.0, "re-plan this close to the waypoint"},
-      s.waypoint_tolerance);
-  }
-  void validate() const { terp_costmap_layer::checkRanges(*this); }
-};
-
-/// Everything the planner needs; field names are unique across the three structs.
-struct PlannerParams {
-  LocalPlannerParams planner;
-  WaypointParams waypoint;
-  VelocityParams velocity;
-
-  template <class Self, class F>
-  static void forEachField(Self& s, F&& f) {
-    LocalPlannerParams::forEachField(s.planner, f);
-    WaypointParams::forEachField(s.waypoint, f);
-    VelocityParams::forEachField(s.velocity, f);
-  }
-  void validate() const {
-    planner.validate();
-    waypoint.validate();
-    velocity.validate();
-  }
-};
-
 enum class PlannerStatus {
   kMoving,            ///< a command towards the waypoint
   kGoalReached,       ///< within goal_tolerance: stop

@@ -1,17 +1,20 @@
-// Parameters of the TERP local planner core, declared once per field (see
-// terp_costmap_layer/param_fields.h for the machinery: names, units, ranges, validation).
+// Parameters of the TERP local planner core, one struct per component, every field declared once
+// in forEachField() with its unit and inclusive range (terp_common/param_fields.h derives setting
+// by name, defaults and validation from it); defaults are the in-class initialisers. ROS
+// parameters, dynamic_reconfigure and the Python bindings all map onto these structs.
 #pragma once
 
-#include "terp_costmap_layer/param_fields.h"
+#include "terp_common/param_fields.h"
 
 namespace terp_local_planner {
 
-using terp_costmap_layer::kUnbounded;
-using terp_costmap_layer::ParameterError;
-using terp_costmap_layer::ParamField;
+using terp_common::checkRanges;
+using terp_common::kUnbounded;
+using terp_common::ParameterError;
+using terp_common::ParamField;
 
 /// Least-cost waypoint selection on the exploration arc (paper Sec. IV-D, Eq. 13-15).
-/// k1, k2 and gamma_explore are not published; the defaults are our choice (REFERENCE.md).
+/// k1, k2 and gamma_explore are not published; the defaults are our choice (docs/planner.md).
 struct WaypointParams {
   double gamma_explore = 90.0;   ///< [deg] angle of the arc A1 at the robot, bisected by the goal
   double k1 = 2.0;               ///< [m] Eq. 15 constant term
@@ -38,6 +41,100 @@ struct WaypointParams {
       s.inflation_radius);
   }
   void validate() const;
+};
+
+/// The velocity stage: dynamic window, rollouts, critic weights, obstacle frames and their
+/// prediction. Husky defaults from the authors' DWA (docs/planner.md).
+struct VelocityParams {
+  double min_v = 0.0;           ///< [m/s]
+  double max_v = 0.65;          ///< [m/s]
+  double max_omega = 0.4;       ///< [rad/s], symmetric
+  double acc_v = 1.0;           ///< [m/s^2]
+  double acc_omega = 3.2;       ///< [rad/s^2]
+  double control_period = 0.1;  ///< [s] the window spans one period of full acceleration
+  int v_samples = 12;           ///< K_v (DWA-RL: 12)
+  int omega_samples = 12;       ///< K_omega (DWA-RL: 12)
+  double sim_time = 1.5;        ///< [s] rollout horizon
+  double sim_dt = 0.1;          ///< [s] rollout step
+  double robot_radius = 0.55;   ///< [m] obstacle points closer than this to a rollout collide
+  int obstacle_frames = 10;     ///< k: past obstacle frames in the observation
+  double goal_scale = 2.4;      ///< weight of the distance from the rollout end to the waypoint
+  double path_scale = 0.6;      ///< weight of the distance from the rollout end to the path
+  double terrain_scale = 1.0;   ///< weight of the terrain cost along the rollout
+  double obstacle_scale = 0.5;  ///< weight of 1 / clearance to the newest obstacle frame
+  // Moving-obstacle prediction (the observation's fifth value; see DwaRlObservation).
+  double frame_period = 0.1;        ///< [s] time between two obstacle frames
+  double prediction_time = 3.0;     ///< [s] horizon of the predicted clearance
+  double cluster_gap = 0.3;         ///< [m] points closer than this belong to one obstacle
+  double max_obstacle_speed = 1.5;  ///< [m/s] fastest obstacle matched between frames
+  double max_obstacle_size = 2.0;   ///< [m] larger clusters (walls, slopes) are held still
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"min_v", "m/s", -5.0, 5.0, "lowest linear velocity"}, s.min_v);
+    f(ParamField{"max_v", "m/s", 0.0, 5.0, "highest linear velocity"}, s.max_v);
+    f(ParamField{"max_omega", "rad/s", 0.0, 10.0, "highest absolute angular velocity"},
+      s.max_omega);
+    f(ParamField{"acc_v", "m/s^2", 0.01, 20.0, "linear acceleration limit"}, s.acc_v);
+    f(ParamField{"acc_omega", "rad/s^2", 0.01, 50.0, "angular acceleration limit"}, s.acc_omega);
+    f(ParamField{"control_period", "s", 0.01, 2.0, "time to the next command"}, s.control_period);
+    f(ParamField{"v_samples", "", 2, 100, "samples of v in the window"}, s.v_samples);
+    f(ParamField{"omega_samples", "", 2, 100, "samples of omega in the window"}, s.omega_samples);
+    f(ParamField{"sim_time", "s", 0.1, 10.0, "rollout horizon"}, s.sim_time);
+    f(ParamField{"sim_dt", "s", 0.01, 1.0, "rollout step"}, s.sim_dt);
+    f(ParamField{"robot_radius", "m", 0.0, 5.0, "collision radius"}, s.robot_radius);
+    f(ParamField{"obstacle_frames", "", 1, 100, "k past obstacle frames"}, s.obstacle_frames);
+    f(ParamField{"goal_scale", "", 0.0, 1e6, "weight: rollout end to waypoint [m]"}, s.goal_scale);
+    f(ParamField{"path_scale", "", 0.0, 1e6, "weight: rollout end to path [m]"}, s.path_scale);
+    f(ParamField{"terrain_scale", "", 0.0, 1e6, "weight: terrain cost along the rollout"},
+      s.terrain_scale);
+    f(ParamField{"obstacle_scale", "", 0.0, 1e6, "weight: 1 / obstacle clearance [1/m]"},
+      s.obstacle_scale);
+    f(ParamField{"frame_period", "s", 0.01, 10.0, "time between obstacle frames"}, s.frame_period);
+    f(ParamField{"prediction_time", "s", 0.1, 20.0, "horizon of the predicted clearance"},
+      s.prediction_time);
+    f(ParamField{"cluster_gap", "m", 0.01, 5.0, "points closer are one obstacle"}, s.cluster_gap);
+    f(ParamField{"max_obstacle_speed", "m/s", 0.0, 20.0, "fastest obstacle matched"},
+      s.max_obstacle_speed);
+    f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
+      s.max_obstacle_size);
+  }
+  void validate() const;
+  int numSamples() const { return v_samples * omega_samples; }
+};
+
+/// Goal and waypoint handling of LocalPlanner.
+struct LocalPlannerParams {
+  double goal_tolerance = 1.0;      ///< [m] goal reached within this distance (paper: 1 m)
+  double waypoint_tolerance = 0.5;  ///< [m] re-plan when this close to the waypoint (authors)
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"goal_tolerance", "m", 0.01, 100.0, "goal reached within this distance"},
+      s.goal_tolerance);
+    f(ParamField{"waypoint_tolerance", "m", 0.01, 100.0, "re-plan this close to the waypoint"},
+      s.waypoint_tolerance);
+  }
+  void validate() const { checkRanges(*this); }
+};
+
+/// Everything the planner needs; field names are unique across the three structs.
+struct PlannerParams {
+  LocalPlannerParams planner;
+  WaypointParams waypoint;
+  VelocityParams velocity;
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    LocalPlannerParams::forEachField(s.planner, f);
+    WaypointParams::forEachField(s.waypoint, f);
+    VelocityParams::forEachField(s.velocity, f);
+  }
+  void validate() const {
+    planner.validate();
+    waypoint.validate();
+    velocity.validate();
+  }
 };
 
 }  // namespace terp_local_planner

@@ -12,7 +12,7 @@ namespace terp_local_planner {
 inline constexpr const char* kClassicPolicy = "classic";
 
 /// Settings of the ROS side (the core's are PlannerParams, read from the same namespace).
-/// velocity_policy: the node and the plugin run shippedPolicy() (planner_ros.h) when it is not
+/// velocity_policy: the node and the plugin run shippedPolicy() (planner_factory.h) when it is not
 /// set.
 struct PlannerRosParams {
   std::string global_frame = "odom";  ///< frame of the cost-map, the odometry and the plan
@@ -35,7 +35,7 @@ struct PlannerRosParams {
       s.publish_markers);
   }
   void validate() const {
-    terp_costmap_layer::checkRanges(*this);
+    checkRanges(*this);
     if (global_frame.empty()) throw ParameterError("parameter 'global_frame' must not be empty");
   }
 };

@@ -26,8 +26,9 @@
 
 #include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
 
-#include "terp_costmap_layer/reconfigure.h"
-#include "terp_local_planner/planner_ros.h"
+#include "terp_common/reconfigure.h"
+#include "terp_local_planner/planner_conversions.h"
+#include "terp_local_planner/planner_factory.h"
 
 namespace terp_local_planner {
 
@@ -53,7 +54,7 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   PlannerParams core_params_;
   std::mutex planner_mutex_;  // planner_ and core_params_: reconfiguration runs on another thread
   std::unique_ptr<LocalPlanner> planner_;
-  std::unique_ptr<terp_costmap_layer::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
+  std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
   ros::Subscriber odom_sub_;
   ros::Publisher marker_pub_;

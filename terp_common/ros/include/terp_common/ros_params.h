@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "terp_costmap_layer/param_fields.h"
+#include "terp_common/param_fields.h"
 
-namespace terp_costmap_layer {
+namespace terp_common {
 
 /// models/`file` of the 'terp' package found by rospack: what a model parameter (`param`)
 /// defaults to on the ROS side. Throws ParameterError naming `param` when the package is not
@@ -94,4 +94,4 @@ inline void rejectUnknownParams(const ros::NodeHandle& nh, const std::set<std::s
   throw ParameterError("unknown parameter(s) under " + nh.getNamespace() + ": " + list);
 }
 
-}  // namespace terp_costmap_layer
+}  // namespace terp_common

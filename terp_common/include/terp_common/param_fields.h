@@ -1,8 +1,8 @@
-// Generic machinery behind the `...Params` structs: every field is declared once, in the struct's
-// static `template <class Self, class F> static void forEachField(Self& self, F&& f)`, with its
-// name, unit, range and documentation. Setting by name, listing the defaults and range validation
-// are derived from that single declaration, so a parameter cannot have a default in one place and a
-// range in another.
+// Generic machinery behind the `...Params` structs of both cores: every field is declared once, in
+// the struct's static `template <class Self, class F> static void forEachField(Self& self, F&& f)`,
+// with its name, unit, range and documentation. Setting by name, listing the defaults and range
+// validation are derived from that single declaration, so a parameter cannot have a default in one
+// place and a range in another.
 #pragma once
 
 #include <limits>
@@ -14,7 +14,9 @@
 #include <variant>
 #include <vector>
 
-namespace terp_costmap_layer {
+#include "terp_common/errors.h"
+
+namespace terp_common {
 
 /// A parameter value as it arrives from YAML, the ROS parameter server or a Python dict.
 using ParamValue = std::variant<bool, long, double, std::string>;
@@ -31,13 +33,6 @@ struct ParamField {
 };
 
 constexpr double kUnbounded = std::numeric_limits<double>::infinity();
-
-/// Thrown for an unknown key, a value of the wrong type or a value out of range. The message
-/// always names the parameter and the offending value.
-class ParameterError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 namespace detail {
 
@@ -157,4 +152,4 @@ void checkRanges(const P& params) {
   });
 }
 
-}  // namespace terp_costmap_layer
+}  // namespace terp_common

@@ -1,4 +1,4 @@
-#include "terp_local_planner/planner_ros.h"
+#include "terp_local_planner/planner_conversions.h"
 
 #include <tf2/utils.h>
 
@@ -6,29 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "terp_costmap_layer/ros_params.h"  // shippedModelFile
-
 namespace terp_local_planner {
-
-std::string shippedPolicy() {
-  return terp_costmap_layer::shippedModelFile("dwa_rl_policy.pt",
-                                              "velocity_policy (a TorchScript file, or 'classic')");
-}
-
-std::unique_ptr<LocalPlanner> makeLocalPlanner(const PlannerParams& params,
-                                               const std::string& velocity_policy) {
-  if (velocity_policy.empty()) {
-    throw ParameterError(
-        "parameter 'velocity_policy' is empty: name a DWA-RL TorchScript file, or 'classic' for "
-        "the classic DWA choice");
-  }
-  std::unique_ptr<VelocityPolicy> policy;
-  if (velocity_policy != kClassicPolicy) {
-    policy = loadTorchScriptPolicy(velocity_policy, params.velocity.numSamples(),
-                                   params.velocity.obstacle_frames);
-  }
-  return std::make_unique<LocalPlanner>(params, std::move(policy));
-}
 
 namespace {
 /// A world-aligned planner map from row-major cell values: `lethal(v)` cells are lethal (cost 99),

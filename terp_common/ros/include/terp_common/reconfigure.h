@@ -16,9 +16,9 @@
 #include <string>
 #include <variant>
 
-#include "terp_costmap_layer/param_fields.h"
+#include "terp_common/param_fields.h"
 
-namespace terp_costmap_layer {
+namespace terp_common {
 
 /// The values of a generated dynamic_reconfigure Config, by name.
 template <class Config>
@@ -99,4 +99,4 @@ class ParamsReconfigure {
   std::unique_ptr<dynamic_reconfigure::Server<Config>> server_;
 };
 
-}  // namespace terp_costmap_layer
+}  // namespace terp_common

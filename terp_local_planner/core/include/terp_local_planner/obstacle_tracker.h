@@ -1,0 +1,70 @@
+// Obstacle points over time: the k past frames the DWA-RL observation compares each rollout
+// with, their clearance to a trajectory, and the obstacles' motion estimated between frames.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "terp_local_planner/params.h"
+#include "terp_local_planner/trajectory.h"
+
+namespace terp_local_planner {
+
+/// The obstacle cost of a rollout closer than the robot radius to a point [1/m].
+constexpr double kCollisionCost = 100.0;
+
+/// The obstacle cost of a clearance [m]: 1 / clearance [1/m], kCollisionCost inside `radius`
+/// [m], 0 without obstacles (clearance +inf).
+double obstacleCost(double clearance, double radius);
+
+/// The DWA-RL observation's obstacle value of an obstacle cost: radius / clearance, 1 at or
+/// inside the robot radius, 0 for no obstacle. A fixed scale keeps absolute distance visible to a
+/// policy; dividing by the matrix maximum (the authors' choice) drops it whenever any sample
+/// collides.
+double proximity(double obstacle_cost, double radius);
+
+/// One frame of obstacle points [m], sorted by distance to a centre (normally the robot) so that
+/// clearance() can stop early; the result is exact whatever the centre.
+class ObstacleFrame {
+ public:
+  ObstacleFrame() = default;
+  ObstacleFrame(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& centre);
+  /// Smallest distance [m] between the trajectory's poses and the points (+inf if none).
+  double clearance(const Trajectory& t) const;
+  std::size_t size() const { return points_.size(); }
+  const std::vector<Eigen::Vector2d>& points() const { return points_; }
+
+ private:
+  Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> points_;  ///< ascending distance to centre_
+  std::vector<double> distance_;
+};
+
+/// Frames of raw points, newest first, sorted around `centre`.
+std::vector<ObstacleFrame> makeObstacleFrames(
+    const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre);
+
+/// Obstacle points with a velocity each [m, m/s], predicted to move at constant velocity.
+struct MovingPoints {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<Eigen::Vector2d> velocities;
+};
+
+/// The newest frame's points, each with the velocity of its obstacle: both frames are split
+/// into clusters (single linkage, gaps under cluster_gap), and a newest cluster no larger than
+/// max_obstacle_size (its bounding-box diagonal) takes the displacement of the nearest older
+/// cluster centroid within max_obstacle_speed * age + cluster_gap, divided by `age` [s] (the
+/// time between the two frames). Unmatched and larger clusters get zero velocity.
+MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
+                            const std::vector<Eigen::Vector2d>& older, double age,
+                            const VelocityParams& params);
+
+/// The newest of `frames` (newest first) moving as estimateMotion() finds between it and the
+/// oldest of the first obstacle_frames frames, frame_period apart. Empty without frames.
+MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& params);
+
+/// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point
+/// moved to that time (+inf if none).
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles);
+
+}  // namespace terp_local_planner

@@ -1,0 +1,149 @@
+#include "terp_local_planner/obstacle_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace terp_local_planner {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+double obstacleCost(double clear, double radius) {
+  if (clear < radius) return kCollisionCost;
+  return std::isinf(clear) ? 0.0 : 1.0 / std::max(clear, 1.0 / kCollisionCost);
+}
+
+double proximity(double obstacle_cost, double radius) {
+  return obstacle_cost >= kCollisionCost ? 1.0 : std::min(1.0, obstacle_cost * radius);
+}
+
+ObstacleFrame::ObstacleFrame(const std::vector<Eigen::Vector2d>& points,
+                             const Eigen::Vector2d& centre)
+    : centre_(centre) {
+  std::vector<std::pair<double, Eigen::Vector2d>> sorted;
+  sorted.reserve(points.size());
+  for (const auto& p : points) sorted.emplace_back((p - centre).norm(), p);
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [d, p] : sorted) {
+    distance_.push_back(d);
+    points_.push_back(p);
+  }
+}
+
+double ObstacleFrame::clearance(const Trajectory& t) const {
+  double reach = 0;  // every pose lies within `reach` of the centre
+  for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - centre_).norm());
+  double best2 = kInf;
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const double lower = distance_[i] - reach;  // no pose is closer to point i than this
+    if (lower > 0 && lower * lower >= best2) break;
+    for (const auto& pose : t.poses) {
+      best2 = std::min(best2, (pose.head<2>() - points_[i]).squaredNorm());
+    }
+  }
+  return std::sqrt(best2);
+}
+
+namespace {
+
+struct Cluster {
+  std::vector<int> members;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  double size = 0;  // bounding-box diagonal [m]
+};
+
+// Single-linkage clusters: points closer than `gap` (directly or through others) share one.
+std::vector<Cluster> clusters(const std::vector<Eigen::Vector2d>& points, double gap) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> label(n, -1);
+  std::vector<Cluster> out;
+  const double gap2 = gap * gap;
+  for (int seed = 0; seed < n; ++seed) {
+    if (label[seed] >= 0) continue;
+    Cluster c;
+    label[seed] = static_cast<int>(out.size());
+    c.members.push_back(seed);
+    for (std::size_t k = 0; k < c.members.size(); ++k) {  // breadth-first over neighbours
+      const Eigen::Vector2d& p = points[c.members[k]];
+      for (int j = 0; j < n; ++j) {
+        if (label[j] < 0 && (points[j] - p).squaredNorm() < gap2) {
+          label[j] = label[seed];
+          c.members.push_back(j);
+        }
+      }
+    }
+    Eigen::Vector2d lo = points[seed], hi = points[seed];
+    for (const int m : c.members) {
+      c.centroid += points[m];
+      lo = lo.cwiseMin(points[m]);
+      hi = hi.cwiseMax(points[m]);
+    }
+    c.centroid /= static_cast<double>(c.members.size());
+    c.size = (hi - lo).norm();
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
+                            const std::vector<Eigen::Vector2d>& older, double age,
+                            const VelocityParams& p) {
+  MovingPoints out;
+  out.points = newest;
+  out.velocities.assign(newest.size(), Eigen::Vector2d::Zero());
+  if (!(age > 0) || older.empty()) return out;
+  const std::vector<Cluster> before = clusters(older, p.cluster_gap);
+  const double reach = p.max_obstacle_speed * age + p.cluster_gap;
+  for (const Cluster& c : clusters(newest, p.cluster_gap)) {
+    if (c.size > p.max_obstacle_size) continue;
+    const Cluster* match = nullptr;
+    double best = reach;
+    for (const Cluster& b : before) {
+      const double d = (b.centroid - c.centroid).norm();
+      if (b.size <= p.max_obstacle_size && d <= best) {
+        best = d;
+        match = &b;
+      }
+    }
+    if (match == nullptr) continue;
+    const Eigen::Vector2d velocity = (c.centroid - match->centroid) / age;
+    for (const int m : c.members) out.velocities[m] = velocity;
+  }
+  return out;
+}
+
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o) {
+  double best2 = kInf;
+  for (std::size_t k = 0; k < t.poses.size(); ++k) {
+    const double time = static_cast<double>(k + 1) * dt;
+    const Eigen::Vector2d pose = t.poses[k].head<2>();
+    for (std::size_t i = 0; i < o.points.size(); ++i) {
+      best2 = std::min(best2, (pose - o.points[i] - time * o.velocities[i]).squaredNorm());
+    }
+  }
+  return std::sqrt(best2);
+}
+
+std::vector<ObstacleFrame> makeObstacleFrames(
+    const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre) {
+  std::vector<ObstacleFrame> out;
+  out.reserve(frames.size());
+  for (const auto& f : frames) out.emplace_back(f, centre);
+  return out;
+}
+
+MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& p) {
+  if (frames.empty()) return {};
+  const int oldest = std::min(p.obstacle_frames, static_cast<int>(frames.size())) - 1;
+  return estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period,
+                        p);
+}
+
+}  // namespace terp_local_planner
