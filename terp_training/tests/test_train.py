@@ -26,10 +26,10 @@ from terp_training.export.trained import load_model
 from terp_training.gridio import load_grid
 from terp_training.models.dwa_rl import policy_logits
 from terp_training.train import cli
-from terp_training.train.algorithms import LabelledRolloutBuffer, TeacherLabels, TeacherPPO
 from terp_training.train.config import ConfigError, TrainConfig
 from terp_training.train.heldout import HELD_OUT_BASE, held_out_episodes
 from terp_training.train.run import RunDir, RunError, train
+from terp_training.train.teacher_ppo import LabelledRolloutBuffer, TeacherLabels, TeacherPPO
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 OBSERVATION = (1, 144, 10, core.OBSERVATION_FEATURES)  # one DWA-RL observation, batch 1

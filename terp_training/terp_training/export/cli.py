@@ -38,7 +38,8 @@ from terp_training.export.torchscript import (
 from terp_training.export.trained import AttnDrlActor, load_model
 from terp_training.models.dwa_rl import policy_logits
 from terp_training.paths import models_dir
-from terp_training.train.algorithms import heading_demonstrator, make_single_env, sim_config
+from terp_training.train.demo_ddpg import heading_demonstrator
+from terp_training.train.envs import make_single_env, sim_config
 from terp_training.train.heldout import held_out_episodes, reset_held_out, run_episode
 from terp_training.train.run import RunDir
 

@@ -41,13 +41,9 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from tqdm import tqdm
 
-from terp_training.train.algorithms import (
-    ALGORITHM_CLASSES,
-    build_model,
-    make_single_env,
-    make_vec_env,
-)
+from terp_training.train.algorithms import ALGORITHM_CLASSES, build_model
 from terp_training.train.config import ConfigError, TrainConfig
+from terp_training.train.envs import make_single_env, make_vec_env
 from terp_training.train.heldout import held_out_episodes, run_episode, summarize
 
 EVAL_FIELDS = ("step", "family", "seed", "outcome", "cause", "return", "steps")
