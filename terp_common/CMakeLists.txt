@@ -7,7 +7,7 @@ target_link_libraries(terp_common INTERFACE Eigen3::Eigen)
 
 # A shared library, so that libtorch is its private dependency: nothing that links
 # terp_torchscript has libtorch on its own link line.
-add_library(terp_torchscript SHARED src/format_shape.cpp)
+add_library(terp_torchscript SHARED src/shape.cpp)
 target_link_libraries(terp_torchscript PUBLIC terp_common)
 target_compile_options(terp_torchscript PRIVATE -Wall -Wextra)
 if(TERP_TORCH_FOUND)

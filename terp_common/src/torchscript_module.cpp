@@ -70,9 +70,7 @@ TorchScriptModule::TorchScriptModule(const std::string& path, TorchScriptContrac
   at::set_num_threads(threads);
   impl_ = std::make_unique<Impl>(path, std::move(contract));
   const TorchScriptContract& c = impl_->contract();
-  std::int64_t elements = 1;
-  for (const std::int64_t d : c.input_shape) elements *= d;
-  const std::vector<float> zeros(static_cast<std::size_t>(elements), 0.f);
+  const std::vector<float> zeros(static_cast<std::size_t>(elementCount(c.input_shape)), 0.f);
   try {
     impl_->run(zeros.data());
   } catch (const ModelLoadError&) {

@@ -31,6 +31,9 @@ bool torchScriptSupported();
 /// "[1, 8, 40, 40]": a tensor shape as it appears in messages.
 std::string formatShape(const std::vector<std::int64_t>& shape);
 
+/// The number of elements of a tensor of `shape` (1 for a scalar).
+std::int64_t elementCount(const std::vector<std::int64_t>& shape);
+
 /// Call order: construct (loads and checks the file), then run() any number of times. Not
 /// thread-safe; `threads` sets libtorch's intra-op thread count, a process-wide setting.
 class TorchScriptModule {

@@ -46,10 +46,8 @@ class TorchScriptAttention : public AttentionModel {
     c.input_name = "input";
     c.input_shape = {1, 1, n, n};
     c.output_ok = [n](const std::vector<std::int64_t>& shape) {  // (1, n, n), (1, 1, n, n), (n, n)
-      std::int64_t elements = 1;
-      for (const std::int64_t d : shape) elements *= d;
-      return elements == std::int64_t{n} * n && shape.size() >= 2 && shape.back() == n &&
-             shape[shape.size() - 2] == n;
+      return terp_common::elementCount(shape) == std::int64_t{n} * n && shape.size() >= 2 &&
+             shape.back() == n && shape[shape.size() - 2] == n;
     };
     c.expectation = s.str();
     return c;

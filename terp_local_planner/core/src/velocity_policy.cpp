@@ -55,9 +55,7 @@ class TorchScriptPolicy : public VelocityPolicy {
     c.input_name = "observation";
     c.input_shape = {1, samples, frames, kObservationFeatures};
     c.output_ok = [samples](const std::vector<std::int64_t>& shape) {
-      std::int64_t elements = 1;
-      for (const std::int64_t d : shape) elements *= d;
-      return elements == samples;
+      return terp_common::elementCount(shape) == samples;
     };
     c.expectation = s.str();
     return c;

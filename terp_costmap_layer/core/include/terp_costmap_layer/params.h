@@ -46,7 +46,8 @@ struct ElevationMapParams {
       s.max_relative_z);
     f(ParamField{"self_filter_radius", "m", 0.0, 10.0, "drop points this close (robot body)"},
       s.self_filter_radius);
-    f(ParamField{"keep_radius", "m", 1.0, 10000.0, "forget the map beyond this distance"},
+    f(ParamField{"keep_radius", "m", 1.0, 10000.0,
+                 "forget the map beyond this distance (>= the grid half-diagonal)"},
       s.keep_radius);
     f(ParamField{"robot_frame_height", "m", -10.0, 10.0, "pose frame height above the ground"},
       s.robot_frame_height);

@@ -12,4 +12,10 @@ std::string formatShape(const std::vector<std::int64_t>& shape) {
   return s.str();
 }
 
+std::int64_t elementCount(const std::vector<std::int64_t>& shape) {
+  std::int64_t n = 1;
+  for (const std::int64_t d : shape) n *= d;
+  return n;
+}
+
 }  // namespace terp_common
