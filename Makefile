@@ -4,6 +4,7 @@
 #                   and the rostests (node I/O, the closed loop through ROS)
 #   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
+#   make docs       regenerate config/param_fields.json and docs/parameters.md
 #   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
 #                   then make eval
 SHELL := /bin/bash
@@ -14,7 +15,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint ros-build rostest demo eval benchmark clean
+.PHONY: all setup build test lint docs ros-build rostest demo eval benchmark clean
 
 all: build
 
@@ -38,6 +39,11 @@ lint: setup
 	@$(VENV)/bin/ruff format --check $(ROOT)
 	@clang-format --dry-run --Werror $(addprefix $(ROOT)/,$(CXX_SOURCES))
 	@echo "lint: ok"
+
+# The generated references: config/param_fields.json from the compiled cores, then
+# docs/parameters.md from it and the Python dataclasses (pytest fails when either is stale).
+docs: build
+	@cd $(ROOT) && $(PY) -m terp_training.param_fields && $(PY) -m terp_training.param_docs
 
 # The catkin workspace .catkin-ws (src/terp links to this checkout; hidden, because roslaunch
 # follows links when it looks for files but skips dot folders), built by catkin_make: the cores

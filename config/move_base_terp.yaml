@@ -1,6 +1,6 @@
 # move_base with TERP (load into move_base's namespace; launch/move_base_terp.launch does).
 # The terrain layer goes into both costmaps; TERP is the local planner. Every key of the layer and
-# the planner is listed in the README ("ROS"); unknown keys stop them at start-up.
+# the planner is listed in docs/parameters.md and docs/ros.md; unknown keys stop them at start-up.
 base_local_planner: terp_local_planner/TerpLocalPlannerROS
 controller_frequency: 10.0        # [Hz] TERP's velocity stage plans for a 0.1 s control period
 planner_frequency: 1.0
@@ -45,7 +45,7 @@ global_costmap:                   # outdoors without a static map: a larger roll
     slope_weight: 3.0
     publish_debug: false
 
-TerpLocalPlannerROS:              # the planner core's keys (README); these are the defaults
+TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md); these are the defaults
   max_v: 0.65                     # [m/s]
   max_omega: 0.4                  # [rad/s]
   goal_tolerance: 1.0             # [m]

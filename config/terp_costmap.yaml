@@ -1,5 +1,5 @@
 # terp_costmap_node (and the costmap_2d layer) under ~: any key of the cost-map core or of
-# CostmapRosParams (README, "ROS"); unknown keys stop the node at start-up. Unset keys keep the
+# CostmapRosParams (docs/parameters.md); unknown keys stop the node at start-up. Unset keys keep the
 # core's defaults; attention_model defaults to the shipped models/attention.pt.
 min_cost_span: 1.0      # floor of the cost scaling span, as TERP uses it in the evaluation
 slope_weight: 3.0       # [m] cost of a 45 deg slope, as TERP uses it in the evaluation

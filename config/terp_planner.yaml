@@ -1,5 +1,5 @@
 # terp_planner_node (and the nav_core plugin) under ~: any key of the planner core or of
-# PlannerRosParams (README, "ROS"); unknown keys stop the node at start-up. Unset keys keep the
+# PlannerRosParams (docs/parameters.md); unknown keys stop the node at start-up. Unset keys keep the
 # core's defaults (the authors' Husky limits: 0.65 m/s, 0.4 rad/s).
 control_rate: 10.0      # [Hz] cmd_vel
 costmap_timeout: 1.0    # [s] an older cost-map stops the robot

@@ -1,7 +1,8 @@
 """The cores' parameter declarations as JSON (``config/param_fields.json``).
 
 The dynamic_reconfigure ``.cfg`` scripts (``cfg/``) run at build time with the system Python,
-where the bindings are not importable, so they read this file. It is written from the compiled
+where the bindings are not importable, so they read this file; so does the generated parameter
+reference (``terp_training.param_docs``, ``docs/parameters.md``). It is written from the compiled
 cores, never by hand: ``python -m terp_training.param_fields`` rewrites it, and a pytest fails
 when it differs from what the cores declare.
 """
@@ -25,10 +26,15 @@ def _portable(field: dict[str, Any]) -> dict[str, Any]:
 
 
 def param_fields() -> dict[str, list[dict[str, Any]]]:
-    """{"costmap": TerrainCostmapParams' fields, "planner": PlannerParams'}, in their order."""
+    """The fields of every C++ parameter struct, in declaration order: "costmap"
+    (TerrainCostmapParams), "planner" (PlannerParams), and the ROS sides' "costmap_ros"
+    (CostmapRosParams) and "planner_ros" (PlannerRosParams)."""
+    ros = core.ros_param_fields()
     return {
         "costmap": [_portable(f) for f in core.param_fields()],
         "planner": [_portable(f) for f in core.planner_param_fields()],
+        "costmap_ros": [_portable(f) for f in ros["costmap"]],
+        "planner_ros": [_portable(f) for f in ros["planner"]],
     }
 
 

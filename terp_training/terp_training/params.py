@@ -6,7 +6,7 @@
 
 ``Params.__post_init__`` validates every field against its declared range (and type), and
 ``from_dict`` rejects unknown keys, so a misspelt key is an error instead of a silent default.
-``fields_table`` gives the rows of a README table, which a test compares with the defaults.
+``fields_table`` gives the rows of the generated parameter reference (``docs/parameters.md``).
 """
 
 from __future__ import annotations

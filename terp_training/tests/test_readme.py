@@ -1,107 +1,89 @@
-"""The README's parameter table states the defaults compiled into the core."""
+"""The documentation stays true: the parameter reference is what the declarations say, the
+README stays a front door, and every file a document or a source file points to exists here."""
 
 from __future__ import annotations
 
-import importlib
+import re
+import subprocess
 from pathlib import Path
 
 import pytest
 
-from terp_training import core
+from terp_training import core, param_docs
+from terp_training.paths import SOURCE_ROOT
 
-README = Path(__file__).resolve().parents[2] / "README.md"
-
-
-HEADER = "| name | default | unit | range | meaning |"
+README = SOURCE_ROOT / "README.md"
 
 
-def readme_parameter_tables() -> list[dict[str, str]]:
-    """Every parameter table of the README, in order, as {name: default}."""
-    lines = README.read_text().splitlines()
-    tables = []
-    for start in [i for i, line in enumerate(lines) if line == HEADER]:
-        rows = {}
-        for line in lines[start + 2 :]:
-            if not line.startswith("|"):
-                break
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            rows[cells[0]] = cells[1]
-        tables.append(rows)
-    return tables
+def tracked(*patterns: str) -> list[str]:
+    out = subprocess.run(
+        ["git", "-C", str(SOURCE_ROOT), "ls-files", *patterns],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    return [p for p in out if (SOURCE_ROOT / p).is_file()]
 
 
-@pytest.mark.parametrize(
-    ("table", "defaults"),
-    [(0, core.default_params), (1, core.default_planner_params)],
-    ids=["cost-map", "planner"],
-)
-def test_readme_lists_every_parameter_with_its_default(table, defaults):
-    rows = readme_parameter_tables()[table]
-    defaults = defaults()
-    assert set(rows) == set(defaults)
-    for name, value in defaults.items():
-        if isinstance(value, str):
-            assert rows[name] == value, name
-        else:
-            assert float(rows[name]) == pytest.approx(value), name
+def test_parameter_reference_is_generated_from_the_declarations():
+    assert param_docs.PATH.read_text(encoding="utf-8") == param_docs.render(), (
+        "docs/parameters.md is out of date: run make docs"
+    )
 
 
-SIM_PARAMS = [
-    "terp_training.sim.terrain:TerrainParams",
-    "terp_training.sim.world:HuskyParams",
-    "terp_training.sim.lidar:LidarParams",
-    "terp_training.sim.task:TaskParams",
-    "terp_training.sim.navigation:ObstacleParams",
-    "terp_training.envs.attn_drl:AttnDrlRewardParams",
-    "terp_training.envs.dwa_rl:DwaRlRewardParams",
-    "terp_training.envs.dwa_rl:DwaRlTeacherParams",
-]
+def test_parameter_reference_lists_every_compiled_default():
+    # The reference reads config/param_fields.json; this ties it to the compiled cores too.
+    text = param_docs.PATH.read_text(encoding="utf-8")
+    for defaults in (core.default_params(), core.default_planner_params()):
+        for name, value in defaults.items():
+            shown = param_docs._value(value)
+            assert re.search(rf"^\| {name} \| {re.escape(shown)} \|", text, re.M), name
 
 
-@pytest.mark.parametrize(("index", "target"), list(enumerate(SIM_PARAMS, start=2)), ids=SIM_PARAMS)
-def test_readme_lists_every_simulation_parameter_with_its_default(index, target):
-    module, name = target.split(":")
-    cls = getattr(importlib.import_module(module), name)
-    rows = readme_parameter_tables()[index]
-    fields = cls.fields_table()
-    assert list(rows) == [f["name"] for f in fields]
-    for f in fields:
-        assert float(rows[f["name"]]) == pytest.approx(f["default"]), f["name"]
+def test_parameter_reference_renders_ranges_and_values():
+    assert param_docs._range(0.5, 0.02, 10.0) == "0.02..10"
+    assert param_docs._range(0.0, 0.0, float("inf")) == ">= 0"
+    assert param_docs._range(0.0, 0.0, None) == ">= 0"
+    assert param_docs._range("filled", 0.0, 0.0) == ""
+    assert param_docs._range(True, None, None) == ""
+    assert param_docs._value(True) == "true"
+    assert param_docs._value("") == '""'
+    assert param_docs._value(1e-6) == "1e-06"
+    assert param_docs._value((16, 900)) == "16, 900"
 
 
-def _cell(value) -> str:
-    """A default as the README's tables write it."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if value == "":
-        return '""'
-    return str(value)
+def test_readme_is_a_front_door():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 250, f"README.md has {len(lines)} lines; depth belongs in docs/"
+    text = "\n".join(lines)
+    assert "make demo" in text and "make test" in text
 
 
-@pytest.mark.parametrize(
-    ("index", "component"), [(10, "costmap"), (11, "planner")], ids=["costmap-ros", "planner-ros"]
-)
-def test_readme_lists_every_ros_side_parameter_with_its_default(index, component):
-    rows = readme_parameter_tables()[index]
-    fields = core.ros_param_fields()[component]
-    assert list(rows) == [f["name"] for f in fields]
-    for f in fields:
-        d = f["default"]
-        if isinstance(d, bool | str):
-            assert rows[f["name"]] == _cell(d), f["name"]
-        else:
-            assert float(rows[f["name"]]) == pytest.approx(d), f["name"]
+MARKDOWN_LINK = re.compile(r"\]\(([^)#\s]+)(?:#[^)]*)?\)")
 
 
-def test_readme_lists_every_bridge_parameter_with_its_default():
-    from terp_training.sim_bridge import BridgeParams
+@pytest.mark.parametrize("doc", tracked("*.md"))
+def test_markdown_links_point_into_the_repository(doc):
+    path = SOURCE_ROOT / doc
+    for target in MARKDOWN_LINK.findall(path.read_text(encoding="utf-8")):
+        if re.match(r"[a-z]+://", target):
+            continue
+        assert (path.parent / target).exists(), f"{doc} links to {target}, which is not here"
 
-    rows = readme_parameter_tables()[12]
-    fields = BridgeParams.fields_table()
-    assert list(rows) == [f["name"] for f in fields]
-    for f in fields:
-        d = f["default"]
-        if isinstance(d, str):
-            assert rows[f["name"]].startswith(d), f["name"]
-        else:
-            assert float(rows[f["name"]]) == pytest.approx(d), f["name"]
+
+OUTSIDE = re.compile(r"REFERENCE\.md|STYLE\.md|STYLE rule|\.\./shared")
+
+
+def test_nothing_cites_a_file_outside_the_repository():
+    hits = []
+    for name in tracked():
+        path = SOURCE_ROOT / name
+        if path.suffix in {".png", ".pt", ".jsonl"} or path == Path(__file__):
+            continue
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue
+        lines = enumerate(text.splitlines(), 1)
+        hits += [f"{name}:{i}" for i, line in lines if OUTSIDE.search(line)]
+    assert not hits, f"cited files that are not in this repository: {hits}"

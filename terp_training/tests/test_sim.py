@@ -21,7 +21,7 @@ from terp_training.sim.terrain import (
 )
 from terp_training.sim.world import HuskyParams, HuskyState, HuskyWorld
 
-CHASSIS_CLEARANCE = 0.136  # m, pybullet_data's husky.urdf (REFERENCE.md)
+CHASSIS_CLEARANCE = 0.136  # m, pybullet_data's husky.urdf (docs/sources.md)
 
 
 def flat_with(profile, size: float = 24.0, resolution: float = 0.1) -> Terrain:

@@ -1,7 +1,7 @@
 // terp_costmap_node: PointCloud2 + tf in, TERP's attention-weighted cost-map out, without
 // move_base. Publishes ~costmap (nav_msgs/OccupancyGrid in global_frame: 0..99 traversable cost,
 // 100 lethal, -1 unknown), stamped with the newest cloud's time, and the debug images of
-// TerrainCostmapROS. Parameters: the core's (README) and CostmapRosParams, all under ~.
+// TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md), all under ~.
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_listener.h>

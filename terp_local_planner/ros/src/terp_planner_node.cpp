@@ -3,7 +3,7 @@
 // (nav_msgs/Odometry) and goal (geometry_msgs/PoseStamped, any frame with tf); publishes cmd_vel
 // (geometry_msgs/Twist) at control_rate, ~markers and /diagnostics. A stale cost-map or odometry,
 // a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics).
-// Parameters: the planner core's (README) and PlannerRosParams, all under ~.
+// Parameters: the planner core's and PlannerRosParams (docs/parameters.md), all under ~.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>

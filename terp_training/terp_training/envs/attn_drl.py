@@ -6,7 +6,7 @@ Observation (a Dict):
   |roll| [rad], |pitch| [rad], h (n/2 = 20 values of G straight ahead [m/m], nearest first)).
 Action: (a0, a1) in [-1, 1]^2 -> v = (a0 + 1) / 2 * max_v, omega = a1 * max_omega
 (authors: 0.65 m/s, 0.4 rad/s).
-Reward (paper Eq. 8-10 with the authors' weights, REFERENCE.md), per control step:
+Reward (paper Eq. 8-10 with the authors' weights, docs/sources.md), per control step:
   R = [w_dist * (d_goal_prev - d_goal) + w_stable * (cos^2 roll + cos^2 pitch)
        - w_head * |alpha_goal [deg]| - w_grad * sum_i w_i h_i] / divisor,
   w_i = 1.00, 0.95, ..., 0.05 (nearest first); + arrival_bonus on success, - failure_penalty

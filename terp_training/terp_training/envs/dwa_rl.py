@@ -16,7 +16,7 @@ Scene: moving cylinders walk back and forth across the start-goal line (`Obstacl
 obstacle frames come from a horizontal 2-D laser ring (180 beams, 8 m); the path is the
 straight start-goal line, and the terrain cost-map is the core's, from ground truth.
 
-Reward (authors' code, REFERENCE.md; the proximity term's shape is our choice):
+Reward (authors' code, docs/sources.md; the proximity term's shape is our choice):
   progress_weight * (d_goal_prev - d_goal) + moving_bonus if v > 0.05 m/s
   - proximity_weight * sum over beams of max(0, 1 - range / proximity_range)
   - collision_penalty on touching an obstacle (other failures: - failure_penalty)

@@ -261,10 +261,10 @@ class Terp(Method):
     # The authors' per-frame min-max stretches any map to 0..100, so on low terrain the top
     # fifth of a 0.5 m range was lethal and TERP stalled; a 1 m floor under the span (in
     # metres of attention-weighted E_N, cost_form "shifted") lifted TERP's low-terrain success
-    # from 1 to 5 of 5 in the sweep recorded in the README. E_N alone makes low ground cheap
+    # from 1 to 5 of 5 in the sweep recorded in the CHANGELOG. E_N alone makes low ground cheap
     # however steep, and TERP drove across hillsides into the pits until it tipped; 3 m of cost
     # per unit of slope (G = 1, 45 deg) raised its success and cut its CEG in every scenario of
-    # the 120-episode sweep recorded in the README.
+    # the 120-episode sweep in results/benchmark/README.md.
     COSTMAP: ClassVar[dict[str, Any]] = {"min_cost_span": 1.0, "slope_weight": 3.0}
 
     def costmap(self):

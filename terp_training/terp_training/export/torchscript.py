@@ -1,4 +1,4 @@
-"""TorchScript export as a tested contract (STYLE rule 8).
+"""TorchScript export as a tested contract: every exported file comes with a golden pair.
 
 ``export_attention_mask`` writes three files next to each other:
 

@@ -12,7 +12,7 @@ The concatenation is the state feature; SB3's actor puts the merged FC layers an
 top of it, its critic puts its FC layers on (feature, action). Each of actor and critic owns one
 extractor (SB3's default for DDPG); the actor's map branch is the exported attention branch.
 
-Sizes scaled down from the authors' (REFERENCE.md) so DDPG trains on two CPU cores, each change
+Sizes scaled down from the authors' (docs/sources.md) so DDPG trains on two CPU cores, each change
 with its reason (the model card repeats them):
 
 - reduction conv 8 -> 4 channels, 5 x 5, **stride 2** (authors: stride 1): the flattened map

@@ -4,7 +4,7 @@
 360 deg, mounted `mount_z` above base_footprint and tilting with the robot. Each hit's range
 gets Gaussian noise of std `range_noise`; beams that hit nothing within `max_range`, hit closer
 than `min_range`, or hit the robot itself are dropped. pybullet casts at most `MAX_RAYS_PER_CALL`
-rays per call (REFERENCE.md: 16 384 silently returns 16 383), so larger scans are batched; rays
+rays per call (16 384 silently returns 16 383; docs/sources.md), so larger scans are batched; rays
 are cast on all cores (each ray is independent, so results do not depend on the thread count).
 """
 

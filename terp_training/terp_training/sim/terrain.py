@@ -40,7 +40,7 @@ GAIN_RANGE = {
     "curb": (0.2, 0.35),
     "flat": (0.0, 0.03),
 }
-CURB_HEIGHT_RANGE = (0.18, 0.30)  # m, above the 0.136 m chassis clearance (REFERENCE.md)
+CURB_HEIGHT_RANGE = (0.18, 0.30)  # m, above the 0.136 m chassis clearance (docs/sources.md)
 _HILL_SCALE = {"low": 4.0, "medium": 3.5, "high": 2.5}  # m, std of the smoothing kernel
 _CURB_ROUGHNESS = 0.02  # m, peak-to-peak of the ground between curbs
 _FLAT_ROUGHNESS = 0.02  # m

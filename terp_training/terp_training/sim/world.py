@@ -44,7 +44,7 @@ WHEEL_JOINTS = ("front_left_wheel", "rear_left_wheel", "front_right_wheel", "rea
 
 @dataclass(frozen=True)
 class HuskyParams(Params):
-    """The simulated Husky and its physics (limits from the Husky datasheet and REFERENCE.md)."""
+    """The simulated Husky and its physics (limits from the Husky datasheet, docs/sources.md)."""
 
     max_v: float = param(1.0, "m/s", 0.0, 3.0, "speed limit, both ways (Husky datasheet: 1.0)")
     max_omega: float = param(2.0, "rad/s", 0.0, 6.0, "yaw-rate limit, both ways")

@@ -1,5 +1,5 @@
 // Parameters of the planner core's ROS side (node and plugin). ROS-free, so that the Python
-// module can list them too (the README's table is checked against them).
+// module can list them too (docs/parameters.md is generated from them).
 #pragma once
 
 #include <string>
