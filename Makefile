@@ -4,6 +4,7 @@
 #                   and the rostests (node I/O, the closed loop through ROS)
 #   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
+#   make fuzz       10^4 random cloud/pose sequences through the cost-map core, counted
 #   make docs       regenerate config/param_fields.json and docs/parameters.md
 #   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
 #                   then make eval
@@ -15,7 +16,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint docs ros-build rostest demo eval benchmark clean
+.PHONY: all setup build test lint docs fuzz ros-build rostest demo eval benchmark clean
 
 all: build
 
@@ -85,6 +86,13 @@ EVAL_ARGS ?= --perception ground_truth
 eval: build
 	@cd $(ROOT) && $(PY) -m terp_training.eval.cli --out results/benchmark \
 	  --episodes $(EPISODES) --workers $(WORKERS) $(EVAL_ARGS)
+
+# Random sequences of clouds and poses through the cost-map core (the pytest runs 300).
+FUZZ_SEQUENCES ?= 10000
+fuzz: build
+	@mkdir -p $(ROOT)/out
+	@cd $(ROOT) && $(PY) -m terp_training.costmap_fuzz --sequences $(FUZZ_SEQUENCES) \
+	  --out out/fuzz_costmap.json
 
 benchmark: build
 	@mkdir -p $(ROOT)/out

@@ -190,7 +190,16 @@ void bindCostmap(py::module_& m) {
           "costmap_2d values")
       .def_property_readonly(
           "timings", [](const TerrainFrame& f) { return timingsToDict(f.timings); },
-          "milliseconds per stage");
+          "milliseconds per stage")
+      .def_property_readonly(
+          "work",
+          [](const TerrainFrame& f) {
+            py::dict d;
+            d["leaves_visited"] = f.elevation.leaves_visited;
+            d["merged_leaves"] = f.elevation.merged_leaves;
+            return d;
+          },
+          "what reading the OctoMap took: occupied leaves visited, of them larger than a voxel");
 
   py::class_<TerrainCostmap>(m, "TerrainCostmap",
                              "Cloud -> OctoMap -> E -> E_N -> A -> C (paper Sec. IV-A to IV-C).")

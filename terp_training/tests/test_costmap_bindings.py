@@ -130,6 +130,22 @@ def test_empty_cloud_gives_an_unobserved_flat_map():
     assert not frame.lethal.any()
 
 
+def test_points_forgotten_at_once_do_not_stall_the_next_frame():
+    # A random sequence found this (about 60 s in extract before the fix): the first cloud lies
+    # beyond keep_radius from the robot, is forgotten at once, and a point at the origin (what
+    # many LiDAR drivers send for a missing return) follows. The map holds that one voxel.
+    cm = core.TerrainCostmap({})
+    pts = np.array([[0.001, 0.002, 0.003], [0.0, 0.001, 0.0], [0.002, 0.0, 0.001]], np.float32)
+    cm.add_cloud(pts, (-5.8, 40.0, 0.57, -6.26))
+    assert cm.compute((-2.66, 1.78, -0.06, -5.52)).work["leaves_visited"] == 0
+    cm.add_cloud(np.zeros((1, 3), np.float32), (0.63, 0.18, 0.10, -1.85))
+    frame = cm.compute((0.99, -4.71, -0.04, -1.04))
+    assert frame.work == {"leaves_visited": 1, "merged_leaves": 0}
+    assert cm.num_octree_leaves == 1
+    assert frame.observed.sum() == 1
+    assert np.isfinite(frame.cost_scaled).all()
+
+
 @pytest.mark.parametrize(
     ("points", "error", "message"),
     [

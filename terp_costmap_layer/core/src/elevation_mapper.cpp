@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -56,11 +57,13 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
 
   /// Deletes every voxel whose horizontal box lies wholly farther than `radius` [m] from (x, y).
   /// Written here because OcTreeBaseImpl::deleteNode() frees inner nodes that still hold their
-  /// child array, which trips OctoMap's own destructor assertion.
+  /// child array, which trips OctoMap's own destructor assertion. When nothing is left the root
+  /// goes too: OctoMap takes a childless root for a pruned node, and the next update would
+  /// expand it into eight occupied leaves of half the map's size each.
   void deleteFartherThan(double x, double y, double radius) {
     if (root == nullptr) return;
     const double size = resolution * double(1u << tree_depth);
-    if (forgetRecurs(root, 0.0, 0.0, size, x, y, radius)) root->releaseChildArray();
+    if (forgetRecurs(root, 0.0, 0.0, size, x, y, radius)) clear();
   }
 
  private:
@@ -126,12 +129,27 @@ double nowMs() {
   return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
 }
 
-void requireFinite(const RobotPose& pose) {
-  if (!pose.isFinite())
-    throw std::invalid_argument("ElevationMapper: the robot pose is not finite");
-}
-
 }  // namespace
+
+void ElevationMapper::requireRepresentable(const RobotPose& pose) const {
+  if (!pose.isFinite()) {
+    throw std::invalid_argument("ElevationMapper: the robot pose is not finite");
+  }
+  // OctoMap keys are 16 bits per axis: coordinates within +-32768 voxels of the origin. The
+  // whole grid around the robot, and its height band, must fit.
+  const double range = params_.octree_resolution * 32768.0;
+  const double reach = geometry().halfDiagonal();
+  const double band = std::max(-params_.min_relative_z, params_.max_relative_z);
+  if (std::abs(pose.x) + reach >= range || std::abs(pose.y) + reach >= range ||
+      std::abs(pose.z) + band >= range) {
+    std::ostringstream s;
+    s << "ElevationMapper: the robot pose (" << pose.x << ", " << pose.y << ", " << pose.z
+      << ") m lies beyond what the OctoMap represents at octree_resolution "
+      << params_.octree_resolution << " m (+-" << range << " m, less the grid's reach of " << reach
+      << " m); re-centre the map frame";
+    throw std::invalid_argument(s.str());
+  }
+}
 
 ElevationMapper::ElevationMapper(const ElevationMapParams& params) : params_(params) {
   params_.validate();
@@ -142,7 +160,7 @@ ElevationMapper::~ElevationMapper() = default;
 
 InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                          const RobotPose& pose) {
-  requireFinite(pose);
+  requireRepresentable(pose);
   const double start = nowMs();
   InsertStats stats;
   stats.input_points = static_cast<std::size_t>(points_world.rows());
@@ -223,7 +241,7 @@ void ElevationMapper::forgetFarRegions(const RobotPose& pose) {
 }
 
 ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
-  requireFinite(pose);
+  requireRepresentable(pose);
   const double start = nowMs();
   ElevationMap map;
   map.geometry = geometry();
@@ -241,22 +259,29 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
     const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
     if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
   };
-  tree_->forEachOccupiedLeaf(
-      pose.x, pose.y, map.geometry.halfDiagonal(), map.reference_z + params_.min_relative_z,
-      map.reference_z + params_.max_relative_z,
-      [&](double x, double y, double size, const ElevationOcTreeNode& node) {
-        const float z = static_cast<float>(node.max_z - map.reference_z);
-        if (size < 1.5 * res) {
-          deposit(x, y, z);
-          return;
-        }
-        // A merged node (only if someone pruned the tree): deposit each of its voxel columns.
-        const int k = static_cast<int>(std::lround(size / res));
-        const double x0 = x - size / 2.0 + res / 2.0, y0 = y - size / 2.0 + res / 2.0;
-        for (int i = 0; i < k; ++i) {
-          for (int j = 0; j < k; ++j) deposit(x0 + i * res, y0 + j * res, z);
-        }
-      });
+  const double reach = map.geometry.halfDiagonal();
+  tree_->forEachOccupiedLeaf(pose.x, pose.y, reach, map.reference_z + params_.min_relative_z,
+                             map.reference_z + params_.max_relative_z,
+                             [&](double x, double y, double size, const ElevationOcTreeNode& node) {
+                               ++map.leaves_visited;
+                               const float z = static_cast<float>(node.max_z - map.reference_z);
+                               if (size < 1.5 * res) {
+                                 deposit(x, y, z);
+                                 return;
+                               }
+                               // A leaf larger than a voxel (a pruned tree; this mapper never
+                               // prunes): deposit its voxel columns, only those within the grid's
+                               // reach, so the work stays bounded by the grid.
+                               ++map.merged_leaves;
+                               const double x_lo = std::max(x - size / 2.0, pose.x - reach);
+                               const double x_hi = std::min(x + size / 2.0, pose.x + reach);
+                               const double y_lo = std::max(y - size / 2.0, pose.y - reach);
+                               const double y_hi = std::min(y + size / 2.0, pose.y + reach);
+                               for (double cx = x_lo + res / 2.0; cx < x_hi; cx += res) {
+                                 for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res)
+                                   deposit(cx, cy, z);
+                               }
+                             });
   map.observed = top.array() > kNone;
   map.elevation = map.observed.select(top, Grid::Zero(n, n));
   const double fill_start = nowMs();

@@ -178,6 +178,26 @@ TEST(ElevationMapper, FarRegionsAreForgotten) {
   EXPECT_FALSE(mapper.extract(RobotPose{}).observed.any());
 }
 
+// The stall a random sequence found: a cloud inserted with the robot beyond keep_radius is
+// forgotten at once, which emptied the tree but kept a childless root; OctoMap then took that
+// root for a pruned node and the next update expanded it into occupied leaves of half the map's
+// size, whose columns extract() deposited one by one (about 60 s). The map must instead hold
+// just the new voxel.
+TEST(ElevationMapper, ForgettingEverythingLeavesAnEmptyTree) {
+  ElevationMapper mapper(ElevationMapParams{});
+  PointMatrix near_origin(3, 3);
+  near_origin << 0.001f, 0.002f, 0.003f, 0.0f, 0.001f, 0.0f, 0.002f, 0.0f, 0.001f;
+  mapper.insertCloud(near_origin, RobotPose{-5.8, 40.0, 0.57, -6.26});
+  EXPECT_EQ(mapper.numLeaves(), 0u);
+  EXPECT_EQ(mapper.extract(RobotPose{-2.66, 1.78, -0.06, -5.52}).leaves_visited, 0u);
+  mapper.insertCloud(PointMatrix::Zero(1, 3), RobotPose{0.63, 0.18, 0.10, -1.85});
+  EXPECT_EQ(mapper.numLeaves(), 1u);
+  const ElevationMap map = mapper.extract(RobotPose{0.99, -4.71, -0.04, -1.04});
+  EXPECT_EQ(map.leaves_visited, 1u);
+  EXPECT_EQ(map.merged_leaves, 0u);
+  EXPECT_EQ(map.observed.count(), 1);
+}
+
 TEST(ElevationMapper, PclCloudAndMatrixGiveTheSameMap) {
   const PointMatrix m = scene(8.0);
   pcl::PointCloud<pcl::PointXYZ> cloud;
@@ -193,6 +213,24 @@ TEST(ElevationMapper, NonFinitePoseIsRejected) {
   const RobotPose bad{std::nan(""), 0, 0, 0};
   EXPECT_THROW(mapper.insertCloud(scene(1.0), bad), std::invalid_argument);
   EXPECT_THROW(mapper.extract(bad), std::invalid_argument);
+}
+
+TEST(ElevationMapper, PosesBeyondTheOctoMapsRangeAreRefusedSayingWhy) {
+  ElevationMapper mapper(ElevationMapParams{});  // 0.2 m voxels: +-6553.6 m
+  const PointMatrix one = PointMatrix::Zero(1, 3);
+  EXPECT_NO_THROW(mapper.insertCloud(one, RobotPose{6500.0, -6500.0, 0.0, 0.0}));
+  EXPECT_NO_THROW(mapper.extract(RobotPose{6500.0, -6500.0, 0.0, 0.0}));
+  for (const RobotPose& far : {RobotPose{1e12, 0.0, 0.0, 0.0}, RobotPose{0.0, -6545.0, 0.0, 0.0},
+                               RobotPose{0.0, 0.0, 6550.0, 0.0}}) {
+    try {
+      mapper.insertCloud(one, far);
+      ADD_FAILURE() << "a pose at " << far.x << ", " << far.y << ", " << far.z << " was taken";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("beyond what the OctoMap represents"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(mapper.extract(far), std::invalid_argument);
+  }
 }
 
 TEST(ElevationMapper, InvalidParametersAreRejected) {

@@ -177,7 +177,15 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   }
   const PointMatrix points = cloudToWorld(*msg, tf2::transformToEigen(sensor));
   std::lock_guard<std::mutex> lock(mutex_);
-  const InsertStats stats = core_->addCloud(points, poseFromTransform(robot.transform));
+  InsertStats stats;
+  try {
+    stats = core_->addCloud(points, poseFromTransform(robot.transform));
+  } catch (const std::invalid_argument& e) {  // a pose the map cannot hold: not finite, too far
+    ++counters_.bad_pose;
+    ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud (%zu so far): %s", counters_.bad_pose,
+                      e.what());
+    return;
+  }
   ++counters_.used;
   if (stats.non_finite > 0) {
     counters_.points_dropped += stats.non_finite;
@@ -215,7 +223,12 @@ std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
       why = "the map was reset (new parameters); waiting for the next cloud";
       return std::nullopt;
     }
-    frame = core_->compute(poseFromTransform(robot.transform));
+    try {
+      frame = core_->compute(poseFromTransform(robot.transform));
+    } catch (const std::invalid_argument& e) {  // a robot pose the map cannot hold
+      why = e.what();
+      return std::nullopt;
+    }
   }
   if (ros_params_.publish_debug) {
     normalized_pub_.publish(toImage(frame.normalized_elevation, ros_params_.robot_frame, last));

@@ -37,6 +37,10 @@ struct ElevationMap {
   MaskGrid observed;      ///< true where at least one occupied voxel fell in the cell
   double extract_ms = 0;  ///< time spent reading the OctoMap
   double fill_ms = 0;     ///< time spent in the nearest-neighbour fill
+  /// Occupied OctoMap leaves read within the grid's reach (the work extract() did).
+  std::size_t leaves_visited = 0;
+  /// Of those, leaves larger than one voxel (only a pruned tree has them; 0 here).
+  std::size_t merged_leaves = 0;
 };
 
 /// Accumulates clouds in an OctoMap OcTree that lives in the world-fixed (odom) frame and
@@ -57,8 +61,9 @@ class ElevationMapper {
   ElevationMapper& operator=(const ElevationMapper&) = delete;
 
   /// Inserts N x 3 points [m] given in the world-fixed frame, observed from `pose`.
-  /// Non-finite points are dropped and counted. Throws std::invalid_argument for a
-  /// non-finite pose.
+  /// Non-finite points are dropped and counted. Throws std::invalid_argument, saying why, for a
+  /// pose that is not finite or lies beyond what the OctoMap can represent (+-32768 voxels of
+  /// octree_resolution from the origin, less the grid's half-diagonal); extract() too.
   InsertStats insertCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose);
   /// Same, for a PCL cloud (as the ROS adapter receives it).
   InsertStats insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose);
@@ -79,6 +84,7 @@ class ElevationMapper {
   InsertStats insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept, InsertStats stats,
                              const RobotPose& pose, double filter_start_ms);
   void forgetFarRegions(const RobotPose& pose);
+  void requireRepresentable(const RobotPose& pose) const;
 
   ElevationMapParams params_;
   std::unique_ptr<ElevationOcTree> tree_;

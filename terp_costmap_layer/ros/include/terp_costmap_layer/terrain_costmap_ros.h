@@ -58,6 +58,7 @@ struct CloudCounters {
   std::size_t used = 0;            ///< inserted into the elevation map
   std::size_t malformed = 0;       ///< dropped: wrong fields or size
   std::size_t no_transform = 0;    ///< dropped: no transform to global_frame in time
+  std::size_t bad_pose = 0;        ///< dropped: a robot pose the map cannot hold (see the core)
   std::size_t points_dropped = 0;  ///< non-finite points the core dropped from used clouds
 };
 
