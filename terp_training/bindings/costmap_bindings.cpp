@@ -20,8 +20,11 @@ py::dict statsToDict(const InsertStats& s) {
   d["self_filtered"] = s.self_filtered;
   d["after_voxel_filter"] = s.after_voxel_filter;
   d["voxels_updated"] = s.voxels_updated;
+  d["clearing_rays"] = s.clearing_rays;
+  d["voxels_cleared"] = s.voxels_cleared;
   d["filter_ms"] = s.filter_ms;
   d["insert_ms"] = s.insert_ms;
+  d["clear_ms"] = s.clear_ms;
   return d;
 }
 
@@ -29,6 +32,7 @@ py::dict timingsToDict(const StageTimings& t) {
   py::dict d;
   d["filter_ms"] = t.filter_ms;
   d["insert_ms"] = t.insert_ms;
+  d["clear_ms"] = t.clear_ms;
   d["extract_ms"] = t.extract_ms;
   d["fill_ms"] = t.fill_ms;
   d["features_ms"] = t.features_ms;
@@ -210,18 +214,27 @@ void bindCostmap(py::module_& m) {
            "`params`: any keys of param_fields(); unknown keys raise ParameterError.")
       .def(
           "add_cloud",
-          [](TerrainCostmap& self, const py::array& points, const py::sequence& pose) {
+          [](TerrainCostmap& self, const py::array& points, const py::sequence& pose,
+             const py::object& sensor) {
             const PointMatrix p = toPoints(points);
             const RobotPose robot = toPose(pose);
+            std::optional<Eigen::Vector3d> origin;
+            if (!sensor.is_none()) {
+              const auto s = sensor.cast<py::sequence>();
+              if (py::len(s) != 3) throw py::value_error("sensor must be (x, y, z) in metres");
+              origin =
+                  Eigen::Vector3d(s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>());
+            }
             InsertStats stats;
             {
               py::gil_scoped_release release;
-              stats = self.addCloud(p, robot);
+              stats = self.addCloud(p, robot, origin);
             }
             return statsToDict(stats);
           },
-          py::arg("points"), py::arg("pose"),
-          "Inserts N x 3 world-frame points observed at pose (x, y, z, yaw); returns counts.")
+          py::arg("points"), py::arg("pose"), py::arg("sensor") = py::none(),
+          "Inserts N x 3 world-frame points observed at pose (x, y, z, yaw), seen from `sensor` "
+          "(x, y, z) [m, world] if given, which enables clearing; returns counts.")
       .def(
           "compute",
           [](TerrainCostmap& self, const py::sequence& pose) {

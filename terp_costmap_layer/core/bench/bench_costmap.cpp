@@ -1,5 +1,6 @@
 // Benchmark (not a test): per-stage and total time of the cost-map chain for a VLP-16-like scan
-// of ~30 000 points, at grid sizes n = 40, 80, 160 (0.5 m cells), on one thread. Prints JSON.
+// of ~30 000 points, at grid sizes n = 40, 80, 160 (0.5 m cells), with and without clearing, on
+// one thread. Prints JSON.
 //
 //   bench_costmap [attention_model.pt|uniform] [frames] [octree_resolution] [voxel_leaf_size]
 //
@@ -32,8 +33,8 @@ double hills(double x, double y) {
 }
 
 struct Series {
-  std::vector<double> filter, insert, extract, fill, features, attention, cost, total;
-  double points = 0, voxels = 0, leaves = 0;
+  std::vector<double> filter, insert, clear, extract, fill, features, attention, cost, total;
+  double points = 0, voxels = 0, leaves = 0, cleared = 0;
 };
 
 }  // namespace
@@ -53,9 +54,13 @@ int main(int argc, char** argv) {
       "{\n  \"attention_model\": \"%s\", \"frames\": %d, \"octree_resolution\": %g, "
       "\"voxel_leaf_size\": %g,\n  \"results\": [\n",
       model.c_str(), frames, octree_res, leaf);
+  // Each size twice, side by side: with clearing (the default) and without.
   const int sizes[] = {40, 80, 160};
-  for (int si = 0; si < 3; ++si) {
+  const int clearing[] = {defaults.elevation.clearing_rays, 0};
+  for (int run = 0; run < 6; ++run) {
+    const int si = run / 2;
     TerrainCostmapParams p;
+    p.elevation.clearing_rays = clearing[run % 2];
     p.elevation.grid_size = sizes[si];
     p.elevation.keep_radius = std::max(30.0, GridGeometry{sizes[si], 0.5}.halfDiagonal() + 5.0);
     p.elevation.octree_resolution = octree_res;
@@ -69,12 +74,14 @@ int main(int argc, char** argv) {
       const RobotPose pose{x, y, hills(x, y) + 0.6, 0.25};
       pattern.seed = static_cast<std::uint32_t>(k);
       const PointMatrix scan = simulateScan(hills, pose, pattern);
-      const InsertStats stats = costmap.addCloud(scan, pose);
+      // The scan is taken from the pose: that is the sensor origin of the clearing rays.
+      const InsertStats stats = costmap.addCloud(scan, pose, Eigen::Vector3d(x, y, pose.z));
       const TerrainFrame f = costmap.compute(pose);
       if (k < warmup) continue;
       const StageTimings& t = f.timings;
       s.filter.push_back(t.filter_ms);
       s.insert.push_back(t.insert_ms);
+      s.clear.push_back(t.clear_ms);
       s.extract.push_back(t.extract_ms);
       s.fill.push_back(t.fill_ms);
       s.features.push_back(t.features_ms);
@@ -84,15 +91,19 @@ int main(int argc, char** argv) {
       s.points += static_cast<double>(scan.rows()) / frames;
       s.voxels += static_cast<double>(stats.after_voxel_filter) / frames;
       s.leaves += static_cast<double>(costmap.mapper().numLeaves()) / frames;
+      s.cleared += static_cast<double>(stats.voxels_cleared) / frames;
     }
     std::printf(
-        "    {\"n\": %d, \"mean_points\": %.0f, \"mean_after_voxel_filter\": %.0f, "
-        "\"mean_octree_leaves\": %.0f,\n     \"median_ms\": {\"voxel_filter\": %.3f, "
-        "\"octomap_insert\": %.3f, \"grid_extract\": %.3f, \"nn_fill\": %.3f, \"features\": %.3f, "
-        "\"attention\": %.3f, \"cost\": %.3f, \"total\": %.3f}}%s\n",
-        sizes[si], s.points, s.voxels, s.leaves, median(s.filter), median(s.insert),
-        median(s.extract), median(s.fill), median(s.features), median(s.attention), median(s.cost),
-        median(s.total), si < 2 ? "," : "");
+        "    {\"n\": %d, \"clearing_rays\": %d, \"mean_points\": %.0f, "
+        "\"mean_after_voxel_filter\": %.0f, "
+        "\"mean_octree_leaves\": %.0f, \"mean_voxels_cleared\": %.1f,\n     \"median_ms\": "
+        "{\"voxel_filter\": %.3f, \"octomap_insert\": %.3f, \"clearing\": %.3f, "
+        "\"grid_extract\": %.3f, \"nn_fill\": %.3f, \"features\": %.3f, \"attention\": %.3f, "
+        "\"cost\": %.3f, \"total\": %.3f}}%s\n",
+        sizes[si], p.elevation.clearing_rays, s.points, s.voxels, s.leaves, s.cleared,
+        median(s.filter), median(s.insert), median(s.clear), median(s.extract), median(s.fill),
+        median(s.features), median(s.attention), median(s.cost), median(s.total),
+        run < 5 ? "," : "");
     std::fflush(stdout);
   }
   std::printf("  ]\n}\n");

@@ -4,12 +4,14 @@
 #include <octomap/OccupancyOcTreeBase.h>
 #include <pcl/filters/voxel_grid.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -44,8 +46,8 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
   ElevationOcTree* create() const override { return new ElevationOcTree(resolution); }
   std::string getTreeType() const override { return "terp::ElevationOcTree"; }
 
-  /// Calls visit(x, y, size, node) for every occupied leaf whose box meets the axis-aligned box
-  /// [x0 - r, x0 + r] x [y0 - r, y0 + r] x [z_lo, z_hi] [m]; (x, y) is the leaf's centre.
+  /// Calls visit(x, y, z, size, node) for every occupied leaf whose box meets the axis-aligned
+  /// box [x0 - r, x0 + r] x [y0 - r, y0 + r] x [z_lo, z_hi] [m]; (x, y, z) is the leaf's centre.
   /// A recursive walk that skips whole subtrees outside the box (faster than leaf_bbx_iterator).
   template <class Visit>
   void forEachOccupiedLeaf(double x0, double y0, double r, double z_lo, double z_hi,
@@ -80,7 +82,7 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
       return;
     }
     if (!nodeHasChildren(node)) {
-      if (isNodeOccupied(node)) visit(cx, cy, size, *node);
+      if (isNodeOccupied(node)) visit(cx, cy, cz, size, *node);
       return;
     }
     const double q = size / 4.0;
@@ -159,8 +161,12 @@ ElevationMapper::ElevationMapper(const ElevationMapParams& params) : params_(par
 ElevationMapper::~ElevationMapper() = default;
 
 InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
-                                         const RobotPose& pose) {
+                                         const RobotPose& pose,
+                                         const std::optional<Eigen::Vector3d>& sensor_origin) {
   requireRepresentable(pose);
+  if (sensor_origin && !sensor_origin->allFinite()) {
+    throw std::invalid_argument("ElevationMapper: the sensor origin is not finite");
+  }
   const double start = nowMs();
   InsertStats stats;
   stats.input_points = static_cast<std::size_t>(points_world.rows());
@@ -187,23 +193,25 @@ InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& po
     }
     kept->push_back(pcl::PointXYZ(x, y, z));
   }
-  return insertFiltered(std::move(kept), stats, pose, start);
+  return insertFiltered(std::move(kept), stats, pose, start, sensor_origin);
 }
 
 InsertStats ElevationMapper::insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
-                                         const RobotPose& pose) {
+                                         const RobotPose& pose,
+                                         const std::optional<Eigen::Vector3d>& sensor_origin) {
   // One filtering path: view the PCL points (x, y, z, padding) as an N x 3 strided matrix.
   using Stride = Eigen::Stride<Eigen::Dynamic, 1>;
   const Eigen::Index stride = sizeof(pcl::PointXYZ) / sizeof(float);
   Eigen::Map<const PointMatrix, 0, Stride> view(
       cloud_world.empty() ? nullptr : &cloud_world.points[0].x,
       static_cast<Eigen::Index>(cloud_world.size()), 3, Stride(stride, 1));
-  return insertCloud(view, pose);
+  return insertCloud(view, pose, sensor_origin);
 }
 
 InsertStats ElevationMapper::insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept,
                                             InsertStats stats, const RobotPose& pose,
-                                            double filter_start_ms) {
+                                            double filter_start_ms,
+                                            const std::optional<Eigen::Vector3d>& sensor_origin) {
   pcl::PointCloud<pcl::PointXYZ> filtered;
   if (!kept->empty()) {
     pcl::VoxelGrid<pcl::PointXYZ> voxel;
@@ -226,14 +234,102 @@ InsertStats ElevationMapper::insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr 
     const auto [it, inserted] = voxels.try_emplace(key, p.z);
     if (!inserted) it->second = std::max(it->second, p.z);
   }
+  const float hit = tree_->getProbHitLog();
   for (const auto& [key, z] : voxels) {
     ElevationOcTreeNode* node = tree_->updateNode(key, true, true);
-    node->max_z = std::max(node->max_z, z);
+    // At most one hit above where it started: the voxel was new or free, its old top is void.
+    node->max_z = node->getLogOdds() <= hit ? z : std::max(node->max_z, z);
   }
   stats.voxels_updated = voxels.size();
+  const double clear_start = nowMs();
+  if (sensor_origin && params_.clearing_rays > 0) {
+    clearAlongRays(filtered, voxels, pose, *sensor_origin, stats);
+  }
+  stats.clear_ms = nowMs() - clear_start;
   forgetFarRegions(pose);
-  stats.insert_ms = nowMs() - insert_start;
+  stats.insert_ms = nowMs() - insert_start - stats.clear_ms;
   return stats;
+}
+
+void ElevationMapper::clearAlongRays(
+    const pcl::PointCloud<pcl::PointXYZ>& endpoints,
+    const std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash>& hit,
+    const RobotPose& pose, const Eigen::Vector3d& origin, InsertStats& stats) {
+  // The lowest height at which a ray of this cloud crossed each OctoMap column (res x res [m])
+  // of the square the grid reaches into, as a conservative bound: the ray's height at its first
+  // sample in the column plus its fall over one column.
+  const double res = tree_->getResolution();
+  const double reach = geometry().halfDiagonal();
+  const int side = static_cast<int>(std::ceil(2.0 * reach / res)) + 1;
+  const double x0 = pose.x - reach, y0 = pose.y - reach;
+  std::vector<float> floor(static_cast<std::size_t>(side) * side,
+                           std::numeric_limits<float>::infinity());
+  const auto column = [&](double x, double y) -> int {
+    const int ix = static_cast<int>(std::floor((x - x0) / res));
+    const int iy = static_cast<int>(std::floor((y - y0) / res));
+    return (ix < 0 || iy < 0 || ix >= side || iy >= side) ? -1 : iy * side + ix;
+  };
+  std::vector<std::size_t> inside;  // endpoints inside the grid's reach, thinned evenly below
+  inside.reserve(endpoints.size());
+  for (std::size_t i = 0; i < endpoints.size(); ++i) {
+    if (column(endpoints[i].x, endpoints[i].y) >= 0) inside.push_back(i);
+  }
+  const std::size_t rays = std::min(inside.size(), static_cast<std::size_t>(params_.clearing_rays));
+  for (std::size_t r = 0; r < rays; ++r) {
+    const auto& p = endpoints[inside[r * inside.size() / rays]];
+    const double dx = p.x - origin.x(), dy = p.y - origin.y(), dz = p.z - origin.z();
+    const double length = std::hypot(dx, dy);
+    if (length < res) continue;  // straight down: no column crossed
+    ++stats.clearing_rays;
+    // The columns the ray crosses, in order (a 2-D DDA), each with the ray's highest point in it.
+    const double gx = (origin.x() - x0) / res, gy = (origin.y() - y0) / res;
+    int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
+    const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    const double ux = dx / res, uy = dy / res;  // columns per unit of t
+    const double inf = std::numeric_limits<double>::infinity();
+    double tx = ux != 0 ? ((sx > 0 ? ix + 1 - gx : gx - ix) / std::abs(ux)) : inf;
+    double ty = uy != 0 ? ((sy > 0 ? iy + 1 - gy : gy - iy) / std::abs(uy)) : inf;
+    const double dtx = ux != 0 ? 1.0 / std::abs(ux) : inf, dty = uy != 0 ? 1.0 / std::abs(uy) : inf;
+    double t_in = 0;
+    while (t_in < 1.0) {
+      const double t_out = std::min({tx, ty, 1.0});
+      if (ix >= 0 && iy >= 0 && ix < side && iy < side) {
+        float& f = floor[static_cast<std::size_t>(iy) * side + ix];
+        const double highest = origin.z() + dz * (dz > 0 ? t_out : t_in);
+        f = std::min(f, static_cast<float>(highest));
+      }
+      t_in = t_out;
+      if (tx < ty) {
+        ix += sx;
+        tx += dtx;
+      } else {
+        iy += sy;
+        ty += dty;
+      }
+    }
+  }
+  // Every occupied voxel whose top lies more than clearing_tolerance above a ray that crossed
+  // its column is contradicted: on terrain, a thing reaching that high would have stopped it.
+  std::vector<octomap::OcTreeKey> missed;
+  std::vector<std::pair<ElevationOcTreeNode*, float>> lowered;
+  const double tol = params_.clearing_tolerance;
+  tree_->forEachOccupiedLeaf(
+      pose.x, pose.y, reach, pose.z - 1e4, pose.z + 1e4,
+      [&](double x, double y, double z, double, const ElevationOcTreeNode& node) {
+        const int c = column(x, y);
+        if (c < 0 || !(node.max_z > floor[c] + tol)) return;
+        const octomap::OcTreeKey key = tree_->coordToKey(x, y, z);
+        const auto h = hit.find(key);
+        auto* mutable_node = const_cast<ElevationOcTreeNode*>(&node);  // our own tree
+        if (h == hit.end()) {
+          missed.push_back(key);
+        } else if (h->second <= floor[c] + tol) {  // hit lower down this time: the new top
+          lowered.emplace_back(mutable_node, h->second);
+        }
+      });
+  for (const octomap::OcTreeKey& key : missed) tree_->updateNode(key, false, true);
+  for (const auto& [node, top] : lowered) node->max_z = top;
+  stats.voxels_cleared = missed.size() + lowered.size();
 }
 
 void ElevationMapper::forgetFarRegions(const RobotPose& pose) {
@@ -260,28 +356,28 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
     if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
   };
   const double reach = map.geometry.halfDiagonal();
-  tree_->forEachOccupiedLeaf(pose.x, pose.y, reach, map.reference_z + params_.min_relative_z,
-                             map.reference_z + params_.max_relative_z,
-                             [&](double x, double y, double size, const ElevationOcTreeNode& node) {
-                               ++map.leaves_visited;
-                               const float z = static_cast<float>(node.max_z - map.reference_z);
-                               if (size < 1.5 * res) {
-                                 deposit(x, y, z);
-                                 return;
-                               }
-                               // A leaf larger than a voxel (a pruned tree; this mapper never
-                               // prunes): deposit its voxel columns, only those within the grid's
-                               // reach, so the work stays bounded by the grid.
-                               ++map.merged_leaves;
-                               const double x_lo = std::max(x - size / 2.0, pose.x - reach);
-                               const double x_hi = std::min(x + size / 2.0, pose.x + reach);
-                               const double y_lo = std::max(y - size / 2.0, pose.y - reach);
-                               const double y_hi = std::min(y + size / 2.0, pose.y + reach);
-                               for (double cx = x_lo + res / 2.0; cx < x_hi; cx += res) {
-                                 for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res)
-                                   deposit(cx, cy, z);
-                               }
-                             });
+  tree_->forEachOccupiedLeaf(
+      pose.x, pose.y, reach, map.reference_z + params_.min_relative_z,
+      map.reference_z + params_.max_relative_z,
+      [&](double x, double y, double, double size, const ElevationOcTreeNode& node) {
+        ++map.leaves_visited;
+        const float z = static_cast<float>(node.max_z - map.reference_z);
+        if (size < 1.5 * res) {
+          deposit(x, y, z);
+          return;
+        }
+        // A leaf larger than a voxel (a pruned tree; this mapper never
+        // prunes): deposit its voxel columns, only those within the grid's
+        // reach, so the work stays bounded by the grid.
+        ++map.merged_leaves;
+        const double x_lo = std::max(x - size / 2.0, pose.x - reach);
+        const double x_hi = std::min(x + size / 2.0, pose.x + reach);
+        const double y_lo = std::max(y - size / 2.0, pose.y - reach);
+        const double y_hi = std::min(y + size / 2.0, pose.y + reach);
+        for (double cx = x_lo + res / 2.0; cx < x_hi; cx += res) {
+          for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res) deposit(cx, cy, z);
+        }
+      });
   map.observed = top.array() > kNone;
   map.elevation = map.observed.select(top, Grid::Zero(n, n));
   const double fill_start = nowMs();

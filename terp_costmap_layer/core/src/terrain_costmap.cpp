@@ -28,18 +28,21 @@ TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
                            : makeAttentionModel(params_.attention, params_.elevation.grid_size)) {}
 
 InsertStats TerrainCostmap::addCloud(const Eigen::Ref<const PointMatrix>& points_world,
-                                     const RobotPose& pose) {
-  return recordInsert(mapper_.insertCloud(points_world, pose));
+                                     const RobotPose& pose,
+                                     const std::optional<Eigen::Vector3d>& sensor_origin) {
+  return recordInsert(mapper_.insertCloud(points_world, pose, sensor_origin));
 }
 
 InsertStats TerrainCostmap::addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
-                                     const RobotPose& pose) {
-  return recordInsert(mapper_.insertCloud(cloud_world, pose));
+                                     const RobotPose& pose,
+                                     const std::optional<Eigen::Vector3d>& sensor_origin) {
+  return recordInsert(mapper_.insertCloud(cloud_world, pose, sensor_origin));
 }
 
 InsertStats TerrainCostmap::recordInsert(const InsertStats& stats) {
   pending_.filter_ms += stats.filter_ms;
   pending_.insert_ms += stats.insert_ms;
+  pending_.clear_ms += stats.clear_ms;
   return stats;
 }
 
@@ -47,6 +50,7 @@ TerrainFrame TerrainCostmap::compute(const RobotPose& pose) {
   TerrainFrame frame = computeFromElevation(mapper_.extract(pose));
   frame.timings.filter_ms = pending_.filter_ms;
   frame.timings.insert_ms = pending_.insert_ms;
+  frame.timings.clear_ms = pending_.clear_ms;
   pending_ = StageTimings{};
   return frame;
 }

@@ -32,7 +32,7 @@ TEST(Params, FieldNamesAreUniqueAcrossComponents) {
   for (const auto& f : paramFields<TerrainCostmapParams>()) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate parameter name " << f.name;
   }
-  EXPECT_EQ(names.size(), 17u);
+  EXPECT_EQ(names.size(), 19u);
 }
 
 TEST(Params, ApplySetsValuesByName) {

@@ -179,7 +179,10 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   InsertStats stats;
   try {
-    stats = core_->addCloud(points, poseFromTransform(robot.transform));
+    const geometry_msgs::Vector3& origin =
+        sensor.transform.translation;  // clearing rays start here
+    stats = core_->addCloud(points, poseFromTransform(robot.transform),
+                            Eigen::Vector3d(origin.x, origin.y, origin.z));
   } catch (const std::invalid_argument& e) {  // a pose the map cannot hold: not finite, too far
     ++counters_.bad_pose;
     ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud (%zu so far): %s", counters_.bad_pose,

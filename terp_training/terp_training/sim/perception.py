@@ -67,7 +67,8 @@ class Perception:
         if self.mode == "lidar":
             points = self.lidar.scan(rng)
             self.last_scan_points = len(points)
-            self.costmap.add_cloud(points, state.pose)
+            origin, _ = self.lidar.sensor_origin()
+            self.costmap.add_cloud(points, state.pose, sensor=tuple(map(float, origin)))
             return self.costmap.compute(state.pose)
         return self.costmap.compute_from_elevation(*self.ground_truth_elevation(state))
 

@@ -30,6 +30,8 @@ struct ElevationMapParams {
   double self_filter_radius = 0.0;  ///< [m] points horizontally closer to the robot are dropped
   double keep_radius = 30.0;        ///< [m] OctoMap content farther away than this is deleted
   double robot_frame_height = 0.0;  ///< [m] height of the pose frame above the ground below it
+  int clearing_rays = 10000;        ///< most rays per cloud that clear what they pass; 0 = off
+  double clearing_tolerance = 0.1;  ///< [m] a ray clears a voxel it passes this far below its top
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -51,6 +53,13 @@ struct ElevationMapParams {
       s.keep_radius);
     f(ParamField{"robot_frame_height", "m", -10.0, 10.0, "pose frame height above the ground"},
       s.robot_frame_height);
+    f(ParamField{"clearing_rays", "rays", 0, 100000,
+                 "rays per cloud (from its sensor origin) that clear the voxels they pass below "
+                 "the top of, inside the grid (0 = no clearing)"},
+      s.clearing_rays);
+    f(ParamField{"clearing_tolerance", "m", 0.0, 2.0,
+                 "a ray clears a voxel only where it passes this far below the voxel's top"},
+      s.clearing_tolerance);
   }
   /// Throws ParameterError naming the first invalid field.
   void validate() const;

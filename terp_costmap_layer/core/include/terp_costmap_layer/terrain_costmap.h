@@ -16,13 +16,15 @@ namespace terp_costmap_layer {
 struct StageTimings {
   double filter_ms = 0;     ///< point checks + PCL voxel filter
   double insert_ms = 0;     ///< OctoMap updates + forgetting far regions
+  double clear_ms = 0;      ///< clearing rays (see ElevationMapper)
   double extract_ms = 0;    ///< reading the max-elevation grid from the OctoMap
   double fill_ms = 0;       ///< nearest-neighbour fill of unobserved cells
   double features_ms = 0;   ///< E_N, G and h
   double attention_ms = 0;  ///< attention model forward pass
   double cost_ms = 0;       ///< C, scaling, lethal cells and costmap_2d values
   double total() const {
-    return filter_ms + insert_ms + extract_ms + fill_ms + features_ms + attention_ms + cost_ms;
+    return filter_ms + insert_ms + clear_ms + extract_ms + fill_ms + features_ms + attention_ms +
+           cost_ms;
   }
 };
 
@@ -45,10 +47,14 @@ class TerrainCostmap {
   explicit TerrainCostmap(const TerrainCostmapParams& params,
                           std::unique_ptr<AttentionModel> attention = nullptr);
 
-  /// Inserts a cloud given in the world-fixed frame, observed at `pose`. Returns the filter
-  /// statistics; timings of the filter and insert stages go into the next frame's timings.
-  InsertStats addCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose);
-  InsertStats addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose);
+  /// Inserts a cloud given in the world-fixed frame, observed at `pose`, seen from
+  /// `sensor_origin` [m, world] if given (which enables clearing: ElevationMapper). Returns the
+  /// filter statistics; timings of the filter, insert and clear stages go into the next frame's
+  /// timings.
+  InsertStats addCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose,
+                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
+  InsertStats addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose,
+                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
 
   /// Computes a frame at `pose` from everything inserted so far.
   TerrainFrame compute(const RobotPose& pose);
