@@ -311,7 +311,7 @@ void ElevationMapper::clearAlongRays(
   // Every occupied voxel whose top lies more than clearing_tolerance above a ray that crossed
   // its column is contradicted: on terrain, a thing reaching that high would have stopped it.
   std::vector<octomap::OcTreeKey> missed;
-  std::vector<std::pair<ElevationOcTreeNode*, float>> lowered;
+  std::vector<std::pair<octomap::OcTreeKey, float>> lowered;
   const double tol = params_.clearing_tolerance;
   tree_->forEachOccupiedLeaf(
       pose.x, pose.y, reach, pose.z - 1e4, pose.z + 1e4,
@@ -320,15 +320,14 @@ void ElevationMapper::clearAlongRays(
         if (c < 0 || !(node.max_z > floor[c] + tol)) return;
         const octomap::OcTreeKey key = tree_->coordToKey(x, y, z);
         const auto h = hit.find(key);
-        auto* mutable_node = const_cast<ElevationOcTreeNode*>(&node);  // our own tree
         if (h == hit.end()) {
           missed.push_back(key);
         } else if (h->second <= floor[c] + tol) {  // hit lower down this time: the new top
-          lowered.emplace_back(mutable_node, h->second);
+          lowered.emplace_back(key, h->second);
         }
       });
   for (const octomap::OcTreeKey& key : missed) tree_->updateNode(key, false, true);
-  for (const auto& [node, top] : lowered) node->max_z = top;
+  for (const auto& [key, top] : lowered) tree_->search(key)->max_z = top;
   stats.voxels_cleared = missed.size() + lowered.size();
 }
 
