@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
-"""rostest: terp_costmap_node turns clouds into an OccupancyGrid with the expected lethal cells."""
+"""rostest: terp_costmap_node turns clouds into an OccupancyGrid with the expected lethal cells,
+stops publishing on a stale cloud with the reason, and refuses an unusable model at run time."""
 
 import math
+import os
 import subprocess
+import tempfile
 import time
 import unittest
 
@@ -49,7 +52,8 @@ class CostmapNodeIO(unittest.TestCase):
     def setUp(self):
         self.grids: list[OccupancyGrid] = []
         self.logs: list[str] = []
-        rospy.Subscriber("/terp_costmap/costmap", OccupancyGrid, self.grids.append)
+        self.received: list[float] = []  # wall time each grid arrived
+        rospy.Subscriber("/terp_costmap/costmap", OccupancyGrid, self.on_grid)
         rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m.msg))
         self.tf = tf2_ros.StaticTransformBroadcaster()
         self.tf.sendTransform(
@@ -57,6 +61,10 @@ class CostmapNodeIO(unittest.TestCase):
         )
         self.cloud_pub = rospy.Publisher("/points", PointCloud2, queue_size=2)
         self.points = scene_points()
+
+    def on_grid(self, grid: OccupancyGrid):
+        self.grids.append(grid)
+        self.received.append(time.time())
 
     def publish_cloud(self):
         header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
@@ -132,6 +140,30 @@ class CostmapNodeIO(unittest.TestCase):
             self.cloud_pub.publish(bad)
             rospy.sleep(0.2)
         self.assertTrue(any("no 'z' field" in m for m in self.logs), self.logs[-5:])
+
+    def test_a_stale_cloud_stops_the_map_and_says_why(self):
+        self.newest_grid_after(time.time())
+        last_cloud = time.time()  # no cloud from here on
+        rospy.sleep(1.0 + 2.5)  # cloud_timeout 1 s, then 2.5 s more
+        late = [t for t in self.received if t > last_cloud + 1.0 + 0.5]
+        self.assertFalse(late, "a cost-map was published from a stale cloud")
+        self.assertTrue(
+            any("no cost-map" in m and "cloud_timeout" in m for m in self.logs), self.logs[-5:]
+        )
+        self.newest_grid_after(time.time())  # fresh clouds bring the map back
+
+    def test_a_model_file_of_random_bytes_is_refused_and_the_old_model_keeps_running(self):
+        client = dynamic_reconfigure.client.Client("/terp_costmap", timeout=20.0)
+        self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 100)
+        with tempfile.NamedTemporaryFile(suffix=".pt", delete=False) as f:
+            f.write(os.urandom(4096))
+        try:
+            config = client.update_configuration({"attention_model": f.name})
+        finally:
+            os.unlink(f.name)
+        self.assertEqual(config["attention_model"], "uniform", "the bad model was taken")
+        self.assertTrue(any(f.name in m for m in self.logs), self.logs[-5:])
+        self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 100)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""rostest: terp_planner_node drives toward the goal within its limits and stops on stale input."""
+"""rostest: terp_planner_node drives toward the goal within its limits and stops, within one control
+period and saying why, on stale odometry, a stale or all-lethal cost-map."""
 
 import math
 import threading
@@ -9,10 +10,16 @@ import unittest
 import dynamic_reconfigure.client
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
 
 MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
+CONTROL_PERIOD = 0.1  # [s] control_rate 10 Hz (planner_node_io.test)
+TIMEOUT = 0.5  # [s] costmap_timeout and odom_timeout (planner_node_io.test)
+# How late the first zero command may come after the data went stale: one control period, plus
+# what a shared, loaded 2-core machine adds to ROS message delivery.
+SLACK = 0.15  # [s]
 
 
 def free_grid() -> OccupancyGrid:
@@ -34,6 +41,11 @@ class PlannerNodeIO(unittest.TestCase):
         self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=1)
         self.goal_pub = rospy.Publisher("/goal", PoseStamped, queue_size=1, latch=True)
         self.publish_map = True
+        self.publish_odom = True
+        self.lethal_map = False
+        self.last_odom = 0.0  # wall time of the last odometry published
+        self.diagnostics: list[tuple[float, DiagnosticStatus]] = []
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
         self.running = True
         self.thread = threading.Thread(target=self.feed, daemon=True)
         self.thread.start()
@@ -45,19 +57,28 @@ class PlannerNodeIO(unittest.TestCase):
     def on_cmd(self, msg: Twist):
         self.cmds.append((time.time(), msg.linear.x, msg.angular.z))
 
+    def on_diagnostics(self, msg: DiagnosticArray):
+        for status in msg.status:
+            if "planner" in status.name:
+                self.diagnostics.append((time.time(), status))
+
     def feed(self):
-        grid = free_grid()
+        free, lethal = free_grid(), free_grid()
+        lethal.data = [100] * len(lethal.data)
         rate = rospy.Rate(20)
         while self.running and not rospy.is_shutdown():
             now = rospy.Time.now()
             if self.publish_map:
+                grid = lethal if self.lethal_map else free
                 grid.header.stamp = now
                 self.grid_pub.publish(grid)
-            odom = Odometry()
-            odom.header.stamp, odom.header.frame_id = now, "odom"
-            odom.child_frame_id = "base_link"
-            odom.pose.pose.orientation.w = 1.0
-            self.odom_pub.publish(odom)
+            if self.publish_odom:
+                odom = Odometry()
+                odom.header.stamp, odom.header.frame_id = now, "odom"
+                odom.child_frame_id = "base_link"
+                odom.pose.pose.orientation.w = 1.0
+                self.odom_pub.publish(odom)
+                self.last_odom = time.time()
             rate.sleep()
 
     def wait_for(self, predicate, timeout: float) -> bool:
@@ -96,6 +117,62 @@ class PlannerNodeIO(unittest.TestCase):
         rospy.sleep(1.5)
         late = [c for c in self.cmds if c[0] > stopped_at + 1.0]
         self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
+
+    def send_goal(self, x: float):
+        goal = PoseStamped()
+        goal.header.stamp, goal.header.frame_id = rospy.Time.now(), "odom"
+        goal.pose.position.x, goal.pose.orientation.w = x, 1.0
+        self.goal_pub.publish(goal)
+
+    def first_zero_after(self, t: float, timeout: float = 5.0) -> float:
+        """Wall time of the first all-zero command received after `t` (fails if none)."""
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            zeros = [c for c, v, w in self.cmds if c > t and v == 0.0 and w == 0.0]
+            if zeros:
+                return zeros[0]
+            rospy.sleep(0.02)
+        self.fail(f"no zero command within {timeout} s")
+
+    def warned(self, since: float, text: str, timeout: float = 5.0) -> bool:
+        return self.wait_for(
+            lambda: any(
+                t > since and s.level == DiagnosticStatus.WARN and text in s.message
+                for t, s in self.diagnostics
+            ),
+            timeout,
+        )
+
+    def moving(self, timeout: float = 10.0) -> bool:
+        return self.wait_for(lambda: self.cmds and self.cmds[-1][1] > 0.05, timeout)
+
+    def test_faults_stop_the_robot_within_a_control_period_and_say_why(self):
+        self.send_goal(6.0)
+        self.assertTrue(self.moving(), "never drove")
+
+        # Odometry stops: stale once TIMEOUT has passed since the last message.
+        self.publish_odom = False
+        rospy.sleep(0.05)
+        stale = self.last_odom + TIMEOUT
+        latency = self.first_zero_after(stale - CONTROL_PERIOD) - stale
+        rospy.loginfo("stale odometry: first zero command %.3f s after it went stale", latency)
+        self.assertLess(latency, CONTROL_PERIOD + SLACK, "late stop on stale odometry")
+        self.assertTrue(self.warned(stale, "stale odometry"), "no diagnostics reason")
+        self.publish_odom = True
+        self.assertTrue(self.moving(), "did not resume with fresh odometry")
+
+        # Every cell lethal: the next cost-map stops the robot.
+        switched = time.time()
+        self.lethal_map = True
+        latency = self.first_zero_after(switched) - switched
+        rospy.loginfo("all-lethal map: first zero command %.3f s after it was sent", latency)
+        self.assertLess(latency, 0.05 + CONTROL_PERIOD + SLACK, "late stop on an all-lethal map")
+        self.assertTrue(self.warned(switched, "no_safe_waypoint"), "no diagnostics reason")
+        rospy.sleep(1.0)
+        late = [c for c in self.cmds if c[0] > switched + 0.5]
+        self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
+        self.lethal_map = False
+        self.assertTrue(self.moving(), "did not resume on a free map")
 
 
 if __name__ == "__main__":
