@@ -68,6 +68,7 @@ endif()
 if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/ros/costmap_node_io.test)
+  add_rostest(test/ros/costmap_tf_gap.test)
   add_rostest(test/ros/planner_node_io.test)
   add_rostest(test/ros/sim_closed_loop.test)
   # The plugin XMLs against the built plugin libraries; reported as skipped (ctest's "Not Run"),
