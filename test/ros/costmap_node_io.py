@@ -14,23 +14,14 @@ import numpy as np
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
+from ros_test_support import transform
 from rosgraph_msgs.msg import Log
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2, PointField
 
 SENSOR_HEIGHT = 0.6  # [m] velodyne above base_link (on the ground)
 BOX = (3.0, 3.6, -0.4, 0.4, 1.0)  # x0, x1, y0, y1 [m] in odom, height [m]
-
-
-def transform(parent: str, child: str, z: float) -> TransformStamped:
-    t = TransformStamped()
-    t.header.stamp = rospy.Time.now()
-    t.header.frame_id, t.child_frame_id = parent, child
-    t.transform.translation.z = z
-    t.transform.rotation.w = 1.0
-    return t
 
 
 def scene_points() -> np.ndarray:

@@ -2,7 +2,6 @@
 """rostest: a 2 s gap in the robot's transform stops terp_costmap_node's map while it lasts, and
 the map comes back after it, from the same node."""
 
-import threading
 import time
 import unittest
 
@@ -10,23 +9,14 @@ import numpy as np
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
+from ros_test_support import Feed, transform
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2
 
 SENSOR_HEIGHT = 0.6  # [m]
 CLOUD_TIMEOUT = 1.0  # [s] costmap_tf_gap.test
 GAP = 2.0  # [s]
-
-
-def transform(parent: str, child: str, z: float) -> TransformStamped:
-    t = TransformStamped()
-    t.header.stamp = rospy.Time.now()
-    t.header.frame_id, t.child_frame_id = parent, child
-    t.transform.translation.z = z
-    t.transform.rotation.w = 1.0
-    return t
 
 
 class CostmapTfGap(unittest.TestCase):
@@ -43,25 +33,19 @@ class CostmapTfGap(unittest.TestCase):
             [x.ravel(), y.ravel(), np.full(x.size, -SENSOR_HEIGHT)]
         ).astype(np.float32)
         self.tf_on = True
-        self.running = True
-        self.thread = threading.Thread(target=self.feed, daemon=True)
-        self.thread.start()
+        self.feed = Feed(self.publish, 10.0)
 
     def tearDown(self):
-        self.running = False
-        self.thread.join()
+        self.feed.stop()
 
     def on_grid(self, _grid: OccupancyGrid):
         self.received.append(time.time())
 
-    def feed(self):
-        rate = rospy.Rate(10)
-        while self.running and not rospy.is_shutdown():
-            if self.tf_on:
-                self.tf.sendTransform(transform("odom", "base_link", 0.0))
-            header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
-            self.cloud_pub.publish(point_cloud2.create_cloud_xyz32(header, self.points))
-            rate.sleep()
+    def publish(self):
+        if self.tf_on:
+            self.tf.sendTransform(transform("odom", "base_link", 0.0))
+        header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
+        self.cloud_pub.publish(point_cloud2.create_cloud_xyz32(header, self.points))
 
     def grids_between(self, t0: float, t1: float) -> int:
         return sum(t0 < t <= t1 for t in self.received)

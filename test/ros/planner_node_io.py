@@ -3,7 +3,6 @@
 period and saying why, on stale odometry, a stale or all-lethal cost-map."""
 
 import math
-import threading
 import time
 import unittest
 
@@ -13,6 +12,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
+from ros_test_support import Feed
 
 MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
 CONTROL_PERIOD = 0.1  # [s] control_rate 10 Hz (planner_node_io.test)
@@ -46,13 +46,12 @@ class PlannerNodeIO(unittest.TestCase):
         self.last_odom = 0.0  # wall time of the last odometry published
         self.diagnostics: list[tuple[float, DiagnosticStatus]] = []
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
-        self.running = True
-        self.thread = threading.Thread(target=self.feed, daemon=True)
-        self.thread.start()
+        self.free, self.lethal = free_grid(), free_grid()
+        self.lethal.data = [100] * len(self.lethal.data)
+        self.feed = Feed(self.publish, 20.0)
 
     def tearDown(self):
-        self.running = False
-        self.thread.join()
+        self.feed.stop()
 
     def on_cmd(self, msg: Twist):
         self.cmds.append((time.time(), msg.linear.x, msg.angular.z))
@@ -62,24 +61,19 @@ class PlannerNodeIO(unittest.TestCase):
             if "planner" in status.name:
                 self.diagnostics.append((time.time(), status))
 
-    def feed(self):
-        free, lethal = free_grid(), free_grid()
-        lethal.data = [100] * len(lethal.data)
-        rate = rospy.Rate(20)
-        while self.running and not rospy.is_shutdown():
-            now = rospy.Time.now()
-            if self.publish_map:
-                grid = lethal if self.lethal_map else free
-                grid.header.stamp = now
-                self.grid_pub.publish(grid)
-            if self.publish_odom:
-                odom = Odometry()
-                odom.header.stamp, odom.header.frame_id = now, "odom"
-                odom.child_frame_id = "base_link"
-                odom.pose.pose.orientation.w = 1.0
-                self.odom_pub.publish(odom)
-                self.last_odom = time.time()
-            rate.sleep()
+    def publish(self):
+        now = rospy.Time.now()
+        if self.publish_map:
+            grid = self.lethal if self.lethal_map else self.free
+            grid.header.stamp = now
+            self.grid_pub.publish(grid)
+        if self.publish_odom:
+            odom = Odometry()
+            odom.header.stamp, odom.header.frame_id = now, "odom"
+            odom.child_frame_id = "base_link"
+            odom.pose.pose.orientation.w = 1.0
+            self.odom_pub.publish(odom)
+            self.last_odom = time.time()
 
     def wait_for(self, predicate, timeout: float) -> bool:
         deadline = time.time() + timeout

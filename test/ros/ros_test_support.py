@@ -1,0 +1,38 @@
+"""What the rostest scripts share (they import it from their own folder)."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+import rospy
+from geometry_msgs.msg import TransformStamped
+
+
+def transform(parent: str, child: str, z: float) -> TransformStamped:
+    """parent -> child, `z` [m] up, no rotation, stamped now."""
+    t = TransformStamped()
+    t.header.stamp = rospy.Time.now()
+    t.header.frame_id, t.child_frame_id = parent, child
+    t.transform.translation.z = z
+    t.transform.rotation.w = 1.0
+    return t
+
+
+class Feed:
+    """Calls `step()` at `hz` on a thread until stop() (or ROS shuts down)."""
+
+    def __init__(self, step: Callable[[], None], hz: float):
+        self._step, self._hz, self._running = step, hz, True
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _loop(self) -> None:
+        rate = rospy.Rate(self._hz)
+        while self._running and not rospy.is_shutdown():
+            self._step()
+            rate.sleep()
+
+    def stop(self) -> None:
+        self._running = False
+        self._thread.join()
