@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import subprocess
@@ -13,6 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from terp_training import protocol
 from terp_training.eval import cli, table
 from terp_training.eval.methods import (
     METHODS,
@@ -25,6 +27,7 @@ from terp_training.eval.methods import (
 )
 from terp_training.eval.runner import (
     EVAL_SEED_OFFSET,
+    SCENARIOS,
     Job,
     Results,
     Settings,
@@ -183,13 +186,17 @@ def test_a_folder_keeps_each_methods_configuration(tmp_path, monkeypatch):
     run_benchmark(dwa, QUICK, tmp_path, workers=1, progress=False)  # DWA's did not change
 
 
-def test_a_folder_of_an_older_runner_is_resumed_with_a_warning(tmp_path):
-    jobs = make_jobs(["dwa"], ["low"], 1)
-    _as_if_run(tmp_path, jobs)
-    (tmp_path / "settings.json").write_text(json.dumps(asdict(QUICK)))  # no "methods"
-    with pytest.warns(UserWarning, match="cannot be checked"):
+def test_a_folder_of_an_older_runner_is_reported_on_not_added_to(tmp_path):
+    jobs = make_jobs(["dwa"], ["low"], 2)
+    _as_if_run(tmp_path, jobs[:1])
+    old = json.dumps(asdict(QUICK))  # no "methods", no "code"
+    (tmp_path / "settings.json").write_text(old)
+    with pytest.warns(UserWarning, match="does not record the code"):
+        rows = run_benchmark(jobs[:1], QUICK, tmp_path, workers=1, progress=False)
+    assert len(rows) == 1
+    assert (tmp_path / "settings.json").read_text() == old, "an old record is left as it was"
+    with pytest.raises(ValueError, match="new episodes would mix with them"):
         run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
-    assert "dwa" in json.loads((tmp_path / "settings.json").read_text())["methods"]
 
 
 def test_a_corrupt_middle_line_is_an_error(tmp_path):
@@ -292,3 +299,61 @@ def test_cli_refuses_bad_arguments(tmp_path):
 
 def test_job_keys_name_method_scenario_and_seed():
     assert Job("terp", "high", 7, 0).key == "terp/high/7"
+
+
+def test_seed_blocks_are_disjoint_and_every_split_stays_in_its_own():
+    blocks = list(protocol.BLOCKS.values())
+    for a, b in itertools.pairwise(blocks):
+        assert a.stop <= b.start, "blocks overlap"
+    validation = make_jobs(["dwa"], list(SCENARIOS), 50, "validation")
+    test = make_jobs(["dwa"], list(SCENARIOS), 50, "test")
+    assert {protocol.block_of(j.seed) for j in validation} == {"validation"}
+    assert {protocol.block_of(j.seed) for j in test} == {"test"}
+    assert not {j.seed for j in validation} & {j.seed for j in test}
+    # The validation block holds the seeds of every earlier benchmark and the model cards.
+    assert [j.seed for j in make_jobs(["dwa"], ["low"], 3)] == [
+        2**31 + 20_000 + i for i in range(3)
+    ]
+    assert protocol.block_of(2**31 + 500) == "validation"  # export's card seeds
+    assert protocol.block_of(12345) == "training"
+    with pytest.raises(ValueError, match="split must be one of validation, test"):
+        make_jobs(["dwa"], ["low"], 1, "train")
+    with pytest.raises(ValueError, match="no seed block"):
+        protocol.block_of(2**31 + 70_000)
+
+
+def test_the_code_fingerprint_follows_the_code_not_the_docs(tmp_path):
+    (tmp_path / "terp_common").mkdir()
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "terp_common" / "a.cpp").write_text("int a = 1;\n")
+    (tmp_path / "docs" / "a.md").write_text("words\n")
+    first = protocol.code_fingerprint(tmp_path)  # not a git checkout: files are walked
+    assert first["commit"] is None
+    (tmp_path / "docs" / "a.md").write_text("other words\n")
+    assert protocol.code_fingerprint(tmp_path)["sha256"] == first["sha256"]
+    (tmp_path / "terp_common" / "a.cpp").write_text("int a = 2;\n")
+    assert protocol.code_fingerprint(tmp_path)["sha256"] != first["sha256"]
+    here = protocol.code_fingerprint()
+    assert here["commit"] and len(here["sha256"]) == 64
+
+
+def test_a_folder_made_by_other_code_is_refused(tmp_path):
+    jobs = make_jobs(["dwa"], ["low"], 1)
+    _as_if_run(tmp_path, jobs)
+    run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+    path = tmp_path / "settings.json"
+    record = json.loads(path.read_text())
+    assert record["split"] == "validation"
+    assert record["code"] == protocol.code_fingerprint()
+    record["code"] = {**record["code"], "sha256": "0" * 64, "commit": "abc123"}
+    path.write_text(json.dumps(record))
+    with pytest.raises(ValueError, match=r"made by other code.*abc123"):
+        run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+    # another split is another set of settings: refused too
+    record = json.loads(path.read_text())
+    record["code"] = protocol.code_fingerprint()
+    path.write_text(json.dumps(record))
+    test_jobs = make_jobs(["dwa"], ["low"], 1, "test")
+    with pytest.raises(ValueError, match="other settings"):
+        run_benchmark(test_jobs, Settings(perception="ground_truth", time_limit=6.0, split="test"),
+                      tmp_path, workers=1, progress=False)  # fmt: skip

@@ -27,6 +27,7 @@ from terp_training.eval.runner import (
     run_benchmark,
     sim_config,
 )
+from terp_training.protocol import SPLITS
 from terp_training.sim.navigation import NavigationSim
 
 QUICK = {"episodes": 1, "perception": "ground_truth", "time_limit": 8.0}
@@ -71,6 +72,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                    "e.g. min_cost_span=1.0")  # fmt: skip
     p.add_argument("--quick", action="store_true",
                    help=f"CI mode: {QUICK} unless given explicitly")  # fmt: skip
+    p.add_argument(
+        "--split",
+        choices=SPLITS,
+        default="validation",
+        help="seed block: validation (sweeps, probes, tuning) or test (Table I, once)",
+    )
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
@@ -129,8 +136,9 @@ def main(argv: list[str] | None = None) -> int:
         time_limit=args.time_limit,
         velocity_policy=args.velocity_policy,
         costmap=dict(args.costmap),
+        split=args.split,
     )
-    jobs = make_jobs(args.methods, args.scenarios, args.episodes)
+    jobs = make_jobs(args.methods, args.scenarios, args.episodes, args.split)
     started = time.perf_counter()
     try:
         rows = run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)

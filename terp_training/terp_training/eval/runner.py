@@ -1,9 +1,11 @@
 """The benchmark runner: methods x scenarios x seeded episodes, in parallel, resumable.
 
-Every method drives the same episodes: episode i of scenario k is held-out terrain seed
-2**31 + EVAL_SEED_OFFSET + 1000 k + i (`train.heldout`: no training episode can draw it), and the
-task (start, goal) and sensor noise come from a generator seeded with the same number, so a
-deterministic method gives the same episode on every run.
+Every method drives the same episodes: episode i of scenario k of a split (validation or test,
+``terp_training.protocol``) is terrain seed 2**31 + offset + 1000 k + i, from a seed block no
+training episode and no other split can draw, and the task (start, goal) and sensor noise come
+from a generator seeded with the same number, so a deterministic method gives the same episode on
+every run. A results folder records its split and the fingerprint of the code that made it, and
+refuses to be resumed by other code.
 
 Results go to ``episodes.jsonl`` in the output folder, one line per finished episode, written by
 this process only as each episode ends; a re-run reads it and skips what is done (a torn last
@@ -31,13 +33,13 @@ from tqdm import tqdm
 
 from terp_training import core
 from terp_training.eval.methods import METHODS, Method, file_fingerprint, make_method
+from terp_training.protocol import EVAL_OFFSETS, SPLITS, code_fingerprint, eval_episodes
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import TaskParams
 from terp_training.sim.terrain import Terrain
-from terp_training.train.heldout import held_out_episodes
 
 SCENARIOS = ("low", "medium", "high", "curb")
-EVAL_SEED_OFFSET = 20_000  # apart from the training-time (0) and card (500, 600) held-out seeds
+EVAL_SEED_OFFSET = EVAL_OFFSETS["validation"]  # the seeds of every benchmark before the split
 TRAJECTORY_EPISODES = 2  # per method and scenario, the first episodes keep their trajectory
 TRAJECTORY_STRIDE = 5  # keep every 5th pose (0.5 s at 10 Hz)
 
@@ -63,8 +65,11 @@ class Settings:
     velocity_policy: str = "shipped"  # both TERPs': "shipped" (models/), "classic" or a file
     method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
     costmap: dict[str, Any] = field(default_factory=dict)  # cost-map settings over every method's
+    split: str = "validation"  # the seed block (protocol.SPLITS): "test" makes Table I only
 
     def __post_init__(self) -> None:
+        if self.split not in SPLITS:
+            raise ValueError(f"split must be one of {', '.join(SPLITS)}, not {self.split!r}")
         if self.perception not in ("lidar", "ground_truth"):
             raise ValueError(
                 f"perception must be 'lidar' or 'ground_truth', not {self.perception!r}"
@@ -99,9 +104,12 @@ def method_configuration(key: str, settings: Settings) -> dict[str, Any]:
     return json.loads(json.dumps({"costmap": costmap, **method.configuration()}))
 
 
-def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -> list[Job]:
-    """Every (method, scenario, episode), episode by episode; scenario k's episodes keep their
-    seeds whatever the other scenarios are (the seed depends on its place in SCENARIOS)."""
+def make_jobs(
+    methods: Iterable[str], scenarios: Iterable[str], episodes: int, split: str = "validation"
+) -> list[Job]:
+    """Every (method, scenario, episode) of `split`, episode by episode; scenario k's episodes
+    keep their seeds whatever the other scenarios are (the seed depends on its place in
+    SCENARIOS)."""
     methods, scenarios = list(methods), list(scenarios)
     for m in methods:
         if m not in METHODS:
@@ -112,7 +120,7 @@ def make_jobs(methods: Iterable[str], scenarios: Iterable[str], episodes: int) -
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     seeds: dict[str, list[int]] = {}
-    for e in held_out_episodes(SCENARIOS, episodes, EVAL_SEED_OFFSET):
+    for e in eval_episodes(split, SCENARIOS, episodes):
         seeds.setdefault(e.family, []).append(e.seed)
     # Episode-major order: a benchmark stopped early still has every method and scenario at
     # (almost) the same count.
@@ -243,9 +251,10 @@ def run_benchmark(
 ) -> list[dict[str, Any]]:
     """Runs every job not yet in out/episodes.jsonl; returns all rows (old and new)."""
     results = Results(out)
-    _check_settings(out, settings, [m for m in METHODS if any(j.method == m for j in jobs)])
     done = results.done()
     todo = [j for j in jobs if j.key not in done]
+    methods = [m for m in METHODS if any(j.method == m for j in jobs)]
+    _check_settings(out, settings, methods, adding=bool(todo))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="episodes", unit="ep",
                disable=not progress)  # fmt: skip
     run = _ray_results if ray_address else _local_results
@@ -257,16 +266,38 @@ def run_benchmark(
     return results.load()
 
 
-def _check_settings(out: Path, settings: Settings, methods: list[str]) -> None:
-    """Results of one folder share one Settings, and each method keeps one configuration
-    (method_configuration()): a resumed run must not mix in others. The folder's settings.json
-    records both; a method new to the folder is added to it."""
+def _check_settings(out: Path, settings: Settings, methods: list[str], adding: bool) -> None:
+    """Results of one folder share one Settings, each method keeps one configuration
+    (method_configuration()), and all come from one code (protocol.code_fingerprint()): a
+    resumed run must not mix in others. The folder's settings.json records all three; a method
+    new to the folder is added to it. A folder that does not record its code (an older terp-eval)
+    can be reported on, not added to (`adding`)."""
     path = Path(out) / "settings.json"
     mine = asdict(settings)
     configurations = {m: method_configuration(m, settings) for m in methods}
+    code = code_fingerprint()
     if path.exists():
         stored = json.loads(path.read_text())
         recorded = stored.pop("methods", None)
+        stored_code = stored.pop("code", None)
+        stored.setdefault("split", "validation")  # older folders: the validation seeds
+        if stored_code is None:
+            if adding:
+                raise ValueError(
+                    f"{path} does not record the code that made its episodes (an older "
+                    "terp-eval): new episodes would mix with them; use another --out"
+                )
+            warnings.warn(
+                f"{path} does not record the code that made it (an older terp-eval)",
+                stacklevel=3,
+            )
+            return
+        if stored_code["sha256"] != code["sha256"]:
+            raise ValueError(
+                f"{out} holds episodes made by other code (commit {stored_code.get('commit')}, "
+                f"code sha256 {stored_code['sha256'][:12]}; now {code['sha256'][:12]}); use "
+                "another --out: results of different code are not merged"
+            )
         if stored != mine:
             raise ValueError(
                 f"{out} holds results made with other settings ({stored}); use another --out "
@@ -292,7 +323,8 @@ def _check_settings(out: Path, settings: Settings, methods: list[str]) -> None:
             )
         configurations = {**recorded, **configurations}
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({**mine, "methods": configurations}, indent=2) + "\n")
+    record = {**mine, "methods": configurations, "code": code}
+    path.write_text(json.dumps(record, indent=2) + "\n")
 
 
 def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
