@@ -256,8 +256,8 @@ void ElevationMapper::clearAlongRays(
     const std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash>& hit,
     const RobotPose& pose, const Eigen::Vector3d& origin, InsertStats& stats) {
   // The lowest height at which a ray of this cloud crossed each OctoMap column (res x res [m])
-  // of the square the grid reaches into, as a conservative bound: the ray's height at its first
-  // sample in the column plus its fall over one column.
+  // of the square the grid reaches into, each ray counting with its highest point inside the
+  // column (so a voxel's top above it is above the ray wherever in the column it lies).
   const double res = tree_->getResolution();
   const double reach = geometry().halfDiagonal();
   const int side = static_cast<int>(std::ceil(2.0 * reach / res)) + 1;
@@ -313,8 +313,9 @@ void ElevationMapper::clearAlongRays(
   std::vector<octomap::OcTreeKey> missed;
   std::vector<std::pair<octomap::OcTreeKey, float>> lowered;
   const double tol = params_.clearing_tolerance;
+  const double ground = pose.z - params_.robot_frame_height;
   tree_->forEachOccupiedLeaf(
-      pose.x, pose.y, reach, pose.z - 1e4, pose.z + 1e4,
+      pose.x, pose.y, reach, ground + params_.min_relative_z, ground + params_.max_relative_z,
       [&](double x, double y, double z, double, const ElevationOcTreeNode& node) {
         const int c = column(x, y);
         if (c < 0 || !(node.max_z > floor[c] + tol)) return;
