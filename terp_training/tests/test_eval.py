@@ -357,3 +357,22 @@ def test_a_folder_made_by_other_code_is_refused(tmp_path):
     with pytest.raises(ValueError, match="other settings"):
         run_benchmark(test_jobs, Settings(perception="ground_truth", time_limit=6.0, split="test"),
                       tmp_path, workers=1, progress=False)  # fmt: skip
+
+
+def test_paired_comparisons_by_hand():
+    # 10 episodes only the first arrives in, 2 only the second: p = 2 P(X <= 2 | 12, 1/2)
+    assert table.mcnemar(10, 2) == pytest.approx(2 * (1 + 12 + 66) / 4096)
+    assert table.mcnemar(0, 0) == 1.0
+    rows = []
+    for seed, (a_ok, b_ok) in enumerate([(1, 1), (1, 0), (1, 0), (0, 1), (1, 1)]):
+        rows.append({"scenario": "low", "method": "dwa", "seed": seed, "success": bool(a_ok),
+                     "ceg_m": 1.0 + seed})  # fmt: skip
+        rows.append({"scenario": "low", "method": "terp", "seed": seed, "success": bool(b_ok),
+                     "ceg_m": 0.5 + seed})  # fmt: skip
+    rows.append({"scenario": "low", "method": "terp", "seed": 9, "success": True, "ceg_m": 0.1})
+    (q,) = table.paired(rows)["low"]
+    assert (q.a, q.b, q.episodes, q.only_a, q.only_b) == ("dwa", "terp", 5, 2, 1)
+    assert q.p == pytest.approx(1.0)  # 2 against 1: nothing to see
+    assert q.ceg_difference.value == pytest.approx(0.5) and q.ceg_difference.n == 2
+    text = table.paired_markdown(table.paired(rows))
+    assert "| Low | DWA | TERP | 5 | 2 | 1 | 1 | 0.50 [0.50, 0.50] (2) |" in text

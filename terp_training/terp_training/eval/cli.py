@@ -98,7 +98,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 def report(out: Path, rows: list[dict[str, Any]], settings: Settings, wall_s: float) -> dict:
     """table.md/.csv, summary.json and the figures from every row in `out`."""
     summary = table.summarize(rows)
-    text = table.markdown(summary)
+    text = table.markdown(summary) + "\n" + table.paired_markdown(table.paired(rows))
     text += (
         f"\nSettings: {json.dumps(settings.__dict__)}. {len(rows)} episodes; this invocation "
         f"ran for {wall_s / 60:.1f} min.\n"

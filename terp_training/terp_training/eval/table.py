@@ -5,7 +5,9 @@
   time an episode lasts, so failures that end early would look good), mean with a bootstrap
   percentile interval (2 000 resamples, fixed seed: the same rows give the same table);
 - normalised trajectory length over all episodes, as the paper defines it;
-- failure causes (counted per method and scenario) and the planning step's latency.
+- failure causes (counted per method and scenario) and the planning step's latency;
+- paired comparisons of every two methods on the episodes both drove: exact McNemar test of
+  success, and the bootstrap interval of the mean CEG difference over episodes both succeeded in.
 The paper's Table I is printed beside ours (its goal heading deviation is in unstated units).
 """
 
@@ -19,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.stats import binomtest
 
 from terp_training.eval.methods import METHODS
 
@@ -110,6 +113,68 @@ def summarize(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, Any
             "map_ms": float(np.median([r["map_ms_median"] for r in group])),
         }
     return out
+
+
+@dataclass(frozen=True)
+class Paired:
+    """Two methods on the same episodes of one scenario."""
+
+    a: str
+    b: str
+    episodes: int  # driven by both
+    only_a: int  # a arrived, b did not
+    only_b: int
+    p: float  # exact McNemar (two-sided binomial test of only_a against only_b)
+    ceg_difference: Estimate  # mean CEG of a minus b [m], over episodes both succeeded in
+
+
+def mcnemar(only_a: int, only_b: int) -> float:
+    """Exact two-sided McNemar p-value for the discordant counts (1 when there are none)."""
+    n = only_a + only_b
+    return 1.0 if n == 0 else float(binomtest(only_a, n, 0.5).pvalue)
+
+
+def paired(rows: list[dict[str, Any]]) -> dict[str, list[Paired]]:
+    """Scenario -> every pair of methods (METHODS order) on the seeds both drove."""
+    by: dict[tuple[str, str], dict[int, dict[str, Any]]] = defaultdict(dict)
+    for r in rows:
+        by[(r["scenario"], r["method"])][r["seed"]] = r
+    out: dict[str, list[Paired]] = {}
+    for s in _order({s for s, _ in by}, SCENARIO_LABELS):
+        methods = _order({m for sc, m in by if sc == s}, METHODS)
+        pairs = []
+        for i, a in enumerate(methods):
+            for b in methods[i + 1 :]:
+                ra, rb = by[(s, a)], by[(s, b)]
+                seeds = sorted(set(ra) & set(rb))
+                only_a = sum(ra[k]["success"] and not rb[k]["success"] for k in seeds)
+                only_b = sum(rb[k]["success"] and not ra[k]["success"] for k in seeds)
+                both = [k for k in seeds if ra[k]["success"] and rb[k]["success"]]
+                diff = bootstrap_mean([ra[k]["ceg_m"] - rb[k]["ceg_m"] for k in both])
+                pairs.append(
+                    Paired(a, b, len(seeds), only_a, only_b, mcnemar(only_a, only_b), diff)
+                )
+        out[s] = pairs
+    return out
+
+
+def paired_markdown(pairs: dict[str, list[Paired]]) -> str:
+    lines = ["### Paired comparisons", ""]
+    lines.append(
+        "Every two methods on the episodes both drove. Success: episodes only the first / only "
+        "the second arrived in, exact McNemar p. CEG: mean of first minus second [m] over the "
+        "episodes both arrived in, bootstrap 95 % CI (n)."
+    )
+    lines += ["", "| scenario | first | second | episodes | only first | only second | p | "
+              "CEG difference |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for s, group in pairs.items():
+        for q in group:
+            ceg = q.ceg_difference.text(2) + f" ({q.ceg_difference.n})"
+            lines.append(
+                f"| {SCENARIO_LABELS[s]} | {METHODS[q.a].label} | {METHODS[q.b].label} | "
+                f"{q.episodes} | {q.only_a} | {q.only_b} | {q.p:.3g} | {ceg} |"
+            )
+    return "\n".join(lines) + "\n"
 
 
 def _order(keys, known) -> list[str]:
