@@ -82,9 +82,11 @@ def code_files(root: Path = SOURCE_ROOT) -> list[Path]:
     listed = _git(root, "ls-files", "--", *CODE_PATHS)
     if listed is not None:
         paths = [root / p for p in listed.split()]
-    else:
-        paths = [p for c in CODE_PATHS for p in ([root / c] if (root / c).is_file() else
-                                                   (root / c).rglob("*"))]  # fmt: skip
+    else:  # not a git checkout: walk the folders
+        paths = []
+        for name in CODE_PATHS:
+            path = root / name
+            paths.extend([path] if path.is_file() else path.rglob("*"))
     return sorted(p for p in paths if p.is_file() and p.suffix in CODE_SUFFIXES)
 
 
