@@ -18,6 +18,7 @@ from terp_training.sim.terrain import (
     GAIN_RANGE,
     Terrain,
     TerrainFileError,
+    TerrainParams,
 )
 from terp_training.sim.world import HuskyParams, HuskyState, HuskyWorld
 
@@ -56,7 +57,8 @@ def go_to_goal(step):
 @pytest.mark.parametrize("family", FAMILIES)
 def test_each_family_gain_lies_in_its_range(family):
     low, high = GAIN_RANGE[family]
-    gains = [Terrain.generate(family, seed).elevation_gain for seed in range(12)]
+    ground = TerrainParams(hazards=False)  # the gain is the ground's, hazards come on top
+    gains = [Terrain.generate(family, seed, ground).elevation_gain for seed in range(12)]
     assert all(low - 1e-9 <= g <= high + 1e-9 for g in gains), gains
     assert np.ptp(gains) > 0 or family == "flat"  # seeds differ
 
@@ -67,10 +69,11 @@ def test_generation_is_seeded():
     assert not np.array_equal(a.heights, Terrain.generate("high", 8).heights)
 
 
-def test_high_terrain_has_regions_beyond_the_stability_limit_and_low_has_none():
+def test_high_terrain_has_regions_beyond_the_stability_limit_and_low_ground_has_none():
     steep = [np.mean(Terrain.generate("high", s).slope_deg() > 30) for s in range(6)]
     assert max(steep) > 0.01
-    assert all(Terrain.generate("low", s).slope_deg().max() < 30 for s in range(6))
+    ground = TerrainParams(hazards=False)  # low's steep ground is its hazards' (test_tasks)
+    assert all(Terrain.generate("low", s, ground).slope_deg().max() < 30 for s in range(6))
 
 
 def test_curbs_are_taller_than_the_ground_clearance():

@@ -10,13 +10,20 @@ Families and their elevation gain (max - min height over the whole terrain):
 =========  ==============  ===========================================================
 family     gain [m]        what it is
 =========  ==============  ===========================================================
-low        0.4 .. 1.0      gentle rolling ground
-medium     1.0 .. 2.0      hills
+low        0.4 .. 1.0      gentle rolling ground, with hazards (below)
+medium     1.0 .. 2.0      hills, with hazards (below)
 high       3.0 .. 4.5      steep hills whose flanks exceed the 30 deg stability limit
 curb       0.2 .. 0.35     flat city ground with raised blocks and kerbs 0.18-0.30 m high,
                            taller than the Husky's 0.136 m chassis clearance
 flat       0.0 .. 0.03     nearly flat ground (the DWA-RL obstacle env)
 =========  ==============  ===========================================================
+
+The gain is that of the ground (hills or city blocks; `TerrainParams.hazards` off). On low and
+medium ground, `HAZARDS`
+features a robot must go around are added on top, as the paper's scenarios have them: rocks
+(domes), short walls, ditches and terraces with steep banks, each 0.3-1 m high or deep
+(`HAZARD_HEIGHT_RANGE`), `HAZARD_COUNT_RANGE` of them per terrain. They are drawn after the hills
+from the same generator, so a seed's hills are those of the terrains before hazards existed.
 """
 
 from __future__ import annotations
@@ -42,6 +49,10 @@ GAIN_RANGE = {
 }
 CURB_HEIGHT_RANGE = (0.18, 0.30)  # m, above the 0.136 m chassis clearance (docs/sources.md)
 _HILL_SCALE = {"low": 4.0, "medium": 3.5, "high": 2.5}  # m, std of the smoothing kernel
+HAZARDS = ("rock", "wall", "ditch", "terrace")  # features on low and medium ground
+HAZARD_HEIGHT_RANGE = (0.3, 1.0)  # m, height of a rock, wall or terrace, depth of a ditch
+HAZARD_COUNT_RANGE = (8, 14)  # features per 40 m x 40 m terrain (scaled by area)
+_HAZARD_FAMILIES = ("low", "medium")
 _CURB_ROUGHNESS = 0.02  # m, peak-to-peak of the ground between curbs
 _FLAT_ROUGHNESS = 0.02  # m
 
@@ -55,6 +66,7 @@ class TerrainParams(Params):
     size: float = param(40.0, "m", 10.0, 400.0, "side of the square terrain")
     # 0.2 m keeps physics at ~90 control steps/s; 0.1 m costs ~40 % of that (measured here).
     resolution: float = param(0.2, "m", 0.02, 1.0, "spacing of height samples")
+    hazards: bool = param(True, "", None, None, "add HAZARDS features to low and medium ground")
 
 
 @dataclass(frozen=True)
@@ -66,6 +78,7 @@ class Terrain:
     origin: tuple[float, float]  # world (x, y) [m] of sample (0, 0)
     family: str = "file"
     seed: int | None = None
+    variant: int = 0  # > 0: a redrawn terrain of the same seed (Terrain.generate)
 
     def __post_init__(self) -> None:
         h = np.asarray(self.heights, dtype=np.float64)
@@ -156,22 +169,30 @@ class Terrain:
 
     # ---- construction -------------------------------------------------------------------------
     @classmethod
-    def generate(cls, family: str, seed: int, params: TerrainParams | None = None) -> Terrain:
-        """A seeded terrain of `family` (one of FAMILIES), centred on the world origin."""
+    def generate(
+        cls, family: str, seed: int, params: TerrainParams | None = None, variant: int = 0
+    ) -> Terrain:
+        """A seeded terrain of `family` (one of FAMILIES), centred on the world origin.
+        `variant` > 0 draws another terrain for the same seed (the benchmark's redraw when a
+        terrain has no task of the kind an episode asks for); 0 is the seed's own terrain."""
         if family not in FAMILIES:
             raise ValueError(f"unknown terrain family {family!r}; choose one of {FAMILIES}")
+        if variant < 0:
+            raise ValueError(f"terrain variant must be >= 0, got {variant}")
         p = params or TerrainParams()
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(seed if variant == 0 else [seed, variant])
         n = round(p.size / p.resolution) + 1
         if family in _HILL_SCALE:
             gain = rng.uniform(*GAIN_RANGE[family])
             heights = gain * _unit_hills(rng, n, p.resolution, _HILL_SCALE[family])
+            if family in _HAZARD_FAMILIES and p.hazards:
+                heights = _add_hazards(rng, heights, p.resolution)
         elif family == "curb":
             heights = _city_curbs(rng, n, p.resolution)
         else:
             heights = _FLAT_ROUGHNESS * _unit_hills(rng, n, p.resolution, 1.0)
         half = (n - 1) * p.resolution / 2
-        return cls(heights, p.resolution, (-half, -half), family, seed)
+        return cls(heights, p.resolution, (-half, -half), family, seed, variant)
 
     @classmethod
     def from_file(
@@ -261,6 +282,57 @@ def _unit_hills(rng: np.random.Generator, n: int, resolution: float, scale: floa
     rows, cols = np.meshgrid(fine_in_coarse, fine_in_coarse, indexing="ij")
     field = ndimage.map_coordinates(field, [rows, cols], order=3, mode="nearest")
     return (field - field.min()) / (field.max() - field.min())
+
+
+def _add_hazards(rng: np.random.Generator, heights: np.ndarray, resolution: float) -> np.ndarray:
+    """`heights` with HAZARDS features placed uniformly over the inner 80 % of the terrain.
+
+    - rock: a dome of radius 0.5-1.2 m, its flanks steeper than 45 deg near the ground;
+    - wall: 2-8 m long, 0.2-0.4 m thick, vertical sides;
+    - ditch: 4-12 m long, 0.8-1.6 m wide, cut below the local ground;
+    - terrace: a raised plateau 3-8 m by 2-5 m whose banks rise within one sample.
+    Each one's height (or depth) is uniform in HAZARD_HEIGHT_RANGE, relative to the ground
+    under it (its lowest sample for raised features, its highest for ditches).
+    """
+    n = heights.shape[0]
+    half = (n - 1) * resolution / 2
+    axis = np.linspace(-half, half, n)
+    gx, gy = np.meshgrid(axis, axis)
+    area_scale = (2 * half / 40.0) ** 2
+    low, high = HAZARD_COUNT_RANGE
+    count = int(rng.integers(max(1, round(low * area_scale)), max(2, round(high * area_scale))))
+    out = heights.copy()
+    for _ in range(count):
+        kind = HAZARDS[int(rng.integers(len(HAZARDS)))]
+        cx, cy = rng.uniform(-0.8 * half, 0.8 * half, size=2)
+        angle = rng.uniform(0, math.pi)
+        size = rng.uniform(*HAZARD_HEIGHT_RANGE)
+        c, s = math.cos(angle), math.sin(angle)
+        along = (gx - cx) * c + (gy - cy) * s
+        across = -(gx - cx) * s + (gy - cy) * c
+        if kind == "rock":
+            radius = rng.uniform(0.5, 1.2)
+            r2 = (along**2 + across**2) / radius**2
+            inside = r2 < 1.0
+            if not inside.any():
+                continue
+            base = heights[inside].min()
+            dome = base + size * np.sqrt(np.clip(1.0 - r2, 0.0, None))
+            out = np.where(inside, np.maximum(out, dome), out)
+            continue
+        length, width = {
+            "wall": (rng.uniform(2, 8), rng.uniform(0.2, 0.4)),
+            "ditch": (rng.uniform(4, 12), rng.uniform(0.8, 1.6)),
+            "terrace": (rng.uniform(3, 8), rng.uniform(2, 5)),
+        }[kind]
+        inside = (np.abs(along) <= length / 2) & (np.abs(across) <= width / 2)
+        if not inside.any():
+            continue
+        if kind == "ditch":
+            out = np.where(inside, np.minimum(out, heights[inside].max() - size), out)
+        else:
+            out = np.where(inside, np.maximum(out, heights[inside].min() + size), out)
+    return out
 
 
 def _city_curbs(rng: np.random.Generator, n: int, resolution: float) -> np.ndarray:
