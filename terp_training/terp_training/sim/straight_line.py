@@ -1,0 +1,144 @@
+"""What lies on the straight line from a task's start to its goal, from the terrain alone.
+
+The benchmark protocol (docs/evaluation.md) splits its tasks by whether a robot that drives
+straight to the goal could arrive: a task has a *hazard on the line* when the strip a Husky's
+wheels sweep along that line (`LineParams.strip_width`, its 0.57 m track plus the tyres) is not
+drivable by the stability limit. Three statistics decide it, none of them from any planner:
+
+- ``max_slope_deg``: the steepest ground slope [deg] at a terrain sample inside the strip;
+- ``max_step_m``: the largest height difference [m] between two neighbouring samples (one
+  sample apart, 0.2 m by default) with at least one inside the strip: a kerb, a wall or a
+  ditch's edge shows as a step above the chassis clearance;
+- ``max_tilt_deg``: the largest roll or pitch [deg] of a Husky standing on the line with the
+  line's heading, every `spacing` metres, from its four wheel contact heights;
+- ``max_protrusion_m``: the most the ground under its chassis box rises above the plane of its
+  wheels there: a wall, a rock, a kerb's edge or a ditch's rim under the body or its bumpers.
+
+The line is drivable when ``max_tilt_deg <= max_tilt`` and ``max_protrusion_m <= clearance``:
+the robot standing anywhere on it neither exceeds the stability limit nor touches the ground
+with its chassis (the two failures the simulation's outcome detector reports). The step is
+reported, not judged: on steep smooth hills a neighbouring sample differs by more than the
+clearance without anything the chassis could touch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from terp_training.params import Params, param
+from terp_training.sim.terrain import Terrain
+
+
+@dataclass(frozen=True)
+class LineParams(Params):
+    strip_width: float = param(0.6, "m", 0.05, 5.0, "width of the strip the wheels sweep")
+    max_tilt: float = param(30.0, "deg", 1.0, 89.0, "stability limit (TaskParams.max_tilt)")
+    clearance: float = param(
+        0.136, "m", 0.01, 2.0, "chassis bottom above the wheel plane (husky.urdf, docs/sources.md)"
+    )
+    chassis_length: float = param(1.0074, "m", 0.1, 5.0, "chassis box, bumper to bumper")
+    chassis_width: float = param(0.5709, "m", 0.1, 5.0, "chassis box, side to side")
+    wheelbase: float = param(0.512, "m", 0.1, 3.0, "front to rear wheel contacts (husky.urdf)")
+    track: float = param(0.5708, "m", 0.1, 3.0, "left to right wheel contacts (husky.urdf)")
+    spacing: float = param(0.1, "m", 0.01, 1.0, "spacing of the poses the tilt is taken at")
+
+
+@dataclass(frozen=True)
+class LineStats:
+    max_slope_deg: float
+    max_step_m: float
+    max_tilt_deg: float
+    max_protrusion_m: float
+    drivable: bool
+
+    @property
+    def hazard(self) -> bool:
+        """A hazard on the line: a robot driving straight meets ground beyond its limits."""
+        return not self.drivable
+
+    def as_dict(self) -> dict[str, float | bool]:
+        return {**asdict(self), "hazard": self.hazard}
+
+
+def strip_mask(terrain: Terrain, start, goal, width: float) -> np.ndarray:
+    """Samples within width / 2 of the segment start-goal [m] (a boolean array like heights)."""
+    rows, cols = terrain.shape
+    x = terrain.origin[0] + np.arange(cols) * terrain.resolution
+    y = terrain.origin[1] + np.arange(rows) * terrain.resolution
+    px, py = np.meshgrid(x, y)
+    a = np.asarray(start, dtype=float)
+    d = np.asarray(goal, dtype=float) - a
+    length2 = float(d @ d)
+    t = 0.0 if length2 == 0 else np.clip(((px - a[0]) * d[0] + (py - a[1]) * d[1]) / length2, 0, 1)
+    return np.hypot(px - (a[0] + t * d[0]), py - (a[1] + t * d[1])) <= width / 2
+
+
+def line_stats(terrain: Terrain, start, goal, params: LineParams | None = None) -> LineStats:
+    """The statistics of the straight line from `start` to `goal` (world [m]) on `terrain`."""
+    p = params or LineParams()
+    strip = strip_mask(terrain, start, goal, p.strip_width)
+    if not strip.any():
+        raise ValueError(f"the line {start} -> {goal} does not cross the terrain")
+    slope = float(terrain.slope_deg()[strip].max())
+    h = terrain.heights
+    step = 0.0
+    # Neighbour pairs along rows, columns and both diagonals; a pair counts when either
+    # sample lies in the strip.
+    for a, b, sa, sb in (
+        (h[:, 1:], h[:, :-1], strip[:, 1:], strip[:, :-1]),
+        (h[1:, :], h[:-1, :], strip[1:, :], strip[:-1, :]),
+        (h[1:, 1:], h[:-1, :-1], strip[1:, 1:], strip[:-1, :-1]),
+        (h[1:, :-1], h[:-1, 1:], strip[1:, :-1], strip[:-1, 1:]),
+    ):
+        near = sa | sb
+        if near.any():
+            step = max(step, float(np.abs(a - b)[near].max()))
+    tilt, rise = footprint_along(terrain, start, goal, p)
+    return LineStats(slope, step, tilt, rise, bool(tilt <= p.max_tilt and rise <= p.clearance))
+
+
+def footprint_along(
+    terrain: Terrain, start, goal, params: LineParams | None = None
+) -> tuple[float, float]:
+    """(largest |roll| or |pitch| [deg], largest protrusion [m]) of a Husky standing on the line,
+    heading along it, every `spacing` metres (both ends included). Its wheels stand on the
+    heights under their four contacts; the tilt is that of the plane through them, the
+    protrusion the most the ground under the chassis box rises above that plane."""
+    p = params or LineParams()
+    a = np.asarray(start, dtype=float)
+    d = np.asarray(goal, dtype=float) - a
+    length = float(np.hypot(*d))
+    u = d / length if length > 0 else np.array([1.0, 0.0])
+    left = np.array([-u[1], u[0]])
+    s = np.linspace(0.0, length, max(2, math.ceil(length / p.spacing) + 1))
+    centres = a + s[:, None] * u  # (poses, 2)
+
+    def z(ahead, lateral) -> np.ndarray:  # heights at robot-frame offsets, (poses, offsets)
+        ahead, lateral = np.atleast_1d(ahead), np.atleast_1d(lateral)
+        q = centres[:, None, :] + ahead[None, :, None] * u + lateral[None, :, None] * left
+        return terrain.height_at(q[..., 0], q[..., 1])
+
+    half_base, half_track = p.wheelbase / 2, p.track / 2
+    wheels = z(
+        np.array([half_base, half_base, -half_base, -half_base]),
+        np.array([half_track, -half_track, half_track, -half_track]),
+    )  # front left, front right, back left, back right
+    fl, fr, bl, br = wheels.T
+    along = ((fl + fr) - (bl + br)) / (2 * p.wheelbase)  # dz/dx of the wheel plane
+    across = ((fl + bl) - (fr + br)) / (2 * p.track)  # dz/dy
+    mean = wheels.mean(axis=1)
+    tilt = np.degrees(np.arctan(np.fmax(np.abs(along), np.abs(across))))
+    gx, gy = np.meshgrid(
+        np.linspace(-p.chassis_length / 2, p.chassis_length / 2, 11),
+        np.linspace(-p.chassis_width / 2, p.chassis_width / 2, 5),
+    )
+    ground = z(gx.ravel(), gy.ravel())
+    plane = mean[:, None] + along[:, None] * gx.ravel() + across[:, None] * gy.ravel()
+    protrusion = ground - plane
+    # NaN (part of the robot off the terrain) is ignored where the rest is known.
+    worst_tilt = float(np.nanmax(tilt)) if np.isfinite(tilt).any() else math.nan
+    worst_rise = float(np.nanmax(protrusion)) if np.isfinite(protrusion).any() else math.nan
+    return worst_tilt, max(worst_rise, 0.0)
