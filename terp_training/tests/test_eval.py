@@ -295,6 +295,23 @@ def test_cli_refuses_bad_arguments(tmp_path):
     assert exit_info.value.code == 2
     with pytest.raises(SystemExit):
         cli.main(["--out", str(tmp_path), "--episodes", "0"])
+    with pytest.raises(SystemExit):
+        cli.main(["--out", str(tmp_path), "--param", "obstacle_height=0.2"])  # no method
+    base = ["--quick", "--out", str(tmp_path / "p"), "--methods", "dwa", "--no-progress"]
+    assert cli.main([*base, "--param", "dwa.obstacle_height=9"]) == 2  # out of its range
+    assert cli.main([*base, "--param", "dwa.height=0.2"]) == 2  # not a DwaParams field
+    assert not (tmp_path / "p").exists()
+
+
+def test_method_parameters_reach_the_method_and_the_folder(tmp_path):
+    out = tmp_path / "p"
+    args = ["--quick", "--out", str(out), "--methods", "dwa", "--scenarios", "curb",
+            "--param", "dwa.obstacle_height=0.15", "--no-progress"]  # fmt: skip
+    assert cli.main(args) == 0
+    settings = json.loads((out / "settings.json").read_text())
+    assert settings["method_params"] == {"dwa": {"obstacle_height": 0.15}}
+    assert settings["methods"]["dwa"]["params"]["obstacle_height"] == 0.15
+    assert cli.main([*args[:-2], "dwa.obstacle_height=0.3", "--no-progress"]) == 2  # no mixing
 
 
 def test_job_keys_name_method_scenario_and_seed():

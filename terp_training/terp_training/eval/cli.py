@@ -24,6 +24,7 @@ from terp_training.eval.runner import (
     SCENARIOS,
     Settings,
     make_jobs,
+    method_configuration,
     run_benchmark,
     sim_config,
 )
@@ -51,6 +52,16 @@ def _setting(text: str) -> tuple[str, Any]:
         return key, value  # a plain string, e.g. cost_form=authors
 
 
+def _method_setting(text: str) -> tuple[str, str, Any]:
+    key, value = _setting(text)
+    method, dot, name = key.partition(".")
+    if not dot or method not in METHODS or not name:
+        raise argparse.ArgumentTypeError(
+            f"expected METHOD.KEY=VALUE with METHOD one of {', '.join(METHODS)}, got {text!r}"
+        )
+    return method, name, value
+
+
 def parse(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="terp-eval", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, required=True, help="results folder")
@@ -70,6 +81,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--costmap", action="append", default=[], metavar="KEY=VALUE",
                    type=_setting, help="a cost-map core setting for every method (repeatable), "
                    "e.g. min_cost_span=1.0")  # fmt: skip
+    p.add_argument("--param", action="append", default=[], metavar="METHOD.KEY=VALUE",
+                   type=_method_setting, help="a parameter of one method (repeatable), e.g. "
+                   "dwa.obstacle_height=0.25 (docs/parameters.md)")  # fmt: skip
     p.add_argument("--quick", action="store_true",
                    help=f"CI mode: {QUICK} unless given explicitly")  # fmt: skip
     p.add_argument(
@@ -98,48 +112,74 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 def report(out: Path, rows: list[dict[str, Any]], settings: Settings, wall_s: float) -> dict:
     """table.md/.csv, summary.json and the figures from every row in `out`."""
     summary = table.summarize(rows)
-    text = table.markdown(summary) + "\n" + table.paired_markdown(table.paired(rows))
+    text = table.markdown(summary) + "\n" + table.subsets_markdown(rows)
+    text += table.tasks_markdown(rows) + "\n" + table.paired_markdown(table.paired(rows))
+    hazard_rows = table.subset(rows, "hazard")
+    if hazard_rows:
+        text += "\n" + table.paired_markdown(
+            table.paired(hazard_rows), "Paired comparisons, hazard on the straight line"
+        )
     text += (
         f"\nSettings: {json.dumps(settings.__dict__)}. {len(rows)} episodes; this invocation "
         f"ran for {wall_s / 60:.1f} min.\n"
     )
     (out / "table.md").write_text(text)
     table.write_csv(summary, out / "table.csv")
-    plain = {
-        f"{m}/{s}": {k: (v.as_dict() if isinstance(v, table.Estimate) else v) for k, v in g.items()}
-        for (m, s), g in summary.items()
-    }
+    plain = {}
+    for name in table.SUBSETS:
+        part = summary if name == "all" else table.summarize(table.subset(rows, name))
+        suffix = "" if name == "all" else f"/{name}"
+        plain.update({
+            f"{m}/{s}{suffix}": {k: (v.as_dict() if isinstance(v, table.Estimate) else v)
+                                 for k, v in g.items()}
+            for (m, s), g in part.items()
+        })  # fmt: skip
     (out / "summary.json").write_text(json.dumps(plain, indent=2, allow_nan=False) + "\n")
     made = [out / "table.md", out / "table.csv", out / "summary.json"]
-    if any("trajectory" in r for r in rows):
+    # Rows without a "line" come from before the benchmark's task rule (their terrains and tasks
+    # cannot be redrawn): their folder keeps the figures it was made with.
+    current = all("line" in r for r in rows)
+    if current and any("trajectory" in r for r in rows):
         made.append(figures.trajectories(rows, out / "trajectories.png"))
-    if any(r["method"] == "terp" for r in rows):
+    if current and any(r["method"] == "terp" for r in rows):
         made.append(_panels(out, rows, settings))
     return {"summary": plain, "files": [str(p) for p in made]}
 
 
 def _panels(out: Path, rows: list[dict[str, Any]], settings: Settings) -> Path:
     scenario = "high" if any(r["scenario"] == "high" for r in rows) else rows[0]["scenario"]
-    seed = min(r["seed"] for r in rows if r["scenario"] == scenario)
+    first = min((r for r in rows if r["scenario"] == scenario), key=lambda r: r["index"])
     method = Terp(**settings.method_kwargs("terp"))
     sim = NavigationSim(sim_config(settings, scenario, method))
     try:
-        return figures.terp_panels(sim, method, seed, scenario, out / "terp_panels.png")
+        return figures.terp_panels(
+            sim, method, first["seed"], scenario, out / "terp_panels.png", first["index"]
+        )
     finally:
         sim.close()
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    settings = Settings(
-        perception=args.perception,
-        time_limit=args.time_limit,
-        velocity_policy=args.velocity_policy,
-        costmap=dict(args.costmap),
-        split=args.split,
-    )
+    method_params: dict[str, dict[str, Any]] = {}
+    for method, name, value in args.param:
+        method_params.setdefault(method, {})[name] = value
     jobs = make_jobs(args.methods, args.scenarios, args.episodes, args.split)
     started = time.perf_counter()
+    try:
+        settings = Settings(
+            perception=args.perception,
+            time_limit=args.time_limit,
+            velocity_policy=args.velocity_policy,
+            method_params=method_params,
+            costmap=dict(args.costmap),
+            split=args.split,
+        )
+        for method in method_params:
+            method_configuration(method, settings)  # a bad parameter fails here, not in a worker
+    except (ValueError, KeyError, TypeError) as error:
+        print(f"terp-eval: --param: {error}", file=sys.stderr)
+        return 2
     try:
         rows = run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)
     except ValueError as error:

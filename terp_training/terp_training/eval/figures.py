@@ -16,6 +16,7 @@ from matplotlib.colors import LightSource, ListedColormap
 from terp_training import core
 from terp_training.eval.methods import METHODS, Terp
 from terp_training.eval.table import SCENARIO_LABELS
+from terp_training.eval.tasks import benchmark_episode
 from terp_training.sim.navigation import NavigationSim
 from terp_training.sim.terrain import Terrain, TerrainParams
 
@@ -28,6 +29,8 @@ COLOURS = {
     "ego_graph": "#fd7e14",
     "ego_graph_plus": "#2f9e44",
     "dwa": "#1c7ed6",
+    "straight_line": "#868e96",
+    "oracle": "#212529",
 }
 
 
@@ -54,7 +57,9 @@ def trajectories(rows: list[dict[str, Any]], path: Path, index: int = 0) -> Path
     )
     for ax, scenario in zip(axes[0], scenarios, strict=True):
         group = [r for r in chosen if r["scenario"] == scenario]
-        terrain = Terrain.generate(scenario, group[0]["seed"], TerrainParams())
+        terrain = Terrain.generate(
+            scenario, group[0]["seed"], TerrainParams(), group[0]["line"]["variant"]
+        )
         shade_terrain(ax, terrain)
         for key in METHODS:
             for r in (r for r in group if r["method"] == key):
@@ -79,12 +84,19 @@ def trajectories(rows: list[dict[str, Any]], path: Path, index: int = 0) -> Path
 
 
 def terp_panels(
-    sim: NavigationSim, method: Terp, seed: int, scenario: str, path: Path, steps: int = 30
+    sim: NavigationSim,
+    method: Terp,
+    seed: int,
+    scenario: str,
+    path: Path,
+    index: int = 0,
+    steps: int = 30,
 ) -> Path:
-    """Drives TERP `steps` control steps into the episode, then draws E_N, A, C (lethal red)
-    and the exploration arc's candidates, least-cost path and waypoint on C (robot frame)."""
-    terrain = Terrain.generate(scenario, seed, sim.config.terrain)
-    step = sim.reset(np.random.default_rng(seed), terrain=terrain)
+    """Drives TERP `steps` control steps into benchmark episode `index` (terrain seed `seed`),
+    then draws E_N, A, C (lethal red) and the exploration arc's candidates, least-cost path and
+    waypoint on C (robot frame)."""
+    episode = benchmark_episode(scenario, seed, index, sim.config.terrain, sim.config.task)
+    step = sim.reset(episode.rng, terrain=episode.terrain, task=episode.task.task)
     method.start(sim)
     for _ in range(steps):
         if sim.done:

@@ -12,6 +12,9 @@ e.g. the attention model) and turns every control step of a `NavigationSim` into
 | terp_no_attention | TERP, cost-map = E_N | C++ `LocalPlanner`, uniform mask |
 | terp | TERP | C++ `LocalPlanner`, `models/attention.pt` |
 
+and the benchmark's two anchors (`eval.anchors`): a straight-line driver and an oracle that
+follows the least-cost path on the true terrain.
+
 The ego-graph baselines are written here, in Python, because nothing deployed runs them: they
 exist to be compared against; their input, the elevation gradient map G, comes from the C++
 cost-map core like every method's. DWA and both TERP variants run the planner core that the
@@ -20,9 +23,7 @@ ROS plugins run.
 
 from __future__ import annotations
 
-import hashlib
 import math
-from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -32,52 +33,15 @@ import torch
 
 from terp_training import core
 from terp_training.envs.attn_drl import AttnDrlRewardParams, observation
+from terp_training.eval.anchors import Oracle, StraightLine
+from terp_training.eval.base import Method, file_fingerprint, goal_of
 from terp_training.export.torchscript import load_torchscript
 from terp_training.params import Params, param
 from terp_training.paths import models_dir
 from terp_training.sim.metrics import wrap_angle
-from terp_training.sim.navigation import NavigationSim, StepResult
+from terp_training.sim.navigation import StepResult
 
 MODELS = models_dir()
-
-
-class Method(ABC):
-    """One navigation method. `start` is called at every episode start, `act` every step."""
-
-    key: ClassVar[str]
-    label: ClassVar[str]
-
-    def costmap(self) -> dict[str, Any]:
-        """Cost-map core settings this method's episodes run with (default: uniform mask)."""
-        return {}
-
-    def configuration(self) -> dict[str, Any]:
-        """What besides the code decides this method's episodes: its parameters and its model
-        files (by content). A results folder records it, so a resumed run cannot mix two."""
-        return {}
-
-    def start(self, sim: NavigationSim) -> None:  # noqa: B027 (optional hook)
-        """A new episode has begun in `sim` (its task is set)."""
-
-    @abstractmethod
-    def act(self, sim: NavigationSim, step: StepResult) -> tuple[float, float]:
-        """(v [m/s], omega [rad/s]) for the step after `step`."""
-
-    def snapshot(self) -> dict[str, Any]:
-        """What the method planned last (for figures): any of "waypoint", "path" (k x 2 world
-        points), "candidates", "arcs"; empty when it plans nothing visible."""
-        return {}
-
-
-def file_fingerprint(path: str | Path) -> str:
-    """ "<file name> sha256:<first 16 hex digits>": how a results folder records a model."""
-    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-    return f"{Path(path).name} sha256:{digest}"
-
-
-def _goal(sim: NavigationSim) -> tuple[float, float]:
-    assert sim.task is not None, "start() needs a task"
-    return sim.task.goal
 
 
 # ---- DWA ------------------------------------------------------------------------------------
@@ -107,7 +71,7 @@ class Dwa(Method):
         lethal = np.nan_to_num(frame.elevation, nan=0.0) > self.params.obstacle_height
         cost = np.zeros_like(frame.cost_scaled)
         out = self.stage.compute(
-            step.state.planar, cost, lethal, sim.perception.mapping(step.state), _goal(sim)
+            step.state.planar, cost, lethal, sim.perception.mapping(step.state), goal_of(sim)
         )
         return (out["v"], out["omega"]) if out["status"] == "ok" else (0.0, 0.0)
 
@@ -176,7 +140,7 @@ class EgoGraph(Method):
     def act(self, sim, step):
         p = self.params
         assert sim.perception is not None
-        cost, world = self.scores(step, _goal(sim), sim.perception.n, sim.perception.resolution)
+        cost, world = self.scores(step, goal_of(sim), sim.perception.n, sim.perception.resolution)
         if not np.isfinite(cost).any():
             self.last = {}
             return 0.0, math.copysign(p.max_omega, step.alpha_goal)
@@ -279,7 +243,7 @@ class Terp(Method):
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)
-        self.planner.set_goal(_goal(sim))
+        self.planner.set_goal(goal_of(sim))
         self.version = 0
 
     def act(self, sim, step):
@@ -310,9 +274,12 @@ class TerpNoAttention(Terp):
         super().__init__("uniform", velocity_policy, params)
 
 
-METHODS: dict[str, type[Method]] = {
-    m.key: m for m in (Dwa, EgoGraph, EgoGraphPlus, AttnDrl, TerpNoAttention, Terp)
-}
+# The six methods of the paper's Table I, then the anchors (eval.anchors).
+TABLE_METHODS: tuple[type[Method], ...] = (
+    Dwa, EgoGraph, EgoGraphPlus, AttnDrl, TerpNoAttention, Terp
+)  # fmt: skip
+ANCHORS: tuple[type[Method], ...] = (StraightLine, Oracle)
+METHODS: dict[str, type[Method]] = {m.key: m for m in (*TABLE_METHODS, *ANCHORS)}
 
 
 def make_method(key: str, **kwargs: Any) -> Method:

@@ -2,9 +2,11 @@
 
 Every method drives the same episodes: episode i of scenario k of a split (validation or test,
 ``terp_training.protocol``) is terrain seed 2**31 + offset + 1000 k + i, from a seed block no
-training episode and no other split can draw, and the task (start, goal) and sensor noise come
-from a generator seeded with the same number, so a deterministic method gives the same episode on
-every run. A results folder records its split and the fingerprint of the code that made it, and
+training episode and no other split can draw, and the task (start, goal; a hazard on the straight
+line for even i, a clear line for odd i: ``eval.tasks``) and sensor noise come from a generator
+seeded with the same number, so a deterministic method gives the same episode on every run. Each
+row records its task's straight-line statistics under "line".
+A results folder records its split and the fingerprint of the code that made it, and
 refuses to be resumed by other code.
 
 Results go to ``episodes.jsonl`` in the output folder, one line per finished episode, written by
@@ -33,10 +35,10 @@ from tqdm import tqdm
 
 from terp_training import core
 from terp_training.eval.methods import METHODS, Method, file_fingerprint, make_method
+from terp_training.eval.tasks import benchmark_episode
 from terp_training.protocol import EVAL_OFFSETS, SPLITS, code_fingerprint, eval_episodes
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import TaskParams
-from terp_training.sim.terrain import Terrain
 
 SCENARIOS = ("low", "medium", "high", "curb")
 EVAL_SEED_OFFSET = EVAL_OFFSETS["validation"]  # the seeds of every benchmark before the split
@@ -157,9 +159,9 @@ def run_job(job: Job, settings: Settings) -> dict[str, Any]:
     )
     config = sim_config(settings, job.scenario, method)
     sim: NavigationSim = _cached(("sim", repr(config)), lambda: NavigationSim(config))
-    terrain = Terrain.generate(job.scenario, job.seed, config.terrain)
+    episode = benchmark_episode(job.scenario, job.seed, job.index, config.terrain, config.task)
     started = time.perf_counter()
-    step = sim.reset(np.random.default_rng(job.seed), terrain=terrain)
+    step = sim.reset(episode.rng, terrain=episode.terrain, task=episode.task.task)
     method.start(sim)
     plan_ms: list[float] = []
     map_ms: list[float] = []
@@ -181,6 +183,7 @@ def run_job(job: Job, settings: Settings) -> dict[str, Any]:
         **{k: _json_value(v) for k, v in metrics.items()},
         "start": list(sim.task.start),
         "goal": list(sim.task.goal),
+        "line": episode.task.as_dict(),
         "plan_ms_median": float(np.median(plan_ms)),
         "plan_ms_p95": float(np.percentile(plan_ms, 95)),
         "map_ms_median": float(np.median(map_ms)),

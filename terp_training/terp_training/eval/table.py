@@ -7,8 +7,12 @@
 - normalised trajectory length over all episodes, as the paper defines it;
 - failure causes (counted per method and scenario) and the planning step's latency;
 - paired comparisons of every two methods on the episodes both drove: exact McNemar test of
-  success, and the bootstrap interval of the mean CEG difference over episodes both succeeded in.
+  success, and the bootstrap interval of the mean CEG difference over episodes both succeeded in;
+- the same three ways (`SUBSETS`): all tasks, the tasks with a hazard on the straight line and
+  those with a clear line (``row["line"]["hazard"]``, eval.tasks), and the tasks' line
+  statistics per scenario.
 The paper's Table I is printed beside ours (its goal heading deviation is in unstated units).
+The anchors (eval.anchors) appear in the tables, not in the paired comparisons.
 """
 
 from __future__ import annotations
@@ -44,6 +48,27 @@ PAPER = {
              "length": (1.39, 1.21, 1.24, 1.55), "heading": (74.46, 53.98, 89.11, 161.91)},
 }  # fmt: skip
 PAPER_SCENARIOS = ("low", "medium", "high", "curb")
+SUBSETS = {
+    "all": "all tasks",
+    "hazard": "hazard on the straight line",
+    "clear": "clear straight line",
+}
+
+
+def subset(rows: list[dict[str, Any]], name: str) -> list[dict[str, Any]]:
+    """The rows of `name` (SUBSETS); rows without line statistics belong to "all" only."""
+    if name not in SUBSETS:
+        raise ValueError(f"subset must be one of {', '.join(SUBSETS)}, not {name!r}")
+    if name == "all":
+        return list(rows)
+    hazard = name == "hazard"
+    return [r for r in rows if "line" in r and bool(r["line"]["hazard"]) == hazard]
+
+
+def _paper(method: str, metric: str, scenario: str) -> str:
+    values = PAPER.get(method)
+    return "-" if values is None else str(values[metric][PAPER_SCENARIOS.index(scenario)])
+
 
 METRICS = (
     ("success", "Success rate (%)"),
@@ -141,7 +166,8 @@ def paired(rows: list[dict[str, Any]]) -> dict[str, list[Paired]]:
         by[(r["scenario"], r["method"])][r["seed"]] = r
     out: dict[str, list[Paired]] = {}
     for s in _order({s for s, _ in by}, SCENARIO_LABELS):
-        methods = _order({m for sc, m in by if sc == s}, METHODS)
+        methods = [m for m in _order({m for sc, m in by if sc == s}, METHODS)
+                   if not METHODS[m].anchor]  # fmt: skip
         pairs = []
         for i, a in enumerate(methods):
             for b in methods[i + 1 :]:
@@ -158,8 +184,8 @@ def paired(rows: list[dict[str, Any]]) -> dict[str, list[Paired]]:
     return out
 
 
-def paired_markdown(pairs: dict[str, list[Paired]]) -> str:
-    lines = ["### Paired comparisons", ""]
+def paired_markdown(pairs: dict[str, list[Paired]], title: str = "Paired comparisons") -> str:
+    lines = [f"### {title}", ""]
     lines.append(
         "Every two methods on the episodes both drove. Success: episodes only the first / only "
         "the second arrived in, exact McNemar p. CEG: mean of first minus second [m] over the "
@@ -199,8 +225,7 @@ def markdown(summary, title: str = "Table I") -> str:
             for s in scenarios:
                 e = summary.get((m, s), {}).get(metric)
                 ours = e.text(digits[metric]) + f" ({e.n})" if e is not None else "-"
-                paper = PAPER[m][metric][PAPER_SCENARIOS.index(s)]
-                cells.append(f"{ours} / {paper}")
+                cells.append(f"{ours} / {_paper(m, metric, s)}")
             name = label if i == 0 else ""
             lines.append(f"| {name} | {METHODS[m].label} | " + " | ".join(cells) + " |")
     lines += ["", "### Failures and planning latency", ""]
@@ -227,10 +252,80 @@ def write_csv(summary, path: Path) -> None:
         for (m, s), g in sorted(summary.items()):
             for metric, _ in METRICS:
                 e = g[metric]
-                paper = PAPER[m][metric][PAPER_SCENARIOS.index(s)]
                 w.writerow([m, s, g["episodes"], metric, _num(e.value), _num(e.low),
-                            _num(e.high), e.n, paper])  # fmt: skip
+                            _num(e.high), e.n, _paper(m, metric, s)])  # fmt: skip
 
 
 def _num(x: float) -> str:
     return "" if not math.isfinite(x) else f"{x:.6g}"
+
+
+def subsets_markdown(rows: list[dict[str, Any]]) -> str:
+    """Success, CEG and normalised length on the hazard and on the clear-line subsets."""
+    methods = _order({r["method"] for r in rows}, METHODS)
+    scenarios = _order({r["scenario"] for r in rows}, SCENARIO_LABELS)
+    lines = []
+    for name in ("hazard", "clear"):
+        summary = summarize(subset(rows, name))
+        if not summary:
+            continue
+        lines += [f"## Table I, {SUBSETS[name]}", ""]
+        lines.append(
+            "Each cell: success % [Wilson 95 % CI] (n); CEG m over successes; normalised length."
+        )
+        lines += ["", "| method | " + " | ".join(SCENARIO_LABELS[s] for s in scenarios) + " |",
+                  "|" + "---|" * (1 + len(scenarios))]  # fmt: skip
+        for m in methods:
+            cells = []
+            for s in scenarios:
+                g = summary.get((m, s))
+                if g is None:
+                    cells.append("-")
+                    continue
+                ceg = g["ceg"].text(2) if g["ceg"].n else "-"
+                cells.append(
+                    f"{g['success'].text(0)} ({g['episodes']}); {ceg}; {g['length'].value:.2f}"
+                )
+            lines.append(f"| {METHODS[m].label} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
+def tasks_markdown(rows: list[dict[str, Any]]) -> str:
+    """Per scenario, what lies on the tasks' straight lines (one row per task, whichever methods
+    drove it): the hazard share, the statistics' medians and ranges, the draws and the
+    hazard tasks the oracle could not solve (resampled)."""
+    tasks: dict[str, dict[int, dict[str, Any]]] = defaultdict(dict)
+    for r in rows:
+        if "line" in r:
+            tasks[r["scenario"]][r["seed"]] = r["line"]
+    if not tasks:
+        return ""
+    lines = ["## The tasks' straight lines", ""]
+    lines.append(
+        "Per scenario, from the terrain alone (eval.tasks, sim.straight_line): tasks with a "
+        "hazard on the line (a Husky standing on it tilts beyond 30 deg or the ground rises "
+        "more than its 0.136 m clearance under its chassis), and the median [min, max] of the "
+        "line's steepest slope within 0.3 m, largest step between neighbouring samples, and a "
+        "Husky's largest tilt and ground protrusion along it; the draws until each task, the "
+        "hazard tasks resampled because the oracle found no path, the terrains redrawn."
+    )
+    lines += ["", "| scenario | tasks | hazard | max slope deg | max step m | max tilt deg | "
+              "max protrusion m | draws | unsolvable resampled | redrawn terrains |",
+              "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for s in _order(set(tasks), SCENARIO_LABELS):
+        group = list(tasks[s].values())
+
+        def spread(key: str, digits: int, group=group) -> str:
+            x = np.array([g[key] for g in group], dtype=float)
+            return f"{np.median(x):.{digits}f} [{x.min():.{digits}f}, {x.max():.{digits}f}]"
+
+        hazards = sum(bool(g["hazard"]) for g in group)
+        lines.append(
+            f"| {SCENARIO_LABELS[s]} | {len(group)} | {hazards} | {spread('max_slope_deg', 1)} "
+            f"| {spread('max_step_m', 2)} | {spread('max_tilt_deg', 1)} | "
+            f"{spread('max_protrusion_m', 2)} | "
+            f"{sum(g['draws'] for g in group)} | {sum(g['unsolvable'] for g in group)} | "
+            f"{sum(g['variant'] > 0 for g in group)} |"
+        )
+    return "\n".join(lines) + "\n"
