@@ -4,6 +4,9 @@
 #                   and the rostests (node I/O, the closed loop through ROS)
 #   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
+#   make validation the benchmark's validation block: its tasks (terp-tasks) and every method and
+#                   anchor on 30 episodes per scenario (results/validation)
+#   make sweeps     the baselines' parameter sweeps on validation episodes (results/validation/sweeps)
 #   make fuzz       10^4 random cloud/pose sequences through the cost-map core, counted
 #   make docs       regenerate config/param_fields.json and docs/parameters.md
 #   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
@@ -16,7 +19,8 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint docs fuzz ros-build rostest demo eval benchmark clean
+.PHONY: all setup build test lint docs fuzz ros-build rostest demo eval validation sweeps benchmark \
+  clean
 
 all: build
 
@@ -86,6 +90,25 @@ EVAL_ARGS ?= --perception ground_truth
 eval: build
 	@cd $(ROOT) && $(PY) -m terp_training.eval.cli --out results/benchmark \
 	  --episodes $(EPISODES) --workers $(WORKERS) $(EVAL_ARGS)
+
+# The validation block (docs/evaluation.md): what its tasks are, then every method and both anchors
+# on them. Sweeps, ablations and defaults are decided here; the test block makes Table I once.
+VALIDATION_EPISODES ?= 30
+validation: build
+	@cd $(ROOT) && $(PY) -m terp_training.eval.task_report --out results/validation \
+	  --split validation --episodes $(VALIDATION_EPISODES) --no-progress
+	@cd $(ROOT) && $(PY) -m terp_training.eval.cli --out results/validation --split validation \
+	  --episodes $(VALIDATION_EPISODES) --workers $(WORKERS) --perception ground_truth
+
+# The baselines' parameters, set on validation episodes like TERP's (docs/evaluation.md), in this
+# order: each sweep runs with the defaults the ones before it picked.
+SWEEP_EPISODES ?= 10
+SWEEP = cd $(ROOT) && $(PY) -m terp_training.eval.sweep --episodes $(SWEEP_EPISODES) \
+  --workers $(WORKERS) --out results/validation/sweeps
+sweeps: build
+	@$(SWEEP) --method dwa --param obstacle_height --values 0.15,0.25,0.35,0.5
+	@$(SWEEP) --method ego_graph --param gradient_weight --values 1,3,10
+	@$(SWEEP) --method ego_graph_plus --param distance_weight --values 0.25,0.5,1
 
 # Random sequences of clouds and poses through the cost-map core (the pytest runs 300).
 FUZZ_SEQUENCES ?= 10000

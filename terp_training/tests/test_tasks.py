@@ -2,6 +2,7 @@
 oracle and the anchors."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -241,3 +242,45 @@ def test_hazards_sit_on_the_seeds_own_ground(family):
             Terrain.generate(name, 7).heights,
             Terrain.generate(name, 7, TerrainParams(hazards=False)).heights,
         )
+
+
+# ---- terp-tasks and terp-sweep -------------------------------------------------------------------
+def test_task_report_writes_the_statistics_and_the_pictures(tmp_path):
+    from terp_training.eval import task_report
+
+    assert task_report.main(["--out", str(tmp_path), "--episodes", "2", "--no-progress"]) == 0
+    text = (tmp_path / "tasks.md").read_text()
+    for label in (
+        "| Low | 2 | 1 |",
+        "| Medium | 2 | 1 |",
+        "| High | 2 | 1 |",
+        "| City curb | 2 | 1 |",
+    ):
+        assert label in text  # two tasks per scenario, one with a hazard
+    assert (tmp_path / "terrains.png").stat().st_size > 10_000
+
+
+def test_sweep_picks_by_arrivals_then_hazard_arrivals_then_ceg():
+    from terp_training.eval import sweep
+
+    def rows(successes, hazard_ok, ceg):
+        out = []
+        for i in range(4):
+            r = _row("dwa", i, i < successes, i % 2 == 0)
+            r["ceg_m"] = ceg
+            out.append(r)
+        if hazard_ok is not None:  # make the arrivals the hazard ones (seeds 0, 2)
+            for r, ok in zip(out, (True, False, True, False) if hazard_ok else
+                             (False, True, False, True), strict=True):  # fmt: skip
+                r["success"] = ok
+        return out
+
+    runs = {0.15: rows(1, None, 1.0), 0.25: rows(2, True, 2.0), 0.5: rows(2, False, 1.0)}
+    text, best = sweep.report("dwa", "obstacle_height", runs)
+    assert best == 0.25  # as many arrivals as 0.5, more of them on hazard lines
+    assert "| 0.25 (picked) |" in text and "| 2/4 | 2/2 |" in text
+    runs[0.5] = rows(2, True, 1.5)  # tie on both counts: the lower CEG wins
+    assert sweep.report("dwa", "obstacle_height", runs)[1] == 0.5
+    assert sweep.folder(tmp := Path("s"), "dwa", "obstacle_height", 0.25) == tmp / (
+        "dwa.obstacle_height=0.25"
+    )
