@@ -354,7 +354,7 @@ def test_the_code_fingerprint_follows_the_code_not_the_docs(tmp_path):
     assert here["commit"] and len(here["sha256"]) == 64
 
 
-def test_a_folder_made_by_other_code_is_refused(tmp_path):
+def test_a_folder_made_by_other_code_is_reported_on_not_added_to(tmp_path):
     jobs = make_jobs(["dwa"], ["low"], 1)
     _as_if_run(tmp_path, jobs)
     run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
@@ -364,8 +364,11 @@ def test_a_folder_made_by_other_code_is_refused(tmp_path):
     assert record["code"] == protocol.code_fingerprint()
     record["code"] = {**record["code"], "sha256": "0" * 64, "commit": "abc123"}
     path.write_text(json.dumps(record))
+    more = make_jobs(["dwa"], ["low"], 2)
     with pytest.raises(ValueError, match=r"made by other code.*abc123"):
-        run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)
+        run_benchmark(more, QUICK, tmp_path, workers=1, progress=False)  # would mix: refused
+    with pytest.warns(UserWarning, match="reporting on them"):  # nothing to add: a report
+        assert len(run_benchmark(jobs, QUICK, tmp_path, workers=1, progress=False)) == 1
     # another split is another set of settings: refused too
     record = json.loads(path.read_text())
     record["code"] = protocol.code_fingerprint()

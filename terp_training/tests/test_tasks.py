@@ -281,6 +281,11 @@ def test_sweep_picks_by_arrivals_then_hazard_arrivals_then_ceg():
     assert "| 0.25 (picked) |" in text and "| 2/4 | 2/2 |" in text
     runs[0.5] = rows(2, True, 1.5)  # tie on both counts: the lower CEG wins
     assert sweep.report("dwa", "obstacle_height", runs)[1] == 0.5
+    runs[0.25] = rows(2, True, 1.501)  # a tie to the centimetre: the default stays
+    assert sweep.report("dwa", "obstacle_height", runs, default=0.25)[1] == 0.25
+    assert sweep.report("dwa", "obstacle_height", runs, default=0.5)[1] == 0.5
+    assert sweep.default_of("dwa", "obstacle_height") == 0.5
+    assert sweep.default_of("terp", "k1") is None  # the planner's parameters live in the core
     assert sweep.folder(tmp := Path("s"), "dwa", "obstacle_height", 0.25) == tmp / (
         "dwa.obstacle_height=0.25"
     )

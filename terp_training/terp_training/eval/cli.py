@@ -94,6 +94,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     )
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true",
+                   help="tables only (no trajectories.png, terp_panels.png)")  # fmt: skip
     args = p.parse_args(argv)
     defaults = QUICK if args.quick else {"episodes": 50, "perception": "lidar",
                                          "time_limit": 120.0}  # fmt: skip
@@ -109,8 +111,14 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def report(out: Path, rows: list[dict[str, Any]], settings: Settings, wall_s: float) -> dict:
-    """table.md/.csv, summary.json and the figures from every row in `out`."""
+def report(
+    out: Path,
+    rows: list[dict[str, Any]],
+    settings: Settings,
+    wall_s: float,
+    figures_too: bool = True,
+) -> dict:
+    """table.md/.csv, summary.json and (`figures_too`) the figures from every row in `out`."""
     summary = table.summarize(rows)
     text = table.markdown(summary) + "\n" + table.subsets_markdown(rows)
     text += table.tasks_markdown(rows) + "\n" + table.paired_markdown(table.paired(rows))
@@ -138,7 +146,7 @@ def report(out: Path, rows: list[dict[str, Any]], settings: Settings, wall_s: fl
     made = [out / "table.md", out / "table.csv", out / "summary.json"]
     # Rows without a "line" come from before the benchmark's task rule (their terrains and tasks
     # cannot be redrawn): their folder keeps the figures it was made with.
-    current = all("line" in r for r in rows)
+    current = figures_too and all("line" in r for r in rows)
     if current and any("trajectory" in r for r in rows):
         made.append(figures.trajectories(rows, out / "trajectories.png"))
     if current and any(r["method"] == "terp" for r in rows):
@@ -187,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     keys = {j.key for j in jobs}
     rows = [r for r in rows if r["key"] in keys]
-    result = report(args.out, rows, settings, time.perf_counter() - started)
+    result = report(args.out, rows, settings, time.perf_counter() - started, not args.no_figures)
     print((args.out / "table.md").read_text())
     print("\n".join(result["files"]))
     return 0

@@ -84,7 +84,9 @@ class EgoGraphParams(Params):
     arcs: int = param(21, "", 3, 201, "arcs, curvature evenly spaced (odd: one straight)")
     length: float = param(3.0, "m", 0.5, 9.0, "arc length (inside the map's reach)")
     step: float = param(0.25, "m", 0.05, 1.0, "spacing of the arc's scoring points")
-    gradient_weight: float = param(1.0, "1/m", 0.0, 1e6, "per metre x |G| along the arc")
+    # 10: the most arrivals of 1, 3, 10, 30, 100 on validation episodes (make sweeps,
+    # results/validation/sweeps/ego_graph.gradient_weight.md); 1 until 2026-12-16.
+    gradient_weight: float = param(10.0, "1/m", 0.0, 1e6, "per metre x |G| along the arc")
     heading_weight: float = param(1.0, "1/rad", 0.0, 1e6, "|alpha_goal| at the arc's end")
     distance_weight: float = param(0.0, "1/m", 0.0, 1e6, "arc end to goal (ego-graph+ only)")
 

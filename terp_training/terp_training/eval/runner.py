@@ -273,8 +273,9 @@ def _check_settings(out: Path, settings: Settings, methods: list[str], adding: b
     """Results of one folder share one Settings, each method keeps one configuration
     (method_configuration()), and all come from one code (protocol.code_fingerprint()): a
     resumed run must not mix in others. The folder's settings.json records all three; a method
-    new to the folder is added to it. A folder that does not record its code (an older terp-eval)
-    can be reported on, not added to (`adding`)."""
+    new to the folder is added to it. A folder made by other code, or one that does not record
+    its code (an older terp-eval), can be reported on (with a warning), not added to
+    (`adding`)."""
     path = Path(out) / "settings.json"
     mine = asdict(settings)
     configurations = {m: method_configuration(m, settings) for m in methods}
@@ -296,11 +297,16 @@ def _check_settings(out: Path, settings: Settings, methods: list[str], adding: b
             )
             return
         if stored_code["sha256"] != code["sha256"]:
-            raise ValueError(
+            made_by = (
                 f"{out} holds episodes made by other code (commit {stored_code.get('commit')}, "
-                f"code sha256 {stored_code['sha256'][:12]}; now {code['sha256'][:12]}); use "
-                "another --out: results of different code are not merged"
+                f"code sha256 {stored_code['sha256'][:12]}; now {code['sha256'][:12]})"
             )
+            if adding:
+                raise ValueError(
+                    f"{made_by}; use another --out: results of different code are not merged"
+                )
+            warnings.warn(f"{made_by}: reporting on them as they are", stacklevel=3)
+            return
         if stored != mine:
             raise ValueError(
                 f"{out} holds results made with other settings ({stored}); use another --out "

@@ -7,8 +7,9 @@ Runs terp-eval once per value (``<out>/<method>.<param>=<value>/``, each a resum
 folder with its own settings and code fingerprint), then writes ``<out>/<method>.<param>.md``:
 success and CEG per scenario, on all tasks and on the hazard subset, for every value, and the
 value the rule picks: the most arrivals over all the sweep's episodes, ties broken by the most
-arrivals on the hazard subset, then by the lower mean CEG over successes. The test block is not
-available here: sweeps tune, Table I tests.
+arrivals on the hazard subset, then by the lower mean CEG over successes (to the centimetre),
+then by the method's current default. The test block is not available here: sweeps tune,
+Table I tests.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import asdict, is_dataclass
 from pathlib import Path
 from typing import Any
 
@@ -59,16 +61,25 @@ def folder(out: Path, method: str, param: str, value: Any) -> Path:
 
 
 def score(rows: list[dict[str, Any]]) -> tuple[int, int, float]:
-    """(arrivals, arrivals with a hazard on the line, -mean CEG over arrivals): larger is better."""
+    """(arrivals, arrivals with a hazard on the line, -mean CEG over arrivals in cm, rounded):
+    larger is better."""
     ok = [r for r in rows if r["success"]]
     hazard = sum(1 for r in ok if r.get("line", {}).get("hazard"))
-    ceg = float(np.mean([r["ceg_m"] for r in ok])) if ok else math.inf
+    ceg = round(float(np.mean([r["ceg_m"] for r in ok])) * 100) if ok else math.inf
     return len(ok), hazard, -ceg
 
 
-def report(method: str, param: str, runs: dict[Any, list[dict[str, Any]]]) -> tuple[str, Any]:
-    """The sweep's markdown and the value the rule picks."""
-    best = max(runs, key=lambda v: score(runs[v]))
+def default_of(method: str, param: str) -> Any:
+    """The method's current default for `param` (None when it has no such parameter)."""
+    params = getattr(METHODS[method](), "params", None)
+    return asdict(params).get(param) if is_dataclass(params) else None
+
+
+def report(
+    method: str, param: str, runs: dict[Any, list[dict[str, Any]]], default: Any = None
+) -> tuple[str, Any]:
+    """The sweep's markdown and the value the rule picks (ties: `default`, then the first)."""
+    best = max(runs, key=lambda v: (*score(runs[v]), v == default))
     scenarios = [s for s in SCENARIOS if any(r["scenario"] == s for g in runs.values() for r in g)]
     label = METHODS[method].label
     lines = [f"# Sweep: {label}, `{param}`", ""]
@@ -78,7 +89,8 @@ def report(method: str, param: str, runs: dict[Any, list[dict[str, Any]]]) -> tu
         f"Validation block, {'/'.join(map(str, sorted(episodes)))} episodes per scenario and "
         "value (half with a hazard on the straight line). Each cell: arrivals / episodes on all "
         "tasks, on the hazard subset, and the mean CEG [m] over arrivals. Rule: most arrivals, "
-        "then most hazard arrivals, then lowest CEG."
+        "then most hazard arrivals, then lowest CEG (to the cm), then the default"
+        f" ({default})."
     )
     lines += ["", f"| {param} | " + " | ".join(table.SCENARIO_LABELS[s] for s in scenarios)
               + " | total | hazard total |", "|" + "---|" * (3 + len(scenarios))]  # fmt: skip
@@ -95,6 +107,7 @@ def report(method: str, param: str, runs: dict[Any, list[dict[str, Any]]]) -> tu
             )
         arrivals, hazard_arrivals, _ = score(rows)
         mark = " (picked)" if value == best else ""
+        mark += " (default)" if value == default else ""
         lines.append(
             f"| {value}{mark} | " + " | ".join(cells) + f" | {arrivals}/{len(rows)} | "
             f"{hazard_arrivals}/{len(table.subset(rows, 'hazard'))} |"
@@ -104,6 +117,7 @@ def report(method: str, param: str, runs: dict[Any, list[dict[str, Any]]]) -> tu
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
+    default = default_of(args.method, args.param)
     runs: dict[Any, list[dict[str, Any]]] = {}
     for value in args.values:
         out = folder(args.out, args.method, args.param, value)
@@ -111,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
             "--out", str(out), "--methods", args.method, "--scenarios", args.scenarios,
             "--episodes", str(args.episodes), "--workers", str(args.workers),
             "--perception", "ground_truth", "--split", "validation",
-            "--param", f"{args.method}.{args.param}={json.dumps(value)}",
+            "--param", f"{args.method}.{args.param}={json.dumps(value)}", "--no-figures",
         ]  # fmt: skip
         if args.no_progress:
             argv_eval.append("--no-progress")
@@ -120,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         if status != 0:
             return status
         runs[value] = Results(out).load()
-    text, best = report(args.method, args.param, runs)
+    text, best = report(args.method, args.param, runs, default)
     path = args.out / f"{args.method}.{args.param}.md"
     path.write_text(text)
     print(text)
