@@ -158,7 +158,9 @@ class EgoGraphPlus(EgoGraph):
     """Ego-graph plus a distance-to-goal term (the paper's ego-graph+)."""
 
     key, label = "ego_graph_plus", "Ego-graph+"
-    default_params: ClassVar[dict[str, Any]] = {"distance_weight": 0.5}
+    # 0.25 per metre: the most arrivals of 0.25, 0.5, 1, 2 on validation episodes (make sweeps,
+    # results/validation/sweeps/ego_graph_plus.distance_weight.md); 0.5 until 2026-12-16.
+    default_params: ClassVar[dict[str, Any]] = {"distance_weight": 0.25}
 
 
 # ---- end-to-end Attn-DRL ----------------------------------------------------------------------
