@@ -135,6 +135,7 @@ PlannerOutput LocalPlanner::computeVelocity(
   out.message = out.velocity.message;
   switch (out.velocity.status) {
     case VelocityStatus::kOk:
+    case VelocityStatus::kPolicyFallback:  // moving on the classic choice; message says why
       out.status = PlannerStatus::kMoving;
       out.v = out.velocity.v;
       out.omega = out.velocity.omega;

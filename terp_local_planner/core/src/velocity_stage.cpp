@@ -1,6 +1,8 @@
 #include "terp_local_planner/velocity_stage.h"
 
 #include <algorithm>
+#include <exception>
+#include <string>
 
 namespace terp_local_planner {
 
@@ -19,12 +21,18 @@ const char* toString(VelocityStatus status) {
   switch (status) {
     case VelocityStatus::kOk:
       return "ok";
+    case VelocityStatus::kPolicyFallback:
+      return "policy_fallback";
     case VelocityStatus::kNoFeasibleSample:
       return "no_feasible_sample";
     case VelocityStatus::kInvalidInput:
       return "invalid_input";
   }
   return "unknown";
+}
+
+bool drives(VelocityStatus status) {
+  return status == VelocityStatus::kOk || status == VelocityStatus::kPolicyFallback;
 }
 
 VelocityStage::VelocityStage(const VelocityParams& params, std::unique_ptr<VelocityPolicy> policy)
@@ -83,11 +91,19 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
     cmd.message = "every sample of the dynamic window collides or enters lethal terrain";
     return cmd;
   }
-  const int chosen = policy_->choose(o);
-  const int row = executedRow(o.feasible, chosen);
-  if (row != chosen)
-    cmd.message = "the policy chose an infeasible row; the classic choice was used";
+  int chosen = -1;
   cmd.status = VelocityStatus::kOk;
+  try {
+    chosen = policy_->choose(o);
+  } catch (const std::exception& e) {
+    cmd.status = VelocityStatus::kPolicyFallback;
+    cmd.message = std::string("the policy failed (") + e.what() + "); the classic choice was used";
+  }
+  const int row = executedRow(o.feasible, chosen);
+  if (row != chosen && cmd.status == VelocityStatus::kOk) {
+    cmd.status = VelocityStatus::kPolicyFallback;
+    cmd.message = "the policy chose an infeasible row; the classic choice was used";
+  }
   cmd.sample = o.order[row];
   cmd.v = samples[cmd.sample].first;
   cmd.omega = samples[cmd.sample].second;

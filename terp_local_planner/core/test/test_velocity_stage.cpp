@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "terp_common/torchscript_module.h"
 #include "terp_local_planner/critics/goal_distance_critic.h"
@@ -401,6 +404,86 @@ TEST(VelocityStage, BadInputStopsWithAStatus) {
   short_prediction.prediction_time = 0.3;  // no rollout step to predict at
   EXPECT_THROW(VelocityStage{short_prediction}, ParameterError);
   EXPECT_STREQ(toString(VelocityStatus::kNoFeasibleSample), "no_feasible_sample");
+}
+
+/// A policy that throws on every second call, and one that picks an infeasible row.
+class FlakyPolicy : public VelocityPolicy {
+ public:
+  int choose(const DwaRlObservation& o) override {
+    if (++calls_ % 2 == 0) throw std::runtime_error("flaky: out of memory");
+    return executedRow(o.feasible, -1);
+  }
+  std::string description() const override { return "flaky"; }
+
+ private:
+  int calls_ = 0;
+};
+
+class WrongRowPolicy : public VelocityPolicy {
+ public:
+  int choose(const DwaRlObservation& o) override {
+    const auto infeasible = std::find(o.feasible.begin(), o.feasible.end(), char{0});
+    return static_cast<int>(infeasible - o.feasible.begin());
+  }
+  std::string description() const override { return "wrong row"; }
+};
+
+TEST(VelocityStage, APolicyThatFailsGivesTheClassicChoiceWithAStatusNotAnException) {
+  Scene scene;
+  for (int r = 0; r < 40; ++r) scene.lethal(r, 14) = true;  // a wall: some samples infeasible
+  const CriticContext c = scene.context();
+  const RobotState state{0, 0, 0, 0.3, 0.0};
+  VelocityStage classic(VelocityParams{});
+  const VelocityCommand reference = classic.compute(state, c);
+  ASSERT_EQ(reference.status, VelocityStatus::kOk);
+
+  VelocityStage flaky(VelocityParams{}, std::make_unique<FlakyPolicy>());
+  const VelocityCommand first = flaky.compute(state, c);
+  EXPECT_EQ(first.status, VelocityStatus::kOk);
+  VelocityCommand second;
+  EXPECT_NO_THROW(second = flaky.compute(state, c));
+  EXPECT_EQ(second.status, VelocityStatus::kPolicyFallback);
+  EXPECT_NE(second.message.find("flaky: out of memory"), std::string::npos) << second.message;
+  EXPECT_EQ(second.sample, reference.sample);
+  EXPECT_EQ(second.v, reference.v);
+  EXPECT_EQ(second.omega, reference.omega);
+  EXPECT_TRUE(drives(second.status));
+
+  VelocityStage wrong(VelocityParams{}, std::make_unique<WrongRowPolicy>());
+  const VelocityCommand replaced = wrong.compute(state, c);
+  EXPECT_EQ(replaced.status, VelocityStatus::kPolicyFallback);
+  EXPECT_EQ(replaced.sample, reference.sample);
+  EXPECT_NE(replaced.message.find("infeasible row"), std::string::npos);
+  EXPECT_STREQ(toString(VelocityStatus::kPolicyFallback), "policy_fallback");
+  EXPECT_FALSE(drives(VelocityStatus::kNoFeasibleSample));
+}
+
+TEST(TorchScriptPolicy, AModuleThatThrowsAtRunTimeFallsBackToTheClassicChoice) {
+  if (!terp_common::torchScriptSupported()) GTEST_SKIP() << "built without libtorch";
+  // The fixture raises when the first observation value exceeds 0.5, else returns logits.
+  auto policy = loadTorchScriptPolicy(fixture("throwing_policy.pt"), 144, 10);
+  DwaRlObservation o;
+  o.samples = 144;
+  o.frames = 10;
+  o.data.assign(144u * 10 * kObservationFeatures, 0.0f);
+  o.feasible.assign(144, 1);
+  EXPECT_NO_THROW(policy->choose(o));
+  o.data[0] = 0.9f;
+  EXPECT_THROW(policy->choose(o), std::exception);
+
+  Scene scene;
+  VelocityStage stage(VelocityParams{}, std::move(policy));
+  // Driving at 0.6 m/s the best row's speed (its first feature) is above 0.5: the module throws.
+  const CriticContext c = scene.context();
+  const RobotState fast{0, 0, 0, 0.6, 0.0};
+  VelocityCommand cmd;
+  ASSERT_NO_THROW(cmd = stage.compute(fast, c));
+  ASSERT_GT(cmd.observation.data[0], 0.5f) << "the scene must make the fixture throw";
+  EXPECT_EQ(cmd.status, VelocityStatus::kPolicyFallback) << cmd.message;
+  EXPECT_NE(cmd.message.find("the policy failed"), std::string::npos) << cmd.message;
+  EXPECT_EQ(cmd.sample, VelocityStage(VelocityParams{}).compute(fast, c).sample);
+  // At 0.3 m/s it answers, and the stage follows it.
+  EXPECT_EQ(stage.compute(RobotState{0, 0, 0, 0.3, 0.0}, c).status, VelocityStatus::kOk);
 }
 
 /// Loads `stem`.pt; its choices follow the golden logits of the Python export, among the

@@ -42,6 +42,7 @@ from terp_training.sim.metrics import wrap_angle
 from terp_training.sim.navigation import StepResult
 
 MODELS = models_dir()
+DRIVING = ("ok", "policy_fallback")  # VelocityStage statuses that come with a command
 
 
 # ---- DWA ------------------------------------------------------------------------------------
@@ -73,7 +74,7 @@ class Dwa(Method):
         out = self.stage.compute(
             step.state.planar, cost, lethal, sim.perception.mapping(step.state), goal_of(sim)
         )
-        return (out["v"], out["omega"]) if out["status"] == "ok" else (0.0, 0.0)
+        return (out["v"], out["omega"]) if out["status"] in DRIVING else (0.0, 0.0)
 
 
 # ---- ego-graph --------------------------------------------------------------------------------

@@ -21,9 +21,12 @@ namespace terp_local_planner {
 
 enum class VelocityStatus {
   kOk,                ///< a feasible sample was chosen
+  kPolicyFallback,    ///< the policy threw or chose an infeasible row: the classic choice drives
   kNoFeasibleSample,  ///< every sample collides or enters lethal terrain: stop
   kInvalidInput,      ///< see message: stop
 };
+/// Whether `status` comes with a command to drive (kOk or kPolicyFallback).
+bool drives(VelocityStatus status);
 const char* toString(VelocityStatus status);
 
 struct VelocityCommand {
@@ -41,7 +44,9 @@ class VelocityStage {
   /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
   explicit VelocityStage(const VelocityParams& params,
                          std::unique_ptr<VelocityPolicy> policy = nullptr);
-  /// Never throws for bad data: returns kInvalidInput with (0, 0).
+  /// Never throws for bad data: returns kInvalidInput with (0, 0). Nor for a policy that fails:
+  /// an exception from VelocityPolicy::choose() (a TorchScript runtime error, say) or an
+  /// infeasible row gives kPolicyFallback with the classic choice and the reason in `message`.
   VelocityCommand compute(const RobotState& state, const CriticContext& context);
   const VelocityParams& params() const { return params_; }
   const VelocityPolicy& policy() const { return *policy_; }
