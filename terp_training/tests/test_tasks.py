@@ -84,9 +84,15 @@ def test_tilt_of_a_plane_is_pitch_along_the_fall_line_and_roll_across_it():
     diagonal = line_stats(t, (-3.0, -3.0), (3.0, 3.0))
     pitch = math.degrees(math.atan(math.tan(math.radians(20.0)) * math.cos(math.pi / 4)))
     assert diagonal.max_tilt_deg == pytest.approx(pitch, abs=0.01)  # pitch, roll equal here
-    # 32 deg: over the 30 deg limit by tilt, its 0.125 m steps under the 0.136 m clearance.
-    steep = line_stats(plane(32.0), (-5.0, 0.0), (5.0, 0.0))
+    assert up.kind == "clear" and up.clear
+    # 35 deg: beyond the 30 deg limit by more than the 3 deg margin, nothing under the chassis.
+    steep = line_stats(plane(35.0), (-5.0, 0.0), (5.0, 0.0))
     assert steep.max_protrusion_m == pytest.approx(0.0, abs=1e-9) and steep.hazard
+    # Within 3 deg of the limit either side: marginal, asked for by no task.
+    over, under = (line_stats(plane(a), (-5.0, 0.0), (5.0, 0.0)) for a in (32.0, 28.0))
+    assert (over.kind, over.drivable) == ("marginal", False)
+    assert (under.kind, under.drivable) == ("marginal", True)
+    assert not (over.hazard or over.clear or under.hazard or under.clear)
 
 
 def test_strip_is_the_samples_within_half_its_width():
@@ -126,6 +132,7 @@ def test_even_episodes_have_a_hazard_odd_ones_a_clear_line(family):
     for index, e in enumerate(episodes):
         ep = benchmark_episode(family, e.seed, index)
         assert ep.task.line.hazard == wants_hazard(index) == ep.task.wanted_hazard
+        assert ep.task.line.kind == ("hazard" if wants_hazard(index) else "clear")
         again = line_stats(ep.terrain, ep.task.task.start, ep.task.task.goal)
         assert again == ep.task.line  # recorded statistics = the terrain's
         if ep.task.line.hazard:
@@ -201,8 +208,8 @@ def test_straight_line_driver_hits_the_wall_the_oracle_drives_around():
 def _row(method, seed, success, hazard):
     line = {"max_slope_deg": 40.0 if hazard else 5.0, "max_step_m": 0.3 if hazard else 0.02,
             "max_tilt_deg": 20.0, "max_protrusion_m": 0.3 if hazard else 0.0,
-            "drivable": not hazard, "hazard": hazard, "draws": 2,
-            "unsolvable": 1 if hazard else 0, "variant": 0}  # fmt: skip
+            "drivable": not hazard, "hazard": hazard, "kind": "hazard" if hazard else "clear",
+            "draws": 2, "unsolvable": 1 if hazard else 0, "variant": 0}  # fmt: skip
     return {"method": method, "scenario": "low", "seed": seed, "index": seed, "success": success,
             "outcome": "success" if success else "collision", "ceg_m": 1.0,
             "normalized_length": 1.0, "heading_deviation_rad": 0.1, "plan_ms_median": 1.0,
@@ -226,6 +233,12 @@ def test_three_way_tables_split_by_the_line():
     (q,) = table.paired(table.subset(rows, "hazard"))["low"]  # anchors are not paired
     assert (q.a, q.b, q.only_a, q.only_b) == ("dwa", "terp", 0, 3)
     assert table.subset([{"method": "dwa"}], "hazard") == []
+    marginal = _row("dwa", 9, True, False)
+    marginal["line"]["kind"] = "marginal"
+    assert table.subset([marginal], "clear") == table.subset([marginal], "hazard") == []
+    old = _row("dwa", 9, True, False)
+    del old["line"]["kind"]  # rows made before lines had a kind
+    assert table.subset([old], "clear") == [old]
     with pytest.raises(ValueError, match="subset"):
         table.subset(rows, "steep")
 

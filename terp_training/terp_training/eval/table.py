@@ -61,8 +61,12 @@ def subset(rows: list[dict[str, Any]], name: str) -> list[dict[str, Any]]:
         raise ValueError(f"subset must be one of {', '.join(SUBSETS)}, not {name!r}")
     if name == "all":
         return list(rows)
-    hazard = name == "hazard"
-    return [r for r in rows if "line" in r and bool(r["line"]["hazard"]) == hazard]
+
+    # Rows made before lines had a kind: every line was a hazard or clear.
+    def kind(line: dict[str, Any]) -> str:
+        return line.get("kind", "hazard" if line["hazard"] else "clear")
+
+    return [r for r in rows if "line" in r and kind(r["line"]) == name]
 
 
 def _paper(method: str, metric: str, scenario: str) -> str:
@@ -304,8 +308,9 @@ def tasks_markdown(rows: list[dict[str, Any]]) -> str:
     lines = ["## The tasks' straight lines", ""]
     lines.append(
         "Per scenario, from the terrain alone (eval.tasks, sim.straight_line): tasks with a "
-        "hazard on the line (a Husky standing on it tilts beyond 30 deg or the ground rises "
-        "more than its 0.136 m clearance under its chassis), and the median [min, max] of the "
+        "hazard on the line (a Husky standing on it tilts beyond 30 + 3 deg or the ground rises "
+        "more than its 0.136 + 0.03 m clearance under its chassis; the other tasks' lines stay "
+        "3 deg and 0.03 m within them), and the median [min, max] of the "
         "line's steepest slope within 0.3 m, largest step between neighbouring samples, and a "
         "Husky's largest tilt and ground protrusion along it; the draws until each task, the "
         "hazard tasks resampled because the oracle found no path, the terrains redrawn."

@@ -135,15 +135,16 @@ def benchmark_task(
     oracle_params: OracleParams | None = None,
     max_draws: int = DRAWS_PER_TERRAIN,
 ) -> BenchmarkTask:
-    """The first task drawn from `rng` whose line has a hazard (`hazard`) or is clear, and, for
-    a hazard, that the oracle can solve. NoTask after `max_draws` draws."""
+    """The first task drawn from `rng` whose line has a hazard (`hazard`) or is clear (never a
+    marginal one, sim.straight_line), and, for a hazard, that the oracle can solve. NoTask after
+    `max_draws` draws."""
     task_params = task_params or TaskParams()
     costs = None
     unsolvable = 0
     for draw in range(1, max_draws + 1):
         task = sample_task(terrain, rng, task_params)
         stats = line_stats(terrain, task.start, task.goal, line_params)
-        if stats.hazard != hazard:
+        if stats.kind != ("hazard" if hazard else "clear"):  # marginal lines are never asked for
             continue
         if hazard:
             if costs is None:

@@ -19,6 +19,12 @@ the robot standing anywhere on it neither exceeds the stability limit nor touche
 with its chassis (the two failures the simulation's outcome detector reports). The step is
 reported, not judged: on steep smooth hills a neighbouring sample differs by more than the
 clearance without anything the chassis could touch.
+
+A quasi-static prediction is not the drive: near the limits a moving robot on interpolated
+ground ends up either side of them (30-32 deg lines were crossed at 26-30 deg in a validation
+run). So the benchmark's subsets keep a margin both ways (`kind`): a line is a *hazard* beyond
+the limits by more than `tilt_margin` / `protrusion_margin`, *clear* within them by as much,
+and *marginal* in between (no benchmark task is marginal).
 """
 
 from __future__ import annotations
@@ -44,6 +50,8 @@ class LineParams(Params):
     wheelbase: float = param(0.512, "m", 0.1, 3.0, "front to rear wheel contacts (husky.urdf)")
     track: float = param(0.5708, "m", 0.1, 3.0, "left to right wheel contacts (husky.urdf)")
     spacing: float = param(0.1, "m", 0.01, 1.0, "spacing of the poses the tilt is taken at")
+    tilt_margin: float = param(3.0, "deg", 0.0, 30.0, "hazard beyond, clear within the limit by")
+    protrusion_margin: float = param(0.03, "m", 0.0, 1.0, "the same for the chassis clearance")
 
 
 @dataclass(frozen=True)
@@ -52,14 +60,21 @@ class LineStats:
     max_step_m: float
     max_tilt_deg: float
     max_protrusion_m: float
-    drivable: bool
+    drivable: bool  # within the limits (no margin)
+    kind: str  # "hazard", "clear" or "marginal" (LineParams' margins; module docstring)
 
     @property
     def hazard(self) -> bool:
-        """A hazard on the line: a robot driving straight meets ground beyond its limits."""
-        return not self.drivable
+        """A hazard on the line: a robot driving straight meets ground beyond its limits (by
+        more than the margin)."""
+        return self.kind == "hazard"
 
-    def as_dict(self) -> dict[str, float | bool]:
+    @property
+    def clear(self) -> bool:
+        """A clear line: within the limits by more than the margin all along."""
+        return self.kind == "clear"
+
+    def as_dict(self) -> dict[str, float | bool | str]:
         return {**asdict(self), "hazard": self.hazard}
 
 
@@ -97,7 +112,14 @@ def line_stats(terrain: Terrain, start, goal, params: LineParams | None = None) 
         if near.any():
             step = max(step, float(np.abs(a - b)[near].max()))
     tilt, rise = footprint_along(terrain, start, goal, p)
-    return LineStats(slope, step, tilt, rise, bool(tilt <= p.max_tilt and rise <= p.clearance))
+    if tilt > p.max_tilt + p.tilt_margin or rise > p.clearance + p.protrusion_margin:
+        kind = "hazard"
+    elif tilt <= p.max_tilt - p.tilt_margin and rise <= p.clearance - p.protrusion_margin:
+        kind = "clear"
+    else:
+        kind = "marginal"
+    drivable = bool(tilt <= p.max_tilt and rise <= p.clearance)
+    return LineStats(slope, step, tilt, rise, drivable, kind)
 
 
 def footprint_along(
