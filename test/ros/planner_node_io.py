@@ -112,6 +112,24 @@ class PlannerNodeIO(unittest.TestCase):
         late = [c for c in self.cmds if c[0] > stopped_at + 1.0]
         self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
 
+    def test_reports_the_velocity_stage_it_loaded(self):
+        """The default is the shipped DWA-RL policy, and the node says so (parameter and
+        diagnostics), so no one has to read it in the log."""
+        loaded = rospy.get_param("/terp_planner/loaded_velocity_stage")
+        self.assertIn("TorchScript", loaded)
+        self.assertTrue(loaded.rstrip("'").endswith("models/dwa_rl_policy.pt"), loaded)
+        self.assertTrue(
+            self.wait_for(
+                lambda: any(
+                    kv.key == "velocity stage" and kv.value == loaded
+                    for _, s in self.diagnostics
+                    for kv in s.values
+                ),
+                10.0,
+            ),
+            "no 'velocity stage' in the diagnostics",
+        )
+
     def send_goal(self, x: float):
         goal = PoseStamped()
         goal.header.stamp, goal.header.frame_id = rospy.Time.now(), "odom"

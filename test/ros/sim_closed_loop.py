@@ -26,6 +26,11 @@ class SimClosedLoop(unittest.TestCase):
         self.assertTrue(outcome, f"the episode did not end within {timeout} s of wall time")
         self.assertTrue(outcome[0].startswith("success"), outcome[0])
         self.assertGreater(len(cmds), 50)
+        # The velocity stage that drove: the shipped DWA-RL policy unless the launch says not.
+        planner = rospy.get_param("~planner", "/terp_planner")
+        loaded = rospy.get_param(f"{planner}/loaded_velocity_stage")
+        expected = rospy.get_param("~velocity_stage", "models/dwa_rl_policy.pt")
+        self.assertIn(expected, loaded)
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             self.assertTrue(-1e-9 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))

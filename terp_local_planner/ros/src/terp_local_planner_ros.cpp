@@ -55,9 +55,10 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
     marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1);
   }
   initialized_ = true;
-  ROS_INFO("%s: TERP local planner (%s velocity stage) on costmap '%s'", name.c_str(),
-           ros_params_.velocity_policy == kClassicPolicy ? "classic DWA" : "DWA-RL",
-           costmap_ros_->getName().c_str());
+  // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
+  pnh.setParam("loaded_velocity_stage", planner_->velocityStage());
+  ROS_INFO("%s: TERP local planner (velocity stage %s) on costmap '%s'", name.c_str(),
+           planner_->velocityStage().c_str(), costmap_ros_->getName().c_str());
 }
 
 bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) {

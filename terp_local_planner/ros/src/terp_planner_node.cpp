@@ -60,10 +60,11 @@ class PlannerNode {
     diagnostics_.add("planner", this, &PlannerNode::diagnose);
     timer_ = pnh_.createTimer(ros::Duration(1.0 / ros_params_.control_rate), &PlannerNode::onTimer,
                               this);
-    ROS_INFO("terp_planner_node: %s velocity stage, costmap '%s', odom '%s', goal '%s'",
-             ros_params_.velocity_policy == kClassicPolicy ? "classic DWA" : "DWA-RL",
-             costmap_sub_.getTopic().c_str(), odom_sub_.getTopic().c_str(),
-             goal_sub_.getTopic().c_str());
+    // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
+    pnh_.setParam("loaded_velocity_stage", planner_->velocityStage());
+    ROS_INFO("terp_planner_node: velocity stage %s, costmap '%s', odom '%s', goal '%s'",
+             planner_->velocityStage().c_str(), costmap_sub_.getTopic().c_str(),
+             odom_sub_.getTopic().c_str(), goal_sub_.getTopic().c_str());
   }
 
  private:
@@ -152,6 +153,7 @@ class PlannerNode {
     const bool idle = status_ == "no goal" || status_ == toString(PlannerStatus::kGoalReached);
     stat.summary(moving_ || idle ? DiagnosticStatus::OK : DiagnosticStatus::WARN, status_);
     stat.add("cost-map version", map_version_);
+    stat.add("velocity stage", planner_->velocityStage());
   }
 
   ros::NodeHandle pnh_;

@@ -62,6 +62,9 @@ class LocalPlanner {
   const std::optional<Eigen::Vector2d>& waypoint() const { return waypoint_; }
   const std::vector<Eigen::Vector2d>& path() const { return path_; }
   const PlannerParams& params() const { return params_; }
+  /// What chooses the velocities, e.g. "TorchScript '.../dwa_rl_policy.pt'" or "classic DWA
+  /// (least total cost)" (VelocityPolicy::description()).
+  std::string velocityStage() const { return stage_.policy().description(); }
 
  private:
   PlannerOutput stop(PlannerStatus status, const std::string& why);
