@@ -71,6 +71,9 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/costmap_tf_gap.test)
   add_rostest(test/ros/planner_node_io.test)
   add_rostest(test/ros/sim_closed_loop.test)
+  # What the planner makes of costmap_2d's and OccupancyGrid's cell values (no master needed).
+  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
+  target_link_libraries(test_conversions terp_planner_ros)
   # The plugin XMLs against the built plugin libraries; reported as skipped (ctest's "Not Run"),
   # never as passed, where costmap_2d and nav_core are missing and the plugins were not built.
   if(TERP_COSTMAP_PLUGIN AND TERP_PLANNER_PLUGIN)

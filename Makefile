@@ -52,7 +52,8 @@ docs: build
 
 # The catkin workspace .catkin-ws (src/terp links to this checkout; hidden, because roslaunch
 # follows links when it looks for files but skips dot folders), built by catkin_make: the cores
-# with libtorch, the ROS adapters and nodes, and the rostests. (catkin build works too: README.)
+# with libtorch, the ROS adapters and nodes, then `catkin_make tests` for the gtests the rostests
+# sit beside (catkin leaves them out of `all`). (catkin build works too: README.)
 WS := $(ROOT)/.catkin-ws
 ros-build: setup
 	@mkdir -p $(WS)/src
@@ -61,6 +62,8 @@ ros-build: setup
 	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
 	  -DTERP_PYTHON=$(PY) -DTERP_BUILD_PYTHON=OFF -DTERP_BUILD_TESTS=OFF \
 	  -DTERP_BUILD_BENCHMARKS=OFF > $(WS)/build.log 2>&1 || { tail -60 $(WS)/build.log; exit 1; }
+	@cd $(WS) && catkin_make -j$(JOBS) tests >> $(WS)/build.log 2>&1 \
+	  || { tail -60 $(WS)/build.log; exit 1; }
 	@echo "ros-build: ok"
 
 # The rostests (node I/O, the closed loop) and the plugin test (skipped, and said so, where the

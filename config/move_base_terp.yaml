@@ -10,6 +10,8 @@ local_costmap:
   global_frame: odom
   robot_base_frame: base_link
   rolling_window: true            # TERP's map is robot-centred: a 20 m x 20 m window
+  track_unknown_space: true       # cells no layer wrote stay NO_INFORMATION (255), which TERP
+                                  # reads as lethal; false would make them 0, the cheapest cells
   width: 20.0
   height: 20.0
   resolution: 0.25
@@ -30,6 +32,7 @@ global_costmap:                   # outdoors without a static map: a larger roll
   global_frame: odom
   robot_base_frame: base_link
   rolling_window: true
+  track_unknown_space: true       # as above; navfn plans through unknown cells (allow_unknown)
   width: 60.0
   height: 60.0
   resolution: 0.5

@@ -94,3 +94,14 @@ def test_configs_resolve_by_path_or_by_shipped_name(tmp_path):
     own.write_text("", encoding="utf-8")
     assert paths.resolve_config(own) == own  # a path that exists wins
     assert paths.resolve_config("no_such_config") == Path("no_such_config")
+
+
+def test_move_base_config_never_reads_unknown_space_as_free():
+    """Both costmaps of the shipped move_base config track unknown space: cells no layer wrote
+    stay NO_INFORMATION, which the plugin reads as lethal (test/ros/test_conversions.cpp); with
+    it off they would be 0, the cheapest cells of the map."""
+    import yaml
+
+    config = yaml.safe_load((paths.SOURCE_ROOT / "config" / "move_base_terp.yaml").read_text())
+    for costmap in ("local_costmap", "global_costmap"):
+        assert config[costmap]["track_unknown_space"] is True, costmap
