@@ -18,8 +18,8 @@ option(TERP_BUILD_PYTHON "Build the pybind11 module of terp_training" ON)
 option(TERP_WITH_TORCH "Load TorchScript models with libtorch" ON)
 
 # The ROS packages the adapters and nodes use (all packaged by Debian 12).
-set(TERP_ROS_COMPONENTS roscpp roslib tf2 tf2_ros tf2_eigen tf2_geometry_msgs sensor_msgs nav_msgs
-  geometry_msgs visualization_msgs diagnostic_updater dynamic_reconfigure)
+set(TERP_ROS_COMPONENTS roscpp roslib tf2 tf2_ros tf2_eigen tf2_geometry_msgs std_msgs sensor_msgs
+  nav_msgs geometry_msgs visualization_msgs diagnostic_updater dynamic_reconfigure)
 if(TERP_WITH_ROS)
   find_package(catkin QUIET COMPONENTS ${TERP_ROS_COMPONENTS})
   if(NOT catkin_FOUND)

@@ -19,6 +19,11 @@ class SimClosedLoop(unittest.TestCase):
         cmds: list[tuple[float, float]] = []
         rospy.Subscriber("/terp_sim_bridge/outcome", String, lambda m: outcome.append(m.data))
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
+        # Under move_base: the plugin's per-cycle status, to see where its waypoints came from.
+        status_topic = rospy.get_param("~status_topic", "")
+        statuses: list[str] = []
+        if status_topic:
+            rospy.Subscriber(status_topic, String, lambda m: statuses.append(m.data))
         timeout = rospy.get_param("~timeout", 240.0)  # [s] wall time
         deadline = time.time() + timeout
         while not outcome and time.time() < deadline and not rospy.is_shutdown():
@@ -31,6 +36,9 @@ class SimClosedLoop(unittest.TestCase):
         loaded = rospy.get_param(f"{planner}/loaded_velocity_stage")
         expected = rospy.get_param("~velocity_stage", "models/dwa_rl_policy.pt")
         self.assertIn(expected, loaded)
+        if status_topic:
+            arcs = sum(s.endswith(("waypoint arc", "waypoint widened_arc")) for s in statuses)
+            self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             self.assertTrue(-1e-9 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))

@@ -25,7 +25,7 @@ LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<Velocity
   params_.validate();
 }
 
-std::optional<Eigen::Vector2d> planExitPoint(const std::vector<Eigen::Vector2d>& plan,
+std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map) {
   if (plan.empty()) return std::nullopt;
@@ -34,7 +34,7 @@ std::optional<Eigen::Vector2d> planExitPoint(const std::vector<Eigen::Vector2d>&
     if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
   }
   for (std::size_t i = nearest; i < plan.size(); ++i) {
-    if (!map.contains(plan[i])) return i > nearest ? plan[i - 1] : plan[i];
+    if (!map.contains(plan[i])) return plan[i];
   }
   return plan.back();
 }

@@ -107,22 +107,57 @@ TEST(LocalPlanner, StatusesWithoutGoalAtTheGoalAndForANewMap) {
   EXPECT_EQ(blocked.omega, 0.0);
 }
 
-TEST(PlanExitPoint, IsTheLastPlanPointInsideTheMapAfterTheRobot) {
+TEST(PlanLocalGoal, IsTheFirstPlanPointBeyondTheMapAfterTheRobotOrTheFinalGoal) {
   const Eigen::AlignedBox2d map(Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5));
   std::vector<Eigen::Vector2d> plan;
-  for (int i = -3; i <= 12; ++i) plan.emplace_back(i, 0.5 * i);  // leaves at x = 5
-  const auto g = planExitPoint(plan, {0.2, 0.0}, map);
+  for (int i = -3; i <= 12; ++i) plan.emplace_back(i, 0.5 * i);  // leaves at x = 6
+  const auto g = planLocalGoal(plan, {0.2, 0.0}, map);
   ASSERT_TRUE(g.has_value());
-  EXPECT_EQ(*g, Eigen::Vector2d(5, 2.5));
+  EXPECT_EQ(*g, Eigen::Vector2d(6, 3));
   // A plan that comes back into the map after leaving it: the first exit counts.
   plan = {{0, 0}, {3, 0}, {7, 0}, {3, 3}, {1, 1}};
-  EXPECT_EQ(*planExitPoint(plan, {0, 0}, map), Eigen::Vector2d(3, 0));
+  EXPECT_EQ(*planLocalGoal(plan, {0, 0}, map), Eigen::Vector2d(7, 0));
   // The earlier part of the plan (behind the robot) does not count.
   plan = {{-9, 0}, {-4, 0}, {0, 0}, {2, 1}};
-  EXPECT_EQ(*planExitPoint(plan, {0, 0}, map), Eigen::Vector2d(2, 1)) << "never leaves: the end";
+  EXPECT_EQ(*planLocalGoal(plan, {0, 0}, map), Eigen::Vector2d(2, 1)) << "never leaves: the end";
   // The nearest plan point already outside: that point (the direction to head for).
-  EXPECT_EQ(*planExitPoint({{8, 0}, {9, 0}}, {0, 0}, map), Eigen::Vector2d(8, 0));
-  EXPECT_FALSE(planExitPoint({}, {0, 0}, map).has_value());
+  EXPECT_EQ(*planLocalGoal({{8, 0}, {9, 0}}, {0, 0}, map), Eigen::Vector2d(8, 0));
+  EXPECT_FALSE(planLocalGoal({}, {0, 0}, map).has_value());
+}
+
+TEST(PlanLocalGoal, APlanLeavingTheMapIsFollowedByArcWaypoints) {
+  // As the nav_core plugin does it: each cycle, the local goal from the plan and the map's
+  // bounds. The plan runs straight through the lethal disc and on beyond the map (x = 30 m):
+  // the goal lies outside, so every waypoint is chosen on the exploration arc (before, the last
+  // plan point inside the map was the goal, and the waypoint was planned to it directly).
+  World world;
+  const Eigen::AlignedBox2d bounds(Eigen::Vector2d(-10, -20), Eigen::Vector2d(30, 20));
+  std::vector<Eigen::Vector2d> plan;
+  for (int i = 0; i <= 80; ++i) plan.emplace_back(0.5 * i, 0.0);
+  LocalPlanner planner{PlannerParams{}};
+  VelocityParams one_period;
+  one_period.sim_time = one_period.sim_dt = 0.1;
+  RobotState state;
+  int arc = 0, direct = 0;
+  PlannerOutput out;
+  for (int step = 0; step < 350; ++step) {
+    const auto goal = planLocalGoal(plan, {state.x, state.y}, bounds);
+    ASSERT_TRUE(goal.has_value());
+    EXPECT_FALSE(bounds.contains(*goal));
+    planner.setGoal(*goal);
+    out = planner.computeVelocity(world.view(), 1, state);
+    ASSERT_EQ(out.status, PlannerStatus::kMoving) << out.message << " at step " << step;
+    const WaypointStatus w = out.waypoint.status;
+    arc += (w == WaypointStatus::kArc || w == WaypointStatus::kWidenedArc) ? 1 : 0;
+    direct += w == WaypointStatus::kGoal ? 1 : 0;
+    const Trajectory t = rollout(state, out.v, out.omega, one_period);
+    state = {t.poses.back().x(), t.poses.back().y(), t.poses.back().z(), out.v, out.omega};
+    const Cell cell = world.mapping.cellOf({state.x, state.y});
+    ASSERT_FALSE(world.lethal(cell.row, cell.col)) << "entered the lethal disc at step " << step;
+  }
+  EXPECT_EQ(arc, 350) << "every waypoint on the arc";
+  EXPECT_EQ(direct, 0);
+  EXPECT_GT(state.x, 13.0) << "past the lethal disc";
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "terp_local_planner/terp_local_planner_ros.h"
 
+#include <std_msgs/String.h>
 #include <tf2/utils.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -54,6 +55,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   if (ros_params_.publish_markers) {
     marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1);
   }
+  status_pub_ = pnh.advertise<std_msgs::String>("status", 1);
   initialized_ = true;
   // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
   pnh.setParam("loaded_velocity_stage", planner_->velocityStage());
@@ -141,7 +143,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   if (global_plan_.empty()) return false;
   const auto plan = planInCostmapFrame();
   if (!plan) return false;
-  const auto goal = planExitPoint(*plan, {state->x, state->y}, bounds);
+  const auto goal = planLocalGoal(*plan, {state->x, state->y}, bounds);
   const bool final_goal = (*goal - plan->back()).norm() < 1e-9;
   // A new local goal when it moved far enough, or when it is the plan's end (never stop short).
   if (!local_goal_ || (*goal - *local_goal_).norm() > (final_goal ? 1e-9 : kGoalUpdateDistance)) {
@@ -150,12 +152,15 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   }
   PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state);
   if (out.status == PlannerStatus::kGoalReached && (*local_goal_ - plan->back()).norm() > 1e-9) {
-    // At an intermediate local goal: head for the current exit point instead of stopping.
+    // At an intermediate local goal: head for the current local goal instead of stopping.
     local_goal_ = goal;
     planner_->setGoal(*goal);
     out = planner_->computeVelocity(map.view(), map_version_, *state);
   }
   if (out.replanned) plan_mapping_ = map.mapping;
+  std_msgs::String status;
+  status.data = std::string(toString(out.status)) + ", waypoint " + toString(out.waypoint.status);
+  status_pub_.publish(status);
   if (marker_pub_) {
     marker_pub_.publish(planMarkers(out, *planner_, plan_mapping_, costmap_ros_->getGlobalFrameID(),
                                     ros::Time::now()));

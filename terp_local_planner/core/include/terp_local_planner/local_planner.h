@@ -32,11 +32,13 @@ struct PlannerOutput {
   VelocityCommand velocity;  ///< this cycle's velocity stage (empty when stopped before it)
 };
 
-/// The local goal g for a global plan (paper Sec. IV-D): starting from the plan point nearest to
-/// `robot`, the last point before the plan first leaves `map` (the local cost-map's bounds), or
-/// the plan's last point when it never leaves. All in the cost-map's frame [m]. Returns nullopt
-/// for an empty plan.
-std::optional<Eigen::Vector2d> planExitPoint(const std::vector<Eigen::Vector2d>& plan,
+/// The goal g TERP steers by for a global plan (paper Sec. IV-D): starting from the plan point
+/// nearest to `robot`, the first point where the plan leaves `map` (the local cost-map's
+/// bounds), so that the goal lies beyond the window and the waypoint is chosen on the
+/// exploration arc towards the plan's direction (Eq. 13-15); or the plan's last point, the final
+/// goal, planned to directly, when the plan never leaves the map. All in the cost-map's frame
+/// [m]. Returns nullopt for an empty plan.
+std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map);
 

@@ -1,14 +1,16 @@
 // TerpLocalPlannerROS: the TERP local planner core as a nav_core::BaseLocalPlanner for move_base.
 //
 // setPlan() keeps the global plan (in the costmap's global frame); each computeVelocityCommands()
-// takes as the goal g the plan's point where it leaves the local costmap (planExitPoint), or its
-// final pose, and runs the waypoint selection and the velocity stage on the costmap's values
-// (fromCostmapValues). It returns false, so that move_base starts its recovery behaviours, when
-// the planner stops for lack of a safe waypoint or a feasible velocity; isGoalReached() compares
-// the robot with the plan's final pose. Odometry (topic `odom`) gives the current velocity.
-// Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout` and
-// `publish_markers`, under the planner's namespace; the core's are also served through
-// dynamic_reconfigure. Built only where nav_core is found.
+// takes as the goal g the plan's first point beyond the local costmap (planLocalGoal), so that
+// the waypoint is chosen on the exploration arc towards the plan's direction, or its final pose
+// once that lies inside, and runs the waypoint selection and the velocity stage on the costmap's
+// values (fromCostmapValues). It returns false, so that move_base starts its recovery behaviours,
+// when the planner stops for lack of a safe waypoint or a feasible velocity; isGoalReached()
+// compares the robot with the plan's final pose. Odometry (topic `odom`) gives the current
+// velocity. Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout`
+// and `publish_markers`, under the planner's namespace; the core's are also served through
+// dynamic_reconfigure. Each cycle's outcome goes to ~status (std_msgs/String: "<planner status>,
+// waypoint <waypoint status>", e.g. "moving, waypoint arc"). Built only where nav_core is found.
 #pragma once
 
 #include <costmap_2d/costmap_2d_ros.h>
@@ -58,6 +60,7 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
       reconfigure_;
   ros::Subscriber odom_sub_;
   ros::Publisher marker_pub_;
+  ros::Publisher status_pub_;  ///< ~status: "<planner status>, waypoint <waypoint status>"
   std::mutex odom_mutex_;
   std::optional<nav_msgs::Odometry> odom_;
   std::vector<geometry_msgs::PoseStamped> global_plan_;  // as move_base gave it (its own frame)
