@@ -264,6 +264,12 @@ def _num(x: float) -> str:
     return "" if not math.isfinite(x) else f"{x:.6g}"
 
 
+def median_range(values, digits: int) -> str:
+    """ "median [min, max]" of `values`, each with `digits` decimals."""
+    x = np.asarray(values, dtype=float)
+    return f"{np.median(x):.{digits}f} [{x.min():.{digits}f}, {x.max():.{digits}f}]"
+
+
 def subsets_markdown(rows: list[dict[str, Any]]) -> str:
     """Success, CEG and normalised length on the hazard and on the clear-line subsets."""
     methods = _order({r["method"] for r in rows}, METHODS)
@@ -322,8 +328,7 @@ def tasks_markdown(rows: list[dict[str, Any]]) -> str:
         group = list(tasks[s].values())
 
         def spread(key: str, digits: int, group=group) -> str:
-            x = np.array([g[key] for g in group], dtype=float)
-            return f"{np.median(x):.{digits}f} [{x.min():.{digits}f}, {x.max():.{digits}f}]"
+            return median_range([g[key] for g in group], digits)
 
         hazards = sum(bool(g["hazard"]) for g in group)
         lines.append(

@@ -70,8 +70,7 @@ def markdown(rows: list[dict[str, Any]], terrains: dict[str, list[dict[str, floa
     for s, group in terrains.items():
 
         def spread(key: str, digits: int, group=group) -> str:
-            x = np.array([g[key] for g in group])
-            return f"{np.median(x):.{digits}f} [{x.min():.{digits}f}, {x.max():.{digits}f}]"
+            return table.median_range([g[key] for g in group], digits)
 
         lines.append(
             f"| {table.SCENARIO_LABELS[s]} | {len(group)} | {spread('gain', 2)} | "
