@@ -8,6 +8,7 @@ add_library(terp_planner_core
   src/dynamic_window.cpp
   src/rollout.cpp
   src/obstacle_tracker.cpp
+  src/obstacle_frame_buffer.cpp
   src/critics/goal_distance_critic.cpp
   src/critics/path_distance_critic.cpp
   src/critics/terrain_cost_critic.cpp
@@ -24,7 +25,7 @@ target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
-    test/test_local_planner.cpp)
+    test/test_local_planner.cpp test/test_obstacle_frame_buffer.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
     GTest::gtest_main)
   target_compile_definitions(test_planner_core PRIVATE
