@@ -122,6 +122,11 @@ def test_variants_redraw_the_terrain_of_one_seed():
     assert c.variant == 1 and not np.array_equal(a.heights, c.heights)
     with pytest.raises(ValueError, match="variant"):
         Terrain.generate("high", 3, variant=-1)
+    # Slope and stable mask are computed once per terrain (task sampling asks at every draw),
+    # read-only, and per argument set.
+    assert a.slope_deg() is a.slope_deg() and not a.slope_deg().flags.writeable
+    assert a.stable_mask(10.0, margin=4.0) is a.stable_mask(10.0, margin=4.0)
+    assert not np.array_equal(a.stable_mask(10.0), a.stable_mask(20.0))
 
 
 # ---- the task rule ------------------------------------------------------------------------------
@@ -131,7 +136,7 @@ def test_even_episodes_have_a_hazard_odd_ones_a_clear_line(family):
                 if e.family == family]  # fmt: skip
     for index, e in enumerate(episodes):
         ep = benchmark_episode(family, e.seed, index)
-        assert ep.task.line.hazard == wants_hazard(index) == ep.task.wanted_hazard
+        assert ep.task.line.hazard == wants_hazard(index)
         assert ep.task.line.kind == ("hazard" if wants_hazard(index) else "clear")
         again = line_stats(ep.terrain, ep.task.task.start, ep.task.task.goal)
         assert again == ep.task.line  # recorded statistics = the terrain's

@@ -60,9 +60,7 @@ def oracle_costs(
         yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
         disc = (xx**2 + yy**2) * terrain.resolution**2 <= p.inflation**2
         blocked = ndimage.binary_dilation(blocked, structure=disc)
-    rows, cols = terrain.shape
-    x = terrain.origin[0] + np.arange(cols) * terrain.resolution
-    y = terrain.origin[1] + np.arange(rows) * terrain.resolution
+    x, y = terrain.sample_axes()
     blocked |= ~terrain.contains(x[None, :], y[:, None], margin=p.edge_margin)
     cost = 1.0 + p.slope_weight * (slope / p.max_slope) ** 2
     return np.where(blocked, np.inf, cost)
@@ -115,7 +113,6 @@ class BenchmarkTask:
     draws: int  # tasks drawn until this one (this one included)
     unsolvable: int  # hazard tasks among them the oracle found no path for
     variant: int = 0  # the terrain's Terrain.generate variant
-    wanted_hazard: bool | None = None  # what the episode asked for (None: not a benchmark's)
 
     def as_dict(self) -> dict[str, float | bool | int | None]:
         return {
@@ -203,7 +200,6 @@ def benchmark_episode(
             draws=draws + found.draws,
             unsolvable=unsolvable + found.unsolvable,
             variant=variant,
-            wanted_hazard=hazard,
         )
         return BenchmarkEpisode(terrain, task, rng)
     kind = "a solvable hazard" if hazard else "a clear line"

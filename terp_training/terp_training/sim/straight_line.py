@@ -80,10 +80,7 @@ class LineStats:
 
 def strip_mask(terrain: Terrain, start, goal, width: float) -> np.ndarray:
     """Samples within width / 2 of the segment start-goal [m] (a boolean array like heights)."""
-    rows, cols = terrain.shape
-    x = terrain.origin[0] + np.arange(cols) * terrain.resolution
-    y = terrain.origin[1] + np.arange(rows) * terrain.resolution
-    px, py = np.meshgrid(x, y)
+    px, py = np.meshgrid(*terrain.sample_axes())
     a = np.asarray(start, dtype=float)
     d = np.asarray(goal, dtype=float) - a
     length2 = float(d @ d)

@@ -29,7 +29,7 @@ from the same generator, so a seed's hills are those of the terrains before haza
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -79,6 +79,9 @@ class Terrain:
     family: str = "file"
     seed: int | None = None
     variant: int = 0  # > 0: a redrawn terrain of the same seed (Terrain.generate)
+    # Results derived from the (read-only) heights, computed once: task sampling asks for the
+    # same slope map and stable mask at every draw.
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         h = np.asarray(self.heights, dtype=np.float64)
@@ -147,25 +150,48 @@ class Terrain:
         )
         return np.where(inside, z, np.nan)
 
+    def sample_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """World x [m] of every column and y [m] of every row of the samples."""
+        rows, cols = self.shape
+        return (
+            self.origin[0] + np.arange(cols) * self.resolution,
+            self.origin[1] + np.arange(rows) * self.resolution,
+        )
+
+    def _memo(self, key, compute) -> np.ndarray:
+        """compute() once per key, returned read-only (the heights never change)."""
+        if key not in self._derived:
+            value = compute()
+            value.setflags(write=False)
+            self._derived[key] = value
+        return self._derived[key]
+
     def slope_deg(self) -> np.ndarray:
-        """Ground slope [deg] at every sample (central differences)."""
-        gy, gx = np.gradient(self.heights, self.resolution)
-        return np.degrees(np.arctan(np.hypot(gx, gy)))
+        """Ground slope [deg] at every sample (central differences); read-only."""
+
+        def compute() -> np.ndarray:
+            gy, gx = np.gradient(self.heights, self.resolution)
+            return np.degrees(np.arctan(np.hypot(gx, gy)))
+
+        return self._memo("slope_deg", compute)
 
     def stable_mask(
         self, max_slope_deg: float = 10.0, radius: float = 0.8, margin: float = 0.0
     ) -> np.ndarray:
         """Samples where a robot of `radius` [m] stands on ground no steeper than
-        `max_slope_deg` everywhere under it (a curb edge is ~45 deg), `margin` [m] inside."""
-        gentle = self.slope_deg() <= max_slope_deg
-        k = math.ceil(radius / self.resolution)
-        yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
-        disc = (xx**2 + yy**2) * self.resolution**2 <= radius**2
-        mask = ndimage.binary_erosion(gentle, structure=disc, border_value=0)
-        rows, cols = self.shape
-        x = self.origin[0] + np.arange(cols) * self.resolution
-        y = self.origin[1] + np.arange(rows) * self.resolution
-        return mask & self.contains(x[None, :], y[:, None], margin=max(margin, radius))
+        `max_slope_deg` everywhere under it (a curb edge is ~45 deg), `margin` [m] inside;
+        read-only."""
+
+        def compute() -> np.ndarray:
+            gentle = self.slope_deg() <= max_slope_deg
+            k = math.ceil(radius / self.resolution)
+            yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
+            disc = (xx**2 + yy**2) * self.resolution**2 <= radius**2
+            mask = ndimage.binary_erosion(gentle, structure=disc, border_value=0)
+            x, y = self.sample_axes()
+            return mask & self.contains(x[None, :], y[:, None], margin=max(margin, radius))
+
+        return self._memo(("stable_mask", max_slope_deg, radius, margin), compute)
 
     # ---- construction -------------------------------------------------------------------------
     @classmethod
