@@ -231,7 +231,7 @@ def test_three_way_tables_split_by_the_line():
     assert hazard[("terp", "low")]["success"].value == 100.0
     assert clear[("dwa", "low")]["success"].value == 100.0
     assert hazard[("dwa", "low")]["episodes"] == 3
-    text = table.subsets_markdown(rows)
+    text = table.subsets_markdown(table.summaries(rows))
     assert "hazard on the straight line" in text and "Straight-line driver" in text
     tasks = table.tasks_markdown(rows)
     assert "| Low | 6 | 3 | " in tasks and "| 12 | 3 | 0 |" in tasks

@@ -119,8 +119,9 @@ def report(
     figures_too: bool = True,
 ) -> dict:
     """table.md/.csv, summary.json and (`figures_too`) the figures from every row in `out`."""
-    summary = table.summarize(rows)
-    text = table.markdown(summary) + "\n" + table.subsets_markdown(rows)
+    by_subset = table.summaries(rows)
+    summary = by_subset["all"]
+    text = table.markdown(summary) + "\n" + table.subsets_markdown(by_subset)
     text += table.tasks_markdown(rows) + "\n" + table.paired_markdown(table.paired(rows))
     hazard_rows = table.subset(rows, "hazard")
     if hazard_rows:
@@ -134,8 +135,7 @@ def report(
     (out / "table.md").write_text(text)
     table.write_csv(summary, out / "table.csv")
     plain = {}
-    for name in table.SUBSETS:
-        part = summary if name == "all" else table.summarize(table.subset(rows, name))
+    for name, part in by_subset.items():
         suffix = "" if name == "all" else f"/{name}"
         plain.update({
             f"{m}/{s}{suffix}": {k: (v.as_dict() if isinstance(v, table.Estimate) else v)

@@ -270,13 +270,20 @@ def median_range(values, digits: int) -> str:
     return f"{np.median(x):.{digits}f} [{x.min():.{digits}f}, {x.max():.{digits}f}]"
 
 
-def subsets_markdown(rows: list[dict[str, Any]]) -> str:
-    """Success, CEG and normalised length on the hazard and on the clear-line subsets."""
-    methods = _order({r["method"] for r in rows}, METHODS)
-    scenarios = _order({r["scenario"] for r in rows}, SCENARIO_LABELS)
+def summaries(rows: list[dict[str, Any]]) -> dict[str, dict[tuple[str, str], dict[str, Any]]]:
+    """summarize() of every subset (SUBSETS) of `rows`."""
+    return {name: summarize(subset(rows, name)) for name in SUBSETS}
+
+
+def subsets_markdown(by_subset: dict[str, dict[tuple[str, str], dict[str, Any]]]) -> str:
+    """Success, CEG and normalised length on the hazard and on the clear-line subsets, from
+    summaries()."""
+    keys = {key for part in by_subset.values() for key in part}
+    methods = _order({m for m, _ in keys}, METHODS)
+    scenarios = _order({s for _, s in keys}, SCENARIO_LABELS)
     lines = []
     for name in ("hazard", "clear"):
-        summary = summarize(subset(rows, name))
+        summary = by_subset.get(name, {})
         if not summary:
             continue
         lines += [f"## Table I, {SUBSETS[name]}", ""]
