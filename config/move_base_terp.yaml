@@ -26,6 +26,7 @@ local_costmap:
     robot_frame_height: 0.0       # [m] base_link above the ground (a real Husky: ~0.13)
     min_cost_span: 1.0            # as TERP uses it in the evaluation
     slope_weight: 3.0             # [m] cost of a 45 deg slope, as in the evaluation
+    max_step: 0.13                # [m] steps above the chassis clearance are lethal, as there
     cloud_timeout: 1.0
 
 global_costmap:                   # outdoors without a static map: a larger rolling window
@@ -46,6 +47,7 @@ global_costmap:                   # outdoors without a static map: a larger roll
     combination_method: max
     min_cost_span: 1.0
     slope_weight: 3.0
+    max_step: 0.13
     publish_debug: false
 
 TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md); these are the defaults

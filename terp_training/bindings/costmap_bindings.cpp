@@ -81,6 +81,16 @@ void bindCostmap(py::module_& m) {
       py::arg("values"), py::arg("observed"),
       "Unobserved cells take the value of the nearest observed cell (Euclidean).");
   m.def(
+      "step_cells",
+      [](const py::array& e, const py::array& observed, double max_step) {
+        const Grid grid = toGrid(e, "elevation");
+        return toNumpy<bool>(
+            stepCells(grid, toMask(observed, "observed", grid.rows(), grid.cols()), max_step));
+      },
+      py::arg("elevation"), py::arg("observed"), py::arg("max_step"),
+      "Cells on a step higher than max_step [m] beyond what the ground on either side explains "
+      "(kerbs, walls, rocks, ditch edges; not slopes), as TerrainCostmap makes them lethal.");
+  m.def(
       "compute_cost_map",
       [](const py::array& e_n, const py::array& a, const py::dict& params,
          const std::optional<py::array>& g) {

@@ -30,6 +30,7 @@ from terp_training._terp_core import (
     ros_param_fields,
     select_waypoint,
     simulate_scan,
+    step_cells,
     torchscript_supported,
 )
 
@@ -57,6 +58,7 @@ __all__ = [
     "ros_param_fields",
     "select_waypoint",
     "simulate_scan",
+    "step_cells",
     "torchscript_supported",
 ]
 

@@ -105,3 +105,19 @@ def test_move_base_config_never_reads_unknown_space_as_free():
     config = yaml.safe_load((paths.SOURCE_ROOT / "config" / "move_base_terp.yaml").read_text())
     for costmap in ("local_costmap", "global_costmap"):
         assert config[costmap]["track_unknown_space"] is True, costmap
+
+
+def test_shipped_configs_use_the_evaluated_cost_map_settings():
+    """What TERP was evaluated with (eval.methods.Terp.COSTMAP) is what the ROS configs set, in
+    the standalone node's file and in both move_base costmaps."""
+    import yaml
+
+    from terp_training.eval.methods import Terp
+
+    config = paths.SOURCE_ROOT / "config"
+    node = yaml.safe_load((config / "terp_costmap.yaml").read_text())
+    move_base = yaml.safe_load((config / "move_base_terp.yaml").read_text())
+    layers = [move_base[c]["terp_terrain"] for c in ("local_costmap", "global_costmap")]
+    for key, value in Terp.COSTMAP.items():
+        for where, settings in [("terp_costmap.yaml", node)] + [("move_base", s) for s in layers]:
+            assert settings.get(key) == value, f"{where}: {key} = {settings.get(key)}, not {value}"

@@ -81,6 +81,10 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
   start = std::chrono::steady_clock::now();
   frame.cost =
       computeCostMap(frame.normalized_elevation, frame.gradient, frame.attention, params_.cost);
+  if (params_.cost.max_step > 0) {
+    frame.cost.lethal = frame.cost.lethal.array() ||
+                        stepCells(e, frame.elevation.observed, params_.cost.max_step).array();
+  }
   frame.costmap_values = toCostmapValues(frame.cost, frame.elevation.observed, params_.cost);
   frame.timings.cost_ms = msSince(start);
   return frame;

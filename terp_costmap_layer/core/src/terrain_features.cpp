@@ -1,5 +1,6 @@
 #include "terp_costmap_layer/terrain_features.h"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -124,6 +125,46 @@ Grid elevationGradient(const Grid& elevation, double resolution) {
                            : derivative(elevation(r, c - 1), elevation(r, c + 1), 2 * h);
       out(r, c) = std::sqrt(dr * dr + dc * dc);
     }
+  }
+  return out;
+}
+
+MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step) {
+  if (elevation.rows() != observed.rows() || elevation.cols() != observed.cols()) {
+    throw std::invalid_argument("stepCells: elevation and observed mask differ in shape");
+  }
+  const int rows = static_cast<int>(elevation.rows()), cols = static_cast<int>(elevation.cols());
+  MaskGrid out = MaskGrid::Zero(rows, cols);
+  if (!(max_step > 0)) return out;
+  // One line of cells at a time (a row or a column): `at(i)` is the i-th cell of the line.
+  const auto line = [&](int length, auto&& height, auto&& seen, auto&& mark) {
+    const auto difference = [&](int i, double& d) {  // edge (i, i + 1), if both cells are seen
+      if (i < 0 || i + 1 >= length || !seen(i) || !seen(i + 1)) return false;
+      d = double(height(i + 1)) - height(i);
+      return true;
+    };
+    for (int i = 0; i + 1 < length; ++i) {
+      double d = 0, before = 0, after = 0;
+      if (!difference(i, d)) continue;
+      const bool has_before = difference(i - 1, before), has_after = difference(i + 1, after);
+      const int count = int(has_before) + int(has_after);
+      const double expected =
+          count ? ((has_before ? before : 0.0) + (has_after ? after : 0.0)) / count : 0.0;
+      if (std::abs(d - expected) > max_step) {
+        mark(i);
+        mark(i + 1);
+      }
+    }
+  };
+  for (int r = 0; r < rows; ++r) {
+    line(
+        cols, [&](int i) { return elevation(r, i); }, [&](int i) { return observed(r, i); },
+        [&](int i) { out(r, i) = true; });
+  }
+  for (int c = 0; c < cols; ++c) {
+    line(
+        rows, [&](int i) { return elevation(i, c); }, [&](int i) { return observed(i, c); },
+        [&](int i) { out(i, c) = true; });
   }
   return out;
 }

@@ -70,6 +70,41 @@ TEST(TerrainCostmap, EmptyCloudIsAllUnobservedAndNothingLethal) {
   EXPECT_TRUE((f.costmap_values.array() == costmap_values::kNoInformation).all());
 }
 
+TEST(TerrainCostmap, AKerbIsLethalAtAnyScaling) {
+  // Flat ground with a 0.2 m kerb 3 m ahead and a 2 m hill behind to the left that sets the
+  // frame's range: by the per-frame scaling alone the kerb is cheap.
+  ElevationMap e;
+  e.geometry = {40, 0.5};
+  e.elevation = Grid::Zero(40, 40);
+  e.observed = MaskGrid::Constant(40, 40, true);
+  const GridGeometry& g = e.geometry;
+  for (int r = 0; r <= g.forwardToRow(3.0); ++r) e.elevation.row(r).setConstant(0.2f);
+  for (int r = 0; r < 40; ++r) {
+    for (int c = 0; c < 40; ++c) {
+      const double x = g.rowToForward(r) + 6.0, y = g.colToLeft(c) - 8.0;
+      e.elevation(r, c) += static_cast<float>(2.0 * std::exp(-(x * x + y * y) / 8.0));
+    }
+  }
+  const int kerb = g.forwardToRow(3.0), centre = g.centre();
+  for (const double span : {0.0, 1.0, 10.0}) {
+    for (const double max_step : {0.0, 0.13}) {
+      TerrainCostmapParams p;
+      p.cost.min_cost_span = span;
+      p.cost.max_step = max_step;
+      const TerrainFrame f = TerrainCostmap(p).computeFromElevation(e);
+      if (max_step > 0) {
+        EXPECT_TRUE(f.cost.lethal(kerb, centre) && f.cost.lethal(kerb + 1, centre))
+            << "span " << span;
+        EXPECT_EQ(f.costmap_values(kerb, centre), costmap_values::kLethal);
+      }
+      EXPECT_FALSE(f.cost.lethal(centre, centre)) << "span " << span << ", step " << max_step;
+    }
+  }
+  TerrainCostmapParams wide;
+  wide.cost.min_cost_span = 10.0;  // a 0.2 m kerb is 2 % of a 10 m span: not lethal by scaling
+  EXPECT_FALSE(TerrainCostmap(wide).computeFromElevation(e).cost.lethal(kerb, centre));
+}
+
 TEST(TerrainCostmap, BadModelPathFailsAtConstruction) {
   REQUIRE_TORCH();
   TerrainCostmapParams p;

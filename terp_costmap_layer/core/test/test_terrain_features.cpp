@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "terp_costmap_layer/terrain_features.h"
@@ -21,6 +22,51 @@ TEST(NormalizedElevation, Equation3ByHand) {
 TEST(NormalizedElevation, FlatGridHasNoOffset) {
   const Grid en = normalizedElevation(Grid::Constant(4, 4, 0.5f), 0.13);
   EXPECT_TRUE(en.isApproxToConstant(0.37f, 1e-6f));  // span 0: E - c only
+}
+
+// A heading-aligned grid of heights h(forward, left) [m], all observed.
+Grid heightGrid(int n, double res, double (*h)(double, double)) {
+  const GridGeometry g{n, res};
+  Grid e(n, n);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) e(r, c) = static_cast<float>(h(g.rowToForward(r), g.colToLeft(c)));
+  }
+  return e;
+}
+
+TEST(StepCells, AKerbOnFlatGroundIsAStepOfItsHeight) {
+  Grid e = Grid::Zero(10, 10);
+  e.rightCols(5).setConstant(0.2f);  // a 0.2 m kerb between columns 4 and 5
+  const MaskGrid seen = MaskGrid::Constant(10, 10, true);
+  const MaskGrid steps = stepCells(e, seen, 0.13);
+  EXPECT_TRUE(steps.col(4).all() && steps.col(5).all()) << steps;
+  EXPECT_EQ(steps.count(), 20);  // nothing else
+  EXPECT_FALSE(stepCells(e, seen, 0.25).any()) << "lower than max_step";
+  EXPECT_FALSE(stepCells(e, seen, 0.0).any()) << "0 = off";
+}
+
+TEST(StepCells, ASteepPlaneAndASmoothHillAreNoSteps) {
+  // 30 deg: neighbouring cells differ by 0.29 m, more than twice max_step.
+  const Grid plane = heightGrid(40, 0.5, [](double x, double y) { return 0.577 * x + 0.1 * y; });
+  const MaskGrid seen = MaskGrid::Constant(40, 40, true);
+  EXPECT_FALSE(stepCells(plane, seen, 0.13).any());
+  // A 3 m Gaussian hill of 4 m sigma (up to 25 deg on its flanks).
+  const Grid hill = heightGrid(
+      40, 0.5, [](double x, double y) { return 3.0 * std::exp(-(x * x + y * y) / 32.0); });
+  EXPECT_GT((hill.block(0, 1, 40, 39) - hill.block(0, 0, 40, 39)).cwiseAbs().maxCoeff(), 0.2f);
+  EXPECT_FALSE(stepCells(hill, seen, 0.13).any());
+}
+
+TEST(StepCells, ARockOnASlopeIsFoundAndUnseenCellsAreNotJudged) {
+  Grid e = heightGrid(20, 0.5, [](double x, double) { return 0.4 * x; });
+  e(8, 12) += 0.15f;  // a 0.15 m rock: a step of 1.5 x 0.15 m on both its sides
+  MaskGrid seen = MaskGrid::Constant(20, 20, true);
+  const MaskGrid steps = stepCells(e, seen, 0.2);
+  EXPECT_TRUE(steps(8, 12) && steps(8, 11) && steps(8, 13) && steps(7, 12) && steps(9, 12));
+  EXPECT_EQ(steps.count(), 5) << steps;
+  seen(8, 12) = false;  // a filled cell is not a measurement
+  EXPECT_FALSE(stepCells(e, seen, 0.2).any());
+  EXPECT_THROW(stepCells(e, MaskGrid::Constant(3, 3, true), 0.2), std::invalid_argument);
 }
 
 TEST(ElevationGradient, PlaneHasConstantMagnitudeEverywhere) {

@@ -20,9 +20,10 @@ constexpr std::uint8_t kNoInformation = 255;
 
 /// One frame's cost-map on the robot-centred heading-aligned grid.
 struct CostMap {
-  Grid raw;         ///< C = (E_N + slope_weight G) (element-wise) A (Eq. 11; see CostForm)
-  Grid scaled;      ///< C min-max scaled to 0..100 (authors' scale)
-  MaskGrid lethal;  ///< scaled > c_max (Eq. 12: "infinite" cost)
+  Grid raw;     ///< C = (E_N + slope_weight G) (element-wise) A (Eq. 11; see CostForm)
+  Grid scaled;  ///< C min-max scaled to 0..100 (authors' scale)
+  MaskGrid
+      lethal;  ///< scaled > c_max (Eq. 12), or on a step (TerrainCostmap, CostParams::max_step)
 };
 
 /// Eq. 11-12: C = T * A with the terrain term T = E_N + slope_weight G (cost_form "authors") or

@@ -87,11 +87,15 @@ enum class CostForm {
 /// Addition (slope_weight, 0 = off as the authors): slope_weight x G joins E_N before the
 /// weighting. E_N alone makes low ground cheap whatever its slope, and the least-cost path then
 /// follows the contour lines of a hillside down into the pits, across the slope.
+/// Addition (max_step, 0 = off as the authors): the per-frame min-max scaling decides what is
+/// lethal relative to the frame's range, so a kerb on otherwise flat ground may or may not be;
+/// a step higher than max_step (terrain_features.h stepCells()) is lethal at any scaling.
 struct CostParams {
   double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
   double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
   double min_cost_span = 0.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
   double slope_weight = 0.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
+  double max_step = 0.0;           ///< [m] steps higher than this are lethal (stepCells); 0 = off
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
   std::string cost_form = "shifted";     ///< "shifted" or "authors"
 
@@ -108,6 +112,10 @@ struct CostParams {
                  "adds slope_weight x G (|grad E|, 1 = 45 deg) to E_N before the weighting, so "
                  "steep ground costs as much as that many metres of elevation (0 = authors)"},
       s.slope_weight);
+    f(ParamField{"max_step", "m", 0.0, 10.0,
+                 "cells on a step (a kerb, wall, rock or ditch edge) higher than this are lethal "
+                 "whatever the scaling, e.g. the chassis clearance (0 = off, as the authors)"},
+      s.max_step);
     f(ParamField{"unknown_cells", "", 0, 0, "\"filled\" (NN-filled cost) or \"no_information\""},
       s.unknown_cells);
     f(ParamField{"cost_form", "", 0, 0,

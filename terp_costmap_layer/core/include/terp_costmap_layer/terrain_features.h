@@ -24,6 +24,18 @@ Grid normalizedElevation(const Grid& elevation, double ground_clearance);
 /// spacing `resolution` [m]: central differences inside, one-sided first differences on the border.
 Grid elevationGradient(const Grid& elevation, double resolution);
 
+/// Cells on a step: a kerb, a wall, a rock or a ditch edge, where the height changes between two
+/// neighbouring cells (along a row or a column) by more than `max_step` [m] beyond what the
+/// ground on either side explains. For the difference d_i = E(i + 1) - E(i) of one edge, its step
+/// is |d_i - mean(d_(i-1), d_(i+1))| over the neighbouring differences that exist (0 if none):
+/// a kerb of height s on flat ground is a step of s, a one-cell rock of height s one of 1.5 s,
+/// while a plane or any quadratic hill is none, however steep (a slope is the tilt check's job,
+/// and at a 0.5 m cell a drivable 25 deg slope already differs by 0.23 m between neighbours).
+/// Both cells of a step edge are marked. Only edges between observed cells count, and only
+/// observed differences enter the mean (a filled region is not a measurement). max_step <= 0
+/// marks nothing. Throws std::invalid_argument if the shapes differ.
+MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step);
+
 /// The heading gradient vector h (paper Eq. 4): the n/2 cells of G straight ahead of the robot,
 /// nearest first, i.e. G(n/2 - 1, n/2), G(n/2 - 2, n/2), ..., G(0, n/2).
 Eigen::VectorXf headingGradientVector(const Grid& gradient);
