@@ -13,6 +13,8 @@ add_library(terp_planner_core
   src/critics/path_distance_critic.cpp
   src/critics/terrain_cost_critic.cpp
   src/critics/obstacle_critic.cpp
+  src/critics/tilt_critic.cpp
+  src/stability.cpp
   src/trajectory_scorer.cpp
   src/dwa_rl_observation.cpp
   src/velocity_policy.cpp
@@ -25,7 +27,8 @@ target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
 
 if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
-    test/test_local_planner.cpp test/test_obstacle_frame_buffer.cpp)
+    test/test_local_planner.cpp test/test_obstacle_frame_buffer.cpp
+    test/test_stability.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
     GTest::gtest_main)
   target_compile_definitions(test_planner_core PRIVATE

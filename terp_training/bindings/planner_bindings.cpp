@@ -1,4 +1,6 @@
 // Bindings of the local planner core (terp_local_planner): numpy in, numpy out.
+#include <optional>
+
 #include "numpy_convert.h"
 #include "terp_costmap_layer/costmap_ros_params.h"
 #include "terp_local_planner/local_planner.h"
@@ -73,9 +75,19 @@ py::array_t<double> pointsToNumpy(const std::vector<Eigen::Vector2d>& points) {
 struct MapArrays {
   Grid cost;
   MaskGrid lethal;
-  MapArrays(const py::array& c, const py::array& l)
-      : cost(toGrid(c, "cost", false)), lethal(toMask(l, "lethal", cost.rows(), cost.cols())) {}
-  tlp::CostMapView view(const tlp::CellMapping& m) const { return {&cost, &lethal, m}; }
+  std::optional<Grid> elevation;  ///< E [m] for the tilt critic, if given
+  MapArrays(const py::array& c, const py::array& l, const py::object& e = py::none())
+      : cost(toGrid(c, "cost", false)), lethal(toMask(l, "lethal", cost.rows(), cost.cols())) {
+    if (e.is_none()) return;
+    elevation = toGrid(e.cast<py::array>(), "elevation", false);
+    if (elevation->rows() != cost.rows() || elevation->cols() != cost.cols()) {
+      throw py::value_error("elevation must have the cost-map's shape " + shapeOf(c) + ", got " +
+                            shapeOf(e.cast<py::array>()));
+    }
+  }
+  tlp::CostMapView view(const tlp::CellMapping& m) const {
+    return {&cost, &lethal, m, elevation ? &*elevation : nullptr};
+  }
 };
 
 std::unique_ptr<tlp::VelocityPolicy> makePolicy(const py::object& policy,
@@ -287,8 +299,8 @@ void bindPlanner(py::module_& m) {
           "compute",
           [](tlp::VelocityStage& self, const py::sequence& state, const py::array& cost,
              const py::array& lethal, const tlp::CellMapping& mapping, const py::sequence& waypoint,
-             const py::object& path, const py::sequence& obstacles) {
-            const MapArrays arrays(cost, lethal);
+             const py::object& path, const py::sequence& obstacles, const py::object& elevation) {
+            const MapArrays arrays(cost, lethal, elevation);
             tlp::CriticContext c;
             c.map = arrays.view(mapping);
             c.waypoint = toVec2(waypoint, "waypoint");
@@ -305,7 +317,9 @@ void bindPlanner(py::module_& m) {
           },
           py::arg("state"), py::arg("cost"), py::arg("lethal"), py::arg("mapping"),
           py::arg("waypoint"), py::arg("path") = py::none(), py::arg("obstacles") = py::list(),
-          "state: (x, y, yaw, v, omega); obstacles: (N, 2) point frames, newest first. Returns "
+          py::arg("elevation") = py::none(),
+          "state: (x, y, yaw, v, omega); obstacles: (N, 2) point frames, newest first; elevation: "
+          "E [m] of the cost-map's cells for the tilt critic (None: not judged). Returns "
           "status, v, omega, sample, observation (S, K, 5), order, feasible, total, samples, "
           "trajectories (S, steps, 3).")
       .def_property_readonly("policy_description", [](const tlp::VelocityStage& self) {
@@ -326,8 +340,8 @@ void bindPlanner(py::module_& m) {
           "compute_velocity",
           [](tlp::LocalPlanner& self, const py::array& cost, const py::array& lethal,
              const tlp::CellMapping& mapping, long map_version, const py::sequence& state,
-             const py::sequence& obstacles) {
-            const MapArrays arrays(cost, lethal);
+             const py::sequence& obstacles, const py::object& elevation) {
+            const MapArrays arrays(cost, lethal, elevation);
             const tlp::RobotState s = toState(state);
             const auto frames = toFrames(obstacles);
             tlp::PlannerOutput out;
@@ -351,8 +365,10 @@ void bindPlanner(py::module_& m) {
             return d;
           },
           py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("map_version"),
-          py::arg("state"), py::arg("obstacles") = py::list(),
-          "One control cycle. state: (x, y, yaw, v, omega) in the mapping's frame.")
+          py::arg("state"), py::arg("obstacles") = py::list(), py::arg("elevation") = py::none(),
+          "One control cycle. state: (x, y, yaw, v, omega) in the mapping's frame; elevation: E "
+          "[m] "
+          "of the cost-map's cells for the tilt critic (None: not judged).")
       .def("goal_reached", [](const tlp::LocalPlanner& self, const py::sequence& state) {
         return self.goalReached(toState(state));
       });

@@ -156,6 +156,50 @@ def test_local_planner_reaches_a_goal_around_a_lethal_disc():
     assert planner.goal_reached(tuple(state))
 
 
+def test_elevation_makes_a_side_slope_infeasible_and_must_match_the_map():
+    """The tilt critic through the bindings: driving up a 28 deg rise pitches beyond max_pitch -
+    tilt_margin (25 deg); with the limits at 90 deg, or without the elevation, all is feasible;
+    a robot already standing at 28 deg keeps its way along the slope."""
+    cost = np.zeros((N, N), np.float32)
+    lethal = np.zeros((N, N), bool)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    centres = mapping.centres(N, N)  # (N, N, 2) [m]
+    ramp = np.maximum(centres[..., 1] - 1.0, 0.0)  # flat to 1 m to the left, then rising
+    elevation = (np.tan(np.radians(28.0)) * ramp).astype(np.float32)
+    state = (0.0, 1.5, 0.0, 0.3, 0.0)  # on the slope, facing along its contour lines
+    blind = STAGE.compute(state, cost, lethal, mapping, (4.0, 1.5))
+    assert blind["feasible"].all()
+    judged = STAGE.compute(state, cost, lethal, mapping, (4.0, 1.5), elevation=elevation)
+    assert judged["status"] == "ok", "standing at 28 deg, the limit is its present roll"
+    flat = STAGE.compute((0.0, -2.0, 0.0, 0.3, 0.0), cost, lethal, mapping, (4.0, 1.5),
+                         elevation=elevation)  # fmt: skip
+    assert flat["feasible"].all(), "the flat ground to the right is all feasible"
+    ahead = (np.tan(np.radians(28.0)) * np.maximum(centres[..., 0] - 0.5, 0.0)).astype(np.float32)
+    start = (0.0, 0.0, 0.0, 0.6, 0.0)  # on flat ground, 0.5 m before a 28 deg rise
+    onto = STAGE.compute(start, cost, lethal, mapping, (4.0, 0.0), elevation=ahead)
+    assert not onto["feasible"].all(), "driving up it pitches beyond 25 deg"
+    loose = core.VelocityStage({"max_roll": 90.0, "max_pitch": 90.0})
+    free = loose.compute(start, cost, lethal, mapping, (4.0, 0.0), elevation=ahead)
+    assert free["feasible"].all()
+    small = np.zeros((3, 3), np.float32)
+    with pytest.raises(ValueError, match="elevation must have the cost-map's shape"):
+        STAGE.compute(state, cost, lethal, mapping, (4.0, 1.5), elevation=small)
+
+
+def test_step_cells_mark_a_kerb_not_a_slope():
+    seen = np.ones((N, N), bool)
+    slope = np.tile((np.arange(N) * RES * np.tan(np.radians(30.0)))[:, None], (1, N))
+    assert not core.step_cells(slope.astype(np.float32), seen, 0.13).any()
+    kerb = np.zeros((N, N), np.float32)
+    kerb[:, N // 2 :] = 0.2
+    steps = core.step_cells(kerb, seen, 0.13)
+    assert steps[:, N // 2 - 1 : N // 2 + 1].all() and steps.sum() == 2 * N
+    frame = core.TerrainCostmap({"max_step": 0.13, "min_cost_span": 10.0}).compute_from_elevation(
+        kerb, seen
+    )
+    assert frame.lethal[:, N // 2 - 1 : N // 2 + 1].all(), "lethal whatever the scaling"
+
+
 def test_bad_inputs_stop_with_a_status_or_raise_clearly():
     cost = np.zeros((N, N), np.float32)
     lethal = np.zeros((N, N), bool)

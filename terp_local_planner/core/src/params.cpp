@@ -1,5 +1,6 @@
 #include "terp_local_planner/params.h"
 
+#include <algorithm>
 #include <string>
 
 namespace terp_local_planner {
@@ -21,6 +22,10 @@ void VelocityParams::validate() const {
   if (sim_dt > sim_time) {
     throw ParameterError("parameter 'sim_dt' = " + std::to_string(sim_dt) +
                          ": must not exceed sim_time = " + std::to_string(sim_time));
+  }
+  if (tilt_margin >= std::min(max_roll, max_pitch)) {
+    throw ParameterError("parameter 'tilt_margin' = " + std::to_string(tilt_margin) +
+                         ": must be below max_roll and max_pitch");
   }
   if (sim_dt > prediction_time) {
     throw ParameterError("parameter 'sim_dt' = " + std::to_string(sim_dt) +

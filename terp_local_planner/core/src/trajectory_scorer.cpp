@@ -4,6 +4,7 @@
 #include "terp_local_planner/critics/obstacle_critic.h"
 #include "terp_local_planner/critics/path_distance_critic.h"
 #include "terp_local_planner/critics/terrain_cost_critic.h"
+#include "terp_local_planner/critics/tilt_critic.h"
 
 namespace terp_local_planner {
 
@@ -13,14 +14,15 @@ std::vector<std::unique_ptr<TrajectoryCritic>> makeCritics(const VelocityParams&
   c.push_back(std::make_unique<PathDistanceCritic>(p.path_scale));
   c.push_back(std::make_unique<TerrainCostCritic>(p.terrain_scale));
   c.push_back(std::make_unique<ObstacleCritic>(p.obstacle_scale));
+  c.push_back(std::make_unique<TiltCritic>(p.tilt_scale, p));
   return c;
 }
 
 TrajectoryScorer::TrajectoryScorer(std::vector<std::unique_ptr<TrajectoryCritic>> critics)
     : critics_(std::move(critics)) {}
 
-void TrajectoryScorer::prepare(const CriticContext& context) {
-  for (const auto& critic : critics_) critic->prepare(context);
+void TrajectoryScorer::prepare(const CriticContext& context, const RobotState& start) {
+  for (const auto& critic : critics_) critic->prepare(context, start);
 }
 
 TrajectoryScore TrajectoryScorer::score(const Trajectory& t, const CriticContext& context) const {

@@ -53,6 +53,11 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
       map.lethal->rows() != map.cost->rows() || map.lethal->cols() != map.cost->cols()) {
     return stop(VelocityStatus::kInvalidInput, "the cost-map is empty or its mask mismatched");
   }
+  if (map.elevation != nullptr &&
+      (map.elevation->rows() != map.cost->rows() || map.elevation->cols() != map.cost->cols())) {
+    return stop(VelocityStatus::kInvalidInput,
+                "the elevation grid and the cost-map differ in shape");
+  }
   if (!map.contains(map.mapping.cellOf({state.x, state.y}))) {
     return stop(VelocityStatus::kInvalidInput, "the robot lies outside the cost-map");
   }
@@ -63,7 +68,7 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
   const MovingPoints moving = trackObstacles(context.obstacles, params_);
   VelocityParams ahead = params_;  // the rollouts of the prediction: prediction_time long
   ahead.sim_time = params_.prediction_time;
-  scorer_.prepare(context);
+  scorer_.prepare(context, state);
   VelocityCommand cmd;
   cmd.trajectories.reserve(samples.size());
   std::vector<TrajectoryScore> scores(n);

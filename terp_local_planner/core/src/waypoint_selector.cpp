@@ -35,17 +35,25 @@ double discMean(const Grid& cost, const Cell& robot, double radius_cells) {
   return count ? sum / count : 0.0;
 }
 
-// Eq. 13-14 over one candidate set: the minimum-cost reachable cells, then the one nearest the
-// goal (then the smallest (row, col)). Returns false if none is reachable.
+// Eq. 13-14 over one candidate set: the reachable cells of minimum cost (the path cost plus
+// progress_weight x the metres left to the goal), then the one nearest the goal (then the
+// smallest (row, col)). Returns false if none is reachable.
 bool leastCost(const DijkstraResult& d, const std::vector<Cell>& candidates,
-               const Eigen::Vector2d& goal, double tie_tolerance, Cell& best) {
+               const Eigen::Vector2d& goal, const WaypointParams& params, double resolution,
+               Cell& best) {
+  const auto to_goal = [&goal](const Cell& c) {
+    return std::hypot(goal.x() - c.row, goal.y() - c.col);
+  };
+  const auto cost = [&](const Cell& c) {
+    return d.cost(c.row, c.col) + params.progress_weight * resolution * to_goal(c);
+  };
   double min_cost = std::numeric_limits<double>::infinity();
-  for (const Cell& c : candidates) min_cost = std::min(min_cost, d.cost(c.row, c.col));
+  for (const Cell& c : candidates) min_cost = std::min(min_cost, cost(c));
   if (!std::isfinite(min_cost)) return false;
   double best_distance = std::numeric_limits<double>::infinity();
   for (const Cell& c : candidates) {  // candidates are ordered, so ties keep the first
-    if (d.cost(c.row, c.col) > min_cost + tie_tolerance) continue;
-    const double distance = std::hypot(goal.x() - c.row, goal.y() - c.col);
+    if (cost(c) > min_cost + params.tie_tolerance) continue;
+    const double distance = to_goal(c);
     if (distance < best_distance) {
       best_distance = distance;
       best = c;
@@ -158,7 +166,11 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   // One search: towards the goal if it lies in the map, else towards A1. It stops early only
   // once its target(s) are settled; when nothing is reachable it is exhaustive, and A1 / A2 are
   // read off the same result.
-  const std::vector<Cell> targets = goal_inside ? std::vector<Cell>{goal_cell} : a1;
+  // With a progress term the arc's minimum is not the minimum path cost, which is all the early
+  // stop knows: the search is then exhaustive (0.1 ms on a 40 x 40 grid).
+  const std::vector<Cell> targets = goal_inside                  ? std::vector<Cell>{goal_cell}
+                                    : params.progress_weight > 0 ? std::vector<Cell>{}
+                                                                 : a1;
   const MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
   const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
                                         targets, params.tie_tolerance);
@@ -174,16 +186,16 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   }
   Cell best;
   result.candidates = a1;
-  if (leastCost(d, a1, goal, params.tie_tolerance, best)) return finish(WaypointStatus::kArc, best);
+  if (leastCost(d, a1, goal, params, resolution, best)) return finish(WaypointStatus::kArc, best);
   result.candidates = a2;
-  if (leastCost(d, a2, goal, params.tie_tolerance, best)) {
+  if (leastCost(d, a2, goal, params, resolution, best)) {
     return finish(WaypointStatus::kWidenedArc, best);
   }
   // Deviation: the paper stops here. A robot whose way towards the goal is walled off (a
   // ridge, a curb) would then wait for ever; the rest of the circle lets it go round.
   result.candidates =
       arcCells(rows, cols, robot, goal, result.r_explore, resolution, 2 * half_gamma, M_PI + 1e-9);
-  if (leastCost(d, result.candidates, goal, params.tie_tolerance, best)) {
+  if (leastCost(d, result.candidates, goal, params, resolution, best)) {
     return finish(WaypointStatus::kRearArc, best);
   }
   result.status = WaypointStatus::kNoSafeWaypoint;

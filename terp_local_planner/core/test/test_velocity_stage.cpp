@@ -91,7 +91,7 @@ TEST(Critics, EachScoresOneThing) {
   EXPECT_DOUBLE_EQ(PathDistanceCritic(1.0).score(t, c), 1.0);
   scene.cost.setConstant(50.f);
   TerrainCostCritic terrain(1.0);
-  terrain.prepare(c);
+  terrain.prepare(c, RobotState{});
   EXPECT_DOUBLE_EQ(terrain.score(t, c), 0.5);
   scene.lethal(c.map.mapping.cellOf({2.0, 0.0}).row, c.map.mapping.cellOf({2.0, 0.0}).col) = true;
   EXPECT_LT(terrain.score(t, c), 0.0) << "a lethal cell is infeasible";
@@ -99,7 +99,7 @@ TEST(Critics, EachScoresOneThing) {
   scene.lethal(c.map.mapping.cellOf({2.0, 0.5}).row, c.map.mapping.cellOf({2.0, 0.5}).col) = true;
   EXPECT_LT(terrain.score(t, c), 0.0) << "a lethal cell under the footprint is infeasible";
   c.robot_radius = 0.2;
-  terrain.prepare(c);
+  terrain.prepare(c, RobotState{});
   EXPECT_DOUBLE_EQ(terrain.score(t, c), 0.5) << "a smaller footprint misses it";
   c.robot_radius = 0.55;
   Trajectory outside;
@@ -110,6 +110,26 @@ TEST(Critics, EachScoresOneThing) {
   EXPECT_DOUBLE_EQ(ObstacleCritic(1.0).score(t, c), 2.0);  // 1 / 0.5 m
   c.robot_radius = 0.6;
   EXPECT_LT(ObstacleCritic(1.0).score(t, c), 0.0) << "closer than the radius collides";
+}
+
+TEST(Critics, ARobotBesideALethalCellMayTurnAndLeaveButNotCloseIn) {
+  Scene scene;
+  CriticContext c = scene.context();
+  const Cell ahead = c.map.mapping.cellOf({0.5, 0.0});  // the next cell ahead: under the footprint
+  scene.lethal(ahead.row, ahead.col) = true;
+  TerrainCostCritic terrain(1.0);
+  terrain.prepare(c, RobotState{});
+  EXPECT_DOUBLE_EQ(terrain.allowedDistance(), 0.5);
+  VelocityParams p;
+  EXPECT_GE(terrain.score(rollout(RobotState{}, 0.0, 0.4, p), c), 0.0) << "turning in place";
+  Trajectory away, closer;
+  away.poses = {{-0.2, 0.0, M_PI}, {-0.6, 0.0, M_PI}};
+  closer.poses = {{0.4, 0.0, 0.0}};
+  EXPECT_GE(terrain.score(away, c), 0.0) << "driving away";
+  EXPECT_LT(terrain.score(closer, c), 0.0) << "driving onto it";
+  terrain.prepare(c, RobotState{-2.0, 0.0, 0.0, 0.0, 0.0});  // from a clear start, as before
+  EXPECT_EQ(terrain.allowedDistance(), std::numeric_limits<double>::infinity());
+  EXPECT_LT(terrain.score(away, c), 0.0) << "no lethal cell under the footprint at all";
 }
 
 // A critic that rules out turning left, to show how the scorer treats an extra critic.
@@ -133,7 +153,7 @@ TEST(TrajectoryScorer, SumsWeightedCriticsByColumnAndAnyNegativeIsInfeasible) {
   std::vector<std::string> names;
   for (const auto& c : critics) names.push_back(c->name());
   EXPECT_EQ(names, (std::vector<std::string>{"goal_distance", "path_distance", "terrain_cost",
-                                             "obstacle"}));
+                                             "obstacle", "tilt"}));
   critics.push_back(std::make_unique<NoLeftTurnCritic>(4.0));
   TrajectoryScorer scorer(std::move(critics));
   Scene scene;
@@ -142,7 +162,7 @@ TEST(TrajectoryScorer, SumsWeightedCriticsByColumnAndAnyNegativeIsInfeasible) {
   c.path = {{0.0, 1.0}, {4.0, 1.0}};
   c.obstacles = makeObstacleFrames({{{2.0, 0.5}}}, {0.0, 0.0});
   c.robot_radius = 0.3;
-  scorer.prepare(c);
+  scorer.prepare(c, RobotState{});
   Trajectory t;
   t.poses = {{1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}};
   TrajectoryScore s = scorer.score(t, c);
@@ -156,7 +176,7 @@ TEST(TrajectoryScorer, SumsWeightedCriticsByColumnAndAnyNegativeIsInfeasible) {
   EXPECT_DOUBLE_EQ(s.goal_cost, 2.0 * 2.0 + 0.5 * 1.0 + 3.0 * 0.5 + 4.0 * 2.0);
   c.robot_radius = 0.6;  // the obstacle now collides: it counts with kCollisionCost
   t.omega = 0.0;
-  scorer.prepare(c);
+  scorer.prepare(c, RobotState{});
   s = scorer.score(t, c);
   EXPECT_FALSE(s.feasible);
   EXPECT_DOUBLE_EQ(s.total, s.goal_cost + 0.25 * kCollisionCost);

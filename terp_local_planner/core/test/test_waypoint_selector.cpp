@@ -169,6 +169,40 @@ TEST(WaypointSelector, EqualCostArcsAreDecidedByTheDistanceToTheGoal) {
   EXPECT_EQ(right.waypoint.col - kRobot.col, kRobot.col - left.waypoint.col);
 }
 
+TEST(WaypointSelector, AProgressWeightTradesPathCostForTheDistanceLeftToTheGoal) {
+  // Cost 5 everywhere but a free corridor 40 degrees off the goal direction: the paper's least
+  // path cost takes the corridor; a growing progress weight turns the waypoint towards the goal.
+  Grid cost = Grid::Constant(kN, kN, 5.f);
+  for (int r = 0; r < kN; ++r) {
+    for (int c = 0; c < kN; ++c) {
+      const double ahead = kRobot.row - r, right = c - kRobot.col;
+      const double s = std::sin(40 * M_PI / 180), co = std::cos(40 * M_PI / 180);
+      if (ahead * co + right * s >= -1 && std::abs(-ahead * s + right * co) <= 1.0)
+        cost(r, c) = 0.f;
+    }
+  }
+  const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  WaypointParams p = fixedRadius(4.5);
+  std::vector<double> angles;
+  std::vector<double> path_costs;
+  for (const double w : {0.0, 10.0, 50.0, 1000.0}) {
+    p.progress_weight = w;
+    const WaypointResult r = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), p);
+    ASSERT_EQ(r.status, WaypointStatus::kArc) << w;
+    angles.push_back(angleFromAhead(r.waypoint));
+    path_costs.push_back(r.path_cost);
+  }
+  EXPECT_NEAR(angles.front(), 40.0, 7.0) << "the paper: least path cost, along the corridor";
+  // Progress outweighs the cost: the arc cell nearest the goal (the ring is a cell thick, so
+  // a cell of the outer edge 18 deg off ahead lies as near the goal as the one straight ahead).
+  EXPECT_LT(angles.back(), 20.0);
+  for (std::size_t i = 1; i < angles.size(); ++i) {
+    EXPECT_LE(angles[i], angles[i - 1]) << "the waypoint turns towards the goal monotonically";
+    EXPECT_GE(path_costs[i], path_costs[i - 1]) << "paying more path cost for it";
+  }
+  EXPECT_LT(angles[2], angles[0] - 5.0);
+}
+
 TEST(WaypointSelector, BlockedArcFallsBackToTheWidenedArcOnly) {
   const Grid cost = Grid::Zero(kN, kN);
   MaskGrid lethal = MaskGrid::Constant(kN, kN, false);

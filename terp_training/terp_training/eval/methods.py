@@ -234,7 +234,13 @@ class Terp(Method):
     # however steep, and TERP drove across hillsides into the pits until it tipped; 3 m of cost
     # per unit of slope (G = 1, 45 deg) raised its success and cut its CEG in every scenario of
     # the 120-episode sweep in results/benchmark/README.md.
-    COSTMAP: ClassVar[dict[str, Any]] = {"min_cost_span": 1.0, "slope_weight": 3.0}
+    # Beyond the paper (issue 22): steps higher than the chassis clearance (0.13 m, the cost
+    # core's ground_clearance) are lethal at any scaling (stepCells), and the velocity stage
+    # judges every rollout's roll and pitch on E (TiltCritic); both decided on validation runs
+    # (results/validation/README.md).
+    COSTMAP: ClassVar[dict[str, Any]] = {
+        "min_cost_span": 1.0, "slope_weight": 3.0, "max_step": 0.13
+    }  # fmt: skip
 
     def costmap(self):
         return {**self.COSTMAP, "attention_model": self.attention}
@@ -261,6 +267,7 @@ class Terp(Method):
             sim.perception.mapping(step.state),
             self.version,
             step.state.planar,
+            elevation=frame.elevation,
         )
         self.last = out
         return out["v"], out["omega"]

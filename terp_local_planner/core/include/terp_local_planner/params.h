@@ -24,6 +24,9 @@ struct WaypointParams {
   double distance_weight = 1.0;  ///< [cost/m] added to every edge: keeps paths short on flat ground
   double tie_tolerance = 1e-6;   ///< [cost x m] candidates this close to the minimum tie (Eq. 14)
   double inflation_radius = 0.55;  ///< [m] paths keep this clearance from lethal cells
+  /// [cost/m] added to a candidate's path cost per metre it leaves to the goal (beyond the
+  /// paper, whose Eq. 14 uses that distance only to break ties): 0 = the paper
+  double progress_weight = 0.0;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -39,6 +42,9 @@ struct WaypointParams {
       s.tie_tolerance);
     f(ParamField{"inflation_radius", "m", 0.0, 10.0, "clearance of paths from lethal cells"},
       s.inflation_radius);
+    f(ParamField{"progress_weight", "cost/m", 0.0, 1e6,
+                 "per metre a candidate leaves to the goal, added to its path cost (0 = paper)"},
+      s.progress_weight);
   }
   void validate() const;
 };
@@ -68,6 +74,14 @@ struct VelocityParams {
   double cluster_gap = 0.3;         ///< [m] points closer than this belong to one obstacle
   double max_obstacle_speed = 1.5;  ///< [m/s] fastest obstacle matched between frames
   double max_obstacle_size = 2.0;   ///< [m] larger clusters (walls, slopes) are held still
+  // Stability along the rollouts (TiltCritic; beyond the paper, docs/planner.md). Judged only
+  // where the cost-map view carries the elevation grid.
+  double tilt_scale = 0.0;   ///< weight of the mean (tilt / limit)^2 along the rollout
+  double max_roll = 30.0;    ///< [deg] |roll| limit (the benchmark's, after the authors)
+  double max_pitch = 30.0;   ///< [deg] |pitch| limit (the benchmark's, after the authors)
+  double tilt_margin = 5.0;  ///< [deg] rollouts keep this far inside both limits
+  double wheelbase = 0.512;  ///< [m] front to rear wheel contact (husky.urdf)
+  double track = 0.5708;     ///< [m] left to right wheel contact (husky.urdf)
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -98,6 +112,15 @@ struct VelocityParams {
       s.max_obstacle_speed);
     f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
       s.max_obstacle_size);
+    f(ParamField{"tilt_scale", "", 0.0, 1e6, "weight: mean (tilt / limit)^2 along the rollout"},
+      s.tilt_scale);
+    f(ParamField{"max_roll", "deg", 1.0, 90.0, "|roll| limit of the robot"}, s.max_roll);
+    f(ParamField{"max_pitch", "deg", 1.0, 90.0, "|pitch| limit of the robot"}, s.max_pitch);
+    f(ParamField{"tilt_margin", "deg", 0.0, 89.0,
+                 "rollouts rolling or pitching beyond the limit minus this are infeasible"},
+      s.tilt_margin);
+    f(ParamField{"wheelbase", "m", 0.05, 5.0, "front to rear wheel contact"}, s.wheelbase);
+    f(ParamField{"track", "m", 0.05, 5.0, "left to right wheel contact"}, s.track);
   }
   void validate() const;
   int numSamples() const { return v_samples * omega_samples; }

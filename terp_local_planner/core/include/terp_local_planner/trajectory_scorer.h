@@ -24,7 +24,7 @@ struct TrajectoryScore {
 class TrajectoryScorer {
  public:
   explicit TrajectoryScorer(std::vector<std::unique_ptr<TrajectoryCritic>> critics);
-  void prepare(const CriticContext& context);
+  void prepare(const CriticContext& context, const RobotState& start);
   TrajectoryScore score(const Trajectory& t, const CriticContext& context) const;
   const std::vector<std::unique_ptr<TrajectoryCritic>>& critics() const { return critics_; }
 

@@ -36,8 +36,9 @@ class TrajectoryCritic {
   virtual ~TrajectoryCritic() = default;
   /// Short snake_case name, as in logs and the docs.
   virtual std::string name() const = 0;
-  /// Per-period preparation from the context (e.g. the footprint in cells). Default: nothing.
-  virtual void prepare(const CriticContext& /*context*/) {}
+  /// Per-period preparation from the context and the robot's state at the rollouts' start (e.g.
+  /// the footprint in cells). Default: nothing.
+  virtual void prepare(const CriticContext& /*context*/, const RobotState& /*start*/) {}
   /// >= 0: the cost (lower is better); < 0: the trajectory is infeasible.
   virtual double score(const Trajectory& t, const CriticContext& context) const = 0;
   /// The cost an infeasible trajectory counts with in the totals (so that infeasible samples

@@ -1,0 +1,40 @@
+// The robot's roll and pitch on the ground of an elevation grid: what the tilt critic judges
+// rollouts by (the stability check beyond the paper, docs/planner.md).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "terp_common/grid.h"
+
+namespace terp_local_planner {
+
+using terp_common::CellMapping;
+using terp_common::Grid;
+
+/// ZYX Euler angles [rad] of a body standing on a plane, as ROS (REP 103) and the simulator
+/// report them: pitch > 0 nose down, roll > 0 left side up.
+struct Tilt {
+  double roll = 0, pitch = 0;
+};
+
+/// Where the wheels touch the ground, in the robot frame: (+-wheelbase/2, +-track/2) [m].
+struct WheelContacts {
+  double wheelbase = 0.512;  ///< [m] front to rear contact (Husky)
+  double track = 0.5708;     ///< [m] left to right contact (Husky)
+};
+
+/// The ground height at p [m]: bilinear between the centres of the four cells around it (a cell's
+/// value is a sample at its centre); within half a cell beyond the outer centres, the border
+/// values. nullopt outside the grid or where a cell read is not finite.
+std::optional<double> groundHeight(const Grid& elevation, const CellMapping& mapping,
+                                   const Eigen::Vector2d& p);
+
+/// The tilt of a robot at `pose` (x, y, yaw) [m, m, rad] with its four wheel contacts on the
+/// ground: the least-squares plane z = z0 + a x + b y (robot frame, x forward, y left) through the
+/// four contact heights gives pitch = -atan(a) and roll = atan(b / sqrt(1 + a^2)). nullopt when a
+/// contact lies off the grid.
+std::optional<Tilt> predictTilt(const Grid& elevation, const CellMapping& mapping,
+                                const Eigen::Vector3d& pose, const WheelContacts& wheels);
+
+}  // namespace terp_local_planner
