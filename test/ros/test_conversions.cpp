@@ -58,13 +58,15 @@ TEST(FromOccupancyGrid, UnknownAndHundredAreLethal) {
 }
 
 TEST(SafeTwist, NeverNaNNeverOutsideTheLimits) {
-  VelocityParams limits;
+  PlannerParams limits;
   const geometry_msgs::Twist nan = safeTwist(std::nan(""), 0.1, limits);
   EXPECT_EQ(nan.linear.x, 0.0);
   EXPECT_EQ(nan.angular.z, 0.0);
   const geometry_msgs::Twist fast = safeTwist(10.0, -10.0, limits);
-  EXPECT_EQ(fast.linear.x, limits.max_v);
-  EXPECT_EQ(fast.angular.z, -limits.max_omega);
+  EXPECT_EQ(fast.linear.x, limits.velocity.max_v);
+  EXPECT_EQ(fast.angular.z, -limits.velocity.max_omega);
+  const geometry_msgs::Twist back = safeTwist(-10.0, 0.0, limits);
+  EXPECT_EQ(back.linear.x, -limits.planner.backoff_speed) << "the back-off, no faster";
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "terp_local_planner/local_planner.h"
 
+#include <cmath>
+
 namespace terp_local_planner {
 
 const char* toString(PlannerStatus status) {
@@ -16,8 +18,14 @@ const char* toString(PlannerStatus status) {
       return "no_feasible_sample";
     case PlannerStatus::kInvalidInput:
       return "invalid_input";
+    case PlannerStatus::kRecovering:
+      return "recovering";
   }
   return "unknown";
+}
+
+bool drives(PlannerStatus status) {
+  return status == PlannerStatus::kMoving || status == PlannerStatus::kRecovering;
 }
 
 LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<VelocityPolicy> policy)
@@ -47,6 +55,9 @@ void LocalPlanner::setGoal(const Eigen::Vector2d& goal) {
 void LocalPlanner::clearGoal() {
   goal_.reset();
   resetPlan();
+  history_.clear();
+  backoff_from_.reset();
+  traps_.clear();
 }
 
 void LocalPlanner::resetPlan() {
@@ -58,6 +69,55 @@ void LocalPlanner::resetPlan() {
 bool LocalPlanner::goalReached(const RobotState& state) const {
   return goal_ &&
          (Eigen::Vector2d(state.x, state.y) - *goal_).norm() <= params_.planner.goal_tolerance;
+}
+
+bool LocalPlanner::noProgress(const Eigen::Vector2d& here) {
+  const LocalPlannerParams& p = params_.planner;
+  if (!(p.recovery_progress > 0)) return false;
+  const auto window =
+      static_cast<std::size_t>(std::ceil(p.recovery_window / params_.velocity.control_period));
+  history_.push_back(here);
+  while (history_.size() > window + 1) history_.pop_front();
+  if (history_.size() <= window) return false;
+  for (const Eigen::Vector2d& past : history_) {
+    if ((past - here).norm() >= p.recovery_progress) return false;
+  }
+  return true;
+}
+
+std::optional<PlannerOutput> LocalPlanner::backOff(const RobotState& state,
+                                                   const CriticContext& context) {
+  const LocalPlannerParams& p = params_.planner;
+  const Eigen::Vector2d here(state.x, state.y);
+  if (!backoff_from_ || (here - *backoff_from_).norm() >= p.backoff_distance ||
+      !stage_.score(state, context, -p.backoff_speed, 0.0).feasible) {
+    backoff_from_.reset();
+    history_.clear();
+    return std::nullopt;
+  }
+  PlannerOutput out;
+  out.status = PlannerStatus::kRecovering;
+  out.message = "no progress: backing off";
+  out.v = -p.backoff_speed;
+  out.waypoint = last_selection_;
+  return out;
+}
+
+Grid LocalPlanner::costWithTraps(const CostMapView& map) const {
+  Grid cost = *map.cost;
+  const LocalPlannerParams& p = params_.planner;
+  for (int r = 0; r < cost.rows(); ++r) {
+    for (int c = 0; c < cost.cols(); ++c) {
+      const Eigen::Vector2d centre = map.mapping.centreOf({r, c});
+      for (const Eigen::Vector2d& trap : traps_) {
+        if ((centre - trap).norm() <= p.trap_radius) {
+          cost(r, c) += static_cast<float>(p.trap_cost);
+          break;
+        }
+      }
+    }
+  }
+  return cost;
 }
 
 PlannerOutput LocalPlanner::stop(PlannerStatus status, const std::string& why) {
@@ -89,11 +149,29 @@ PlannerOutput LocalPlanner::computeVelocity(
   if (!state.isFinite() || !goal_->allFinite()) {
     return stop(PlannerStatus::kInvalidInput, "the robot state or the goal is not finite");
   }
-  if (goalReached(state)) return stop(PlannerStatus::kGoalReached, "");
+  if (goalReached(state)) {
+    history_.clear();
+    return stop(PlannerStatus::kGoalReached, "");
+  }
   if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0) {
     return stop(PlannerStatus::kInvalidInput, "no cost-map");
   }
   const Eigen::Vector2d here(state.x, state.y);
+  CriticContext context;
+  context.map = map;
+  context.obstacles = makeObstacleFrames(obstacles, here);
+  context.robot_radius = params_.velocity.robot_radius;
+  context.waypoint = here;  // the back-off is judged by feasibility only
+  if (backoff_from_) {
+    if (auto out = backOff(state, context)) return *out;
+    resetPlan();  // the back-off ended: a new plan, round the spot
+  } else if (noProgress(here)) {
+    traps_.push_back(here);
+    if (static_cast<int>(traps_.size()) > params_.planner.max_traps) traps_.erase(traps_.begin());
+    backoff_from_ = here;
+    resetPlan();
+    if (auto out = backOff(state, context)) return *out;
+  }
   const bool near_waypoint =
       waypoint_ && (here - *waypoint_).norm() <= params_.planner.waypoint_tolerance;
   // A new map re-plans only when it blocks the kept path (a lethal cell on it, or the path
@@ -105,7 +183,9 @@ PlannerOutput LocalPlanner::computeVelocity(
   bool replanned = false;
   if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);
-    last_selection_ = selectWaypoint(*map.cost, *map.lethal, map.mapping.row_step.norm(), robot,
+    const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
+    last_selection_ = selectWaypoint(traps_.empty() ? *map.cost : trapped, *map.lethal,
+                                     map.mapping.row_step.norm(), robot,
                                      map.mapping.cellCoordinates(*goal_), params_.waypoint);
     planned_ = true;
     replanned = true;
@@ -122,12 +202,8 @@ PlannerOutput LocalPlanner::computeVelocity(
   }
   if (!waypoint_) return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
 
-  CriticContext context;
-  context.map = map;
   context.path = path_;
   context.waypoint = *waypoint_;
-  context.obstacles = makeObstacleFrames(obstacles, here);
-  context.robot_radius = params_.velocity.robot_radius;
   PlannerOutput out;
   out.replanned = replanned;
   out.waypoint = last_selection_;

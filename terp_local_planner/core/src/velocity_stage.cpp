@@ -42,6 +42,12 @@ VelocityStage::VelocityStage(const VelocityParams& params, std::unique_ptr<Veloc
   params_.validate();
 }
 
+TrajectoryScore VelocityStage::score(const RobotState& state, const CriticContext& context,
+                                     double v, double omega) {
+  scorer_.prepare(context, state);
+  return scorer_.score(rollout(state, v, omega, params_), context);
+}
+
 VelocityCommand VelocityStage::compute(const RobotState& state, const CriticContext& context) {
   if (!state.isFinite())
     return stop(VelocityStatus::kInvalidInput, "the robot state is not finite");

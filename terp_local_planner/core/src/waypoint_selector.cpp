@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace terp_local_planner {
 
@@ -83,17 +85,25 @@ const char* toString(WaypointStatus status) {
 }
 
 MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution) {
-  const int reach = static_cast<int>(std::floor(radius / resolution));
-  if (reach <= 0) return lethal;
+  if (!(radius > 0)) return lethal;
+  // The offsets (i, j) [cells] whose centre lies within `radius` of a lethal cell's square: the
+  // footprint test of the velocity stage's terrain critic, at the cell centres a path runs on.
+  const int reach = static_cast<int>(std::ceil(radius / resolution + 0.5));
+  std::vector<std::pair<int, int>> offsets;
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = -reach; j <= reach; ++j) {
+      const double gap =
+          std::hypot(std::max(0.0, std::abs(i) - 0.5), std::max(0.0, std::abs(j) - 0.5));
+      if (gap * resolution < radius) offsets.emplace_back(i, j);
+    }
+  }
   const int rows = static_cast<int>(lethal.rows()), cols = static_cast<int>(lethal.cols());
   MaskGrid out = lethal;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       if (!lethal(r, c)) continue;
-      for (int i = std::max(0, r - reach); i <= std::min(rows - 1, r + reach); ++i) {
-        for (int j = std::max(0, c - reach); j <= std::min(cols - 1, c + reach); ++j) {
-          if ((i - r) * (i - r) + (j - c) * (j - c) <= reach * reach) out(i, j) = true;
-        }
+      for (const auto& [i, j] : offsets) {
+        if (r + i >= 0 && r + i < rows && c + j >= 0 && c + j < cols) out(r + i, c + j) = true;
       }
     }
   }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "terp_local_planner/local_planner.h"
 
@@ -105,6 +107,92 @@ TEST(LocalPlanner, StatusesWithoutGoalAtTheGoalAndForANewMap) {
   EXPECT_EQ(blocked.status, PlannerStatus::kNoSafeWaypoint);
   EXPECT_EQ(blocked.v, 0.0);
   EXPECT_EQ(blocked.omega, 0.0);
+}
+
+// A policy that never goes: the feasible row of the lowest v (then the least |omega|), as a
+// learner might when every way forward looks bad.
+class StandingPolicy : public VelocityPolicy {
+ public:
+  int choose(const DwaRlObservation& o) override {
+    int best = -1;
+    for (int row = 0; row < o.samples; ++row) {
+      if (!o.feasible[row]) continue;
+      const auto value = [&](int r, int f) {
+        return o.data[(r * o.frames) * kObservationFeatures + f];
+      };
+      if (best < 0 || value(row, 0) < value(best, 0) ||
+          (value(row, 0) == value(best, 0) && std::abs(value(row, 1)) < std::abs(value(best, 1)))) {
+        best = row;
+      }
+    }
+    return best;
+  }
+  std::string description() const override { return "standing"; }
+};
+
+double distanceTo(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& p) {
+  double d = 1e9;
+  for (const auto& q : path) d = std::min(d, (q - p).norm());
+  return d;
+}
+
+TEST(LocalPlanner, NoProgressForTheWindowBacksOffAndReplansRoundTheSpot) {
+  World world;
+  PlannerParams p;  // recovery after 5 s within 0.3 m; back off 0.6 m at 0.2 m/s
+  LocalPlanner planner{p, std::make_unique<StandingPolicy>()};
+  planner.setGoal({20.0, 0.0});
+  VelocityParams one_period;
+  one_period.sim_time = one_period.sim_dt = 0.1;
+  RobotState state;
+  std::vector<PlannerStatus> statuses;
+  std::vector<Eigen::Vector2d> path_before, path_after;
+  for (int step = 0; step < 90; ++step) {
+    const PlannerOutput out = planner.computeVelocity(world.view(), 1, state);
+    statuses.push_back(out.status);
+    if (step == 10) path_before = planner.path();
+    if (out.replanned && step > 50) path_after = planner.path();
+    ASSERT_TRUE(drives(out.status)) << toString(out.status) << ": " << out.message;
+    const Trajectory t = rollout(state, out.v, out.omega, one_period);
+    state = {t.poses.back().x(), t.poses.back().y(), t.poses.back().z(), out.v, out.omega};
+  }
+  const auto first = std::find(statuses.begin(), statuses.end(), PlannerStatus::kRecovering);
+  ASSERT_NE(first, statuses.end()) << "it recovered";
+  EXPECT_EQ(first - statuses.begin(), 50) << "after 5 s (50 periods) without progress";
+  const auto recovering = std::count(statuses.begin(), statuses.end(), PlannerStatus::kRecovering);
+  EXPECT_EQ(recovering, 30) << "0.6 m at 0.2 m/s";
+  EXPECT_NEAR(state.x, -0.6, 0.05) << "backed off straight back";
+  ASSERT_EQ(planner.traps().size(), 1u);
+  EXPECT_LT(planner.traps()[0].norm(), 0.05) << "the spot it made no progress at";
+  ASSERT_FALSE(path_after.empty()) << "re-planned after the back-off";
+  EXPECT_LT(distanceTo(path_before, {0.0, 0.0}), 0.4) << "the first path led over the spot";
+  EXPECT_GT(distanceTo(path_after, {0.0, 0.0}), 0.7) << "the new one goes round it";
+  planner.clearGoal();
+  EXPECT_TRUE(planner.traps().empty());
+}
+
+TEST(LocalPlanner, ABackOffThatIsNotFeasibleReplansAtOnceAndZeroProgressNeverRecovers) {
+  World world;
+  const Cell behind = world.mapping.cellOf({-0.5, 0.0});
+  world.lethal(behind.row, behind.col) = true;  // right behind the robot's footprint
+  LocalPlanner planner{PlannerParams{}, std::make_unique<StandingPolicy>()};
+  planner.setGoal({20.0, 0.0});
+  int replans_after_window = 0;
+  for (int step = 0; step < 60; ++step) {
+    const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{});
+    EXPECT_NE(out.status, PlannerStatus::kRecovering) << "nowhere to back off to";
+    if (step >= 50) replans_after_window += out.replanned;
+  }
+  EXPECT_EQ(planner.traps().size(), 1u);
+  EXPECT_EQ(replans_after_window, 1) << "re-planned round the spot once";
+  PlannerParams never;
+  never.planner.recovery_progress = 0.0;
+  LocalPlanner patient{never, std::make_unique<StandingPolicy>()};
+  patient.setGoal({20.0, 0.0});
+  for (int step = 0; step < 200; ++step) {
+    EXPECT_EQ(patient.computeVelocity(world.view(), 1, RobotState{}).status,
+              PlannerStatus::kMoving);
+  }
+  EXPECT_TRUE(patient.traps().empty());
 }
 
 TEST(PlanLocalGoal, IsTheFirstPlanPointBeyondTheMapAfterTheRobotOrTheFinalGoal) {

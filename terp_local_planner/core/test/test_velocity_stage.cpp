@@ -102,6 +102,12 @@ TEST(Critics, EachScoresOneThing) {
   terrain.prepare(c, RobotState{});
   EXPECT_DOUBLE_EQ(terrain.score(t, c), 0.5) << "a smaller footprint misses it";
   c.robot_radius = 0.55;
+  scene.lethal.setConstant(false);
+  const Cell diagonal = c.map.mapping.cellOf({2.5, 0.5});  // centre 0.71 m away, square 0.35 m
+  scene.lethal(diagonal.row, diagonal.col) = true;
+  terrain.prepare(c, RobotState{});
+  EXPECT_LT(terrain.score(t, c), 0.0) << "the disc overlaps the square of a diagonal neighbour";
+  c.robot_radius = 0.55;
   Trajectory outside;
   outside.poses = {{30.0, 0.0, 0.0}};
   EXPECT_LT(terrain.score(outside, c), 0.0) << "leaving the map is infeasible";
@@ -119,16 +125,17 @@ TEST(Critics, ARobotBesideALethalCellMayTurnAndLeaveButNotCloseIn) {
   scene.lethal(ahead.row, ahead.col) = true;
   TerrainCostCritic terrain(1.0);
   terrain.prepare(c, RobotState{});
-  EXPECT_DOUBLE_EQ(terrain.allowedDistance(), 0.5);
+  EXPECT_TRUE(terrain.startCovered());
+  EXPECT_DOUBLE_EQ(terrain.lethalDistance({0.0, 0.0}, c), 0.5);
   VelocityParams p;
   EXPECT_GE(terrain.score(rollout(RobotState{}, 0.0, 0.4, p), c), 0.0) << "turning in place";
   Trajectory away, closer;
   away.poses = {{-0.2, 0.0, M_PI}, {-0.6, 0.0, M_PI}};
-  closer.poses = {{0.4, 0.0, 0.0}};
+  closer.poses = {{0.05, 0.0, 0.0}};  // 5 cm nearer to the cell's centre
   EXPECT_GE(terrain.score(away, c), 0.0) << "driving away";
   EXPECT_LT(terrain.score(closer, c), 0.0) << "driving onto it";
   terrain.prepare(c, RobotState{-2.0, 0.0, 0.0, 0.0, 0.0});  // from a clear start, as before
-  EXPECT_EQ(terrain.allowedDistance(), std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(terrain.startCovered());
   EXPECT_LT(terrain.score(away, c), 0.0) << "no lethal cell under the footprint at all";
 }
 

@@ -62,11 +62,12 @@ RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {
   return s;
 }
 
-geometry_msgs::Twist safeTwist(double v, double omega, const VelocityParams& limits) {
+geometry_msgs::Twist safeTwist(double v, double omega, const PlannerParams& limits) {
   geometry_msgs::Twist t;
   if (!std::isfinite(v) || !std::isfinite(omega)) return t;
-  t.linear.x = std::clamp(v, std::min(limits.min_v, 0.0), limits.max_v);
-  t.angular.z = std::clamp(omega, -limits.max_omega, limits.max_omega);
+  const VelocityParams& l = limits.velocity;
+  t.linear.x = std::clamp(v, std::min({l.min_v, 0.0, -limits.planner.backoff_speed}), l.max_v);
+  t.angular.z = std::clamp(omega, -l.max_omega, l.max_omega);
   return t;
 }
 

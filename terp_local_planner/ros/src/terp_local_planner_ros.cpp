@@ -166,8 +166,11 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
                                     ros::Time::now()));
   }
   switch (out.status) {
+    case PlannerStatus::kRecovering:
+      ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: %s", out.message.c_str());
+      [[fallthrough]];
     case PlannerStatus::kMoving:
-      cmd_vel = safeTwist(out.v, out.omega, core_params_.velocity);
+      cmd_vel = safeTwist(out.v, out.omega, core_params_);
       return true;
     case PlannerStatus::kGoalReached:
       return true;  // zero; isGoalReached() decides about the plan's end

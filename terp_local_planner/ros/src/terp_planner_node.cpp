@@ -126,9 +126,12 @@ class PlannerNode {
       if (out.replanned) plan_mapping_ = map_->mapping;
       status_ = toString(out.status);
       if (!out.message.empty()) status_ += ": " + out.message;
-      moving_ = out.status == PlannerStatus::kMoving;
+      moving_ = drives(out.status);
       if (moving_) {
-        cmd = safeTwist(out.v, out.omega, core_params_.velocity);
+        if (out.status == PlannerStatus::kRecovering) {
+          ROS_WARN_THROTTLE(2.0, "terp_planner_node: %s", status_.c_str());
+        }
+        cmd = safeTwist(out.v, out.omega, core_params_);
       } else if (out.status == PlannerStatus::kGoalReached) {
         if (!goal_announced_) ROS_INFO("terp_planner_node: goal reached");
         goal_announced_ = true;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,13 +21,16 @@ enum class PlannerStatus {
   kNoSafeWaypoint,    ///< no reachable arc cell: stop
   kNoFeasibleSample,  ///< every velocity sample is infeasible: stop
   kInvalidInput,      ///< see message: stop
+  kRecovering,        ///< backing off from where it made no progress (see LocalPlanner)
 };
 const char* toString(PlannerStatus status);
+/// Whether `status` comes with a command to drive (kMoving or kRecovering).
+bool drives(PlannerStatus status);
 
 struct PlannerOutput {
   PlannerStatus status = PlannerStatus::kInvalidInput;
   std::string message;
-  double v = 0, omega = 0;   ///< [m/s, rad/s]; (0, 0) unless kMoving
+  double v = 0, omega = 0;   ///< [m/s, rad/s]; (0, 0) unless drives(status)
   bool replanned = false;    ///< a new waypoint was chosen this cycle
   WaypointResult waypoint;   ///< the last waypoint selection (cells of the map it was made on)
   VelocityCommand velocity;  ///< this cycle's velocity stage (empty when stopped before it)
@@ -45,12 +49,21 @@ std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>&
 /// Call order: construct, setGoal(), then computeVelocity() once per control period with the
 /// newest cost-map. All positions are in one planar frame (odom), in which `map.mapping` places
 /// the cost-map. Not thread-safe.
+///
+/// Recovery (beyond the paper, whose planner stops when nothing is safe): when the robot moved
+/// less than recovery_progress within the last recovery_window (counted in control periods),
+/// whatever the reason (no feasible sample, no safe waypoint, a policy that turns on the spot),
+/// it backs off straight back at backoff_speed for backoff_distance while that rollout is
+/// feasible for the velocity stage's critics, remembers the spot, and re-plans with the cost
+/// within trap_radius of each remembered spot raised by trap_cost, so the next path goes round.
 class LocalPlanner {
  public:
   /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
   explicit LocalPlanner(const PlannerParams& params,
                         std::unique_ptr<VelocityPolicy> policy = nullptr);
 
+  /// A new goal re-plans; the remembered spots are kept (the plugin moves its local goal along the
+  /// global plan), clearGoal() forgets them.
   void setGoal(const Eigen::Vector2d& goal);
   void clearGoal();
   /// `map_version` changes whenever the cost-map does; a new version re-plans when it blocks the
@@ -64,6 +77,8 @@ class LocalPlanner {
   const std::optional<Eigen::Vector2d>& waypoint() const { return waypoint_; }
   const std::vector<Eigen::Vector2d>& path() const { return path_; }
   const PlannerParams& params() const { return params_; }
+  /// The spots recovered from [m], oldest first.
+  const std::vector<Eigen::Vector2d>& traps() const { return traps_; }
   /// What chooses the velocities, e.g. "TorchScript '.../dwa_rl_policy.pt'" or "classic DWA
   /// (least total cost)" (VelocityPolicy::description()).
   std::string velocityStage() const { return stage_.policy().description(); }
@@ -71,6 +86,12 @@ class LocalPlanner {
  private:
   PlannerOutput stop(PlannerStatus status, const std::string& why);
   void resetPlan();
+  /// Records `here`; true when the robot made no progress over the recovery window.
+  bool noProgress(const Eigen::Vector2d& here);
+  /// The back-off command while it lasts and is feasible; nullopt when it ends.
+  std::optional<PlannerOutput> backOff(const RobotState& state, const CriticContext& context);
+  /// `cost` with trap_cost added within trap_radius of each remembered spot.
+  Grid costWithTraps(const CostMapView& map) const;
 
   PlannerParams params_;
   VelocityStage stage_;
@@ -80,6 +101,9 @@ class LocalPlanner {
   WaypointResult last_selection_;
   long checked_version_ = 0;
   bool planned_ = false;
+  std::deque<Eigen::Vector2d> history_;  ///< the robot's positions, one per cycle, newest last
+  std::optional<Eigen::Vector2d> backoff_from_;  ///< where the current back-off started
+  std::vector<Eigen::Vector2d> traps_;
 };
 
 }  // namespace terp_local_planner

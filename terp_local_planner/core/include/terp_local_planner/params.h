@@ -126,10 +126,17 @@ struct VelocityParams {
   int numSamples() const { return v_samples * omega_samples; }
 };
 
-/// Goal and waypoint handling of LocalPlanner.
+/// Goal and waypoint handling of LocalPlanner, and its recovery (beyond the paper).
 struct LocalPlannerParams {
   double goal_tolerance = 1.0;      ///< [m] goal reached within this distance (paper: 1 m)
   double waypoint_tolerance = 0.5;  ///< [m] re-plan when this close to the waypoint (authors)
+  double recovery_window = 5.0;     ///< [s] recover when the robot moved less than ...
+  double recovery_progress = 0.3;   ///< [m] ... this far within recovery_window; 0 = never
+  double backoff_speed = 0.2;       ///< [m/s] backing off, straight back
+  double backoff_distance = 0.6;    ///< [m] how far to back off
+  double trap_radius = 1.5;         ///< [m] around a spot recovered from, the path's cost ...
+  double trap_cost = 50.0;          ///< [cost] ... is raised by this (C is 0..100)
+  int max_traps = 5;                ///< the spots remembered (the oldest is forgotten)
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -137,6 +144,18 @@ struct LocalPlannerParams {
       s.goal_tolerance);
     f(ParamField{"waypoint_tolerance", "m", 0.01, 100.0, "re-plan this close to the waypoint"},
       s.waypoint_tolerance);
+    f(ParamField{"recovery_window", "s", 0.5, 600.0, "no progress for this long: recover"},
+      s.recovery_window);
+    f(ParamField{"recovery_progress", "m", 0.0, 100.0,
+                 "the progress within recovery_window that is not stuck (0 = never recover)"},
+      s.recovery_progress);
+    f(ParamField{"backoff_speed", "m/s", 0.01, 5.0, "speed backing off"}, s.backoff_speed);
+    f(ParamField{"backoff_distance", "m", 0.0, 10.0, "distance backed off"}, s.backoff_distance);
+    f(ParamField{"trap_radius", "m", 0.0, 100.0, "radius of the cost raised at a spot left"},
+      s.trap_radius);
+    f(ParamField{"trap_cost", "", 0.0, 1e6, "cost added within trap_radius of a spot left"},
+      s.trap_cost);
+    f(ParamField{"max_traps", "", 0, 1000, "spots left that are remembered"}, s.max_traps);
   }
   void validate() const { checkRanges(*this); }
 };

@@ -48,6 +48,10 @@ class VelocityStage {
   /// an exception from VelocityPolicy::choose() (a TorchScript runtime error, say) or an
   /// infeasible row gives kPolicyFallback with the classic choice and the reason in `message`.
   VelocityCommand compute(const RobotState& state, const CriticContext& context);
+  /// The rollout of (v, omega) from `state` scored by this stage's critics, as compute() would
+  /// score a sample, for a command outside the dynamic window (the planner's back-off).
+  TrajectoryScore score(const RobotState& state, const CriticContext& context, double v,
+                        double omega);
   const VelocityParams& params() const { return params_; }
   const VelocityPolicy& policy() const { return *policy_; }
   const TrajectoryScorer& scorer() const { return scorer_; }

@@ -50,8 +50,8 @@ double explorationRadius(double mean_cost, double sensing_radius, const Waypoint
 std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::Vector2d& goal,
                            double radius, double resolution, double min_angle, double max_angle);
 
-/// Lethal cells grown by `radius` [m]: every cell whose centre lies within radius of a lethal
-/// cell's centre.
+/// Lethal cells grown by `radius` [m]: every cell whose centre lies nearer than radius to a lethal
+/// cell's square (as the velocity stage's footprint test reads the map).
 MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution);
 
 /// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells

@@ -38,9 +38,10 @@ PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, d
 /// Pose from the odometry's pose, (v, omega) from its twist (base frame).
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom);
 
-/// The command to send: (0, 0) for a non-finite value, else clamped to [min_v, max_v] and
-/// [-max_omega, max_omega]; never NaN, never outside the limits.
-geometry_msgs::Twist safeTwist(double v, double omega, const VelocityParams& limits);
+/// The command to send: (0, 0) for a non-finite value, else v clamped to [min(min_v,
+/// -backoff_speed), max_v] (the planner's back-off reverses) and omega to [-max_omega,
+/// max_omega]; never NaN, never outside the limits.
+geometry_msgs::Twist safeTwist(double v, double omega, const PlannerParams& limits);
 
 /// The arc's candidate cells (points), the least-cost path (line strip) and the waypoint
 /// (sphere) in `frame`; the candidates are placed with `mapping` of the map they were chosen on.
