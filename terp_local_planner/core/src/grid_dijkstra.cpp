@@ -25,7 +25,8 @@ std::vector<Cell> DijkstraResult::pathTo(const Cell& target) const {
 
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
-                            const std::vector<Cell>& targets, double tie_tolerance) {
+                            const std::vector<Cell>& targets, double tie_tolerance,
+                            const EdgeCost& edge_cost) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   if (lethal.rows() != rows || lethal.cols() != cols) {
     throw std::invalid_argument("gridDijkstra: cost and lethal mask differ in shape");
@@ -76,7 +77,9 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
         const int j = nr * cols + nc;
         if (settled[j]) continue;
         const double step = is_diagonal ? diagonal : resolution;
-        const double next = d + step * (0.5 * (here + cost(nr, nc)) + distance_weight);
+        const double extra = edge_cost ? edge_cost({r, c}, dr, dc) : 0.0;
+        if (!(extra < kInf)) continue;
+        const double next = d + step * (0.5 * (here + cost(nr, nc)) + distance_weight + extra);
         if (next < out.cost(nr, nc)) {
           out.cost(nr, nc) = next;
           out.previous[j] = i;

@@ -184,9 +184,17 @@ PlannerOutput LocalPlanner::computeVelocity(
   if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);
     const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
-    last_selection_ = selectWaypoint(traps_.empty() ? *map.cost : trapped, *map.lethal,
-                                     map.mapping.row_step.norm(), robot,
-                                     map.mapping.cellCoordinates(*goal_), params_.waypoint);
+    PathTilt tilt;
+    tilt.elevation = map.elevation;
+    tilt.mapping = map.mapping;
+    tilt.wheels = {params_.velocity.wheelbase, params_.velocity.track};
+    constexpr double kDeg = M_PI / 180.0;
+    tilt.roll_limit = (params_.velocity.max_roll - params_.velocity.tilt_margin) * kDeg;
+    tilt.pitch_limit = (params_.velocity.max_pitch - params_.velocity.tilt_margin) * kDeg;
+    tilt.weight = params_.waypoint.tilt_weight;
+    last_selection_ = selectWaypoint(
+        traps_.empty() ? *map.cost : trapped, *map.lethal, map.mapping.row_step.norm(), robot,
+        map.mapping.cellCoordinates(*goal_), params_.waypoint, map.elevation ? &tilt : nullptr);
     planned_ = true;
     replanned = true;
     waypoint_.reset();

@@ -136,7 +136,7 @@ std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::V
 
 WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double resolution,
                               const Cell& robot, const Eigen::Vector2d& goal,
-                              const WaypointParams& params) {
+                              const WaypointParams& params, const PathTilt* tilt) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   if (rows == 0 || cols == 0) return invalid("the cost-map is empty");
   if (lethal.rows() != rows || lethal.cols() != cols) {
@@ -181,9 +181,36 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   const std::vector<Cell> targets = goal_inside                  ? std::vector<Cell>{goal_cell}
                                     : params.progress_weight > 0 ? std::vector<Cell>{}
                                                                  : a1;
-  const MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
+  MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
+  const int escape = static_cast<int>(std::ceil(params.inflation_radius / resolution)) + 1;
+  for (int r = std::max(0, robot.row - escape); r <= std::min(rows - 1, robot.row + escape); ++r) {
+    for (int c = std::max(0, robot.col - escape); c <= std::min(cols - 1, robot.col + escape);
+         ++c) {
+      if (std::hypot(r - robot.row, c - robot.col) * resolution <=
+          params.inflation_radius + resolution) {
+        blocked(r, c) = lethal(r, c);
+      }
+    }
+  }
+  EdgeCost edge_cost = nullptr;
+  if (tilt != nullptr && tilt->elevation != nullptr && tilt->elevation->rows() == rows &&
+      tilt->elevation->cols() == cols && tilt->roll_limit > 0 && tilt->pitch_limit > 0) {
+    edge_cost = [tilt, robot](const Cell& from, int dr, int dc) {
+      const CellMapping& m = tilt->mapping;
+      const Eigen::Vector2d a = m.centreOf(from), b = m.centreOf({from.row + dr, from.col + dc});
+      const Eigen::Vector2d u = b - a;
+      const auto t = predictTilt(
+          *tilt->elevation, m,
+          {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())}, tilt->wheels);
+      if (!t) return 0.0;
+      const double worst =
+          std::max(std::abs(t->roll) / tilt->roll_limit, std::abs(t->pitch) / tilt->pitch_limit);
+      if (worst > 1.0 && from != robot) return std::numeric_limits<double>::infinity();
+      return tilt->weight * std::min(worst, 1.0) * std::min(worst, 1.0);
+    };
+  }
   const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
-                                        targets, params.tie_tolerance);
+                                        targets, params.tie_tolerance, edge_cost);
   const auto finish = [&](WaypointStatus status, const Cell& cell) {
     result.status = status;
     result.waypoint = cell;

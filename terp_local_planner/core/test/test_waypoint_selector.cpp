@@ -276,6 +276,56 @@ TEST(WaypointSelector, EnclosedRobotHasNoSafeWaypoint) {
   EXPECT_EQ(all.status, WaypointStatus::kNoSafeWaypoint);
 }
 
+TEST(WaypointSelector, ARobotInTheInflationOfLethalCellsMayLeaveIt) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  lethal(20, 21) = lethal(20, 19) = lethal(19, 20) = true;  // right, left and ahead
+  const MaskGrid grown = inflateLethal(lethal, 0.55, kRes);
+  int free_neighbours = 0;
+  for (int dr = -1; dr <= 1; ++dr) {
+    for (int dc = -1; dc <= 1; ++dc) free_neighbours += (dr || dc) && !grown(20 + dr, 20 + dc);
+  }
+  ASSERT_EQ(free_neighbours, 0) << "every neighbour lethal or inflated";
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), fixedRadius(4.5));
+  ASSERT_TRUE(w.ok()) << w.message;
+  expectConnected(w.path, lethal);
+}
+
+TEST(WaypointSelector, PathTiltForbidsMovesThatRollTooFarAlongASideSlope) {
+  // A 28 deg plane rising to the robot's left (decreasing column): straight ahead rolls 28 deg,
+  // beyond the 25 deg limits; a diagonal move rolls and pitches about 20 deg each.
+  const CellMapping m = CellMapping::headingAligned(kN - 1, kRes);  // 40 x 40 placement ...
+  Grid e(kN, kN);  // ... read on the 41 x 41 grid: cell (r, c) lies where the mapping says
+  for (int r = 0; r < kN; ++r) {
+    for (int c = 0; c < kN; ++c)
+      e(r, c) = static_cast<float>(std::tan(28.0 * M_PI / 180) * m.centreOf({r, c}).y());
+  }
+  const Grid cost = Grid::Zero(kN, kN);
+  const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  PathTilt tilt;
+  tilt.elevation = &e;
+  tilt.mapping = m;
+  tilt.roll_limit = tilt.pitch_limit = 25.0 * M_PI / 180;
+  const WaypointParams p = fixedRadius(4.5);
+  const auto straight_moves = [](const std::vector<Cell>& path) {
+    int n = 0;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      n += path[i].row != path[i - 1].row && path[i].col == path[i - 1].col;
+    }
+    return n;
+  };
+  const WaypointResult blind = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), p);
+  ASSERT_EQ(blind.status, WaypointStatus::kArc);
+  EXPECT_GT(straight_moves(blind.path), 5) << "without the elevation: straight ahead";
+  const WaypointResult judged = selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), p, &tilt);
+  ASSERT_EQ(judged.status, WaypointStatus::kArc) << judged.message;
+  expectConnected(judged.path, lethal);
+  EXPECT_LE(straight_moves(judged.path), 1) << "only out of the robot's own cell";
+  tilt.weight = 100.0;  // a cost on the diagonals too: the path gets no cheaper
+  EXPECT_GT(selectWaypoint(cost, lethal, kRes, kRobot, goalAt(0), p, &tilt).path_cost,
+            judged.path_cost);
+}
+
 TEST(WaypointSelector, GoalInsideTheMapIsPlannedToDirectly) {
   const Grid cost = Grid::Zero(kN, kN);
   MaskGrid lethal = MaskGrid::Constant(kN, kN, false);

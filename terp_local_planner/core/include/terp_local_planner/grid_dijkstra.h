@@ -2,6 +2,7 @@
 // from the robot (paper Sec. IV-D, "cost((i, j)) ... by trajectories computed by Dijkstra").
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "terp_common/grid.h"
@@ -31,8 +32,12 @@ struct DijkstraResult {
 /// `tie_tolerance` of the cheapest one: the cheapest target and every target tying it are exact;
 /// other cells hold upper bounds or +inf. If no target is reachable the search is exhaustive, so
 /// every cost is exact. With no targets the search is always exhaustive.
+/// `edge_cost`, if given, adds its value to (C + distance_weight) for the move from `from` by
+/// (dr, dc), per metre; +inf forbids the move (e.g. a heading the robot would tip at).
+using EdgeCost = std::function<double(const Cell& from, int dr, int dc)>;
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
-                            const std::vector<Cell>& targets = {}, double tie_tolerance = 0.0);
+                            const std::vector<Cell>& targets = {}, double tie_tolerance = 0.0,
+                            const EdgeCost& edge_cost = nullptr);
 
 }  // namespace terp_local_planner

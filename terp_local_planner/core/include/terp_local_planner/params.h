@@ -27,6 +27,9 @@ struct WaypointParams {
   /// [cost/m] added to a candidate's path cost per metre it leaves to the goal (beyond the
   /// paper, whose Eq. 14 uses that distance only to break ties): 0 = the paper
   double progress_weight = 0.0;
+  /// [cost/m] of a move at the tilt limit, (tilt / limit)^2 of it below (PathTilt; only where the
+  /// map carries its elevation, which also forbids moves beyond the limit); 0 = no cost
+  double tilt_weight = 0.0;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -45,6 +48,9 @@ struct WaypointParams {
     f(ParamField{"progress_weight", "cost/m", 0.0, 1e6,
                  "per metre a candidate leaves to the goal, added to its path cost (0 = paper)"},
       s.progress_weight);
+    f(ParamField{"tilt_weight", "cost/m", 0.0, 1e6,
+                 "per metre of a path move at the tilt limit, (tilt / limit)^2 of it below"},
+      s.tilt_weight);
   }
   void validate() const;
 };

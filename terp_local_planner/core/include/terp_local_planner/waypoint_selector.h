@@ -11,6 +11,7 @@
 
 #include "terp_local_planner/grid_dijkstra.h"
 #include "terp_local_planner/params.h"
+#include "terp_local_planner/stability.h"
 
 namespace terp_local_planner {
 
@@ -54,12 +55,28 @@ std::vector<Cell> arcCells(int rows, int cols, const Cell& robot, const Eigen::V
 /// cell's square (as the velocity stage's footprint test reads the map).
 MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution);
 
+/// The robot's tilt along the path (beyond the paper), so that the waypoint and the velocity
+/// stage's tilt check agree: each move from a cell to a neighbour is judged by predictTilt() at
+/// its midpoint, heading along it. A move rolling beyond `roll_limit` or pitching beyond
+/// `pitch_limit` is not taken (moves out of the robot's own cell excepted: it may leave where it
+/// stands); others cost `weight` x max(roll / roll_limit, pitch / pitch_limit)^2 per metre.
+struct PathTilt {
+  const Grid* elevation = nullptr;  ///< E [m] of the cost grid's cells
+  CellMapping mapping;              ///< where the cost grid's cells lie
+  WheelContacts wheels;
+  double roll_limit = 0, pitch_limit = 0;  ///< [rad], > 0
+  double weight = 0;                       ///< [cost/m] at the limit
+};
+
 /// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells
 /// (grown by inflation_radius, so paths keep the robot's footprint clear of them),
-/// `robot` the robot's cell, `goal` the goal in (fractional) cell coordinates. Never throws for
-/// bad data: it returns kInvalidInput with a message (the caller stops the robot).
+/// `robot` the robot's cell, `goal` the goal in (fractional) cell coordinates; `tilt`, if given,
+/// judges the moves by the robot's tilt (PathTilt). Cells the inflation blocks but that are not
+/// lethal stay passable within inflation_radius plus a cell of the robot, so a robot that stands
+/// next to a lethal cell can leave. Never throws for bad data: it returns kInvalidInput with a
+/// message (the caller stops the robot).
 WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double resolution,
                               const Cell& robot, const Eigen::Vector2d& goal,
-                              const WaypointParams& params);
+                              const WaypointParams& params, const PathTilt* tilt = nullptr);
 
 }  // namespace terp_local_planner
