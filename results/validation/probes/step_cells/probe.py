@@ -32,7 +32,8 @@ def main() -> None:
             share = {False: [], True: []}
             for e in episodes:
                 for hazards in (False, True):
-                    cells = max_cells(Terrain.generate(family, e.seed, TerrainParams(hazards=hazards)))
+                    terrain = Terrain.generate(family, e.seed, TerrainParams(hazards=hazards))
+                    cells = max_cells(terrain)
                     steps = core.step_cells(cells, np.ones_like(cells, bool), max_step)
                     share[hazards].append(100 * steps.mean())
             print(f"{family} {max_step} {np.mean(share[False]):.2f} {np.mean(share[True]):.2f}")
