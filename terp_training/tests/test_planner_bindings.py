@@ -56,26 +56,43 @@ def test_dijkstra_matches_scipy_on_random_cost_maps(seed):
     assert np.isinf(ours[lethal]).all()
 
 
-def test_waypoint_is_on_the_arc_and_its_path_is_least_cost():
+def inflated(lethal: np.ndarray, robot: tuple[int, int], radius: float, res: float) -> np.ndarray:
+    """The selector's blocked cells, written out: centres nearer than `radius` to a lethal cell's
+    square, except the non-lethal ones within radius plus a cell of the robot."""
+    reach = int(np.ceil(radius / res + 0.5))
+    i, j = np.mgrid[-reach : reach + 1, -reach : reach + 1]
+    gap = np.hypot(np.maximum(np.abs(i) - 0.5, 0), np.maximum(np.abs(j) - 0.5, 0)) * res
+    blocked = ndimage.binary_dilation(lethal, structure=gap < radius)
+    rows, cols = np.indices(lethal.shape)
+    near = np.hypot(rows - robot[0], cols - robot[1]) * res <= radius + res
+    return np.where(near, lethal, blocked)
+
+
+@pytest.mark.parametrize("progress", [0.0, 5.0])
+def test_waypoint_is_on_the_arc_and_its_path_is_least_cost(progress):
     rng = np.random.default_rng(7)
     cost = rng.uniform(0, 60, size=(40, 40)).astype(np.float32)
     lethal = cost > 55
     lethal[20, 20] = False
-    result = core.select_waypoint(cost, lethal, 0.5, (20, 20), (-200.0, 35.0))
+    goal = (-200.0, 35.0)
+    params = {"progress_weight": progress}
+    result = core.select_waypoint(cost, lethal, 0.5, (20, 20), goal, params)
     assert result["ok"] and result["status"] in {"arc", "widened_arc"}
     path = result["path"]
     assert tuple(path[0]) == (20, 20) and tuple(path[-1]) == result["waypoint"]
     assert (np.abs(np.diff(path, axis=0)) <= 1).all()
     assert not lethal[path[:, 0], path[:, 1]].any()
-    # Paths keep inflation_radius (0.55 m, i.e. one 0.5 m cell) from lethal cells.
-    reach = int(np.floor(core.default_planner_params()["inflation_radius"] / 0.5))
-    i, j = np.mgrid[-reach : reach + 1, -reach : reach + 1]
-    blocked = ndimage.binary_dilation(lethal, structure=i**2 + j**2 <= reach**2)
+    # Paths keep inflation_radius (0.55 m) from lethal cells' squares.
+    radius = core.default_planner_params()["inflation_radius"]
+    blocked = inflated(lethal, (20, 20), radius, 0.5)
     assert not blocked[path[1:, 0], path[1:, 1]].any()
     full = scipy_grid_dijkstra(cost, blocked, (20, 20), 0.5, 1.0)
     candidates = result["candidates"]
-    best = full[candidates[:, 0], candidates[:, 1]].min()
-    assert result["path_cost"] == pytest.approx(best, rel=1e-9)
+    to_goal = np.hypot(candidates[:, 0] - goal[0], candidates[:, 1] - goal[1]) * 0.5
+    score = full[candidates[:, 0], candidates[:, 1]] + progress * to_goal
+    chosen = np.flatnonzero((candidates == result["waypoint"]).all(axis=1))[0]
+    assert score[chosen] == pytest.approx(score.min(), rel=1e-9), "Eq. 13-14, plus the progress"
+    assert result["path_cost"] == pytest.approx(full[tuple(result["waypoint"])], rel=1e-9)
     radius_cells = result["r_explore"] / 0.5
     distance = np.hypot(*(np.array(result["waypoint"]) - 20))
     assert abs(distance - radius_cells) <= 0.5 + 1e-9

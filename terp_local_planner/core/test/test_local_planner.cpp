@@ -138,7 +138,7 @@ double distanceTo(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2
 
 TEST(LocalPlanner, NoProgressForTheWindowBacksOffAndReplansRoundTheSpot) {
   World world;
-  PlannerParams p;  // recovery after 5 s within 0.3 m; back off 0.6 m at 0.2 m/s
+  PlannerParams p;  // recovery after 5 s within 0.3 m; back off 1.2 m at 0.2 m/s
   LocalPlanner planner{p, std::make_unique<StandingPolicy>()};
   planner.setGoal({20.0, 0.0});
   VelocityParams one_period;
@@ -146,7 +146,7 @@ TEST(LocalPlanner, NoProgressForTheWindowBacksOffAndReplansRoundTheSpot) {
   RobotState state;
   std::vector<PlannerStatus> statuses;
   std::vector<Eigen::Vector2d> path_before, path_after;
-  for (int step = 0; step < 90; ++step) {
+  for (int step = 0; step < 130; ++step) {
     const PlannerOutput out = planner.computeVelocity(world.view(), 1, state);
     statuses.push_back(out.status);
     if (step == 10) path_before = planner.path();
@@ -159,8 +159,8 @@ TEST(LocalPlanner, NoProgressForTheWindowBacksOffAndReplansRoundTheSpot) {
   ASSERT_NE(first, statuses.end()) << "it recovered";
   EXPECT_EQ(first - statuses.begin(), 50) << "after 5 s (50 periods) without progress";
   const auto recovering = std::count(statuses.begin(), statuses.end(), PlannerStatus::kRecovering);
-  EXPECT_EQ(recovering, 30) << "0.6 m at 0.2 m/s";
-  EXPECT_NEAR(state.x, -0.6, 0.05) << "backed off straight back";
+  EXPECT_EQ(recovering, 60) << "1.2 m at 0.2 m/s";
+  EXPECT_NEAR(state.x, -1.2, 0.05) << "backed off straight back";
   ASSERT_EQ(planner.traps().size(), 1u);
   EXPECT_LT(planner.traps()[0].norm(), 0.05) << "the spot it made no progress at";
   ASSERT_FALSE(path_after.empty()) << "re-planned after the back-off";

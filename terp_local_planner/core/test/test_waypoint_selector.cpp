@@ -23,9 +23,11 @@ double angleFromAhead(const Cell& c) {
   return std::atan2(c.col - kRobot.col, kRobot.row - c.row) * 180.0 / M_PI;
 }
 
+// The paper's rule (Eq. 13-14: least path cost, the goal distance only for ties) at a fixed radius.
 WaypointParams fixedRadius(double radius) {
   WaypointParams p;
   p.min_radius = p.max_radius = radius;
+  p.progress_weight = 0.0;
   return p;
 }
 

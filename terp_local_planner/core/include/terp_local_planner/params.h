@@ -25,8 +25,10 @@ struct WaypointParams {
   double tie_tolerance = 1e-6;   ///< [cost x m] candidates this close to the minimum tie (Eq. 14)
   double inflation_radius = 0.55;  ///< [m] paths keep this clearance from lethal cells
   /// [cost/m] added to a candidate's path cost per metre it leaves to the goal (beyond the
-  /// paper, whose Eq. 14 uses that distance only to break ties): 0 = the paper
-  double progress_weight = 0.0;
+  /// paper, whose Eq. 14 uses that distance only to break ties): 0 = the paper. 5: on validation
+  /// episodes the clear lines' arrivals 54 -> 59 of 60 and their normalised length 1.11 -> 0.99
+  /// (results/validation/probes/issue22/README.md)
+  double progress_weight = 5.0;
   /// [cost/m] of a move at the tilt limit, (tilt / limit)^2 of it below (PathTilt; only where the
   /// map carries its elevation, which also forbids moves beyond the limit); 0 = no cost
   double tilt_weight = 0.0;
@@ -139,10 +141,12 @@ struct LocalPlannerParams {
   double recovery_window = 5.0;     ///< [s] recover when the robot moved less than ...
   double recovery_progress = 0.3;   ///< [m] ... this far within recovery_window; 0 = never
   double backoff_speed = 0.2;       ///< [m/s] backing off, straight back
-  double backoff_distance = 0.6;    ///< [m] how far to back off
-  double trap_radius = 1.5;         ///< [m] around a spot recovered from, the path's cost ...
-  double trap_cost = 50.0;          ///< [cost] ... is raised by this (C is 0..100)
-  int max_traps = 5;                ///< the spots remembered (the oldest is forgotten)
+  // 1.2 m and 100: more hazard arrivals than 0.6 m and 50 on validation episodes
+  // (results/validation/probes/issue22/README.md).
+  double backoff_distance = 1.2;  ///< [m] how far to back off
+  double trap_radius = 1.5;       ///< [m] around a spot recovered from, the path's cost ...
+  double trap_cost = 100.0;       ///< [cost] ... is raised by this (C is 0..100)
+  int max_traps = 5;              ///< the spots remembered (the oldest is forgotten)
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
