@@ -72,6 +72,13 @@ TEST(Grid, WorldAlignedMapsAsCostmap2dWorldToMap) {
   }
 }
 
+TEST(Grid, DistanceToACellSquareIsZeroInsideAndEuclideanOutside) {
+  EXPECT_DOUBLE_EQ(distanceToCellSquare(0.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(distanceToCellSquare(0.5, -0.5), 0.0);                  // on the corner
+  EXPECT_DOUBLE_EQ(distanceToCellSquare(-2.0, 0.3), 1.5);                  // beside an edge
+  EXPECT_DOUBLE_EQ(distanceToCellSquare(1.0, 1.0), std::hypot(0.5, 0.5));  // diagonal neighbour
+}
+
 TEST(Grid, HalfDiagonalCoversEveryCell) {
   const GridGeometry g{40, 0.5};
   double far = 0;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 namespace terp_common {
@@ -38,6 +39,13 @@ struct Cell {
 /// The index of the cell containing fractional index `x` (cell i covers [i - 0.5, i + 0.5)).
 inline int nearestIndex(double x) {
   return static_cast<int>(std::floor(x + 0.5));
+}
+
+/// The distance [cells] from a point at fractional offset (dr, dc) [cells] from a cell's centre
+/// to that cell's square; 0 inside it. The footprint test of the planner's terrain critic and
+/// the path's inflation both read lethal cells by this.
+inline double distanceToCellSquare(double dr, double dc) {
+  return std::hypot(std::max(0.0, std::abs(dr) - 0.5), std::max(0.0, std::abs(dc) - 0.5));
 }
 
 /// Where the cells of a grid lie in a planar frame [m]: cell (r, c) is centred at

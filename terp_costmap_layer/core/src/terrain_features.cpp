@@ -136,7 +136,8 @@ MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_s
   const int rows = static_cast<int>(elevation.rows()), cols = static_cast<int>(elevation.cols());
   MaskGrid out = MaskGrid::Zero(rows, cols);
   if (!(max_step > 0)) return out;
-  // One line of cells at a time (a row or a column): `at(i)` is the i-th cell of the line.
+  // One line of cells at a time (a row or a column), read through its i-th cell's height and
+  // observed flag, marking through `mark(i)`.
   const auto line = [&](int length, auto&& height, auto&& seen, auto&& mark) {
     const auto difference = [&](int i, double& d) {  // edge (i, i + 1), if both cells are seen
       if (i < 0 || i + 1 >= length || !seen(i) || !seen(i + 1)) return false;

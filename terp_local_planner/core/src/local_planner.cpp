@@ -188,9 +188,8 @@ PlannerOutput LocalPlanner::computeVelocity(
     tilt.elevation = map.elevation;
     tilt.mapping = map.mapping;
     tilt.wheels = {params_.velocity.wheelbase, params_.velocity.track};
-    constexpr double kDeg = M_PI / 180.0;
-    tilt.roll_limit = (params_.velocity.max_roll - params_.velocity.tilt_margin) * kDeg;
-    tilt.pitch_limit = (params_.velocity.max_pitch - params_.velocity.tilt_margin) * kDeg;
+    tilt.roll_limit = params_.velocity.rollLimit();
+    tilt.pitch_limit = params_.velocity.pitchLimit();
     tilt.weight = params_.waypoint.tilt_weight;
     last_selection_ = selectWaypoint(
         traps_.empty() ? *map.cost : trapped, *map.lethal, map.mapping.row_step.norm(), robot,

@@ -92,9 +92,7 @@ MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution)
   std::vector<std::pair<int, int>> offsets;
   for (int i = -reach; i <= reach; ++i) {
     for (int j = -reach; j <= reach; ++j) {
-      const double gap =
-          std::hypot(std::max(0.0, std::abs(i) - 0.5), std::max(0.0, std::abs(j) - 0.5));
-      if (gap * resolution < radius) offsets.emplace_back(i, j);
+      if (terp_common::distanceToCellSquare(i, j) * resolution < radius) offsets.emplace_back(i, j);
     }
   }
   const int rows = static_cast<int>(lethal.rows()), cols = static_cast<int>(lethal.cols());
@@ -203,8 +201,7 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
           *tilt->elevation, m,
           {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())}, tilt->wheels);
       if (!t) return 0.0;
-      const double worst =
-          std::max(std::abs(t->roll) / tilt->roll_limit, std::abs(t->pitch) / tilt->pitch_limit);
+      const double worst = tiltRatio(*t, tilt->roll_limit, tilt->pitch_limit);
       if (worst > 1.0 && from != robot) return std::numeric_limits<double>::infinity();
       return tilt->weight * std::min(worst, 1.0) * std::min(worst, 1.0);
     };

@@ -4,6 +4,8 @@
 // parameters, dynamic_reconfigure and the Python bindings all map onto these structs.
 #pragma once
 
+#include <cmath>
+
 #include "terp_common/param_fields.h"
 
 namespace terp_local_planner {
@@ -132,6 +134,9 @@ struct VelocityParams {
   }
   void validate() const;
   int numSamples() const { return v_samples * omega_samples; }
+  /// [rad] the |roll| and |pitch| a rollout or a path move may reach: the limits minus the margin
+  double rollLimit() const { return (max_roll - tilt_margin) * M_PI / 180.0; }
+  double pitchLimit() const { return (max_pitch - tilt_margin) * M_PI / 180.0; }
 };
 
 /// Goal and waypoint handling of LocalPlanner, and its recovery (beyond the paper).

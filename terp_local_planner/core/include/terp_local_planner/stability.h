@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "terp_common/grid.h"
@@ -17,6 +19,12 @@ using terp_common::Grid;
 struct Tilt {
   double roll = 0, pitch = 0;
 };
+
+/// How far `t` is towards the limits [rad]: max(|roll| / roll_limit, |pitch| / pitch_limit);
+/// above 1 beyond one of them.
+inline double tiltRatio(const Tilt& t, double roll_limit, double pitch_limit) {
+  return std::max(std::abs(t.roll) / roll_limit, std::abs(t.pitch) / pitch_limit);
+}
 
 /// Where the wheels touch the ground, in the robot frame: (+-wheelbase/2, +-track/2) [m].
 struct WheelContacts {

@@ -33,7 +33,7 @@ void TerrainCostCritic::forEachLethalNear(const Eigen::Vector2d& p, const Critic
     for (int col = centre.col - reach_; col <= centre.col + reach_; ++col) {
       if (!c.map.contains({r, col}) || !(*c.map.lethal)(r, col)) continue;
       const double dr = std::abs(rc.x() - r), dc = std::abs(rc.y() - col);
-      const double to_square = res * std::hypot(std::max(0.0, dr - 0.5), std::max(0.0, dc - 0.5));
+      const double to_square = res * terp_common::distanceToCellSquare(dr, dc);
       if (!visit(to_square, res * std::hypot(dr, dc))) return;
     }
   }

@@ -5,15 +5,11 @@
 
 namespace terp_local_planner {
 
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}
-
 TiltCritic::TiltCritic(double scale, const VelocityParams& p)
     : TrajectoryCritic(scale),
       wheels_{p.wheelbase, p.track},
-      base_roll_((p.max_roll - p.tilt_margin) * kDeg),
-      base_pitch_((p.max_pitch - p.tilt_margin) * kDeg),
+      base_roll_(p.rollLimit()),
+      base_pitch_(p.pitchLimit()),
       roll_limit_(base_roll_),
       pitch_limit_(base_pitch_) {}
 
@@ -34,10 +30,9 @@ double TiltCritic::score(const Trajectory& t, const CriticContext& c) const {
   for (const Eigen::Vector3d& pose : t.poses) {
     const auto tilt = predictTilt(*c.map.elevation, c.map.mapping, pose, wheels_);
     if (!tilt) continue;
-    const double roll = std::abs(tilt->roll) / roll_limit_;
-    const double pitch = std::abs(tilt->pitch) / pitch_limit_;
-    if (roll > 1.0 || pitch > 1.0) return -1.0;
-    sum += std::max(roll * roll, pitch * pitch);
+    const double ratio = tiltRatio(*tilt, roll_limit_, pitch_limit_);
+    if (ratio > 1.0) return -1.0;
+    sum += ratio * ratio;
   }
   return sum / static_cast<double>(t.poses.size());
 }
