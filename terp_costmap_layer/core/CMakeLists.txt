@@ -2,6 +2,7 @@
 add_library(terp_costmap_core
   src/params.cpp
   src/terrain_features.cpp
+  src/voxel_filter.cpp
   src/elevation_mapper.cpp
   src/attention_model.cpp
   src/cost_map.cpp
@@ -21,6 +22,7 @@ if(TERP_BUILD_TESTS)
     test/test_terrain_features.cpp
     test/test_elevation_mapper.cpp
     test/test_clearing.cpp
+    test/test_column_window.cpp
     test/test_cost_map.cpp
     test/test_attention_model.cpp
     test/test_terrain_costmap.cpp)

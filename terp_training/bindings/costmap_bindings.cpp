@@ -17,11 +17,13 @@ py::dict statsToDict(const InsertStats& s) {
   d["input_points"] = s.input_points;
   d["non_finite"] = s.non_finite;
   d["out_of_limits"] = s.out_of_limits;
+  d["out_of_range"] = s.out_of_range;
   d["self_filtered"] = s.self_filtered;
   d["after_voxel_filter"] = s.after_voxel_filter;
   d["voxels_updated"] = s.voxels_updated;
   d["clearing_rays"] = s.clearing_rays;
   d["voxels_cleared"] = s.voxels_cleared;
+  d["leaves_read"] = s.leaves_read;
   d["filter_ms"] = s.filter_ms;
   d["insert_ms"] = s.insert_ms;
   d["clear_ms"] = s.clear_ms;
@@ -209,11 +211,13 @@ void bindCostmap(py::module_& m) {
           "work",
           [](const TerrainFrame& f) {
             py::dict d;
+            d["columns_read"] = f.elevation.columns_read;
             d["leaves_visited"] = f.elevation.leaves_visited;
             d["merged_leaves"] = f.elevation.merged_leaves;
             return d;
           },
-          "what reading the OctoMap took: occupied leaves visited, of them larger than a voxel");
+          "what reading the map took: column summaries read, OctoMap leaves read from the tree, "
+          "of them larger than a voxel");
 
   py::class_<TerrainCostmap>(m, "TerrainCostmap",
                              "Cloud -> OctoMap -> E -> E_N -> A -> C (paper Sec. IV-A to IV-C).")
@@ -268,7 +272,25 @@ void bindCostmap(py::module_& m) {
           },
           py::arg("elevation"), py::arg("observed") = py::none(),
           "The chain from a given E [m] (n x n); `observed` defaults to all true.")
+      .def(
+          "reference_elevation",
+          [](const TerrainCostmap& self, const py::sequence& pose) {
+            const RobotPose robot = toPose(pose);
+            ElevationMap e;
+            {
+              py::gil_scoped_release release;
+              e = self.mapper().extractReference(robot);
+            }
+            return py::make_tuple(toNumpy<float>(e.elevation), toNumpy<bool>(e.observed));
+          },
+          py::arg("pose"),
+          "(E, observed) at pose by walking the OctoMap's leaves, as the mapper did before its "
+          "column window: compute(pose) must give the same (tests and make fuzz compare them).")
       .def("clear", &TerrainCostmap::clear, "Forgets the OctoMap.")
+      .def_property_readonly(
+          "window_columns",
+          [](const TerrainCostmap& self) { return self.mapper().params().windowColumns(); },
+          "side of the square of OctoMap column summaries the mapper keeps around the robot")
       .def_property_readonly("num_octree_leaves",
                              [](const TerrainCostmap& self) { return self.mapper().numLeaves(); })
       .def_property_readonly(

@@ -3,9 +3,11 @@
 The input class that once stalled the core for a minute (a cloud forgotten at once, then a point
 at the origin) and its neighbours: empty clouds, single points, duplicates, points at the origin,
 far and non-finite points, float32 and float64 arrays, and robot poses that jump, lie far away or
-are not finite. ``run_sequence`` checks one sequence: every call returns a finite frame or raises
-the documented error, and the work per call is bounded by what was inserted (OctoMap leaves, not
-wall time). The pytest runs a few hundred sequences; ``python -m terp_training.costmap_fuzz``
+are not finite; clouds come with a sensor origin (so clearing runs) or without. ``run_sequence``
+checks one sequence: every call returns a finite frame or raises the documented error, the map
+read from the column window equals the OctoMap's tree walk (``reference_elevation``), and the
+work per call is bounded by what was inserted and the window (leaves and columns, not wall
+time). The pytest runs a few hundred sequences; ``python -m terp_training.costmap_fuzz``
 runs many more and prints what happened.
 """
 
@@ -82,7 +84,7 @@ def cloud(draw) -> np.ndarray:
 
 
 operation = st.one_of(
-    st.tuples(st.just("add"), cloud(), pose),
+    st.tuples(st.just("add"), cloud(), pose, st.booleans()),  # True: seen from 0.6 m above pose
     st.tuples(st.just("compute"), st.none(), pose),
 )
 sequence = st.lists(operation, min_size=1, max_size=8)
@@ -98,6 +100,7 @@ class Counts:
     nan_outputs: int = 0
     slowest_call_ms: float = 0.0
     max_leaves_visited: int = 0
+    max_columns_read: int = 0
     failures: list[str] = field(default_factory=list)
 
 
@@ -107,13 +110,16 @@ def run_sequence(ops, counts: Counts | None = None) -> None:
     counts = counts if counts is not None else Counts()
     counts.sequences += 1
     cm = core.TerrainCostmap({})
+    window = cm.window_columns  # the side of the square of column summaries kept
     inserted = 0  # voxels the core says it updated, over the whole sequence
-    for kind, points, p in ops:
+    for op in ops:
+        kind, points, p = op[:3]
+        sensor = (p[0], p[1], p[2] + 0.6) if len(op) > 3 and op[3] else None
         counts.calls += 1
         start = time.perf_counter()
         try:
             if kind == "add":
-                inserted += cm.add_cloud(points, p)["voxels_updated"]
+                inserted += cm.add_cloud(points, p, sensor)["voxels_updated"]
                 frame = None
                 # No more leaves than voxels ever inserted (checked before any read).
                 assert cm.num_octree_leaves <= inserted, (cm.num_octree_leaves, inserted)
@@ -134,10 +140,17 @@ def run_sequence(ops, counts: Counts | None = None) -> None:
         # No more leaves than voxels ever inserted; reading visits no more than are stored, none
         # of them larger than a voxel.
         assert cm.num_octree_leaves <= inserted, (cm.num_octree_leaves, inserted)
-        visited = frame.work["leaves_visited"]
+        # Reading re-reads a stored leaf at most twice: once to move the window or repair a
+        # column, once for a column that reaches out of the height band.
+        visited, stored = frame.work["leaves_visited"], cm.num_octree_leaves
         counts.max_leaves_visited = max(counts.max_leaves_visited, visited)
-        assert visited <= cm.num_octree_leaves
-        assert frame.work["merged_leaves"] == 0
+        assert visited <= 2 * stored, f"{visited} leaves read, {stored} stored"
+        assert frame.work["merged_leaves"] == 0, "a leaf larger than a voxel"
+        counts.max_columns_read = max(counts.max_columns_read, frame.work["columns_read"])
+        assert frame.work["columns_read"] <= window * window, "more columns than the window"
+        elevation, observed = cm.reference_elevation(p)
+        assert np.array_equal(frame.observed, observed), "the column window misses cells"
+        assert np.array_equal(frame.elevation, elevation), "the column window's E differs"
         grids = (frame.elevation, frame.normalized_elevation, frame.attention, frame.cost_scaled)
         if not all(np.isfinite(g).all() for g in grids):
             counts.nan_outputs += 1

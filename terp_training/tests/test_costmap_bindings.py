@@ -140,7 +140,8 @@ def test_points_forgotten_at_once_do_not_stall_the_next_frame():
     assert cm.compute((-2.66, 1.78, -0.06, -5.52)).work["leaves_visited"] == 0
     cm.add_cloud(np.zeros((1, 3), np.float32), (0.63, 0.18, 0.10, -1.85))
     frame = cm.compute((0.99, -4.71, -0.04, -1.04))
-    assert frame.work == {"leaves_visited": 1, "merged_leaves": 0}
+    assert frame.work["leaves_visited"] <= 1 and frame.work["merged_leaves"] == 0
+    assert 0 < frame.work["columns_read"] <= cm.window_columns**2
     assert cm.num_octree_leaves == 1
     assert frame.observed.sum() == 1
     assert np.isfinite(frame.cost_scaled).all()

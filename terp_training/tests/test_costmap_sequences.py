@@ -41,7 +41,7 @@ def test_the_stall_sequence_passes_and_a_refused_pose_is_counted():
     )
     assert counts.calls == 6
     assert counts.documented_errors == 2
-    assert counts.max_leaves_visited == 1
+    assert counts.max_leaves_visited <= 1  # the one voxel, if the window re-reads its column
 
 
 def test_an_undocumented_error_fails_the_sequence():

@@ -1,128 +1,20 @@
 #include "terp_costmap_layer/elevation_mapper.h"
 
-#include <octomap/OcTreeNode.h>
-#include <octomap/OccupancyOcTreeBase.h>
-#include <pcl/filters/voxel_grid.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
+#include "column_window.h"
+#include "elevation_octree.h"
+#include "fast_floor.h"
 #include "terp_costmap_layer/terrain_features.h"
 
 namespace terp_costmap_layer {
-
-/// An occupancy voxel that remembers the highest point inserted into it [m].
-class ElevationOcTreeNode : public octomap::OcTreeNode {
- public:
-  float max_z = -std::numeric_limits<float>::infinity();
-
-  void copyData(const ElevationOcTreeNode& from) {
-    OcTreeNode::copyData(from);
-    max_z = from.max_z;
-  }
-  bool operator==(const ElevationOcTreeNode& rhs) const {
-    return OcTreeNode::operator==(rhs) && max_z == rhs.max_z;
-  }
-  /// Frees the (empty) child pointer array, as OctoMap's node destructor requires.
-  void releaseChildArray() {
-    delete[] children;
-    children = nullptr;
-  }
-};
-
-/// OctoMap occupancy tree of ElevationOcTreeNode. Always updated lazily (never pruned), so every
-/// leaf is one voxel of `resolution` and keeps its own max_z.
-class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode> {
- public:
-  explicit ElevationOcTree(double resolution) : OccupancyOcTreeBase(resolution) {}
-  ElevationOcTree* create() const override { return new ElevationOcTree(resolution); }
-  std::string getTreeType() const override { return "terp::ElevationOcTree"; }
-
-  /// Calls visit(x, y, z, size, node) for every occupied leaf whose box meets the axis-aligned
-  /// box [x0 - r, x0 + r] x [y0 - r, y0 + r] x [z_lo, z_hi] [m]; (x, y, z) is the leaf's centre.
-  /// A recursive walk that skips whole subtrees outside the box (faster than leaf_bbx_iterator).
-  template <class Visit>
-  void forEachOccupiedLeaf(double x0, double y0, double r, double z_lo, double z_hi,
-                           const Visit& visit) const {
-    if (root == nullptr || !nodeHasChildren(root)) return;  // a childless root is an empty tree
-    const Box box{x0 - r, x0 + r, y0 - r, y0 + r, z_lo, z_hi};
-    visitRecurs(root, 0.0, 0.0, 0.0, resolution * double(1u << tree_depth), box, visit);
-  }
-
-  /// Deletes every voxel whose horizontal box lies wholly farther than `radius` [m] from (x, y).
-  /// Written here because OcTreeBaseImpl::deleteNode() frees inner nodes that still hold their
-  /// child array, which trips OctoMap's own destructor assertion. When nothing is left the root
-  /// goes too: OctoMap takes a childless root for a pruned node, and the next update would
-  /// expand it into eight occupied leaves of half the map's size each.
-  void deleteFartherThan(double x, double y, double radius) {
-    if (root == nullptr) return;
-    const double size = resolution * double(1u << tree_depth);
-    if (forgetRecurs(root, 0.0, 0.0, size, x, y, radius)) clear();
-  }
-
- private:
-  struct Box {
-    double x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
-  };
-
-  template <class Visit>
-  void visitRecurs(const ElevationOcTreeNode* node, double cx, double cy, double cz, double size,
-                   const Box& box, const Visit& visit) const {
-    const double h = size / 2.0;
-    if (cx + h < box.x_lo || cx - h > box.x_hi || cy + h < box.y_lo || cy - h > box.y_hi ||
-        cz + h < box.z_lo || cz - h > box.z_hi) {
-      return;
-    }
-    if (!nodeHasChildren(node)) {
-      if (isNodeOccupied(node)) visit(cx, cy, cz, size, *node);
-      return;
-    }
-    const double q = size / 4.0;
-    for (unsigned i = 0; i < 8; ++i) {
-      if (!nodeChildExists(node, i)) continue;
-      visitRecurs(getNodeChild(node, i), cx + ((i & 1) ? q : -q), cy + ((i & 2) ? q : -q),
-                  cz + ((i & 4) ? q : -q), h, box, visit);
-    }
-  }
-
-  // Returns true if `node` (centre (cx, cy), edge `size`) has lost all its children.
-  bool forgetRecurs(ElevationOcTreeNode* node, double cx, double cy, double size, double x,
-                    double y, double radius) {
-    if (!nodeHasChildren(node)) return false;
-    const double q = size / 4.0;
-    for (unsigned i = 0; i < 8; ++i) {
-      if (!nodeChildExists(node, i)) continue;
-      ElevationOcTreeNode* child = getNodeChild(node, i);
-      const double ccx = cx + ((i & 1) ? q : -q), ccy = cy + ((i & 2) ? q : -q);
-      const double dx = std::abs(ccx - x), dy = std::abs(ccy - y);
-      if (std::hypot(dx + q, dy + q) <= radius) continue;  // wholly inside: keep all of it
-      if (std::hypot(std::max(0.0, dx - q), std::max(0.0, dy - q)) > radius) {
-        deleteSubtree(node, i);
-      } else if (forgetRecurs(child, ccx, ccy, size / 2.0, x, y, radius)) {
-        child->releaseChildArray();
-        deleteNodeChild(node, i);
-      }
-    }
-    return !nodeHasChildren(node);
-  }
-
-  void deleteSubtree(ElevationOcTreeNode* parent, unsigned index) {
-    ElevationOcTreeNode* node = getNodeChild(parent, index);
-    for (unsigned i = 0; i < 8; ++i) {
-      if (nodeHasChildren(node) && nodeChildExists(node, i)) deleteSubtree(node, i);
-    }
-    node->releaseChildArray();
-    deleteNodeChild(parent, index);
-  }
-};
 
 namespace {
 
@@ -153,12 +45,32 @@ void ElevationMapper::requireRepresentable(const RobotPose& pose) const {
   }
 }
 
-ElevationMapper::ElevationMapper(const ElevationMapParams& params) : params_(params) {
-  params_.validate();
-  tree_ = std::make_unique<ElevationOcTree>(params_.octree_resolution);
+namespace {
+
+const ElevationMapParams& validated(const ElevationMapParams& params) {
+  params.validate();
+  return params;
 }
 
+// The bits a span of keys needs.
+int bitWidth(unsigned v) {
+  return v == 0 ? 0 : 32 - __builtin_clz(v);
+}
+
+}  // namespace
+
+ElevationMapper::ElevationMapper(const ElevationMapParams& params)
+    : params_(validated(params)),
+      tree_(std::make_unique<ElevationOcTree>(params_.octree_resolution)),
+      window_(std::make_unique<ColumnWindow>(params_.windowColumns())),
+      resolution_factor_(1.0 / params_.octree_resolution),
+      filter_(static_cast<float>(params_.voxel_leaf_size)) {}
+
 ElevationMapper::~ElevationMapper() = default;
+
+int ElevationMapper::keyOf(double coordinate) const {
+  return static_cast<int>(floorToInt(resolution_factor_ * coordinate)) + 32768;
+}
 
 InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                          const RobotPose& pose,
@@ -172,9 +84,11 @@ InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& po
   stats.input_points = static_cast<std::size_t>(points_world.rows());
   const double ground = pose.z - params_.robot_frame_height;
   const double self_r2 = params_.self_filter_radius * params_.self_filter_radius;
+  // Within the keys OctoMap has (coordToKeyChecked), with a voxel to spare for centroids.
+  const double range = params_.octree_resolution * 32767.0;
 
-  auto kept = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  kept->reserve(stats.input_points);
+  kept_.clear();
+  kept_.reserve(stats.input_points);
   for (Eigen::Index i = 0; i < points_world.rows(); ++i) {
     const float x = points_world(i, 0), y = points_world(i, 1), z = points_world(i, 2);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
@@ -186,14 +100,18 @@ InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& po
       ++stats.out_of_limits;
       continue;
     }
+    if (std::abs(x) >= range || std::abs(y) >= range || std::abs(z) >= range) {
+      ++stats.out_of_range;
+      continue;
+    }
     const double dx = x - pose.x, dy = y - pose.y;
     if (dx * dx + dy * dy < self_r2) {
       ++stats.self_filtered;
       continue;
     }
-    kept->push_back(pcl::PointXYZ(x, y, z));
+    kept_.emplace_back(x, y, z);
   }
-  return insertFiltered(std::move(kept), stats, pose, start, sensor_origin);
+  return insertKept(stats, pose, start, sensor_origin);
 }
 
 InsertStats ElevationMapper::insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
@@ -208,53 +126,134 @@ InsertStats ElevationMapper::insertCloud(const pcl::PointCloud<pcl::PointXYZ>& c
   return insertCloud(view, pose, sensor_origin);
 }
 
-InsertStats ElevationMapper::insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept,
-                                            InsertStats stats, const RobotPose& pose,
-                                            double filter_start_ms,
-                                            const std::optional<Eigen::Vector3d>& sensor_origin) {
-  pcl::PointCloud<pcl::PointXYZ> filtered;
-  if (!kept->empty()) {
-    pcl::VoxelGrid<pcl::PointXYZ> voxel;
-    const float leaf = static_cast<float>(params_.voxel_leaf_size);
-    voxel.setLeafSize(leaf, leaf, leaf);
-    voxel.setInputCloud(kept);
-    voxel.filter(filtered);
-  }
-  stats.after_voxel_filter = filtered.size();
+InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose, double start_ms,
+                                        const std::optional<Eigen::Vector3d>& sensor_origin) {
+  const std::vector<Eigen::Vector3f>& centroids = filter_.filter(kept_);
+  stats.after_voxel_filter = centroids.size();
   const double insert_start = nowMs();
-  stats.filter_ms = insert_start - filter_start_ms;
+  stats.filter_ms = insert_start - start_ms;
 
   // One occupancy update per voxel and scan (as OctoMap's own insertPointCloud does), carrying
-  // the highest point that fell into the voxel.
-  std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> voxels;
-  voxels.reserve(filtered.size());
-  for (const auto& p : filtered.points) {
-    octomap::OcTreeKey key;
-    if (!tree_->coordToKeyChecked(p.x, p.y, p.z, key)) continue;
-    const auto [it, inserted] = voxels.try_emplace(key, p.z);
-    if (!inserted) it->second = std::max(it->second, p.z);
+  // the highest centroid that fell into the voxel, in key order (x, y, z).
+  std::vector<KeyedVoxelHit>& keyed = keyed_hits_;
+  keyed.clear();
+  unsigned lo[3] = {0xFFFF, 0xFFFF, 0xFFFF}, hi[3] = {0, 0, 0};
+  for (const Eigen::Vector3f& p : centroids) {
+    int k[3];
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) {
+      k[a] = keyOf(p[a]);
+      inside = inside && k[a] >= 0 && k[a] <= 0xFFFF;
+    }
+    if (!inside) continue;  // as coordToKeyChecked
+    const octomap::OcTreeKey key(k[0], k[1], k[2]);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min<unsigned>(lo[a], key[a]);
+      hi[a] = std::max<unsigned>(hi[a], key[a]);
+    }
+    keyed.push_back(KeyedVoxelHit{0, VoxelHit{key, p.z()}});
   }
-  const float hit = tree_->getProbHitLog();
-  for (const auto& [key, z] : voxels) {
-    ElevationOcTreeNode* node = tree_->updateNode(key, true, true);
-    // At most one hit above where it started: the voxel was new or free, its old top is void.
-    node->max_z = node->getLogOdds() <= hit ? z : std::max(node->max_z, z);
+  int bits[3] = {0, 0, 0};
+  for (int a = 0; a < 3 && !keyed.empty(); ++a) bits[a] = bitWidth(hi[a] - lo[a]);
+  for (KeyedVoxelHit& k : keyed) {
+    k.key = (std::uint64_t(k.hit.key[0] - lo[0]) << (bits[1] + bits[2])) |
+            (std::uint64_t(k.hit.key[1] - lo[1]) << bits[2]) | std::uint64_t(k.hit.key[2] - lo[2]);
   }
-  stats.voxels_updated = voxels.size();
+  radixSortByKey(keyed, keyed_scratch_, bits[0] + bits[1] + bits[2]);
+  hits_.clear();
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    if (i > 0 && keyed[i].key == keyed[i - 1].key) {
+      hits_.back().z = std::max(hits_.back().z, keyed[i].hit.z);
+    } else {
+      hits_.push_back(keyed[i].hit);
+    }
+  }
+  stats.voxels_updated = hits_.size();
+
+  stats.leaves_read += followWith(pose);
+  ColumnWindow& window = *window_;
+  const ElevationOcTree& tree = *tree_;
+  tree_->hitSorted(hits_, [&](const octomap::OcTreeKey& key, bool was_occupied, float old_max_z,
+                              const ElevationOcTreeNode& node) {
+    if (!window.contains(key[0], key[1])) return;
+    if (was_occupied && node.max_z < old_max_z) {
+      window.markDirty(key[0], key[1]);  // its old top may have been the column's
+    } else if (tree.isNodeOccupied(node)) {
+      window.at(key[0], key[1]).add(key[2], node.max_z);
+    }
+  });
   const double clear_start = nowMs();
   if (sensor_origin && params_.clearing_rays > 0) {
-    clearAlongRays(filtered, voxels, pose, *sensor_origin, stats);
+    clearAlongRays(centroids, pose, *sensor_origin, stats);
   }
   stats.clear_ms = nowMs() - clear_start;
-  forgetFarRegions(pose);
+  tree_->deleteFartherThan(pose.x, pose.y, params_.keep_radius,
+                           [&](double x, double y) { window.markDirty(keyOf(x), keyOf(y)); });
   stats.insert_ms = nowMs() - insert_start - stats.clear_ms;
   return stats;
 }
 
-void ElevationMapper::clearAlongRays(
-    const pcl::PointCloud<pcl::PointXYZ>& endpoints,
-    const std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash>& hit,
-    const RobotPose& pose, const Eigen::Vector3d& origin, InsertStats& stats) {
+std::size_t ElevationMapper::readColumns(int kx_lo, int kx_hi, int ky_lo, int ky_hi) const {
+  kx_lo = std::max(kx_lo, 0);
+  ky_lo = std::max(ky_lo, 0);
+  kx_hi = std::min(kx_hi, 0xFFFF);
+  ky_hi = std::min(ky_hi, 0xFFFF);
+  if (kx_lo > kx_hi || ky_lo > ky_hi) return 0;
+  const double res = tree_->getResolution();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::size_t leaves = 0;
+  ColumnWindow& window = *window_;
+  tree_->forEachOccupiedLeaf(
+      keyCentre(kx_lo) - res / 4, keyCentre(kx_hi) + res / 4, keyCentre(ky_lo) - res / 4,
+      keyCentre(ky_hi) + res / 4, -inf, inf,
+      [&](double x, double y, double z, double size, const ElevationOcTreeNode& node) {
+        ++leaves;
+        if (size < 1.5 * res) {
+          const int kx = keyOf(x), ky = keyOf(y);
+          if (kx >= kx_lo && kx <= kx_hi && ky >= ky_lo && ky <= ky_hi) {
+            window.at(kx, ky).add(keyOf(z), node.max_z);
+          }
+          return;
+        }
+        // A leaf larger than a voxel (a pruned tree; this mapper never prunes): each of its
+        // columns inside the rectangle, with its lowest and highest voxel layer.
+        const int half = static_cast<int>(std::lround(size / res)) / 2;
+        const int cx = keyOf(x), cy = keyOf(y), cz = keyOf(z);
+        for (int ky = std::max(ky_lo, cy - half); ky <= std::min(ky_hi, cy + half - 1); ++ky) {
+          for (int kx = std::max(kx_lo, cx - half); kx <= std::min(kx_hi, cx + half - 1); ++kx) {
+            window.at(kx, ky).add(static_cast<std::uint16_t>(cz - half), node.max_z);
+            window.at(kx, ky).add(static_cast<std::uint16_t>(cz + half - 1), node.max_z);
+          }
+        }
+      });
+  return leaves;
+}
+
+std::size_t ElevationMapper::followWith(const RobotPose& pose) const {
+  std::size_t leaves = 0;
+  window_->centreOn(keyOf(pose.x), keyOf(pose.y), [&](const ColumnWindow::Rect& r) {
+    leaves += readColumns(r.kx_lo, r.kx_hi, r.ky_lo, r.ky_hi);
+  });
+  window_->rereadDirty([&](int kx, int ky) { leaves += readColumns(kx, kx, ky, ky); });
+  return leaves;
+}
+
+std::optional<float> ElevationMapper::columnTopInBand(int kx, int ky, double z_lo, double z_hi,
+                                                      std::size_t& leaves) const {
+  const double q = tree_->getResolution() / 4.0;
+  std::optional<float> top;
+  tree_->forEachOccupiedLeaf(keyCentre(kx) - q, keyCentre(kx) + q, keyCentre(ky) - q,
+                             keyCentre(ky) + q, z_lo, z_hi,
+                             [&](double, double, double, double, const ElevationOcTreeNode& node) {
+                               ++leaves;
+                               if (!top || node.max_z > *top) top = node.max_z;
+                             });
+  return top;
+}
+
+void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoints,
+                                     const RobotPose& pose, const Eigen::Vector3d& origin,
+                                     InsertStats& stats) {
   // The lowest height at which a ray of this cloud crossed each OctoMap column (res x res [m])
   // of the square the grid reaches into, each ray counting with its highest point inside the
   // column (so a voxel's top above it is above the ray wherever in the column it lies).
@@ -262,22 +261,22 @@ void ElevationMapper::clearAlongRays(
   const double reach = geometry().halfDiagonal();
   const int side = static_cast<int>(std::ceil(2.0 * reach / res)) + 1;
   const double x0 = pose.x - reach, y0 = pose.y - reach;
-  std::vector<float> floor(static_cast<std::size_t>(side) * side,
-                           std::numeric_limits<float>::infinity());
+  std::vector<float>& floor = clear_floor_;
+  floor.assign(static_cast<std::size_t>(side) * side, std::numeric_limits<float>::infinity());
   const auto column = [&](double x, double y) -> int {
     const int ix = static_cast<int>(std::floor((x - x0) / res));
     const int iy = static_cast<int>(std::floor((y - y0) / res));
     return (ix < 0 || iy < 0 || ix >= side || iy >= side) ? -1 : iy * side + ix;
   };
-  std::vector<std::size_t> inside;  // endpoints inside the grid's reach, thinned evenly below
-  inside.reserve(endpoints.size());
+  std::vector<std::size_t>& inside = clear_inside_;  // endpoints inside the grid's reach
+  inside.clear();
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
-    if (column(endpoints[i].x, endpoints[i].y) >= 0) inside.push_back(i);
+    if (column(endpoints[i].x(), endpoints[i].y()) >= 0) inside.push_back(i);
   }
   const std::size_t rays = std::min(inside.size(), static_cast<std::size_t>(params_.clearing_rays));
   for (std::size_t r = 0; r < rays; ++r) {
-    const auto& p = endpoints[inside[r * inside.size() / rays]];
-    const double dx = p.x - origin.x(), dy = p.y - origin.y(), dz = p.z - origin.z();
+    const Eigen::Vector3f& p = endpoints[inside[r * inside.size() / rays]];
+    const double dx = p.x() - origin.x(), dy = p.y() - origin.y(), dz = p.z() - origin.z();
     const double length = std::hypot(dx, dy);
     if (length < res) continue;  // straight down: no column crossed
     ++stats.clearing_rays;
@@ -310,33 +309,123 @@ void ElevationMapper::clearAlongRays(
   }
   // Every occupied voxel whose top lies more than clearing_tolerance above a ray that crossed
   // its column is contradicted: on terrain, a thing reaching that high would have stopped it.
+  // Only columns whose summary reaches that high can hold one; their voxels are read.
   std::vector<octomap::OcTreeKey> missed;
   std::vector<std::pair<octomap::OcTreeKey, float>> lowered;
   const double tol = params_.clearing_tolerance;
   const double ground = pose.z - params_.robot_frame_height;
-  tree_->forEachOccupiedLeaf(
-      pose.x, pose.y, reach, ground + params_.min_relative_z, ground + params_.max_relative_z,
-      [&](double x, double y, double z, double, const ElevationOcTreeNode& node) {
-        const int c = column(x, y);
-        if (c < 0 || !(node.max_z > floor[c] + tol)) return;
-        const octomap::OcTreeKey key = tree_->coordToKey(x, y, z);
-        const auto h = hit.find(key);
-        if (h == hit.end()) {
-          missed.push_back(key);
-        } else if (h->second <= floor[c] + tol) {  // hit lower down this time: the new top
-          lowered.emplace_back(key, h->second);
-        }
-      });
-  for (const octomap::OcTreeKey& key : missed) tree_->updateNode(key, false, true);
-  for (const auto& [key, top] : lowered) tree_->search(key)->max_z = top;
+  const double z_lo = ground + params_.min_relative_z, z_hi = ground + params_.max_relative_z;
+  const double h = res / 2.0;
+  const int kx_lo = keyOf(pose.x - reach - h), kx_hi = keyOf(pose.x + reach + h);
+  const int ky_lo = keyOf(pose.y - reach - h), ky_hi = keyOf(pose.y + reach + h);
+  const auto hit_top = [&](const octomap::OcTreeKey& key) -> const VoxelHit* {
+    const auto it = std::lower_bound(
+        hits_.begin(), hits_.end(), key, [](const VoxelHit& a, const octomap::OcTreeKey& k) {
+          return std::make_tuple(a.key[0], a.key[1], a.key[2]) < std::make_tuple(k[0], k[1], k[2]);
+        });
+    return (it != hits_.end() && it->key == key) ? &*it : nullptr;
+  };
+  for (int ky = ky_lo; ky <= ky_hi; ++ky) {
+    for (int kx = kx_lo; kx <= kx_hi; ++kx) {
+      const ColumnSummary& summary = window_->at(kx, ky);
+      if (summary.empty()) continue;
+      const int c = column(keyCentre(kx), keyCentre(ky));
+      if (c < 0 || !(summary.top > floor[c] + tol)) continue;
+      tree_->forEachOccupiedLeaf(
+          keyCentre(kx) - h / 2, keyCentre(kx) + h / 2, keyCentre(ky) - h / 2,
+          keyCentre(ky) + h / 2, z_lo, z_hi,
+          [&](double x, double y, double z, double, const ElevationOcTreeNode& node) {
+            ++stats.leaves_read;
+            if (!(node.max_z > floor[c] + tol)) return;
+            const octomap::OcTreeKey key(keyOf(x), keyOf(y), keyOf(z));
+            const VoxelHit* hit = hit_top(key);
+            if (hit == nullptr) {
+              missed.push_back(key);
+            } else if (hit->z <= floor[c] + tol) {  // hit lower down this time: the new top
+              lowered.emplace_back(key, hit->z);
+            }
+          });
+    }
+  }
+  for (const octomap::OcTreeKey& key : missed) {
+    tree_->updateNode(key, false, true);
+    window_->markDirty(key[0], key[1]);
+  }
+  for (const auto& [key, top] : lowered) {
+    tree_->search(key)->max_z = top;
+    window_->markDirty(key[0], key[1]);
+  }
   stats.voxels_cleared = missed.size() + lowered.size();
 }
 
-void ElevationMapper::forgetFarRegions(const RobotPose& pose) {
-  tree_->deleteFartherThan(pose.x, pose.y, params_.keep_radius);
+ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
+  requireRepresentable(pose);
+  const double start = nowMs();
+  ElevationMap map;
+  map.geometry = geometry();
+  map.pose = pose;
+  map.reference_z = pose.z - params_.robot_frame_height;
+  const int n = map.geometry.size;
+  map.leaves_visited += followWith(pose);
+
+  constexpr float kNone = -std::numeric_limits<float>::infinity();
+  Grid top = Grid::Constant(n, n, kNone);
+  const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
+  const double res = tree_->getResolution(), h = res / 2.0;
+  const double reach = map.geometry.halfDiagonal();
+  const double z_lo = map.reference_z + params_.min_relative_z;
+  const double z_hi = map.reference_z + params_.max_relative_z;
+  // The columns whose centres fall in the grid: per row of keys, the interval of x where the
+  // heading-aligned square |forward|, |left| <= half_side holds (the grid reaches n/2 + 1/2
+  // cells ahead: a cell more is to spare).
+  const double half_side = (n / 2 + 1) * map.geometry.resolution;
+  const int ky_lo = keyOf(pose.y - reach - h), ky_hi = keyOf(pose.y + reach + h);
+  const auto add = [&](int kx, int ky, float z) {
+    const double dx = keyCentre(kx) - pose.x, dy = keyCentre(ky) - pose.y;
+    const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
+    const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
+    const auto value = static_cast<float>(z - map.reference_z);
+    if (map.geometry.contains(row, col) && value > top(row, col)) top(row, col) = value;
+  };
+  for (int ky = ky_lo; ky <= ky_hi; ++ky) {
+    const double dy = keyCentre(ky) - pose.y;
+    // forward = c dx + s dy, left = -s dx + c dy: each bound is an interval of dx.
+    double dx_lo = -reach - h, dx_hi = reach + h;
+    const auto bound = [&](double a, double b) {  // |a dx + b| <= half_side
+      if (std::abs(a) < 1e-12) {
+        if (std::abs(b) > half_side) dx_hi = dx_lo - 1;
+        return;
+      }
+      const double u = (-half_side - b) / a, v = (half_side - b) / a;
+      dx_lo = std::max(dx_lo, std::min(u, v));
+      dx_hi = std::min(dx_hi, std::max(u, v));
+    };
+    bound(cos_yaw, sin_yaw * dy);
+    bound(-sin_yaw, cos_yaw * dy);
+    if (dx_lo > dx_hi) continue;
+    const int kx_lo = keyOf(pose.x + dx_lo), kx_hi = keyOf(pose.x + dx_hi);
+    window_->forEachInRow(ky, kx_lo, kx_hi, [&](int kx, const ColumnSummary& c) {
+      ++map.columns_read;
+      if (c.empty()) return;
+      // Every occupied voxel of the column meets the band when its lowest and highest do.
+      if (keyCentre(c.kz_lo) + h >= z_lo && keyCentre(c.kz_hi) - h <= z_hi) {
+        add(kx, ky, c.top);
+      } else if (const std::optional<float> z =
+                     columnTopInBand(kx, ky, z_lo, z_hi, map.leaves_visited)) {
+        add(kx, ky, *z);
+      }
+    });
+  }
+  map.observed = top.array() > kNone;
+  map.elevation = map.observed.select(top, Grid::Zero(n, n));
+  const double fill_start = nowMs();
+  map.extract_ms = fill_start - start;
+  nearestNeighbourFill(map.elevation, map.observed);
+  map.fill_ms = nowMs() - fill_start;
+  return map;
 }
 
-ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
+ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
   requireRepresentable(pose);
   const double start = nowMs();
   ElevationMap map;
@@ -350,15 +439,17 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   Grid top = Grid::Constant(n, n, kNone);
   const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
   const auto deposit = [&](double x, double y, float z) {
-    const double dx = x - pose.x, dy = y - pose.y;
+    // Each column at its key's centre, as extract() places it.
+    const double dx = keyCentre(keyOf(x)) - pose.x;
+    const double dy = keyCentre(keyOf(y)) - pose.y;
     const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
     const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
     if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
   };
   const double reach = map.geometry.halfDiagonal();
   tree_->forEachOccupiedLeaf(
-      pose.x, pose.y, reach, map.reference_z + params_.min_relative_z,
-      map.reference_z + params_.max_relative_z,
+      pose.x - reach, pose.x + reach, pose.y - reach, pose.y + reach,
+      map.reference_z + params_.min_relative_z, map.reference_z + params_.max_relative_z,
       [&](double x, double y, double, double size, const ElevationOcTreeNode& node) {
         ++map.leaves_visited;
         const float z = static_cast<float>(node.max_z - map.reference_z);
@@ -366,9 +457,8 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
           deposit(x, y, z);
           return;
         }
-        // A leaf larger than a voxel (a pruned tree; this mapper never
-        // prunes): deposit its voxel columns, only those within the grid's
-        // reach, so the work stays bounded by the grid.
+        // A leaf larger than a voxel (a pruned tree; this mapper never prunes): deposit its
+        // voxel columns, only those within the grid's reach, so the work stays bounded.
         ++map.merged_leaves;
         const double x_lo = std::max(x - size / 2.0, pose.x - reach);
         const double x_hi = std::min(x + size / 2.0, pose.x + reach);
@@ -389,6 +479,7 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
 
 void ElevationMapper::clear() {
   tree_->clear();
+  window_->clear();
 }
 
 std::size_t ElevationMapper::numLeaves() const {

@@ -2,6 +2,7 @@
 
 #include "terp_costmap_layer/grid.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace terp_costmap_layer {
@@ -27,6 +28,18 @@ void ElevationMapParams::validate() const {
     fail("keep_radius", keep_radius,
          "must cover the grid (>= " + std::to_string(half_diagonal) + " m for this grid)");
   }
+  if (windowColumns() > kMaxWindowColumns) {
+    fail("octree_resolution", octree_resolution,
+         "the grid reaches " + std::to_string(windowColumns()) + " x " +
+             std::to_string(windowColumns()) + " OctoMap columns, more than the " +
+             std::to_string(kMaxWindowColumns) + " x " + std::to_string(kMaxWindowColumns) +
+             " the mapper keeps; use a coarser octree_resolution");
+  }
+}
+
+int ElevationMapParams::windowColumns() const {
+  const double half_diagonal = GridGeometry{grid_size, resolution}.halfDiagonal();
+  return 2 * (static_cast<int>(std::ceil(half_diagonal / octree_resolution)) + 2) + 1;
 }
 
 void CostParams::validate() const {

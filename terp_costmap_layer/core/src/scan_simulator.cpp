@@ -11,7 +11,8 @@ namespace terp_costmap_layer {
 PointMatrix simulateScan(const HeightField& terrain, const RobotPose& sensor,
                          const ScanPattern& pattern) {
   if (pattern.rings < 1 || pattern.azimuth_samples < 1 || !(pattern.march_step > 0) ||
-      !(pattern.max_range > pattern.min_range) || !sensor.isFinite()) {
+      !(pattern.max_range > pattern.min_range) || std::isnan(pattern.ceiling) ||
+      !sensor.isFinite()) {
     throw std::invalid_argument("simulateScan: invalid scan pattern or sensor pose");
   }
   constexpr double kDeg = M_PI / 180.0;
@@ -35,8 +36,13 @@ PointMatrix simulateScan(const HeightField& terrain, const RobotPose& sensor,
       double prev = pattern.min_range;
       if (above(prev) <= 0) continue;  // starts inside the terrain
       double hit = -1;
-      for (double t = prev + pattern.march_step; t <= pattern.max_range + 1e-9;
+      // A rising ray that is above the ceiling stays above the terrain.
+      const double t_max =
+          dz > 0 ? std::min(pattern.max_range, std::max(0.0, (pattern.ceiling - sensor.z) / dz))
+                 : pattern.max_range;
+      for (double t = prev + pattern.march_step; t <= t_max + pattern.march_step + 1e-9;
            prev = t, t += pattern.march_step) {
+        if (t > pattern.max_range + 1e-9) break;
         if (above(t) > 0) continue;
         double lo = prev, hi = t;  // above(lo) > 0 >= above(hi)
         for (int i = 0; i < 20; ++i) {

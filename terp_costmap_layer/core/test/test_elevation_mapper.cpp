@@ -192,8 +192,12 @@ TEST(ElevationMapper, ForgettingEverythingLeavesAnEmptyTree) {
   EXPECT_EQ(mapper.extract(RobotPose{-2.66, 1.78, -0.06, -5.52}).leaves_visited, 0u);
   mapper.insertCloud(PointMatrix::Zero(1, 3), RobotPose{0.63, 0.18, 0.10, -1.85});
   EXPECT_EQ(mapper.numLeaves(), 1u);
-  const ElevationMap map = mapper.extract(RobotPose{0.99, -4.71, -0.04, -1.04});
-  EXPECT_EQ(map.leaves_visited, 1u);
+  const RobotPose pose{0.99, -4.71, -0.04, -1.04};
+  const ElevationMap walk = mapper.extractReference(pose);
+  EXPECT_EQ(walk.leaves_visited, 1u) << "a walk of the tree meets the one voxel";
+  EXPECT_EQ(walk.merged_leaves, 0u);
+  const ElevationMap map = mapper.extract(pose);
+  EXPECT_LE(map.leaves_visited, 1u) << "moving the window re-reads at most that voxel";
   EXPECT_EQ(map.merged_leaves, 0u);
   EXPECT_EQ(map.observed.count(), 1);
 }

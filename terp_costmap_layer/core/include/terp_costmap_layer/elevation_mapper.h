@@ -9,26 +9,31 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <octomap/OcTreeKey.h>
-#include <unordered_map>
+#include <vector>
 
 #include "terp_costmap_layer/grid.h"
 #include "terp_costmap_layer/params.h"
+#include "terp_costmap_layer/voxel_filter.h"
 
 namespace terp_costmap_layer {
 
 class ElevationOcTree;  // an OctoMap occupancy tree whose voxels also keep their highest point
+class ColumnWindow;     // summaries of the OctoMap columns around the robot
+struct VoxelHit;
+struct KeyedVoxelHit;
 
 /// What happened to the points of one insertCloud() call.
 struct InsertStats {
   std::size_t input_points = 0;        ///< points handed in
   std::size_t non_finite = 0;          ///< dropped: a NaN or infinite coordinate
   std::size_t out_of_limits = 0;       ///< dropped: outside [min_relative_z, max_relative_z]
+  std::size_t out_of_range = 0;        ///< dropped: beyond what the OctoMap represents
   std::size_t self_filtered = 0;       ///< dropped: within self_filter_radius of the robot
-  std::size_t after_voxel_filter = 0;  ///< points left by the PCL voxel filter
+  std::size_t after_voxel_filter = 0;  ///< centroids left by the voxel filter (voxel_filter.h)
   std::size_t voxels_updated = 0;      ///< distinct OctoMap voxels they fell into (one update each)
   std::size_t clearing_rays = 0;       ///< rays cast from the sensor origin to clear
   std::size_t voxels_cleared = 0;      ///< distinct voxels those rays contradicted (a miss each)
+  std::size_t leaves_read = 0;         ///< OctoMap leaves read to move or repair the column window
   double filter_ms = 0.0;              ///< time spent in point checks and the voxel filter
   double insert_ms = 0.0;              ///< time spent in OctoMap updates and forgetting far regions
   double clear_ms = 0.0;               ///< time spent casting the clearing rays
@@ -44,7 +49,11 @@ struct ElevationMap {
   MaskGrid observed;      ///< true where at least one occupied voxel fell in the cell
   double extract_ms = 0;  ///< time spent reading the OctoMap
   double fill_ms = 0;     ///< time spent in the nearest-neighbour fill
-  /// Occupied OctoMap leaves read within the grid's reach (the work extract() did).
+  /// Column summaries read (the work of extract(); at most windowColumns() squared).
+  std::size_t columns_read = 0;
+  /// Occupied OctoMap leaves read from the tree: to move the column window, to re-read columns
+  /// whose voxels were freed, lowered or forgotten, or columns reaching out of the height band
+  /// (extractReference(): every occupied leaf within the grid's reach).
   std::size_t leaves_visited = 0;
   /// Of those, leaves larger than one voxel (only a pruned tree has them; 0 here).
   std::size_t merged_leaves = 0;
@@ -53,9 +62,18 @@ struct ElevationMap {
 /// Accumulates clouds in an OctoMap OcTree that lives in the world-fixed (odom) frame and
 /// persists across calls, and reads robot-centred maximum-elevation grids from it.
 ///
-/// Call order: construct, then any interleaving of insertCloud() and extract(). Not thread-safe.
-/// Each insertCloud() marks the voxel of every filtered point occupied (one OctoMap hit per voxel
-/// and cloud) and deletes the map farther than keep_radius from the robot, which bounds memory.
+/// Call order: construct, then any interleaving of insertCloud() and extract(). Not thread-safe
+/// (extract() is const but moves the column window below).
+/// Each insertCloud() downsamples the cloud to leaf centroids (voxel_filter.h, PCL's VoxelGrid
+/// semantics), marks the voxel of every centroid occupied (one OctoMap hit per voxel and cloud,
+/// in key order, each descent starting where the previous one branched off) and deletes the map
+/// farther than keep_radius from the robot, which bounds memory.
+/// A window of windowColumns() x windowColumns() OctoMap columns around the robot keeps, per
+/// column, the highest point and the z-key range of its occupied voxels, updated as voxels are
+/// hit, and re-read from the tree where a voxel was freed, lowered or forgotten and where the
+/// window moves on (a row or column of slots per octree_resolution travelled). extract() reads
+/// those summaries instead of walking the tree; the result is the tree walk's
+/// (extractReference()), which the gtests check on random sequences.
 /// Every voxel also keeps the highest point that fell into it, so heights are not quantised to
 /// the voxel size: E(cell) is the highest point of the occupied voxels whose centres fall in the
 /// cell. A voxel that was free before a hit starts its highest point afresh.
@@ -97,6 +115,9 @@ class ElevationMapper {
   /// to the ground below the robot, with unobserved cells filled from their nearest observed
   /// neighbour. With nothing observed, E is all zero and `observed` all false.
   ElevationMap extract(const RobotPose& pose) const;
+  /// The same map by walking every occupied leaf of the tree within the grid's reach, as the
+  /// mapper did before the column window: the reference the tests compare extract() with.
+  ElevationMap extractReference(const RobotPose& pose) const;
 
   /// Forgets everything.
   void clear();
@@ -106,18 +127,38 @@ class ElevationMapper {
   GridGeometry geometry() const { return {params_.grid_size, params_.resolution}; }
 
  private:
-  InsertStats insertFiltered(pcl::PointCloud<pcl::PointXYZ>::Ptr kept, InsertStats stats,
-                             const RobotPose& pose, double filter_start_ms,
-                             const std::optional<Eigen::Vector3d>& sensor_origin);
-  void clearAlongRays(
-      const pcl::PointCloud<pcl::PointXYZ>& endpoints,
-      const std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash>& hit,
-      const RobotPose& pose, const Eigen::Vector3d& origin, InsertStats& stats);
-  void forgetFarRegions(const RobotPose& pose);
+  InsertStats insertKept(InsertStats stats, const RobotPose& pose, double start_ms,
+                         const std::optional<Eigen::Vector3d>& sensor_origin);
+  void clearAlongRays(const std::vector<Eigen::Vector3f>& endpoints, const RobotPose& pose,
+                      const Eigen::Vector3d& origin, InsertStats& stats);
   void requireRepresentable(const RobotPose& pose) const;
+  // Moves the window onto the pose's column and re-reads dirty columns; returns leaves read.
+  std::size_t followWith(const RobotPose& pose) const;
+  // Adds the occupied voxels of the key rectangle to the window; returns the leaves read.
+  std::size_t readColumns(int kx_lo, int kx_hi, int ky_lo, int ky_hi) const;
+  // The highest point of column (kx, ky)'s occupied voxels that meet [z_lo, z_hi], if any,
+  // read from the tree.
+  std::optional<float> columnTopInBand(int kx, int ky, double z_lo, double z_hi,
+                                       std::size_t& leaves) const;
+  // OctoMap's key of a coordinate (OcTreeBaseImpl::coordToKey's formula, unchecked, any int),
+  // and the centre of the voxel of a key (keyToCoord's formula, for any int: the window may
+  // reach beyond the keys OctoMap has).
+  int keyOf(double coordinate) const;
+  double keyCentre(int key) const {
+    return (double(key - 32768) + 0.5) * params_.octree_resolution;
+  }
 
   ElevationMapParams params_;
   std::unique_ptr<ElevationOcTree> tree_;
+  std::unique_ptr<ColumnWindow> window_;  // mutable state behind extract()
+  double resolution_factor_;              // 1 / octree_resolution, as OctoMap's
+  VoxelCentroidFilter filter_;
+  // Per-cloud buffers, kept so that steady state allocates nothing.
+  std::vector<Eigen::Vector3f> kept_;
+  std::vector<VoxelHit> hits_;
+  std::vector<KeyedVoxelHit> keyed_hits_, keyed_scratch_;
+  std::vector<float> clear_floor_;
+  std::vector<std::size_t> clear_inside_;
 };
 
 }  // namespace terp_costmap_layer

@@ -63,6 +63,10 @@ struct ElevationMapParams {
   }
   /// Throws ParameterError naming the first invalid field.
   void validate() const;
+  /// Side of the square of OctoMap columns the mapper keeps summarised around the robot: every
+  /// column within the grid's half-diagonal, and two more each way.
+  int windowColumns() const;
+  static constexpr int kMaxWindowColumns = 2048;  ///< 32 MiB of column summaries
 };
 
 /// How cells that no point ever fell into are written to costmap_2d.

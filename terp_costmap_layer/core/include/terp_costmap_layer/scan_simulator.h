@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 #include "terp_costmap_layer/grid.h"
 
@@ -22,7 +23,10 @@ struct ScanPattern {
   double max_range = 30.0;       ///< [m]
   double march_step = 0.1;       ///< [m] ray-marching step before bisection refinement
   double range_noise = 0.0;      ///< [m] standard deviation of Gaussian range noise
-  std::uint32_t seed = 0;        ///< noise seed (deterministic)
+  /// [m] no terrain reaches above this height: a rising ray above it has missed (the default,
+  /// +inf, marches every ray to max_range).
+  double ceiling = std::numeric_limits<double>::infinity();
+  std::uint32_t seed = 0;  ///< noise seed (deterministic)
 };
 
 /// Casts every ray of `pattern` from `sensor` (world x, y, z [m], yaw [rad]; horizontal sensor) and
