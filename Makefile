@@ -9,8 +9,8 @@
 #   make sweeps     the baselines' parameter sweeps on validation episodes (results/validation/sweeps)
 #   make fuzz       10^4 random cloud/pose sequences through the cost-map core, counted
 #   make docs       regenerate config/param_fields.json and docs/parameters.md
-#   make benchmark  cost-map stages, waypoint selection vs skimage MCP, simulation rates (out/*.json),
-#                   then make eval
+#   make benchmark  cost-map stages (against the reference way, and over a 1 000-frame drive),
+#                   waypoint selection vs skimage MCP, simulation rates (out/), then make eval
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
@@ -20,6 +20,7 @@ JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
 .PHONY: all setup build test lint docs fuzz ros-build rostest demo eval validation sweeps benchmark \
+  benchmark-costmap \
   clean
 
 all: build
@@ -120,10 +121,18 @@ fuzz: build
 	@cd $(ROOT) && $(PY) -m terp_training.costmap_fuzz --sequences $(FUZZ_SEQUENCES) \
 	  --out out/fuzz_costmap.json
 
-benchmark: build
-	@mkdir -p $(ROOT)/out
+# The cost-map chain against the reference way of building the map, and a 1 000-frame drive
+# (docs/performance.md); JSON, drive CSV and figures go to BENCH_OUT.
+BENCH_OUT ?= $(ROOT)/out
+DRIVE_FRAMES ?= 1000
+benchmark-costmap: build
+	@mkdir -p $(BENCH_OUT)
 	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
-	  | tee $(ROOT)/out/bench_costmap.json
+	  $(DRIVE_FRAMES) $(BENCH_OUT)/bench_costmap_drive.csv | tee $(BENCH_OUT)/bench_costmap.json
+	@cd $(ROOT) && $(PY) -m terp_training.bench_costmap_plot --json $(BENCH_OUT)/bench_costmap.json \
+	  --drive $(BENCH_OUT)/bench_costmap_drive.csv --out $(BENCH_OUT)
+
+benchmark: benchmark-costmap
 	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
 	@cd $(ROOT) && $(PY) -m terp_training.bench_sim --out out/bench_sim.json
 	@$(MAKE) --no-print-directory eval

@@ -1,11 +1,13 @@
 // The mapper's column window (extract()) against the tree walk it replaced
 // (extractReference()) on random sequences of scans, jumps, clearing and forgetting, and its
-// voxel filter against PCL's VoxelGrid.
+// voxel filter against PCL's VoxelGrid; and the scan simulator's ceiling, which the benchmark's
+// scans use.
 #include <gtest/gtest.h>
 #include <pcl/filters/voxel_grid.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -183,6 +185,21 @@ TEST(VoxelCentroidFilter, FarApartPointsAreStillDownsampled) {
   EXPECT_FLOAT_EQ(out[1].x(), 5000.0f);
   EXPECT_TRUE(filter.filter({}).empty());
   EXPECT_THROW(VoxelCentroidFilter(0.0f), std::invalid_argument);
+}
+
+TEST(ScanSimulator, ACeilingAboveTheTerrainChangesNoHitAndACeilingBelowItIsWrong) {
+  ScanPattern pattern;
+  pattern.azimuth_samples = 200;
+  const RobotPose sensor{0.5, -1.0, hills(0.5, -1.0) + 0.6, 0.3};
+  const PointMatrix all = simulateScan(hills, sensor, pattern);
+  pattern.ceiling = 1.5;  // the hills reach 1.2 + 0.3 m
+  const PointMatrix capped = simulateScan(hills, sensor, pattern);
+  ASSERT_EQ(capped.rows(), all.rows());
+  EXPECT_EQ((capped - all).cwiseAbs().maxCoeff(), 0.0f);
+  pattern.ceiling = -10.0;  // a ceiling below the terrain loses the rising rays' hits
+  EXPECT_LT(simulateScan(hills, sensor, pattern).rows(), all.rows());
+  pattern.ceiling = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(simulateScan(hills, sensor, pattern), std::invalid_argument);
 }
 
 }  // namespace
