@@ -15,7 +15,9 @@
 //    voxel top; with the ratio of its mapping time to the chain's (filter, insert, clearing,
 //    extraction: the stages both have).
 //  - "drive": `drive_frames` frames at n = 40 with clearing; every frame's stage times and the
-//    OctoMap's stored leaves go to drive.csv (plotted by terp_training.bench_plots).
+//    OctoMap's stored leaves go to drive.csv (plotted by terp_training.bench_costmap_plot).
+//    Then the last 100 frames once more on a map that saw only the 20 frames before them: if
+//    the map's history cost time, the two medians would differ.
 #include <octomap/OcTree.h>
 #include <pcl/filters/voxel_grid.h>
 
@@ -51,8 +53,9 @@ double nowMs() {
   return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
 }
 
+// Stationary: the same mix of slopes all along the drive, so frame times can be compared.
 double hills(double x, double y) {
-  return 1.5 * std::sin(0.21 * x) * std::cos(0.17 * y) + 0.8 * std::sin(0.005 * x * y + 1.0) +
+  return 1.5 * std::sin(0.21 * x) * std::cos(0.17 * y) + 0.8 * std::sin(0.07 * x + 0.11 * y + 1.0) +
          0.3 * std::cos(0.9 * x + 0.3 * y);
 }
 
@@ -281,6 +284,19 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // History control: the drive's last 100 frames again, on a map that saw only the 20 before.
+  std::vector<double> fresh, long_history;
+  if (drive_frames >= 200) {
+    TerrainCostmap costmap(paramsFor(configs[0], true, model));
+    for (int k = drive_frames - 120; k < drive_frames; ++k) {
+      const Frame& f = scans[static_cast<std::size_t>(k)];
+      costmap.addCloud(f.scan, f.pose, f.sensor);
+      const TerrainFrame out = costmap.compute(f.pose);
+      if (k < drive_frames - 100) continue;
+      fresh.push_back(out.timings.total());
+      long_history.push_back(d.total[static_cast<std::size_t>(k)]);
+    }
+  }
   const auto halfMedian = [](const std::vector<double>& v, bool second) {
     const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
     return second ? median(std::vector<double>(mid, v.end()))
@@ -290,10 +306,13 @@ int main(int argc, char** argv) {
     std::printf(
         "  \"drive\": {\"frames\": %d, \"median_total_ms\": %.3f, "
         "\"median_total_ms_first_half\": %.3f, \"median_total_ms_second_half\": %.3f, "
-        "\"max_total_ms\": %.3f, \"max_octree_leaves\": %.0f, \"final_octree_leaves\": %.0f}\n",
+        "\"max_total_ms\": %.3f, \"max_octree_leaves\": %.0f, \"final_octree_leaves\": %.0f,\n"
+        "    \"last_100_frames_median_total_ms\": {\"after_the_whole_drive\": %.3f, "
+        "\"on_a_map_of_20_frames\": %.3f}}\n",
         drive_frames, median(d.total), halfMedian(d.total, false), halfMedian(d.total, true),
         *std::max_element(d.total.begin(), d.total.end()),
-        *std::max_element(leaves.begin(), leaves.end()), leaves.back());
+        *std::max_element(leaves.begin(), leaves.end()), leaves.back(), median(long_history),
+        median(fresh));
   } else {
     std::printf("  \"drive\": null\n");
   }
