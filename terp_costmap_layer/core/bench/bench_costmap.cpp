@@ -7,8 +7,9 @@
 // 0.4 m per frame; each frame one VLP-16-like scan (16 rings, 3750 azimuth samples: ~26 000
 // points) is inserted into the persistent map and the cost-map computed. Scans are generated
 // before any timing, so frames run back to back.
-//  - "chain": n = 40 at 0.5 m, 80 at 0.25 m and 160 at 0.125 m cells, with clearing (the
-//    default) and without, medians per stage over `frames` frames after 5 warm-up frames.
+//  - "chain": n = 40 at 0.5 m, 80 at 0.25 m and 160 at 0.125 m cells (0.2, 0.2 and 0.125 m
+//    voxels: octree_resolution may not exceed the cell), with clearing (the default) and
+//    without, medians per stage over `frames` frames after 5 warm-up frames.
 //  - "reference" (n = 40 at 0.5 m): the same scans through PCL's VoxelGrid (0.1 m), OctoMap's
 //    own OcTree::insertPointCloud from the sensor origin (a ray cast per point, as octomap_server
 //    does) and a walk over the occupied leaves within the grid's reach for each cell's highest
@@ -213,7 +214,7 @@ int main(int argc, char** argv) {
   std::printf("{\n  \"attention_model\": \"%s\", \"frames\": %d, \"drive_frames\": %d,\n",
               model.c_str(), frames, drive_frames);
   std::printf("  \"chain\": [\n");
-  const Config configs[] = {{40, 0.5, 0.2, 0.1}, {80, 0.25, 0.2, 0.1}, {160, 0.125, 0.1, 0.05}};
+  const Config configs[] = {{40, 0.5, 0.2, 0.1}, {80, 0.25, 0.2, 0.1}, {160, 0.125, 0.125, 0.1}};
   double ours_mapping_n40 = 0;
   for (int run = 0; run < 6; ++run) {
     const Config& c = configs[run / 2];
