@@ -23,7 +23,7 @@ using terp_common::toParamMap;
 struct ElevationMapParams {
   int grid_size = 40;               ///< n [cells], even; the paper's 40 x 40
   double resolution = 0.5;          ///< [m/cell] of the n x n grid; authors 0.5 (20 m x 20 m)
-  double voxel_leaf_size = 0.1;     ///< [m] PCL voxel-grid leaf applied before OctoMap insertion
+  double voxel_leaf_size = 0.1;     ///< [m] voxel-filter leaf (PCL VoxelGrid's) before OctoMap
   double octree_resolution = 0.2;   ///< [m] OctoMap voxel edge (heights are kept exactly per voxel)
   double min_relative_z = -5.0;     ///< [m] points lower than this below the robot are dropped
   double max_relative_z = 5.0;      ///< [m] points higher than this above the robot are dropped
@@ -38,7 +38,8 @@ struct ElevationMapParams {
     f(ParamField{"grid_size", "cells", 8, 1024, "side n of the robot-centred grid (even)"},
       s.grid_size);
     f(ParamField{"resolution", "m/cell", 0.02, 10.0, "edge of one grid cell"}, s.resolution);
-    f(ParamField{"voxel_leaf_size", "m", 0.01, 2.0, "PCL voxel filter leaf size"},
+    f(ParamField{"voxel_leaf_size", "m", 0.01, 2.0,
+                 "voxel filter leaf size (centroid per leaf, as PCL's VoxelGrid)"},
       s.voxel_leaf_size);
     f(ParamField{"octree_resolution", "m", 0.01, 2.0, "OctoMap voxel size (<= resolution)"},
       s.octree_resolution);
