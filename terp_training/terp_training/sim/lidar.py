@@ -73,17 +73,15 @@ class Vlp16:
 
         Returns (hit: bool (N,), the ray hit something other than the robot within max_range;
         ranges [m] (N,), max_range where nothing was hit)."""
-        starts = np.broadcast_to(origin, dirs.shape)
-        ends = origin + dirs * max_range
+        # pybullet reads (N, 3) float64 arrays as they are: no per-ray Python lists.
+        starts = np.ascontiguousarray(np.broadcast_to(origin, dirs.shape), dtype=np.float64)
+        ends = np.ascontiguousarray(origin + dirs * max_range, dtype=np.float64)
         fractions = np.empty(len(dirs))
         hit_ids = np.empty(len(dirs), dtype=np.int64)
         for lo in range(0, len(dirs), MAX_RAYS_PER_CALL):
             hi = min(lo + MAX_RAYS_PER_CALL, len(dirs))
-            results = self.world.client.rayTestBatch(
-                starts[lo:hi].tolist(), ends[lo:hi].tolist(), numThreads=0
-            )
-            hit_ids[lo:hi] = [r[0] for r in results]
-            fractions[lo:hi] = [r[2] for r in results]
+            results = self.world.client.rayTestBatch(starts[lo:hi], ends[lo:hi], numThreads=0)
+            hit_ids[lo:hi], fractions[lo:hi] = np.array([r[:3:2] for r in results]).T
         hit = (hit_ids >= 0) & (hit_ids != self.world.robot) & (fractions < 1.0)
         return hit, np.where(hit, fractions * max_range, max_range)
 
