@@ -173,6 +173,59 @@ void bindCostmap(py::module_& m) {
       "A VLP-16-like scan (N x 3 float32, world frame) of the height grid heights[iy, ix] at "
       "world (origin_x + ix * resolution, origin_y + iy * resolution). Test and demo support.");
 
+  py::class_<HeightfieldScene>(
+      m, "HeightfieldScene",
+      "A height grid triangulated as pybullet's GEOM_HEIGHTFIELD, plus vertical cylinders: a "
+      "simulated LiDAR's rays without the physics engine (scan_simulator.h).")
+      .def(py::init(
+               [](const py::array& heights, double origin_x, double origin_y, double resolution) {
+                 return std::make_unique<HeightfieldScene>(toGrid(heights, "heights", false),
+                                                           origin_x, origin_y, resolution);
+               }),
+           py::arg("heights"), py::arg("origin_x"), py::arg("origin_y"), py::arg("resolution"),
+           "heights[iy, ix] at world (origin_x + ix * resolution, origin_y + iy * resolution).")
+      .def(
+          "set_cylinders",
+          [](HeightfieldScene& self, const py::array& cylinders) {
+            const auto c =
+                py::array_t<double, py::array::c_style | py::array::forcecast>(cylinders);
+            if (c.ndim() != 2 || c.shape(1) != 5) {
+              throw py::value_error("cylinders must be K x 5: x, y, z_bottom, z_top, radius");
+            }
+            std::vector<SceneCylinder> list;
+            for (py::ssize_t i = 0; i < c.shape(0); ++i) {
+              list.push_back(
+                  SceneCylinder{c.at(i, 0), c.at(i, 1), c.at(i, 2), c.at(i, 3), c.at(i, 4)});
+            }
+            self.setCylinders(std::move(list));
+          },
+          py::arg("cylinders"), "K x 5 [m]: x, y, z_bottom, z_top, radius; replaces the old.")
+      .def(
+          "cast",
+          [](const HeightfieldScene& self, const py::sequence& origin, const py::array& directions,
+             double max_range) {
+            if (py::len(origin) != 3) throw py::value_error("origin must be (x, y, z) in metres");
+            const Eigen::Vector3d o(origin[0].cast<double>(), origin[1].cast<double>(),
+                                    origin[2].cast<double>());
+            const auto d =
+                py::array_t<double, py::array::c_style | py::array::forcecast>(directions);
+            if (d.ndim() != 2 || d.shape(1) != 3) {
+              throw py::value_error("directions must be N x 3 unit vectors");
+            }
+            const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> dirs(
+                d.data(), d.shape(0), 3);
+            RayHits hits;
+            {
+              py::gil_scoped_release release;
+              hits = self.cast(o, dirs, max_range);
+            }
+            return py::make_tuple(toNumpy1d(hits.range.data(), std::size_t(hits.range.size())),
+                                  toNumpy1d(hits.hit.data(), std::size_t(hits.hit.size())));
+          },
+          py::arg("origin"), py::arg("directions"), py::arg("max_range"),
+          "(range [m], max_range where nothing; hit: -1 nothing, 0 terrain, 1 + i cylinder i) "
+          "per ray from origin along each unit direction.");
+
   // ---- the whole chain ---------------------------------------------------------------------
   py::class_<TerrainFrame>(m, "TerrainFrame", "One frame of the cost-map chain (numpy copies).")
       .def_property_readonly(

@@ -9,6 +9,7 @@ index decreasing to the robot's left.
 from terp_training._terp_core import (
     OBSERVATION_FEATURES,
     CellMapping,
+    HeightfieldScene,
     LocalPlanner,
     ModelLoadError,
     ParameterError,
@@ -37,6 +38,7 @@ from terp_training._terp_core import (
 __all__ = [
     "OBSERVATION_FEATURES",
     "CellMapping",
+    "HeightfieldScene",
     "LocalPlanner",
     "ModelLoadError",
     "ParameterError",

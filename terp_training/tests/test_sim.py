@@ -306,13 +306,67 @@ def test_planar_laser_sees_every_obstacle_around_the_moving_robot():
         w.close()
 
 
+def assert_same_hits(world, origin, dirs, hit, ranges, ref_hit, ref_ranges):
+    """`hit`/`ranges` (the ray scene) against pybullet's `ref_hit`/`ref_ranges`. The same ranges
+    (to 1 cm: Bullet's convex ray test stops 2-5 mm short of a cylinder), except: where the
+    scene's hit comes first (or only the scene hits), pybullet must find the same point when
+    the ray starts 1 m before it (its long-ray heightfield test misses rays that graze a crest
+    by millimetres); where pybullet's comes first (or only pybullet hits), rays that graze a
+    cylinder's silhouette (Bullet's cylinder is ~1 mm wider), at most one in 1 000."""
+    same = np.abs(ranges - ref_ranges) < 0.01
+    earlier = hit & ~same & (ranges < ref_ranges)
+    assert np.count_nonzero(~same & ~earlier) <= max(1, len(hit) // 1000)
+    for i in np.flatnonzero(earlier):
+        start = origin + dirs[i] * (ranges[i] - 1.0)
+        near = world.client.rayTest(start.tolist(), (start + 2.0 * dirs[i]).tolist())[0]
+        assert near[0] >= 0 and 2.0 * near[2] == pytest.approx(1.0, abs=0.01), f"ray {i}"
+
+
 def test_large_scans_are_batched_within_the_ray_limit(world):
+    # pybullet (the reference ray test) answers at most 16 383 rays per call.
     world.reset(Terrain.generate("low", 1), 0.0, 0.0, 0.0)
     big = Vlp16(world, LidarParams(azimuth_samples=1200, range_noise=0.0))  # 19 200 rays
     assert big.params.num_rays > 16383
-    points = big.scan()
+    origin, rot = big.sensor_origin()
+    dirs = (big._directions @ rot.T)[::-1]  # the lowest rings last: past the first call's rays
+    ref_hit, ref_ranges = big._cast_pybullet(origin, dirs, big.params.max_range)
+    assert len(ref_hit) == 19200 and ref_hit[16383:].all()
+    hit, ranges = big._cast(origin, dirs, big.params.max_range)
+    assert_same_hits(world, origin, dirs, hit, ranges, ref_hit, ref_ranges)
     half = Vlp16(world, LidarParams(azimuth_samples=600, range_noise=0.0)).scan()
-    assert len(points) == pytest.approx(2 * len(half), rel=0.05)
+    assert len(big.scan()) == pytest.approx(2 * len(half), rel=0.05)
+
+
+@pytest.mark.parametrize("family", ["low", "medium", "high", "curb"])
+def test_the_ray_scene_sees_what_pybullet_sees(family):
+    # The LiDAR's rays go through the core's HeightfieldScene, not pybullet: on every family's
+    # terrain, with obstacles standing and moved, the same rays hit at the same range
+    # (assert_same_hits says what may differ and why).
+    w = HuskyWorld()
+    try:
+        w.reset(Terrain.generate(family, 11), 0.0, 0.0, 0.3)
+        bodies = [w.add_obstacle(x, y, 0.4, 1.2) for x, y in ((3.0, 1.0), (-2.0, 4.0), (6, -5))]
+        scan = Vlp16(w, LidarParams(azimuth_samples=720))
+        for k in range(3):
+            w.command(0.5, 0.3)
+            for _ in range(5):
+                w.step()
+            w.move_obstacle(bodies[k], 1.5 + k, -2.0 + k)
+            origin, rot = scan.sensor_origin()
+            dirs = scan._directions @ rot.T
+            hit, ranges = scan._cast(origin, dirs, 20.0)
+            ref_hit, ref_ranges = scan._cast_pybullet(origin, dirs, 20.0)
+            assert_same_hits(w, origin, dirs, hit, ranges, ref_hit, ref_ranges)
+        # The obstacles are in the scene: a ray towards a moved one stops at its surface.
+        x, y = 1.5 + 2, -2.0 + 2
+        origin, _ = scan.sensor_origin()
+        towards = np.array([[x - origin[0], y - origin[1], 0.0]])
+        towards /= np.linalg.norm(towards)
+        hit, ranges = scan._cast(origin, towards, 20.0)
+        distance = math.hypot(x - origin[0], y - origin[1]) - 0.4
+        assert hit[0] and ranges[0] == pytest.approx(distance, abs=0.02)
+    finally:
+        w.close()
 
 
 def test_ground_truth_map_agrees_with_the_lidar_map():

@@ -1,11 +1,12 @@
-"""A simulated Velodyne VLP-16 on the Husky, by pybullet ray casting.
+"""A simulated Velodyne VLP-16 on the Husky, by ray casting against the simulated world.
 
 16 rings evenly spread over [-15, +15] deg of elevation, `azimuth_samples` beams per ring over
 360 deg, mounted `mount_z` above base_footprint and tilting with the robot. Each hit's range
-gets Gaussian noise of std `range_noise`; beams that hit nothing within `max_range`, hit closer
-than `min_range`, or hit the robot itself are dropped. pybullet casts at most `MAX_RAYS_PER_CALL`
-rays per call (16 384 silently returns 16 383; docs/sources.md), so larger scans are batched; rays
-are cast on all cores (each ray is independent, so results do not depend on the thread count).
+gets Gaussian noise of std `range_noise`; beams that hit nothing within `max_range` or hit
+closer than `min_range` are dropped. Rays are cast by the world's ray scene (the C++ core's
+HeightfieldScene: the terrain as Bullet triangulates it, and the obstacles), ~13x faster than
+pybullet's own ray test, which `_cast_pybullet` keeps for the tests to compare with (it casts at
+most `MAX_RAYS_PER_CALL` rays per call: 16 384 silently returns 16 383, docs/sources.md).
 """
 
 from __future__ import annotations
@@ -69,10 +70,15 @@ class Vlp16:
         return pos + rot @ self._mount, rot
 
     def _cast(self, origin: np.ndarray, dirs: np.ndarray, max_range: float):
-        """Casts rays from `origin` along unit `dirs` (N, 3), at most MAX_RAYS_PER_CALL per call.
+        """Casts rays from `origin` along unit `dirs` (N, 3) through the world's ray scene.
 
-        Returns (hit: bool (N,), the ray hit something other than the robot within max_range;
+        Returns (hit: bool (N,), the ray hit the terrain or an obstacle within max_range;
         ranges [m] (N,), max_range where nothing was hit)."""
+        return self.world.cast_rays(origin, dirs, max_range)
+
+    def _cast_pybullet(self, origin: np.ndarray, dirs: np.ndarray, max_range: float):
+        """The same through pybullet's ray test (the reference the tests compare with), at most
+        MAX_RAYS_PER_CALL per call; hits on the robot itself count as no hit."""
         # pybullet reads (N, 3) float64 arrays as they are: no per-ray Python lists.
         starts = np.ascontiguousarray(np.broadcast_to(origin, dirs.shape), dtype=np.float64)
         ends = np.ascontiguousarray(origin + dirs * max_range, dtype=np.float64)

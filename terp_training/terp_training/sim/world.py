@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from terp_training import core
 from terp_training.params import Params, param
 from terp_training.sim.terrain import Terrain
 
@@ -143,6 +144,11 @@ class HuskyWorld:
         self.robot: int | None = None
         self.terrain_body: int | None = None
         self.terrain: Terrain | None = None
+        # What the LiDAR's rays see (cast_rays): the terrain as Bullet triangulates it and the
+        # obstacles' cylinders, body id -> (x, y, z_bottom, z_top, radius).
+        self._scene: core.HeightfieldScene | None = None
+        self._cylinders: dict[int, tuple[float, float, float, float, float]] = {}
+        self._cylinders_changed = False
         self._wheels: list[int] = []
         self._inertial_offset = np.zeros(3)
         self._t = 0.0
@@ -163,6 +169,11 @@ class HuskyWorld:
         p.setPhysicsEngineParameter(enableConeFriction=0)  # box friction: see the module docstring
         self.terrain = terrain
         self.terrain_body = self._build_terrain(terrain)
+        self._scene = core.HeightfieldScene(
+            terrain.heights, terrain.origin[0], terrain.origin[1], terrain.resolution
+        )
+        self._cylinders = {}
+        self._cylinders_changed = True
         if not math.isfinite(float(terrain.height_at(x, y))):
             raise ValueError(f"start ({x:.2f}, {y:.2f}) m lies outside the terrain")
         # Drop from above the highest ground under the footprint so no wheel starts buried.
@@ -222,7 +233,10 @@ class HuskyWorld:
         assert self.terrain is not None, "reset() first"
         shape = p.createCollisionShape(pybullet.GEOM_CYLINDER, radius=radius, height=height)
         z = float(self.terrain.height_at(x, y)) + height / 2
-        return p.createMultiBody(0, shape, -1, [x, y, z])
+        body = p.createMultiBody(0, shape, -1, [x, y, z])
+        self._cylinders[body] = (x, y, z - height / 2, z + height / 2, radius)
+        self._cylinders_changed = True
+        return body
 
     def move_obstacle(self, body: int, x: float, y: float) -> None:
         """Teleports a kinematic obstacle to (x, y) [m], keeping its height above the ground."""
@@ -232,7 +246,29 @@ class HuskyWorld:
         ground_then = pos[2]  # keep the same height offset from the ground
         old_ground = float(self.terrain.height_at(pos[0], pos[1]))
         new_ground = float(self.terrain.height_at(x, y))
-        p.resetBasePositionAndOrientation(body, [x, y, ground_then - old_ground + new_ground], orn)
+        z = ground_then - old_ground + new_ground
+        p.resetBasePositionAndOrientation(body, [x, y, z], orn)
+        _, _, bottom, top, radius = self._cylinders[body]
+        half = (top - bottom) / 2
+        self._cylinders[body] = (x, y, z - half, z + half, radius)
+        self._cylinders_changed = True
+
+    def cast_rays(
+        self, origin: np.ndarray, directions: np.ndarray, max_range: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Rays from `origin` along unit `directions` (N, 3) against the terrain and the
+        obstacles: (hit: bool (N,), ranges [m] (N,), max_range where nothing was hit).
+
+        The same geometry as pybullet's ray test (the heightfield as Bullet triangulates it,
+        the obstacles' cylinders; tests/test_lidar.py compares the two), cast by the core's
+        HeightfieldScene at a fraction of the cost. The robot is not in this scene: no ring of
+        the VLP-16 on its mount reaches the body (docs/simulation.md)."""
+        assert self._scene is not None, "reset() first"
+        if self._cylinders_changed:
+            self._scene.set_cylinders(np.array(list(self._cylinders.values())).reshape(-1, 5))
+            self._cylinders_changed = False
+        ranges, hit = self._scene.cast(origin, directions, max_range)
+        return hit >= 0, ranges
 
     # ---- driving -----------------------------------------------------------------------------
     def command(self, v: float, omega: float) -> tuple[float, float]:
