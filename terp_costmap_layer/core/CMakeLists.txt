@@ -23,6 +23,7 @@ if(TERP_BUILD_TESTS)
     test/test_elevation_mapper.cpp
     test/test_clearing.cpp
     test/test_column_window.cpp
+    test/test_scan_simulator.cpp
     test/test_cost_map.cpp
     test/test_attention_model.cpp
     test/test_terrain_costmap.cpp)
