@@ -85,6 +85,14 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
     frame.cost.lethal = frame.cost.lethal.array() ||
                         stepCells(e, frame.elevation.observed, params_.cost.max_step).array();
   }
+  if (params_.cost.unobserved_max_cost < 100.0) {
+    const MaskGrid& observed = frame.elevation.observed;
+    const auto cap = static_cast<float>(params_.cost.unobserved_max_cost);
+    frame.cost.scaled = observed.select(frame.cost.scaled, frame.cost.scaled.cwiseMin(cap));
+    frame.cost.lethal =
+        frame.cost.lethal.array() &&
+        (observed.array() || frame.cost.scaled.array() > static_cast<float>(params_.cost.c_max));
+  }
   frame.costmap_values = toCostmapValues(frame.cost, frame.elevation.observed, params_.cost);
   frame.timings.cost_ms = msSince(start);
   return frame;

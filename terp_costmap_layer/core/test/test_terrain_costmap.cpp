@@ -105,6 +105,30 @@ TEST(TerrainCostmap, AKerbIsLethalAtAnyScaling) {
   EXPECT_FALSE(TerrainCostmap(wide).computeFromElevation(e).cost.lethal(kerb, centre));
 }
 
+TEST(TerrainCostmap, UnobservedCellsCappedBelowCMaxAreNeverLethal) {
+  // Observed flat ground ahead; behind the robot a 3 m crest, observed, and the ground behind it
+  // unobserved and filled with the crest's height, as a LiDAR map fills an occluded valley.
+  ElevationMap e;
+  e.geometry = {40, 0.5};
+  e.elevation = Grid::Zero(40, 40);
+  e.observed = MaskGrid::Constant(40, 40, true);
+  for (int r = 30; r < 40; ++r) {
+    e.elevation.row(r).setConstant(3.0f);
+    if (r > 31) e.observed.row(r).setConstant(false);
+  }
+  TerrainCostmapParams authors;
+  const TerrainFrame a = TerrainCostmap(authors).computeFromElevation(e);
+  ASSERT_TRUE(a.cost.lethal.row(35).all()) << "by the scaling alone the filled valley is lethal";
+  TerrainCostmapParams capped;
+  capped.cost.unobserved_max_cost = capped.cost.c_max;
+  const TerrainFrame c = TerrainCostmap(capped).computeFromElevation(e);
+  EXPECT_FALSE(c.cost.lethal.bottomRows(8).any()) << "unobserved: costly, passable";
+  EXPECT_LE(c.cost.scaled.bottomRows(8).maxCoeff(), capped.cost.c_max);
+  EXPECT_TRUE(c.cost.lethal.row(30).all()) << "the observed crest stays lethal";
+  EXPECT_TRUE((c.cost.scaled.topRows(30).array() == a.cost.scaled.topRows(30).array()).all());
+  EXPECT_NE(c.costmap_values(35, 20), costmap_values::kLethal);
+}
+
 TEST(TerrainCostmap, BadModelPathFailsAtConstruction) {
   REQUIRE_TORCH();
   TerrainCostmapParams p;

@@ -95,12 +95,17 @@ enum class CostForm {
 /// Addition (max_step, 0 = off as the authors): the per-frame min-max scaling decides what is
 /// lethal relative to the frame's range, so a kerb on otherwise flat ground may or may not be;
 /// a step higher than max_step (terrain_features.h stepCells()) is lethal at any scaling.
+/// Addition (unobserved_max_cost, 100 = off as the authors): with LiDAR maps most cells are not
+/// observed and are filled from their nearest observed neighbour, so the ground hidden behind a
+/// crest takes the crest's height and can turn lethal; capped at or below c_max it stays costly
+/// but passable until it is seen.
 struct CostParams {
   double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
   double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
   double min_cost_span = 0.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
   double slope_weight = 0.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
   double max_step = 0.0;           ///< [m] steps higher than this are lethal (stepCells); 0 = off
+  double unobserved_max_cost = 100.0;    ///< scaled-cost cap of unobserved cells; 100 = authors
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
   std::string cost_form = "shifted";     ///< "shifted" or "authors"
 
@@ -121,6 +126,11 @@ struct CostParams {
                  "cells on a step (a kerb, wall, rock or ditch edge) higher than this are lethal "
                  "whatever the scaling, e.g. the chassis clearance (0 = off, as the authors)"},
       s.max_step);
+    f(ParamField{"unobserved_max_cost", "", 0.0, 100.0,
+                 "caps the scaled cost of cells no point fell into (their E is filled from the "
+                 "nearest observed cell, behind a crest the crest's height); at or below c_max "
+                 "they are never lethal (100 = no cap, as the authors)"},
+      s.unobserved_max_cost);
     f(ParamField{"unknown_cells", "", 0, 0, "\"filled\" (NN-filled cost) or \"no_information\""},
       s.unknown_cells);
     f(ParamField{"cost_form", "", 0, 0,
