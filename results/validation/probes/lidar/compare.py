@@ -1,16 +1,17 @@
 """LiDAR maps against ground-truth maps on the same validation tasks: per method and scenario,
 arrivals on the hazard and the clear-line tasks, and the tasks only one of the two arrived in.
 
-Run from the repository root: ``.venv/bin/python results/validation/probes/lidar/compare.py``
-(prints the Markdown table of README.md). The LiDAR run is this folder (``terp-eval --split
-validation --episodes 30 --perception lidar``); the ground-truth run is results/validation
-(the same tasks: the same seeds, the same rule for which line is a hazard).
+Run from the repository root: ``.venv/bin/python results/validation/probes/lidar/compare.py
+[FOLDER]`` (prints the Markdown table of README.md). The LiDAR run is this folder, or FOLDER
+(``terp-eval --split validation --episodes 30 --perception lidar``); the ground-truth run is
+results/validation (the same tasks: the same seeds, the same rule for which line is a hazard).
 """
 
 from __future__ import annotations
 
 import collections
 import json
+import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
@@ -25,13 +26,16 @@ def episodes(path: Path) -> dict[str, dict]:
 
 
 def main() -> None:
-    lidar, truth = episodes(HERE / "episodes.jsonl"), episodes(GROUND_TRUTH)
+    folder = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE
+    lidar, truth = episodes(folder / "episodes.jsonl"), episodes(GROUND_TRUTH)
     head = [f"{s} {k}" for k in ("H", "C") for s in SCENARIOS]
     print("| method, maps | " + " | ".join(head) + " | hazard | clear | failures |")
     print("|---" * (len(head) + 4) + "|")
     paired = {}
     for method in METHODS:
         keys = sorted(k for k, r in lidar.items() if r["method"] == method and k in truth)
+        if not keys:
+            continue
         for label, source in (("ground truth", truth), ("LiDAR", lidar)):
             rs = [source[k] for k in keys]
             cells = []
