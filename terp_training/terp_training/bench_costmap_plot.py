@@ -76,38 +76,41 @@ def drive_summary(drive: dict[str, np.ndarray]) -> dict:
 def plot_stages(bench: dict, path: Path) -> None:
     """Stacked bars of the median stage times: the chain at each n, with and without clearing;
     and the stages that build the map, the chain's against the reference's, at n = 40."""
+    # (label, stages, the median of the whole: a sum of medians is not the median of the sum)
     rows = []
     for run in bench["chain"]:
         label = f"n = {run['n']} ({run['resolution']} m){', clearing' if run['clearing'] else ''}"
-        rows.append((label, [(name, run["median_ms"][key]) for key, name in CHAIN_STAGES]))
+        stages = [(name, run["median_ms"][key]) for key, name in CHAIN_STAGES]
+        rows.append((label, stages, run["median_ms"]["total"]))
     ref = bench["reference"]
     mapping = [
         (
             "reference: PCL + insertPointCloud + leaf walk",
             [(name, ref["median_ms"][key]) for key, name in REFERENCE_STAGES],
+            ref["median_ms"]["mapping"],
         ),
         (
             "the chain, n = 40, clearing",
             [(name, value) for name, value in rows[0][1] if name in MAPPING_STAGES],
+            bench["chain"][0]["median_ms"]["mapping"],
         ),
     ]
     names = [name for _, name in CHAIN_STAGES]
     colours = dict(zip(names, plt.get_cmap("tab10").colors, strict=False))
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), gridspec_kw={"width_ratios": [3, 2]})
     for ax, subset, title in (
-        (axes[0], rows, "the chain (ms, median per frame)"),
-        (axes[1], mapping, "building the map, n = 40 (ms, log scale)"),
+        (axes[0], rows, "the chain (ms per frame: stage medians; label: median total)"),
+        (axes[1], mapping, "building the map, n = 40 (ms per frame)"),
     ):
-        for y, (_, stages) in enumerate(subset):
+        for y, (_, stages, total) in enumerate(subset):
             left = 0.0
             for name, value in stages:
                 ax.barh(y, value, left=left, color=colours[name], label=name if y == 0 else None)
                 left += value
-            ax.text(left, y, f" {left:.2f}", va="center", fontsize=8)
-        ax.set_yticks(range(len(subset)), [label for label, _ in subset], fontsize=8)
+            ax.text(left, y, f" {total:.2f}", va="center", fontsize=8)
+        ax.set_yticks(range(len(subset)), [label for label, _, _ in subset], fontsize=8)
         ax.invert_yaxis()
         ax.set_title(title, fontsize=10)
-    axes[1].set_xscale("log")
     handles = [plt.Rectangle((0, 0), 1, 1, color=colours[n]) for n in names]
     fig.legend(handles, names, loc="lower center", ncol=len(names), fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))

@@ -11,13 +11,13 @@ from terp_training import bench_costmap_plot as plot
 
 
 def write_inputs(tmp_path, frames: int = 250):
-    stages = {key: 0.1 for key, _ in plot.CHAIN_STAGES}
+    stages = {key: 0.1 for key, _ in plot.CHAIN_STAGES} | {"total": 0.8, "mapping": 0.4}
     chain = [
         {"n": n, "resolution": r, "clearing": c, "median_ms": stages}
         for n, r in ((40, 0.5), (160, 0.125))
         for c in (True, False)
     ]
-    reference = {"median_ms": {key: 5.0 for key, _ in plot.REFERENCE_STAGES}}
+    reference = {"median_ms": {key: 5.0 for key, _ in plot.REFERENCE_STAGES} | {"mapping": 15.0}}
     (tmp_path / "bench.json").write_text(json.dumps({"chain": chain, "reference": reference}))
     lines = [
         "frame,x,y,points,filter_ms,insert_ms,clear_ms,extract_ms,attention_ms,total_ms,"
