@@ -23,6 +23,20 @@ double nowMs() {
   return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
 }
 
+constexpr float kNone = -std::numeric_limits<float>::infinity();  // no point in the cell
+
+// E and the observed mask from the highest point per cell (kNone where there is none), then
+// the nearest-neighbour fill; the timings from `start_ms`.
+void finishMap(ElevationMap& map, const Grid& top, double start_ms) {
+  const int n = map.geometry.size;
+  map.observed = top.array() > kNone;
+  map.elevation = map.observed.select(top, Grid::Zero(n, n));
+  const double fill_start = nowMs();
+  map.extract_ms = fill_start - start_ms;
+  nearestNeighbourFill(map.elevation, map.observed);
+  map.fill_ms = nowMs() - fill_start;
+}
+
 }  // namespace
 
 void ElevationMapper::requireRepresentable(const RobotPose& pose) const {
@@ -358,17 +372,21 @@ void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoin
   stats.voxels_cleared = missed.size() + lowered.size();
 }
 
-ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
+ElevationMap ElevationMapper::emptyMap(const RobotPose& pose) const {
   requireRepresentable(pose);
-  const double start = nowMs();
   ElevationMap map;
   map.geometry = geometry();
   map.pose = pose;
   map.reference_z = pose.z - params_.robot_frame_height;
+  return map;
+}
+
+ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
+  const double start = nowMs();
+  ElevationMap map = emptyMap(pose);
   const int n = map.geometry.size;
   map.leaves_visited += followWith(pose);
 
-  constexpr float kNone = -std::numeric_limits<float>::infinity();
   Grid top = Grid::Constant(n, n, kNone);
   const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
   const double res = tree_->getResolution(), h = res / 2.0;
@@ -416,26 +434,16 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
       }
     });
   }
-  map.observed = top.array() > kNone;
-  map.elevation = map.observed.select(top, Grid::Zero(n, n));
-  const double fill_start = nowMs();
-  map.extract_ms = fill_start - start;
-  nearestNeighbourFill(map.elevation, map.observed);
-  map.fill_ms = nowMs() - fill_start;
+  finishMap(map, top, start);
   return map;
 }
 
 ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
-  requireRepresentable(pose);
   const double start = nowMs();
-  ElevationMap map;
-  map.geometry = geometry();
-  map.pose = pose;
+  ElevationMap map = emptyMap(pose);
   const double res = tree_->getResolution();
-  map.reference_z = pose.z - params_.robot_frame_height;
   const int n = map.geometry.size;
 
-  constexpr float kNone = -std::numeric_limits<float>::infinity();
   Grid top = Grid::Constant(n, n, kNone);
   const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
   const auto deposit = [&](double x, double y, float z) {
@@ -468,12 +476,7 @@ ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
           for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res) deposit(cx, cy, z);
         }
       });
-  map.observed = top.array() > kNone;
-  map.elevation = map.observed.select(top, Grid::Zero(n, n));
-  const double fill_start = nowMs();
-  map.extract_ms = fill_start - start;
-  nearestNeighbourFill(map.elevation, map.observed);
-  map.fill_ms = nowMs() - fill_start;
+  finishMap(map, top, start);
   return map;
 }
 

@@ -132,6 +132,9 @@ class ElevationMapper {
   void clearAlongRays(const std::vector<Eigen::Vector3f>& endpoints, const RobotPose& pose,
                       const Eigen::Vector3d& origin, InsertStats& stats);
   void requireRepresentable(const RobotPose& pose) const;
+  // A map at `pose` with nothing in it yet (geometry, pose, reference height); refuses a pose
+  // requireRepresentable() refuses.
+  ElevationMap emptyMap(const RobotPose& pose) const;
   // Moves the window onto the pose's column and re-reads dirty columns; returns leaves read.
   std::size_t followWith(const RobotPose& pose) const;
   // Adds the occupied voxels of the key rectangle to the window; returns the leaves read.
