@@ -11,7 +11,6 @@
 
 #include "column_window.h"
 #include "elevation_octree.h"
-#include "fast_floor.h"
 #include "terp_costmap_layer/terrain_features.h"
 
 namespace terp_costmap_layer {
@@ -83,7 +82,7 @@ ElevationMapper::ElevationMapper(const ElevationMapParams& params)
 ElevationMapper::~ElevationMapper() = default;
 
 int ElevationMapper::keyOf(double coordinate) const {
-  return static_cast<int>(floorToInt(resolution_factor_ * coordinate)) + 32768;
+  return static_cast<int>(std::floor(resolution_factor_ * coordinate)) + 32768;
 }
 
 InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
@@ -340,11 +339,10 @@ void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoin
     return (it != hits_.end() && it->key == key) ? &*it : nullptr;
   };
   for (int ky = ky_lo; ky <= ky_hi; ++ky) {
-    for (int kx = kx_lo; kx <= kx_hi; ++kx) {
-      const ColumnSummary& summary = window_->at(kx, ky);
-      if (summary.empty()) continue;
+    window_->forEachInRow(ky, kx_lo, kx_hi, [&](int kx, const ColumnSummary& summary) {
+      if (summary.empty()) return;
       const int c = column(keyCentre(kx), keyCentre(ky));
-      if (c < 0 || !(summary.top > floor[c] + tol)) continue;
+      if (c < 0 || !(summary.top > floor[c] + tol)) return;
       tree_->forEachOccupiedLeaf(
           keyCentre(kx) - h / 2, keyCentre(kx) + h / 2, keyCentre(ky) - h / 2,
           keyCentre(ky) + h / 2, z_lo, z_hi,
@@ -359,7 +357,7 @@ void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoin
               lowered.emplace_back(key, hit->z);
             }
           });
-    }
+    });
   }
   for (const octomap::OcTreeKey& key : missed) {
     tree_->updateNode(key, false, true);
@@ -381,6 +379,14 @@ ElevationMap ElevationMapper::emptyMap(const RobotPose& pose) const {
   return map;
 }
 
+void ElevationMapper::depositColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx,
+                                    int ky, float value, Grid& top) const {
+  const double dx = keyCentre(kx) - map.pose.x, dy = keyCentre(ky) - map.pose.y;
+  const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
+  const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
+  if (map.geometry.contains(row, col) && value > top(row, col)) top(row, col) = value;
+}
+
 ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   const double start = nowMs();
   ElevationMap map = emptyMap(pose);
@@ -399,11 +405,7 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   const double half_side = (n / 2 + 1) * map.geometry.resolution;
   const int ky_lo = keyOf(pose.y - reach - h), ky_hi = keyOf(pose.y + reach + h);
   const auto add = [&](int kx, int ky, float z) {
-    const double dx = keyCentre(kx) - pose.x, dy = keyCentre(ky) - pose.y;
-    const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
-    const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
-    const auto value = static_cast<float>(z - map.reference_z);
-    if (map.geometry.contains(row, col) && value > top(row, col)) top(row, col) = value;
+    depositColumn(map, cos_yaw, sin_yaw, kx, ky, static_cast<float>(z - map.reference_z), top);
   };
   for (int ky = ky_lo; ky <= ky_hi; ++ky) {
     const double dy = keyCentre(ky) - pose.y;
@@ -445,14 +447,10 @@ ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
   const int n = map.geometry.size;
 
   Grid top = Grid::Constant(n, n, kNone);
+  // Each column at its key's centre, as extract() places it.
   const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
   const auto deposit = [&](double x, double y, float z) {
-    // Each column at its key's centre, as extract() places it.
-    const double dx = keyCentre(keyOf(x)) - pose.x;
-    const double dy = keyCentre(keyOf(y)) - pose.y;
-    const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
-    const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
-    if (map.geometry.contains(row, col) && z > top(row, col)) top(row, col) = z;
+    depositColumn(map, cos_yaw, sin_yaw, keyOf(x), keyOf(y), z, top);
   };
   const double reach = map.geometry.halfDiagonal();
   tree_->forEachOccupiedLeaf(

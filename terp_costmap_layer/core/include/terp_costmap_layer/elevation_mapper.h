@@ -135,6 +135,11 @@ class ElevationMapper {
   // A map at `pose` with nothing in it yet (geometry, pose, reference height); refuses a pose
   // requireRepresentable() refuses.
   ElevationMap emptyMap(const RobotPose& pose) const;
+  // Raises top(cell) to `value` for the cell of `map` (turned by yaw's cos and sin) that column
+  // (kx, ky)'s centre falls in, if the grid has it: the placement extract() and
+  // extractReference() must share to agree.
+  void depositColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx, int ky,
+                     float value, Grid& top) const;
   // Moves the window onto the pose's column and re-reads dirty columns; returns leaves read.
   std::size_t followWith(const RobotPose& pose) const;
   // Adds the occupied voxels of the key rectangle to the window; returns the leaves read.
