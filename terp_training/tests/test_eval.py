@@ -35,6 +35,7 @@ from terp_training.eval.runner import (
     run_benchmark,
     run_job,
 )
+from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import Outcome
 
 QUICK = Settings(perception="ground_truth", time_limit=6.0)
@@ -115,6 +116,29 @@ def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
     assert "velocity_policy" not in Settings().method_kwargs("dwa")
     with pytest.raises(SystemExit):
         cli.main(["--out", str(tmp_path), "--velocity-policy", str(tmp_path / "none.pt")])
+
+
+def test_terp_with_the_laser_feeds_its_obstacle_frames_to_the_planner():
+    # A post 0.9 m ahead that the true-terrain map does not show: only the laser's frames tell
+    # the velocity stage, which then keeps to speeds whose rollouts stay clear of it.
+    sim = NavigationSim(SimConfig(families=("flat",), costmap=Terp.COSTMAP))
+    try:
+        step = sim.reset(np.random.default_rng(0), family="flat")
+        s = step.state
+        post = np.array([s.x + 0.9 * math.cos(s.yaw), s.y + 0.9 * math.sin(s.yaw)])
+        sim.world.add_obstacle(*post, 0.3, 1.0)
+        blind, laser = Terp(), Terp(laser=True)
+        commands = {}
+        for m in (blind, laser):
+            m.start(sim)
+            commands[m.laser] = [m.act(sim, step) for _ in range(3)]
+    finally:
+        sim.close()
+    assert not blind.frames and len(laser.frames) == 3  # one frame per control step
+    assert np.linalg.norm(laser.frames[0] - post, axis=1).min() == pytest.approx(0.3, abs=0.01)
+    assert laser.configuration()["laser"] and "laser" not in blind.configuration()
+    v_blind, v_laser = commands[False][-1][0], commands[True][-1][0]
+    assert v_blind > 0.08 and v_laser < 0.5 * v_blind, (v_blind, v_laser)
 
 
 # ---- runner -------------------------------------------------------------------------------------

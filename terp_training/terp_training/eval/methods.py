@@ -24,6 +24,7 @@ ROS plugins run.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -33,6 +34,7 @@ import torch
 
 from terp_training import core
 from terp_training.envs.attn_drl import AttnDrlRewardParams, observation
+from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
 from terp_training.eval.anchors import Oracle, StraightLine
 from terp_training.eval.base import Method, file_fingerprint, goal_of
 from terp_training.export.torchscript import load_torchscript
@@ -208,7 +210,9 @@ class Terp(Method):
 
     `attention`: a TorchScript attention model, or "uniform" (TERP without attention);
     `velocity_policy`: a DWA-RL TorchScript policy, "shipped" (models/dwa_rl_policy.pt, also for
-    None) or "classic" (the classic DWA choice)."""
+    None) or "classic" (the classic DWA choice); `laser`: feed the velocity stage obstacle frames
+    from the DWA-RL env's planar laser ring, one per control step, as the ROS nodes do from a
+    LaserScan (the benchmark's episodes have no moving obstacles, so it runs without)."""
 
     key, label = "terp", "TERP"
 
@@ -217,12 +221,18 @@ class Terp(Method):
         attention: str | Path | None = None,
         velocity_policy: str | Path | None = None,
         params: dict[str, Any] | None = None,
+        laser: bool = False,
     ) -> None:
         self.attention = str(attention or MODELS / "attention.pt")
         if self.attention != "uniform" and not Path(self.attention).exists():
             raise FileNotFoundError(f"no attention model at {self.attention}")
         self.velocity_policy = velocity_policy_file(velocity_policy)
         self.params = dict(params or {})
+        self.laser = laser
+        defaults = {f["name"]: f["default"] for f in core.planner_param_fields()}
+        self.frames: deque[np.ndarray] = deque(
+            maxlen=int(self.params.get("obstacle_frames", defaults["obstacle_frames"]))
+        )
         self.planner: core.LocalPlanner | None = None
         self.version = 0
         self.last: dict[str, Any] = {}
@@ -247,26 +257,32 @@ class Terp(Method):
 
     def configuration(self):
         policy = self.velocity_policy
-        return {
+        config = {
             "planner": self.params,
             "velocity_policy": file_fingerprint(policy) if policy else "classic",
         }
+        return config | ({"laser": True} if self.laser else {})
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)
         self.planner.set_goal(goal_of(sim))
         self.version = 0
+        self.frames.clear()
 
     def act(self, sim, step):
         assert self.planner is not None, "start() first"
         frame = step.frame
         self.version += 1  # a new cost-map every control step
+        if self.laser:
+            _, points = sim.perception.lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+            self.frames.appendleft(points)
         out = self.planner.compute_velocity(
             frame.cost_scaled,
             frame.lethal,
             sim.perception.mapping(step.state),
             self.version,
             step.state.planar,
+            obstacles=list(self.frames),
             elevation=frame.elevation,
         )
         self.last = out
@@ -282,8 +298,8 @@ class TerpNoAttention(Terp):
 
     key, label = "terp_no_attention", "TERP without attention"
 
-    def __init__(self, velocity_policy=None, params=None) -> None:
-        super().__init__("uniform", velocity_policy, params)
+    def __init__(self, velocity_policy=None, params=None, laser: bool = False) -> None:
+        super().__init__("uniform", velocity_policy, params, laser)
 
 
 # The six methods of the paper's Table I, then the anchors (eval.anchors).
