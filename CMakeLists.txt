@@ -71,6 +71,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/costmap_tf_gap.test)
   add_rostest(test/ros/planner_node_io.test)
   add_rostest(test/ros/sim_closed_loop.test)
+  add_rostest(test/ros/sim_obstacles.test)
   # What the planner makes of costmap_2d's and OccupancyGrid's cell values (no master needed).
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions terp_planner_ros)

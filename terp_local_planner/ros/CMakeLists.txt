@@ -1,6 +1,7 @@
 # The planner core's ROS side (terp_planner_ros: shared by the node and the nav_core plugin) and
 # the standalone terp_planner_node. Built only as a catkin package.
-add_library(terp_planner_ros src/planner_conversions.cpp src/planner_factory.cpp)
+add_library(terp_planner_ros src/planner_conversions.cpp src/planner_factory.cpp
+  src/scan_obstacles.cpp)
 target_include_directories(terp_planner_ros PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/terp_common/ros/include>)

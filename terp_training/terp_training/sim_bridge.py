@@ -4,9 +4,11 @@ One seeded episode of `NavigationSim` (terrain family, start and goal from `seed
 simulation's control rate and paced to `real_time_factor`; the bridge owns ROS time:
 
 - publishes /clock (run the graph with use_sim_time), ``points`` (sensor_msgs/PointCloud2, one
-  VLP-16 scan in the sensor frame), ``odom`` (nav_msgs/Odometry, odom -> base_footprint, twist in
-  the body frame), ``imu`` (sensor_msgs/Imu: orientation with roll and pitch, yaw rate), tf
-  odom -> base_footprint (dynamic) and base_footprint -> velodyne (static), and, latched, ``goal``
+  VLP-16 scan in the sensor frame), ``scan`` (sensor_msgs/LaserScan: the DWA-RL env's planar ring,
+  180 beams, 8 m, 0.5 m above base_footprint and kept level, in the laser frame), ``odom``
+  (nav_msgs/Odometry, odom -> base_footprint, twist in the body frame), ``imu`` (sensor_msgs/Imu:
+  orientation with roll and pitch, yaw rate), tf odom -> base_footprint and base_footprint ->
+  laser (dynamic: the ring is level) and base_footprint -> velodyne (static), and, latched, ``goal``
   (geometry_msgs/PoseStamped), ``~outcome`` and ``~metrics`` (std_msgs/String: the episode's
   outcome and its metrics as JSON once it ends);
 - subscribes ``cmd_vel`` (geometry_msgs/Twist); a command older than `cmd_timeout` [s of sim
@@ -15,6 +17,9 @@ simulation's control rate and paced to `real_time_factor`; the bridge owns ROS t
 ROS time starts at 1 s (time zero means "unset" to ROS); for the first `warmup` seconds the clock
 and the sensors run while the episode waits, so the nodes can start and map before its clock
 (timeout, stuck test) starts.
+
+With `obstacles` > 0 the episode has that many moving cylinders walking across its start-goal
+line (NavigationSim's ObstacleParams); touching one ends it as a collision.
 
 The message builders are plain functions of the simulation's state (tested without a master).
 """
@@ -28,9 +33,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
-from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 from terp_training.sim.terrain import FAMILIES
 from terp_training.sim.world import HuskyState
 
@@ -46,10 +52,12 @@ class BridgeParams(Params):
     real_time_factor: float = param(1.0, "", 0.0, 100.0, "sim time per wall time (0: no pacing)")
     cmd_timeout: float = param(0.5, "s", 0.0, 10.0, "older commands count as zero (sim time)")
     scan_every: int = param(1, "", 1, 100, "a LiDAR scan every this many control steps")
+    obstacles: int = param(0, "", 0, 50, "moving obstacles crossing the start-goal line")
     warmup: float = param(3.0, "s", 0.0, 600.0, "clock and sensors run, the robot waits (sim time)")
     odom_frame: str = param("odom", "", None, None, "world-fixed frame")
     base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
     sensor_frame: str = param("velodyne", "", None, None, "LiDAR frame")
+    laser_frame: str = param("laser", "", None, None, "planar laser frame (level)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -68,6 +76,30 @@ def quaternion(roll: float, pitch: float, yaw: float) -> tuple[float, float, flo
         cr * cp * sy - sr * sp * cy,
         cr * cp * cy + sr * sp * sy,
     )
+
+
+def level_quaternion(roll: float, pitch: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of Rx(-roll) Ry(-pitch): a frame on a body of that roll and pitch
+    (R = Rz Ry Rx) whose axes stay level, heading with the body."""
+    sa, ca = math.sin(-roll / 2), math.cos(-roll / 2)
+    sb, cb = math.sin(-pitch / 2), math.cos(-pitch / 2)
+    return (sa * cb, ca * sb, sa * sb, ca * cb)
+
+
+def laser_scan_msg(ranges: np.ndarray, max_range: float, stamp, frame: str, scan_time: float):
+    """A LaserScan of `ranges` [m], beam i at i * 2 pi / N counter-clockwise from the frame's x
+    axis; a beam at `max_range` (nothing hit) is +inf, no return (REP 117)."""
+    from sensor_msgs.msg import LaserScan
+
+    r = np.asarray(ranges, dtype=np.float64)
+    msg = LaserScan()
+    msg.header.stamp, msg.header.frame_id = stamp, frame
+    msg.angle_increment = 2 * math.pi / len(r)
+    msg.angle_min, msg.angle_max = 0.0, msg.angle_increment * (len(r) - 1)
+    msg.scan_time, msg.time_increment = scan_time, 0.0
+    msg.range_min, msg.range_max = 0.05, max_range
+    msg.ranges = np.where(r >= max_range, np.inf, r).astype(np.float32).tolist()
+    return msg
 
 
 def cloud_msg(points: np.ndarray, stamp, frame: str):
@@ -160,17 +192,21 @@ class SimBridge:
         from geometry_msgs.msg import PoseStamped, Twist
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import Imu, PointCloud2
+        from sensor_msgs.msg import Imu, LaserScan, PointCloud2
         from std_msgs.msg import String
 
         self.rospy, self.params = rospy, params
-        self.sim = NavigationSim(SimConfig(families=(params.family,)), perceive=False)
+        config = SimConfig(
+            families=(params.family,), obstacles=ObstacleParams(count=params.obstacles)
+        )
+        self.sim = NavigationSim(config, perceive=False)
         self.rng = np.random.default_rng(params.seed)
         self.step = self.sim.reset(self.rng, family=params.family)
         self.lidar = Vlp16(self.sim.world, self.sim.config.lidar)
         self._clock_type, self._string = Clock, String
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.cloud_pub = rospy.Publisher("points", PointCloud2, queue_size=2)
+        self.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=2)
         self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
         self.imu_pub = rospy.Publisher("imu", Imu, queue_size=10)
         self.goal_pub = rospy.Publisher("goal", PoseStamped, queue_size=1, latch=True)
@@ -203,6 +239,18 @@ class SimBridge:
                 quaternion(s.roll, s.pitch, s.yaw),
             )
         )
+        self.tf.sendTransform(
+            transform_msg(
+                p.base_frame,
+                p.laser_frame,
+                stamp,
+                (0.0, 0.0, LASER_HEIGHT),
+                level_quaternion(s.roll, s.pitch),
+            )
+        )
+        ranges, _ = self.lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+        dt = 1.0 / self.sim.config.husky.control_hz
+        self.scan_pub.publish(laser_scan_msg(ranges, LASER_RANGE, stamp, p.laser_frame, dt))
         self.odom_pub.publish(odom_msg(s, stamp, p.odom_frame, p.base_frame))
         self.imu_pub.publish(imu_msg(s, stamp, p.base_frame))
         if index % p.scan_every == 0:

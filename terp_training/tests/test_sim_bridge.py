@@ -10,8 +10,19 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from terp_training import paths
+from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
+from terp_training.sim.lidar import Vlp16
+from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 from terp_training.sim.world import HuskyState
-from terp_training.sim_bridge import BridgeParams, cloud_msg, imu_msg, odom_msg, quaternion
+from terp_training.sim_bridge import (
+    BridgeParams,
+    cloud_msg,
+    imu_msg,
+    laser_scan_msg,
+    level_quaternion,
+    odom_msg,
+    quaternion,
+)
 
 rospy = pytest.importorskip("rospy")
 point_cloud2 = pytest.importorskip("sensor_msgs.point_cloud2")
@@ -35,6 +46,31 @@ def test_cloud_round_trips_through_point_cloud2():
     assert msg.header.frame_id == "velodyne" and msg.width == 50
     back = np.array(list(point_cloud2.read_points(msg, field_names=("x", "y", "z"))))
     assert np.array_equal(back.astype(np.float32), pts)
+
+
+def test_the_laser_scan_through_its_level_frame_lands_on_the_rings_hits():
+    # A tilted start among obstacles; the scan's beams, placed through the tf chain the bridge
+    # publishes (odom -> base_footprint -> laser), must end where the simulated ring hit.
+    sim = NavigationSim(SimConfig(families=("high",), obstacles=ObstacleParams(count=6)), False)
+    try:
+        s = sim.reset(np.random.default_rng(11), family="high").state
+        assert min(abs(s.roll), abs(s.pitch)) > 0.05, "the test needs a rolled and pitched robot"
+        ranges, hits = Vlp16(sim.world).planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+    finally:
+        sim.close()
+    assert len(hits) > 0
+    msg = laser_scan_msg(ranges, LASER_RANGE, rospy.Time(2, 0), "laser", 0.1)
+    r = np.asarray(msg.ranges)
+    valid = np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max)
+    assert valid.sum() == len(hits) and np.isinf(r[~valid]).all()
+    a = msg.angle_min + np.arange(len(r))[valid] * msg.angle_increment
+    local = np.stack([r[valid] * np.cos(a), r[valid] * np.sin(a), np.zeros(a.size)], axis=-1)
+    base = Rotation.from_quat(quaternion(s.roll, s.pitch, s.yaw))
+    laser = Rotation.from_quat(level_quaternion(s.roll, s.pitch))
+    mount, position = np.array([0.0, 0.0, LASER_HEIGHT]), np.array([s.x, s.y, s.z])
+    world = base.apply(laser.apply(local) + mount) + position
+    assert np.allclose(world[:, :2], hits, atol=1e-4)
+    assert np.allclose(laser.apply([0.0, 0.0, 1.0]), base.inv().apply([0.0, 0.0, 1.0]))
 
 
 def test_odometry_and_imu_carry_pose_and_body_twist():

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: terp_planner_node drives toward the goal within its limits and stops, within one control
-period and saying why, on stale odometry, a stale or all-lethal cost-map."""
+period and saying why, on stale odometry, a stale or all-lethal cost-map; a laser scan's obstacles
+reach the velocity stage, and a stale scan stops feeding it (and says so)."""
 
 import math
 import time
@@ -12,7 +13,9 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
-from ros_test_support import Feed
+from ros_test_support import Feed, transform
+from sensor_msgs.msg import LaserScan
+from tf2_ros import StaticTransformBroadcaster
 
 MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
 CONTROL_PERIOD = 0.1  # [s] control_rate 10 Hz (planner_node_io.test)
@@ -33,6 +36,24 @@ def free_grid() -> OccupancyGrid:
     return g
 
 
+# [m] ahead of the robot's centre: with robot_radius 0.55 m, a rollout going more than 0.05 m
+# forward collides, so only speeds below 0.05 / sim_time (1.5 s) stay feasible.
+WALL = 0.6
+CRAWL = 0.05  # [m/s] faster than any feasible speed at the wall
+
+
+def wall_scan(stamp, distance: float) -> LaserScan:
+    """A 360-beam scan in 'laser' with a wall `distance` ahead, across the front half."""
+    scan = LaserScan()
+    scan.header.stamp, scan.header.frame_id = stamp, "laser"
+    scan.angle_min, scan.angle_increment = -math.pi, 2 * math.pi / 360
+    scan.angle_max = scan.angle_min + 359 * scan.angle_increment
+    scan.range_min, scan.range_max = 0.05, 8.0
+    angles = [scan.angle_min + i * scan.angle_increment for i in range(360)]
+    scan.ranges = [distance / math.cos(a) if abs(a) < 1.2 else math.inf for a in angles]
+    return scan
+
+
 class PlannerNodeIO(unittest.TestCase):
     def setUp(self):
         self.cmds: list[tuple[float, float, float]] = []  # (time, v, omega)
@@ -48,6 +69,8 @@ class PlannerNodeIO(unittest.TestCase):
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
         self.free, self.lethal = free_grid(), free_grid()
         self.lethal.data = [100] * len(self.lethal.data)
+        self.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=1)
+        self.publish_scan = False
         self.feed = Feed(self.publish, 20.0)
 
     def tearDown(self):
@@ -74,6 +97,8 @@ class PlannerNodeIO(unittest.TestCase):
             odom.pose.pose.orientation.w = 1.0
             self.odom_pub.publish(odom)
             self.last_odom = time.time()
+        if self.publish_scan:
+            self.scan_pub.publish(wall_scan(now, WALL))
 
     def wait_for(self, predicate, timeout: float) -> bool:
         deadline = time.time() + timeout
@@ -185,6 +210,33 @@ class PlannerNodeIO(unittest.TestCase):
         self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
         self.lethal_map = False
         self.assertTrue(self.moving(), "did not resume on a free map")
+
+    def obstacle_input(self) -> str:
+        """The newest "obstacle input" value of the planner's diagnostics ("" before any)."""
+        values = [
+            kv.value for _, s in self.diagnostics for kv in s.values if kv.key == "obstacle input"
+        ]
+        return values[-1] if values else ""
+
+    def test_laser_scan_obstacles_hold_the_robot_and_a_stale_scan_stops_feeding(self):
+        laser = StaticTransformBroadcaster()
+        laser.sendTransform(transform("odom", "laser", 0.5))
+        self.send_goal(6.0)
+        self.assertTrue(self.moving(), "never drove")
+        self.assertTrue(self.warned(time.time() - 1.0, "no laser scan on '/scan'"), "no reason")
+        # The laser's wall WALL ahead: every faster forward sample collides with its frames.
+        walled = time.time()
+        self.publish_scan = True
+        self.assertTrue(self.wait_for(lambda: self.obstacle_input() == "ok", 5.0), "scans unused")
+        rospy.sleep(1.0)
+        late = [v for t, v, _ in self.cmds if t > walled + 0.5]
+        self.assertTrue(late and max(late) < CRAWL, f"drove on into the wall: {late[-5:]}")
+        # The laser stops: after scan_timeout (0.5 s) its last wall is not kept, the robot
+        # drives again, and the diagnostics say why there are no frames.
+        self.publish_scan = False
+        quiet = time.time()
+        self.assertTrue(self.moving(), "the stale scan's wall was kept")
+        self.assertTrue(self.warned(quiet, "the newest laser scan is"), "no stale-scan reason")
 
 
 if __name__ == "__main__":

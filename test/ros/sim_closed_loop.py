@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""rostest: the simulated Husky, driven by the TERP nodes through ROS topics, reaches its goal."""
+"""rostest: the simulated Husky, driven by the TERP nodes through ROS topics, ends its episode as
+expected (~expected_outcome: its prefix, default "success"; "" takes any outcome), with the velocity
+stage the launch asked for and, where ~obstacle_input is set, the planner reporting that obstacle
+input for at least 90 % of its cycles."""
 
 import math
+import re
 import time
 import unittest
 
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
@@ -19,6 +24,10 @@ class SimClosedLoop(unittest.TestCase):
         cmds: list[tuple[float, float]] = []
         rospy.Subscriber("/terp_sim_bridge/outcome", String, lambda m: outcome.append(m.data))
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
+        obstacle_input: list[str] = []  # the planner node's diagnostics value, cycle by cycle
+        rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: obstacle_input.extend(
+            kv.value for st in m.status for kv in st.values if kv.key == "obstacle input"
+        ))  # fmt: skip
         # Under move_base: the plugin's per-cycle status, to see where its waypoints came from.
         status_topic = rospy.get_param("~status_topic", "")
         statuses: list[str] = []
@@ -29,15 +38,24 @@ class SimClosedLoop(unittest.TestCase):
         while not outcome and time.time() < deadline and not rospy.is_shutdown():
             time.sleep(0.2)
         self.assertTrue(outcome, f"the episode did not end within {timeout} s of wall time")
-        self.assertTrue(outcome[0].startswith("success"), outcome[0])
+        expected_outcome = rospy.get_param("~expected_outcome", "success")
+        self.assertTrue(outcome[0].startswith(expected_outcome), outcome[0])
+        self.assertIn(rospy.get_param("~expected_cause", ""), outcome[0])
         self.assertGreater(len(cmds), 50)
         # The velocity stage that drove: the shipped DWA-RL policy unless the launch says not.
         planner = rospy.get_param("~planner", "/terp_planner")
         loaded = rospy.get_param(f"{planner}/loaded_velocity_stage")
         expected = rospy.get_param("~velocity_stage", "models/dwa_rl_policy.pt")
         self.assertIn(expected, loaded)
+        # The obstacle input the planner node reported, cycle by cycle ("ok": fresh scans).
+        expected_input = rospy.get_param("~obstacle_input", "")
+        if expected_input:
+            share = obstacle_input.count(expected_input) / max(len(obstacle_input), 1)
+            self.assertGreaterEqual(
+                share, 0.9, f"{len(obstacle_input)} seen: {set(obstacle_input)}"
+            )
         if status_topic:
-            arcs = sum(s.endswith(("waypoint arc", "waypoint widened_arc")) for s in statuses)
+            arcs = sum(re.search(r"waypoint (arc|widened_arc)\b", s) is not None for s in statuses)
             self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))

@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "terp_local_planner/planner_conversions.h"
+#include "terp_local_planner/scan_obstacles.h"
 
 namespace terp_local_planner {
 namespace {
@@ -67,6 +69,38 @@ TEST(SafeTwist, NeverNaNNeverOutsideTheLimits) {
   EXPECT_EQ(fast.angular.z, -limits.velocity.max_omega);
   const geometry_msgs::Twist back = safeTwist(-10.0, 0.0, limits);
   EXPECT_EQ(back.linear.x, -limits.planner.backoff_speed) << "the back-off, no faster";
+}
+
+TEST(LaserScanPoints, ValidBeamsOnlyPlacedByTheTransform) {
+  sensor_msgs::LaserScan scan;
+  scan.angle_min = 0.0f;
+  scan.angle_increment = static_cast<float>(M_PI / 2);  // beams at 0, 90, 180, 270 deg, ...
+  scan.range_min = 0.2f;
+  scan.range_max = 10.0f;
+  const float inf = std::numeric_limits<float>::infinity();
+  // ok, ok, below range_min, no return (inf), NaN, beyond max_range (5 m), beyond range_max
+  scan.ranges = {1.0f, 2.0f, 0.1f, inf, std::nanf(""), 6.0f, 11.0f};
+  Eigen::Isometry3d to_planning = Eigen::Isometry3d::Identity();
+  to_planning.translate(Eigen::Vector3d(10.0, -3.0, 0.5));
+  to_planning.rotate(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  const auto points = laserScanPoints(scan, to_planning, 5.0);
+  ASSERT_EQ(points.size(), 2u);
+  // Beam 0 (1 m ahead of the laser) and beam 1 (2 m to its left), the laser turned by 90 deg.
+  EXPECT_NEAR(points[0].x(), 10.0, 1e-6);
+  EXPECT_NEAR(points[0].y(), -2.0, 1e-6);
+  EXPECT_NEAR(points[1].x(), 8.0, 1e-6);
+  EXPECT_NEAR(points[1].y(), -3.0, 1e-6);
+
+  // A tilted laser: its hits' planar positions are where the tilted beam ends.
+  Eigen::Isometry3d pitched = Eigen::Isometry3d::Identity();
+  pitched.rotate(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()));
+  scan.ranges = {2.0f};
+  const auto tilted = laserScanPoints(scan, pitched, 5.0);
+  ASSERT_EQ(tilted.size(), 1u);
+  EXPECT_NEAR(tilted[0].x(), 2.0 * std::cos(0.5), 1e-6);
+
+  scan.angle_increment = std::nanf("");
+  EXPECT_TRUE(laserScanPoints(scan, to_planning, 5.0).empty()) << "broken angles: no points";
 }
 
 }  // namespace

@@ -28,7 +28,8 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   costmap_ros_ = costmap_ros;
   ros::NodeHandle pnh("~/" + name);
   std::set<std::string> known = terp_common::fieldNames<PlannerParams>();
-  known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic"});
+  known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic", "scan_topic",
+                "scan_range", "scan_timeout", "tf_timeout"});
   terp_common::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
@@ -36,12 +37,15 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   ros_params_ = terp_common::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_common::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
+  obstacles_ =
+      std::make_unique<ScanObstacles>(ros::NodeHandle(), ros_params_, core_params_.velocity, *tf_);
   reconfigure_ =
       std::make_unique<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
           pnh, core_params_, [this](const PlannerParams& next) {
             auto planner = makeLocalPlanner(next, ros_params_.velocity_policy);
             std::lock_guard<std::mutex> lock(planner_mutex_);
             planner_ = std::move(planner);
+            obstacles_->configure(next.velocity);
             core_params_ = next;
             local_goal_.reset();  // set again on the next cycle
           });
@@ -59,8 +63,10 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   initialized_ = true;
   // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
   pnh.setParam("loaded_velocity_stage", planner_->velocityStage());
-  ROS_INFO("%s: TERP local planner (velocity stage %s) on costmap '%s'", name.c_str(),
-           planner_->velocityStage().c_str(), costmap_ros_->getName().c_str());
+  ROS_INFO(
+      "%s: TERP local planner (velocity stage %s) on costmap '%s', obstacles %s", name.c_str(),
+      planner_->velocityStage().c_str(), costmap_ros_->getName().c_str(),
+      obstacles_->enabled() ? ("'" + obstacles_->topic() + "'").c_str() : "off (scan_topic '')");
 }
 
 bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) {
@@ -150,16 +156,26 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
     local_goal_ = goal;
     planner_->setGoal(*goal);
   }
-  PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state);
+  const ros::Time now = ros::Time::now();
+  const auto frames = obstacles_->frames(now);
+  const std::string obstacle_problem = obstacles_->problem(now);
+  if (!obstacle_problem.empty()) {
+    ROS_WARN_THROTTLE(10.0,
+                      "TerpLocalPlannerROS: no obstacle frames (%s): the velocity stage "
+                      "sees the costmap only",
+                      obstacle_problem.c_str());
+  }
+  PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state, frames);
   if (out.status == PlannerStatus::kGoalReached && (*local_goal_ - plan->back()).norm() > 1e-9) {
     // At an intermediate local goal: head for the current local goal instead of stopping.
     local_goal_ = goal;
     planner_->setGoal(*goal);
-    out = planner_->computeVelocity(map.view(), map_version_, *state);
+    out = planner_->computeVelocity(map.view(), map_version_, *state, frames);
   }
   if (out.replanned) plan_mapping_ = map.mapping;
   std_msgs::String status;
-  status.data = std::string(toString(out.status)) + ", waypoint " + toString(out.waypoint.status);
+  status.data = std::string(toString(out.status)) + ", waypoint " + toString(out.waypoint.status) +
+                ", obstacle frames " + std::to_string(frames.size());
   status_pub_.publish(status);
   if (marker_pub_) {
     marker_pub_.publish(planMarkers(out, *planner_, plan_mapping_, costmap_ros_->getGlobalFrameID(),
@@ -194,6 +210,7 @@ bool TerpLocalPlannerROS::isGoalReached() {
 TerpLocalPlannerROS::~TerpLocalPlannerROS() {
   // No callback may run into members being destroyed.
   odom_sub_.shutdown();
+  obstacles_.reset();
   reconfigure_.reset();
 }
 

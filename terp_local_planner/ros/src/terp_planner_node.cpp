@@ -1,8 +1,10 @@
 // terp_planner_node: cost-map + odometry + goal in, cmd_vel out, without move_base.
 // Subscribes costmap (nav_msgs/OccupancyGrid, terp_costmap_node's encoding), odom
-// (nav_msgs/Odometry) and goal (geometry_msgs/PoseStamped, any frame with tf); publishes cmd_vel
+// (nav_msgs/Odometry), goal (geometry_msgs/PoseStamped, any frame with tf) and scan_topic
+// (sensor_msgs/LaserScan: the velocity stage's obstacle frames, ScanObstacles); publishes cmd_vel
 // (geometry_msgs/Twist) at control_rate, ~markers and /diagnostics. A stale cost-map or odometry,
-// a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics).
+// a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics);
+// a stale or missing laser leaves the stage with the cost-map only and says so.
 // Parameters: the planner core's and PlannerRosParams (docs/parameters.md), all under ~.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -24,6 +26,7 @@
 #include "terp_common/ros_params.h"
 #include "terp_local_planner/planner_conversions.h"
 #include "terp_local_planner/planner_factory.h"
+#include "terp_local_planner/scan_obstacles.h"
 
 namespace terp_local_planner {
 namespace {
@@ -41,11 +44,13 @@ class PlannerNode {
     ros_params_ = terp_common::readParams<PlannerRosParams>(pnh_, defaults);
     core_params_ = terp_common::readParams<PlannerParams>(pnh_);
     planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
+    obstacles_ = std::make_unique<ScanObstacles>(nh, ros_params_, core_params_.velocity, tf_);
     reconfigure_ =
         std::make_unique<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
             pnh_, core_params_, [this](const PlannerParams& next) {
               // A new planner (the policy reloaded for the new window); the goal carries over.
               planner_ = makeLocalPlanner(next, ros_params_.velocity_policy);
+              obstacles_->configure(next.velocity);
               core_params_ = next;
               if (goal_) planner_->setGoal(*goal_);
             });
@@ -62,9 +67,11 @@ class PlannerNode {
                               this);
     // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
     pnh_.setParam("loaded_velocity_stage", planner_->velocityStage());
-    ROS_INFO("terp_planner_node: velocity stage %s, costmap '%s', odom '%s', goal '%s'",
-             planner_->velocityStage().c_str(), costmap_sub_.getTopic().c_str(),
-             odom_sub_.getTopic().c_str(), goal_sub_.getTopic().c_str());
+    ROS_INFO(
+        "terp_planner_node: velocity stage %s, costmap '%s', odom '%s', goal '%s', obstacles %s",
+        planner_->velocityStage().c_str(), costmap_sub_.getTopic().c_str(),
+        odom_sub_.getTopic().c_str(), goal_sub_.getTopic().c_str(),
+        obstacles_->enabled() ? ("'" + obstacles_->topic() + "'").c_str() : "off (scan_topic '')");
   }
 
  private:
@@ -120,9 +127,16 @@ class PlannerNode {
     const ros::Time now = ros::Time::now();
     geometry_msgs::Twist cmd;  // zero unless the planner moves
     status_ = inputProblem(now);
+    obstacle_problem_ = obstacles_->problem(now);
     if (status_.empty()) {
-      const PlannerOutput out =
-          planner_->computeVelocity(map_->view(), map_version_, stateFromOdometry(*odom_));
+      if (!obstacle_problem_.empty()) {
+        ROS_WARN_THROTTLE(10.0,
+                          "terp_planner_node: no obstacle frames (%s): the velocity stage "
+                          "sees the cost-map only",
+                          obstacle_problem_.c_str());
+      }
+      const PlannerOutput out = planner_->computeVelocity(
+          map_->view(), map_version_, stateFromOdometry(*odom_), obstacles_->frames(now));
       if (out.replanned) plan_mapping_ = map_->mapping;
       status_ = toString(out.status);
       if (!out.message.empty()) status_ += ": " + out.message;
@@ -155,8 +169,17 @@ class PlannerNode {
     using diagnostic_msgs::DiagnosticStatus;
     const bool idle = status_ == "no goal" || status_ == toString(PlannerStatus::kGoalReached);
     stat.summary(moving_ || idle ? DiagnosticStatus::OK : DiagnosticStatus::WARN, status_);
+    if (moving_ && !obstacle_problem_.empty()) {
+      stat.mergeSummary(DiagnosticStatus::WARN, "no obstacle frames: " + obstacle_problem_);
+    }
     stat.add("cost-map version", map_version_);
     stat.add("velocity stage", planner_->velocityStage());
+    const auto scans = obstacles_->counters();
+    stat.add("obstacle input", !obstacles_->enabled()      ? std::string("off")
+                               : obstacle_problem_.empty() ? std::string("ok")
+                                                           : obstacle_problem_);
+    stat.add("scans used", scans.used);
+    stat.add("scans without transform", scans.no_transform);
   }
 
   ros::NodeHandle pnh_;
@@ -165,6 +188,7 @@ class PlannerNode {
   PlannerRosParams ros_params_;
   PlannerParams core_params_;
   std::unique_ptr<LocalPlanner> planner_;
+  std::unique_ptr<ScanObstacles> obstacles_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
   ros::Publisher cmd_pub_, marker_pub_;
@@ -180,6 +204,7 @@ class PlannerNode {
   std::optional<Eigen::Vector2d> goal_;
   bool goal_announced_ = false, moving_ = false;
   std::string status_ = "no goal";
+  std::string obstacle_problem_;  // why there are no obstacle frames ("" when there are)
 };
 
 }  // namespace

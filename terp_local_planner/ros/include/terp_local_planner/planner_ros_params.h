@@ -21,6 +21,11 @@ struct PlannerRosParams {
   double odom_timeout = 0.5;          ///< [s] older odometry stops the robot
   std::string velocity_policy = kClassicPolicy;  ///< DWA-RL TorchScript file, or "classic"
   bool publish_markers = true;                   ///< arc candidates, least-cost path and waypoint
+  /// sensor_msgs/LaserScan of obstacles for the velocity stage ("" for none; see ScanObstacles)
+  std::string scan_topic = "scan";
+  double scan_range = 8.0;    ///< [m] longer beams are ignored (the DWA-RL ring's 8 m)
+  double scan_timeout = 0.5;  ///< [s] an older newest scan gives no obstacle frames
+  double tf_timeout = 0.1;    ///< [s] wait for a scan's transform into global_frame
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -33,6 +38,11 @@ struct PlannerRosParams {
       s.velocity_policy);
     f(ParamField{"publish_markers", "", 0, 0, "publish arc, path and waypoint markers"},
       s.publish_markers);
+    f(ParamField{"scan_topic", "", 0, 0, "LaserScan of obstacles ('' for none)"}, s.scan_topic);
+    f(ParamField{"scan_range", "m", 0.1, 100.0, "longer beams are ignored"}, s.scan_range);
+    f(ParamField{"scan_timeout", "s", 0.01, 600.0, "older scan: no obstacle frames"},
+      s.scan_timeout);
+    f(ParamField{"tf_timeout", "s", 0.0, 10.0, "wait for a scan's transform"}, s.tf_timeout);
   }
   void validate() const {
     checkRanges(*this);

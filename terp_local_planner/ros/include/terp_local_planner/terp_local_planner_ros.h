@@ -7,10 +7,12 @@
 // values (fromCostmapValues). It returns false, so that move_base starts its recovery behaviours,
 // when the planner stops for lack of a safe waypoint or a feasible velocity; isGoalReached()
 // compares the robot with the plan's final pose. Odometry (topic `odom`) gives the current
-// velocity. Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout`
-// and `publish_markers`, under the planner's namespace; the core's are also served through
-// dynamic_reconfigure. Each cycle's outcome goes to ~status (std_msgs/String: "<planner status>,
-// waypoint <waypoint status>", e.g. "moving, waypoint arc"). Built only where nav_core is found.
+// velocity; a LaserScan (`scan_topic`, ScanObstacles) gives the velocity stage its obstacle
+// frames. Parameters: the planner core's and PlannerRosParams' `velocity_policy`, `odom_timeout`,
+// `publish_markers` and the scan_* ones, under the planner's namespace; the core's are also served
+// through dynamic_reconfigure. Each cycle's outcome goes to ~status (std_msgs/String: "<planner
+// status>, waypoint <waypoint status>, obstacle frames <k>", e.g. "moving, waypoint arc, obstacle
+// frames 10"). Built only where nav_core is found.
 #pragma once
 
 #include <costmap_2d/costmap_2d_ros.h>
@@ -31,6 +33,7 @@
 #include "terp_common/reconfigure.h"
 #include "terp_local_planner/planner_conversions.h"
 #include "terp_local_planner/planner_factory.h"
+#include "terp_local_planner/scan_obstacles.h"
 
 namespace terp_local_planner {
 
@@ -56,6 +59,7 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   PlannerParams core_params_;
   std::mutex planner_mutex_;  // planner_ and core_params_: reconfiguration runs on another thread
   std::unique_ptr<LocalPlanner> planner_;
+  std::unique_ptr<ScanObstacles> obstacles_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
   ros::Subscriber odom_sub_;

@@ -1,0 +1,96 @@
+#include "terp_local_planner/scan_obstacles.h"
+
+#include <tf2_eigen/tf2_eigen.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace terp_local_planner {
+
+std::vector<Eigen::Vector2d> laserScanPoints(const sensor_msgs::LaserScan& scan,
+                                             const Eigen::Isometry3d& to_planning,
+                                             double max_range) {
+  std::vector<Eigen::Vector2d> out;
+  const double lo = scan.range_min, hi = std::min<double>(scan.range_max, max_range);
+  if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
+      !std::isfinite(lo) || !std::isfinite(hi)) {
+    return out;
+  }
+  out.reserve(scan.ranges.size());
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r) || r < lo || r > hi) continue;
+    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    const Eigen::Vector3d p = to_planning * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0);
+    out.emplace_back(p.x(), p.y());
+  }
+  return out;
+}
+
+ScanObstacles::ScanObstacles(ros::NodeHandle nh, const PlannerRosParams& params,
+                             const VelocityParams& velocity, tf2_ros::Buffer& tf)
+    : params_(params),
+      tf_(tf),
+      buffer_(velocity.obstacle_frames, velocity.frame_period, params.scan_timeout) {
+  if (enabled()) sub_ = nh.subscribe(params_.scan_topic, 5, &ScanObstacles::onScan, this);
+}
+
+void ScanObstacles::configure(const VelocityParams& velocity) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  buffer_ =
+      ObstacleFrameBuffer(velocity.obstacle_frames, velocity.frame_period, params_.scan_timeout);
+}
+
+void ScanObstacles::onScan(const sensor_msgs::LaserScanConstPtr& msg) {
+  Eigen::Isometry3d to_planning;
+  try {
+    to_planning = tf2::transformToEigen(tf_.lookupTransform(params_.global_frame,
+                                                            msg->header.frame_id, msg->header.stamp,
+                                                            ros::Duration(params_.tf_timeout)));
+  } catch (const tf2::TransformException& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counters_.no_transform;
+    ROS_WARN_THROTTLE(2.0, "terp planner: dropped a scan without a transform (%zu so far): %s",
+                      counters_.no_transform, e.what());
+    return;
+  }
+  const auto points = laserScanPoints(*msg, to_planning, params_.scan_range);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (buffer_.add(msg->header.stamp.toSec(), points)) {
+    ++counters_.used;
+  } else {
+    ++counters_.refused;
+    ROS_WARN_THROTTLE(2.0, "terp planner: dropped a scan older than the newest (%zu so far)",
+                      counters_.refused);
+  }
+}
+
+std::vector<std::vector<Eigen::Vector2d>> ScanObstacles::frames(const ros::Time& now) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return buffer_.frames(now.toSec());
+}
+
+std::string ScanObstacles::problem(const ros::Time& now) const {
+  if (!enabled()) return "";
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!buffer_.stale(now.toSec())) return "";
+  const double newest = buffer_.newestStamp();
+  std::ostringstream s;
+  if (std::isnan(newest)) {
+    s << "no laser scan on '" << sub_.getTopic() << "'";
+    if (counters_.no_transform > 0) {
+      s << " with a transform into '" << params_.global_frame << "' (" << counters_.no_transform
+        << " dropped)";
+    }
+  } else {
+    s << "the newest laser scan is " << now.toSec() - newest << " s old";
+  }
+  return s.str();
+}
+
+ScanObstacles::Counters ScanObstacles::counters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return counters_;
+}
+
+}  // namespace terp_local_planner
