@@ -56,3 +56,5 @@ TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md)
   goal_tolerance: 1.0             # [m]
   # velocity_policy: unset = the shipped models/dwa_rl_policy.pt; "classic" = classic DWA
   odom_timeout: 0.5               # [s]
+  scan_topic: scan                # sensor_msgs/LaserScan: the velocity stage's obstacle frames ("" for none)
+  scan_timeout: 0.5               # [s] an older newest scan gives no frames

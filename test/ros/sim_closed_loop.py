@@ -49,12 +49,18 @@ class SimClosedLoop(unittest.TestCase):
         self.assertIn(expected, loaded)
         # The obstacle input the planner node reported, cycle by cycle ("ok": fresh scans).
         expected_input = rospy.get_param("~obstacle_input", "")
-        if expected_input:
+        if expected_input and not status_topic:
             share = obstacle_input.count(expected_input) / max(len(obstacle_input), 1)
             self.assertGreaterEqual(
                 share, 0.9, f"{len(obstacle_input)} seen: {set(obstacle_input)}"
             )
         if status_topic:
+            # Under move_base the plugin's ~status carries the obstacle frames it passed.
+            frames = [int(m.group(1)) for m in map(re.compile(r"obstacle frames (\d+)").search,
+                                                   statuses) if m]  # fmt: skip
+            if expected_input == "ok":
+                share = sum(k > 0 for k in frames) / max(len(frames), 1)
+                self.assertGreaterEqual(share, 0.9, f"obstacle frames per cycle: {frames[-10:]}")
             arcs = sum(re.search(r"waypoint (arc|widened_arc)\b", s) is not None for s in statuses)
             self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
         for v, w in cmds:
