@@ -240,6 +240,21 @@ void bindPlanner(py::module_& m) {
           "(rows, cols, 2): the centre [m] of every cell of a rows x cols grid.");
 
   m.def(
+      "best_feasible_row",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& logits,
+         const py::array_t<bool, py::array::c_style | py::array::forcecast>& feasible) {
+        if (logits.ndim() != 1 || feasible.ndim() != 1 || logits.shape(0) != feasible.shape(0)) {
+          throw py::value_error("logits and feasible must be 1-D of one length, got " +
+                                shapeOf(logits) + " and " + shapeOf(feasible));
+        }
+        const std::vector<float> l(logits.data(), logits.data() + logits.shape(0));
+        const std::vector<char> f(feasible.data(), feasible.data() + feasible.shape(0));
+        return tlp::bestFeasibleRow(l, f);
+      },
+      py::arg("logits"), py::arg("feasible"),
+      "The deployed decision rule of a learnt velocity policy: the feasible row (sorted order) "
+      "with the highest logit; -1 when none is feasible.");
+  m.def(
       "executed_row",
       [](const py::array_t<bool, py::array::c_style | py::array::forcecast>& feasible, int row) {
         if (feasible.ndim() != 1) throw py::value_error("feasible must be 1-D");

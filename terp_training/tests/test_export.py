@@ -52,3 +52,20 @@ def test_attention_mask_is_the_channel_sum_of_f_ref():
         a = AttentionMask(branch)(x)
     assert f_ref.shape == (2, 8, 16, 16) and (f_ref >= 0).all()
     torch.testing.assert_close(a, f_ref.sum(dim=1))
+
+
+def test_recard_replaces_only_the_evaluation_section_and_pairs_by_episode():
+    from terp_training.export.card import paired_lines
+    from terp_training.export.recard import SECTION, replace_section
+
+    card = f"# card\n\n## Training\n\nkept\n\n{SECTION}\n\nold table\n\n## Assessment\n\nkept too\n"
+    new = replace_section(card, [SECTION, "", "new table", ""])
+    assert "old table" not in new and "new table" in new
+    assert new.startswith("# card\n\n## Training\n\nkept\n") and new.endswith("kept too\n")
+    rows = {
+        "a": [{"seed": s, "outcome": o} for s, o in enumerate(["collision", "success", "success"])],
+        "b": [{"seed": s, "outcome": o} for s, o in enumerate(["collision", "collision", "stuck"])],
+    }
+    collision, success = paired_lines(rows, "a", "b")
+    assert "1 against 2; only a: 0, only b: 1, both: 1" in collision
+    assert "2 against 0; only a: 2, only b: 0, both: 0" in success

@@ -112,18 +112,30 @@ def test_torchscript_policy_is_obeyed_through_the_bindings(fixtures):
     cost = np.zeros((N, N), np.float32)
     lethal = np.zeros((N, N), bool)
     mapping = core.CellMapping.heading_aligned(N, RES)
+    # A lethal block ahead-right: the rows turning right are infeasible, the others are not.
+    for r, c in np.ndindex(N, N):
+        x, y = mapping.centre_of(r, c)
+        lethal[r, c] = 0.6 < x < 3.0 and -3.0 < y < -0.3
     cmd = stage.compute((0.0, 0.0, 0.0, 0.3, 0.0), cost, lethal, mapping, (5.0, 0.0))
     assert cmd["status"] == "ok"
-    # The policy's own choice on this observation, recomputed in Python from the file.
+    feasible = np.asarray(cmd["feasible"], bool)
+    assert 0 < feasible.sum() < 144, "the scene must leave some rows infeasible"
+    # The card's and training's rule (models.dwa_rl.deployed_action) on the file's own logits
+    # picks the row the deployed stage executed.
     from terp_training.export import load_torchscript
+    from terp_training.models.dwa_rl import deployed_action
 
     module = load_torchscript(fixtures / "policy_fixture.pt")
     import torch
 
     with torch.inference_mode():
         logits = module(torch.from_numpy(cmd["observation"])[None])[0].numpy()
-    row = int(np.argmax(np.where(cmd["feasible"], logits, -np.inf)))
+    row = deployed_action(logits, feasible)
+    assert feasible[row] and logits[row] == logits[feasible].max()
     assert cmd["sample"] == cmd["order"][row]
+    assert core.best_feasible_row(logits, np.zeros(144, bool)) == -1
+    with pytest.raises(ValueError, match="one length"):
+        core.best_feasible_row(logits, feasible[:10])
     with pytest.raises(
         core.ModelLoadError, match=r"missing\.pt' does not exist.*\(1, 144, 10, 5\)"
     ):

@@ -1,7 +1,7 @@
 #include "terp_local_planner/velocity_policy.h"
 
 #include <algorithm>
-#include <limits>
+#include <cmath>
 #include <sstream>
 
 #include "terp_common/torchscript_module.h"
@@ -12,6 +12,19 @@ int executedRow(const std::vector<char>& feasible, int row) {
   if (row >= 0 && row < static_cast<int>(feasible.size()) && feasible[row]) return row;
   const auto first = std::find(feasible.begin(), feasible.end(), char{1});  // the classic row
   return first == feasible.end() ? -1 : static_cast<int>(first - feasible.begin());
+}
+
+int bestFeasibleRow(const std::vector<float>& logits, const std::vector<char>& feasible) {
+  if (logits.size() != feasible.size()) return -1;
+  int best = -1;
+  for (int row = 0; row < static_cast<int>(logits.size()); ++row) {
+    // Comparisons with NaN are false: a NaN logit is taken only while no number has been.
+    if (feasible[row] && (best < 0 || logits[row] > logits[best] ||
+                          (std::isnan(logits[best]) && !std::isnan(logits[row])))) {
+      best = row;
+    }
+  }
+  return best;
 }
 
 int ClassicDwaPolicy::choose(const DwaRlObservation& o) {
@@ -30,16 +43,7 @@ class TorchScriptPolicy : public VelocityPolicy {
     if (o.samples != samples_ || o.frames != frames_) {
       throw std::invalid_argument("TorchScriptPolicy: observation shape differs from the model's");
     }
-    const std::vector<float> logits = module_.run(o.data.data());
-    int best = -1;
-    float best_logit = -std::numeric_limits<float>::infinity();
-    for (int row = 0; row < o.samples; ++row) {  // infeasible rows are masked out
-      if (o.feasible[row] && (best < 0 || logits[row] > best_logit)) {
-        best = row;
-        best_logit = logits[row];
-      }
-    }
-    return best;
+    return bestFeasibleRow(module_.run(o.data.data()), o.feasible);
   }
 
   std::string description() const override { return "TorchScript '" + module_.path() + "'"; }

@@ -390,6 +390,22 @@ TEST(VelocityStage, ExecutedRowTrustsOnlyFeasibleChoices) {
   EXPECT_EQ(executedRow({}, 0), -1);
 }
 
+TEST(VelocityStage, BestFeasibleRowIsTheHighestFeasibleLogit) {
+  const std::vector<float> logits = {5.f, 1.f, 3.f, 2.f};
+  EXPECT_EQ(bestFeasibleRow(logits, {1, 1, 1, 1}), 0);
+  EXPECT_EQ(bestFeasibleRow(logits, {0, 1, 1, 1}), 2);  // the argmax masked: the next best
+  EXPECT_EQ(bestFeasibleRow(logits, {0, 1, 0, 1}), 3);
+  EXPECT_EQ(bestFeasibleRow(logits, {0, 0, 0, 0}), -1);  // nothing feasible
+  EXPECT_EQ(bestFeasibleRow(logits, {1, 1}), -1);        // sizes differ
+  EXPECT_EQ(bestFeasibleRow({2.f, 2.f, 1.f}, {1, 1, 1}), 0) << "ties: the first (classic order)";
+  const float nan = std::nanf("");
+  EXPECT_EQ(bestFeasibleRow({nan, -7.f, nan}, {1, 1, 1}), 1) << "a number beats NaN";
+  EXPECT_EQ(bestFeasibleRow({nan, nan}, {0, 1}), 1) << "all NaN: still a feasible row";
+  // Where the two rules part: the argmax (row 0) is infeasible; executedRow() would fall back
+  // to the classic row (the first feasible, 1), the masked rule takes the best feasible (2).
+  EXPECT_EQ(executedRow({0, 1, 1, 1}, 0), 1);
+}
+
 TEST(VelocityStage, NeverEntersALethalWallAndStopsWhenItMust) {
   Scene scene;
   const CellMapping m = CellMapping::headingAligned(40, 0.5);

@@ -237,5 +237,8 @@ class TerpDwaRlEnv(SimEnv):
             "d_goal": self._last.d_goal,
             # The classic DWA choice as an action of this env (its row in the sorted order).
             "classic": int(np.nonzero(order == classic)[0][0]) if classic >= 0 else -1,
+            # Per row (sorted order): no critic vetoes it; what models.dwa_rl.deployed_action
+            # masks the policy's logits with.
+            "feasible": np.asarray(self._window["feasible"], dtype=bool),
             "min_obstacle_range": float(self._ranges.min()),
         }

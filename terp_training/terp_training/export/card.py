@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from terp_training.eval.table import mcnemar
 from terp_training.train.heldout import summarize
 from terp_training.train.run import RunDir
 
@@ -104,6 +105,24 @@ def results_table(results: dict[str, list[dict[str, Any]]], families: list[str])
                 f"{count['collision'] / n:.0%} | {other / n:.0%} | {timeout / n:.0%} | "
                 f"{np.mean([r['return'] for r in mine]):.0f} |"
             )
+    return lines
+
+
+def paired_lines(results: dict[str, list[dict[str, Any]]], a: str, b: str) -> list[str]:
+    """Markdown bullets: collisions and arrivals of `a` against `b`, episode by episode."""
+    rows_a = {r["seed"]: r for r in results[a]}
+    rows_b = {r["seed"]: r for r in results[b]}
+    seeds = sorted(rows_a.keys() & rows_b.keys())
+    lines = []
+    for outcome in ("collision", "success"):
+        hit_a = {s for s in seeds if rows_a[s]["outcome"] == outcome}
+        hit_b = {s for s in seeds if rows_b[s]["outcome"] == outcome}
+        only_a, only_b, both = len(hit_a - hit_b), len(hit_b - hit_a), len(hit_a & hit_b)
+        lines.append(
+            f"- {outcome} ({len(seeds)} episodes), {a} against {b}: {len(hit_a)} against "
+            f"{len(hit_b)}; only {a}: {only_a}, only {b}: {only_b}, both: {both} (exact "
+            f"McNemar, two-sided: p = {mcnemar(only_a, only_b):.3g})"
+        )
     return lines
 
 

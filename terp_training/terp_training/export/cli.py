@@ -28,7 +28,13 @@ from tqdm import tqdm
 
 from terp_training.envs import AttnDrlRewardParams
 from terp_training.export import attention_report
-from terp_training.export.card import plot_curves, run_summary, summaries, write_card
+from terp_training.export.card import (
+    paired_lines,
+    plot_curves,
+    run_summary,
+    summaries,
+    write_card,
+)
 from terp_training.export.torchscript import (
     export_attention_mask,
     export_policy,
@@ -36,7 +42,7 @@ from terp_training.export.torchscript import (
     torchscript_quietly,
 )
 from terp_training.export.trained import AttnDrlActor, load_model
-from terp_training.models.dwa_rl import policy_logits
+from terp_training.models.dwa_rl import deployed_action, policy_logits
 from terp_training.paths import models_dir
 from terp_training.train.demo_ddpg import heading_demonstrator
 from terp_training.train.envs import make_single_env, sim_config
@@ -259,6 +265,32 @@ def _dwa_training(algo) -> str:
             f"privileged teacher's safe rows and row (`TeacherPPO`){until}")  # fmt: skip
 
 
+# The card's name of the policy under the planner's decision rule, and under the rule of the
+# cards before 2026-12-16 (the argmax of all 144 logits, the classic row where it is infeasible).
+DEPLOYED_RULE = "DWA-RL policy"
+ARGMAX_RULE = "DWA-RL policy, argmax of all rows"
+
+
+def dwa_rl_card_policies(scripted, with_teacher: bool) -> dict[str, Any]:
+    """What a DWA-RL card drives through its held-out episodes: the exported file under the
+    planner's rule (deployed_action: the best feasible row), the same file under the earlier
+    cards' argmax rule (paired against it), the classic DWA row, and, for a run that imitated
+    it, the privileged teacher (the upper bound it was taught towards)."""
+
+    def logits(obs):
+        with torch.inference_mode():
+            return scripted(torch.from_numpy(obs[None]))[0].numpy()
+
+    policies = {
+        DEPLOYED_RULE: lambda obs, info: deployed_action(logits(obs), info["feasible"]),
+        ARGMAX_RULE: lambda obs, info: int(logits(obs).argmax()),  # the env: classic if infeasible
+        "classic DWA": lambda obs, info: max(info["classic"], 0),
+    }
+    if with_teacher:
+        policies["privileged teacher"] = lambda obs, info: info["teacher"]
+    return policies
+
+
 def export_dwa_rl(
     run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
 ) -> dict[str, Any]:
@@ -279,21 +311,7 @@ def export_dwa_rl(
     report: dict[str, Any] = {"files": files}
     if per_family <= 0:
         return report
-    scripted = load_torchscript(path)
-
-    def act(obs, info):
-        with torch.inference_mode():
-            return int(scripted(torch.from_numpy(obs[None]))[0].argmax())
-
-    def classic(obs, info):
-        return max(info["classic"], 0)
-
-    def teacher(obs, info):
-        return info["teacher"]
-
-    policies = {"DWA-RL policy": act, "classic DWA": classic}
-    if config.algo.teacher_epochs > 0:  # the upper bound the policy was taught towards
-        policies["privileged teacher"] = teacher
+    policies = dwa_rl_card_policies(load_torchscript(path), config.algo.teacher_epochs > 0)
     families = list(config.env.families)
     results = _evaluate(config, families, per_family, time_limit, policies)
     summary = _publish(
@@ -307,12 +325,19 @@ def export_dwa_rl(
             "on `TerpDwaRL-v0`: the C++ "
             "velocity stage's sorted 144 x 10 x 5 dynamic-window observation, Discrete(144) "
             "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
-            "classic DWA row is the same core's minimum-cost choice on the same episodes."
+            "classic DWA row is the same core's minimum-cost choice on the same episodes. "
+            f"{DEPLOYED_RULE} decides as the planner does (the best feasible row)."
         ],
         files,
         results,
         families,
-        [],
+        [
+            "Paired by episode:",
+            "",
+            *paired_lines(results, DEPLOYED_RULE, "classic DWA"),
+            *paired_lines(results, DEPLOYED_RULE, ARGMAX_RULE),
+            "",
+        ],
         _limit_note(config, time_limit),
     )
     return report | {"summary": summary}

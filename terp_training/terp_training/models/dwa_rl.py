@@ -2,8 +2,9 @@
 
 Input: the observation the C++ velocity stage builds, (B, samples, frames, F) with F =
 `core.OBSERVATION_FEATURES` values per row and frame; output: one logit
-per row (B, samples). The stage takes the feasible row with the highest logit, so every command
-stays inside the dynamic window whatever the network says.
+per row (B, samples). The stage takes the feasible row with the highest logit (`deployed_action`,
+the core's bestFeasibleRow), so every command stays inside the dynamic window whatever the network
+says.
 
 - `DwaRlPolicyNet`: DWA-RL's MLP ([144, 144, 144] policy and value) over the flattened window;
 - `DwaRlRowScorer` / `RowScorerPolicy`: one MLP shared by all rows (see its docstring).
@@ -13,10 +14,12 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
 import torch
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
 
+from terp_training import core
 from terp_training.core import OBSERVATION_FEATURES as FEATURES
 
 
@@ -159,3 +162,12 @@ def policy_logits(policy: ActorCriticPolicy) -> nn.Module:
     if isinstance(policy, RowScorerPolicy):
         return copy.deepcopy(policy.mlp_extractor.actor).eval()
     return DwaRlPolicyNet.from_ppo(policy)
+
+
+def deployed_action(logits, feasible) -> int:
+    """The decision rule the planner executes, as an action of TerpDwaRL-v0: the feasible row with
+    the highest logit (core.best_feasible_row; `feasible` is the env's info["feasible"]), or row
+    0 when no row is feasible, which the env then turns into the stage's stop, as the planner
+    stops. Training's held-out evaluations and the model card decide with it."""
+    row = core.best_feasible_row(np.asarray(logits, np.float32).reshape(-1), feasible)
+    return max(int(row), 0)

@@ -41,6 +41,7 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from tqdm import tqdm
 
+from terp_training.models.dwa_rl import deployed_action
 from terp_training.train.algorithms import ALGORITHM_CLASSES, build_model
 from terp_training.train.config import ConfigError, TrainConfig
 from terp_training.train.envs import make_single_env, make_vec_env
@@ -272,6 +273,11 @@ class RunCallback(BaseCallback):
         step = int(self.model.num_timesteps)
 
         def policy(obs, info):
+            if "feasible" in info:  # DWA-RL: the rule the planner executes (best feasible row)
+                obs_t, _ = self.model.policy.obs_to_tensor(obs)
+                with torch.no_grad():
+                    dist = self.model.policy.get_distribution(obs_t).distribution
+                return deployed_action(dist.logits[0].cpu().numpy(), info["feasible"])
             return self.model.predict(obs, deterministic=True)[0]
 
         rows = [run_episode(self.eval_env, e, policy) | {"step": step} for e in self.episodes]

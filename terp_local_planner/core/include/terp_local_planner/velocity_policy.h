@@ -14,6 +14,11 @@ namespace terp_local_planner {
 /// The one safety rule for the planner and the training env: a policy is never trusted with it.
 int executedRow(const std::vector<char>& feasible, int row);
 
+/// The decision rule of a learnt policy, the one rule of deployment, training's evaluations and
+/// the model card: the feasible row with the highest logit (the first of equal ones); -1 when no
+/// row is feasible or the sizes differ. A NaN logit never wins over a number.
+int bestFeasibleRow(const std::vector<float>& logits, const std::vector<char>& feasible);
+
 /// Picks a row of the observation. Called only with at least one feasible row; must return a
 /// feasible row.
 class VelocityPolicy {
@@ -31,7 +36,7 @@ class ClassicDwaPolicy : public VelocityPolicy {
 };
 
 /// Loads a TorchScript module mapping a float32 observation (1, samples, frames, 5) to logits
-/// (1, samples); the stage takes the feasible row with the highest logit. Throws
+/// (1, samples); the stage takes bestFeasibleRow() of its logits. Throws
 /// terp_common::ModelLoadError (missing, corrupt, wrong shapes, or no libtorch in this build)
 /// naming the file.
 std::unique_ptr<VelocityPolicy> loadTorchScriptPolicy(const std::string& path, int samples,
