@@ -8,6 +8,7 @@
 #                   anchor on 30 episodes per scenario (results/validation)
 #   make sweeps     the baselines' parameter sweeps on validation episodes (results/validation/sweeps)
 #   make fuzz       10^4 random cloud/pose sequences through the cost-map core, counted
+#   make soak       the closed loop through ROS for an hour (SOAK_S): the nodes' memory and cycles
 #   make docs       regenerate config/param_fields.json and docs/parameters.md
 #   make benchmark  cost-map stages (against the reference way, and over a 1 000-frame drive),
 #                   waypoint selection vs skimage MCP, simulation rates (out/), then make eval
@@ -19,7 +20,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint docs fuzz ros-build rostest demo eval validation sweeps benchmark \
+.PHONY: all setup build test lint docs fuzz soak ros-build rostest demo eval validation sweeps benchmark \
   benchmark-costmap \
   clean
 
@@ -75,6 +76,15 @@ rostest: ros-build
 	@source $(VENV)/bin/activate && source $(WS)/devel/setup.bash && \
 	  ctest --test-dir $(WS)/build --output-on-failure
 	@catkin_test_results $(WS)/build/test_results
+
+# The closed loop through ROS for SOAK_S seconds (terp_training.soak): the bridge runs episode after
+# episode with moving obstacles while the nodes keep running; each node's memory and cycle times
+# every minute, to SOAK_OUT (csv, json, png). `make test` runs a 2-minute version (ctest soak_short).
+SOAK_S ?= 3600
+SOAK_OUT ?= $(ROOT)/out/soak
+soak: ros-build
+	@source $(VENV)/bin/activate && source $(WS)/devel/setup.bash && cd $(ROOT) && \
+	  $(PY) -m terp_training.soak --duration $(SOAK_S) --out $(SOAK_OUT)
 
 test: build lint
 	@ctest --test-dir $(BUILD) --output-on-failure

@@ -12,6 +12,8 @@
   <!-- Moving obstacles crossing the start-goal line, and the planner's LaserScan topic of them
        ("" runs the velocity stage on the cost-map alone). -->
   <arg name="obstacles" default="0"/>
+  <!-- Episodes one after another (0: until shut down; terp_training.soak runs it so). -->
+  <arg name="episodes" default="1"/>
   <arg name="scan_topic" default="/scan"/>
 
   <param name="use_sim_time" value="true"/>
@@ -21,6 +23,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="obstacles" value="$(arg obstacles)"/>
+    <param name="episodes" value="$(arg episodes)"/>
   </node>
 
   <node pkg="terp" type="terp_costmap_node" name="terp_costmap" output="screen" required="true">

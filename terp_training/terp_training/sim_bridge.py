@@ -19,13 +19,17 @@ and the sensors run while the episode waits, so the nodes can start and map befo
 (timeout, stuck test) starts.
 
 With `obstacles` > 0 the episode has that many moving cylinders walking across its start-goal
-line (NavigationSim's ObstacleParams); touching one ends it as a collision.
+line (NavigationSim's ObstacleParams); touching one ends it as a collision. With `episodes` other
+than 1 a new episode (the next terrain and task of the same generator) follows each one, with its
+own warmup, `~outcome` and `~metrics`, placed elsewhere in odom (`episode_offset`): the nodes keep
+running across them, which is what `terp_training.soak` measures.
 
 The message builders are plain functions of the simulation's state (tested without a master).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -41,6 +45,20 @@ from terp_training.sim.terrain import FAMILIES
 from terp_training.sim.world import HuskyState
 
 CLOCK_START = 1.0  # [s] ROS time of the first step
+# Where episode k > 0 lies in odom: on a ring of EPISODE_SITES sites EPISODE_RING apart from the
+# centre, so that consecutive episodes are > 100 m apart and the cost-map forgets the last terrain
+# (keep_radius 30 m) instead of meeting it under the new one; the sites stay well inside the
+# OctoMap's range (+-6.5 km at 0.2 m) however many episodes run.
+EPISODE_RING = 150.0  # [m]
+EPISODE_SITES = 8
+
+
+def episode_offset(k: int) -> tuple[float, float]:
+    """(x, y) [m] added to the simulation's positions in episode k (0 for the first)."""
+    if k == 0:
+        return (0.0, 0.0)
+    a = 2 * math.pi * ((k - 1) % EPISODE_SITES) / EPISODE_SITES
+    return (EPISODE_RING * math.cos(a), EPISODE_RING * math.sin(a))
 
 
 @dataclass(frozen=True)
@@ -53,6 +71,7 @@ class BridgeParams(Params):
     cmd_timeout: float = param(0.5, "s", 0.0, 10.0, "older commands count as zero (sim time)")
     scan_every: int = param(1, "", 1, 100, "a LiDAR scan every this many control steps")
     obstacles: int = param(0, "", 0, 50, "moving obstacles crossing the start-goal line")
+    episodes: int = param(1, "", 0, 10**6, "episodes one after another (0: until shut down)")
     warmup: float = param(3.0, "s", 0.0, 600.0, "clock and sensors run, the robot waits (sim time)")
     odom_frame: str = param("odom", "", None, None, "world-fixed frame")
     base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
@@ -215,6 +234,7 @@ class SimBridge:
         self.tf = tf2_ros.TransformBroadcaster()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._cmd = (0.0, 0.0)
+        self._offset = (0.0, 0.0)  # [m] of the current episode in odom (episode_offset)
         self._clock = CLOCK_START  # [s] ROS time now
         self._cmd_time = -math.inf  # [s] ROS time of the newest command
         rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
@@ -228,6 +248,7 @@ class SimBridge:
 
     def _publish(self, index: int) -> None:
         p, s = self.params, self.step.state
+        s = dataclasses.replace(s, x=s.x + self._offset[0], y=s.y + self._offset[1])
         stamp = self.rospy.Time.from_sec(self._clock)
         self.clock_pub.publish(self._clock_type(clock=stamp))
         self.tf.sendTransform(
@@ -259,19 +280,48 @@ class SimBridge:
 
     def run(self) -> None:
         p, lp = self.params, self.sim.config.lidar
-        start = self.rospy.Time.from_sec(self._clock)
         self.static_tf.sendTransform(
-            transform_msg(p.base_frame, p.sensor_frame, start, (lp.mount_x, 0.0, lp.mount_z))
+            transform_msg(
+                p.base_frame,
+                p.sensor_frame,
+                self.rospy.Time.from_sec(self._clock),
+                (lp.mount_x, 0.0, lp.mount_z),
+            )
         )
-        gx, gy = self.sim.task.goal
         dt = 1.0 / self.sim.config.husky.control_hz
-        self._publish(0)
-        self.goal_pub.publish(pose_stamped_msg(gx, gy, start, p.odom_frame))
+        episode, index = 0, 0
+        while not self.rospy.is_shutdown():
+            index = self._run_episode(episode, index)
+            episode += 1
+            if self.rospy.is_shutdown() or (p.episodes and episode >= p.episodes):
+                break
+            self.step = self.sim.reset(self.rng, family=p.family)
+            self._offset = episode_offset(episode)
+            self._cmd_time = -math.inf  # the last episode's commands do not carry over
+        # Keep the clock, odometry and tf going (the robot stands where the episode ended) so the
+        # rest of the graph, and a rostest, can wind down on sim time.
+        while not self.rospy.is_shutdown():
+            self._clock += dt
+            index += 1
+            self._publish(index)
+            time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
+
+    def _run_episode(self, episode: int, index: int) -> int:
+        """Warmup, then steps until the episode ends (or ROS shuts down); returns the step index."""
+        p = self.params
+        gx, gy = (g + o for g, o in zip(self.sim.task.goal, self._offset, strict=True))
+        dt = 1.0 / self.sim.config.husky.control_hz
+        self._publish(index)
+        self.goal_pub.publish(
+            pose_stamped_msg(gx, gy, self.rospy.Time.from_sec(self._clock), p.odom_frame)
+        )
+        sx, sy = (s + o for s, o in zip(self.sim.task.start, self._offset, strict=True))
         self.rospy.loginfo(
-            "terp_sim_bridge: %s terrain, seed %d: start (%.1f, %.1f), goal (%.1f, %.1f)",
-            p.family, p.seed, *self.sim.task.start, gx, gy,
+            "terp_sim_bridge: episode %d, %s terrain, seed %d: start (%.1f, %.1f), goal "
+            "(%.1f, %.1f)",
+            episode, p.family, p.seed, sx, sy, gx, gy,
         )  # fmt: skip
-        wall0, clock0, index = time.monotonic(), self._clock, 0
+        wall0, clock0 = time.monotonic(), self._clock
         while not self.rospy.is_shutdown() and not self.sim.done:
             self._clock += dt
             index += 1
@@ -289,18 +339,13 @@ class SimBridge:
                 for k, v in self.sim.metrics().items()
                 if isinstance(v, int | float | str)
             }
+            metrics["episode"] = episode
             self.outcome_pub.publish(
                 self._string(data=f"{self.sim.outcome.value}: {self.sim.cause}")
             )
             self.metrics_pub.publish(self._string(data=json.dumps(metrics)))
             self.rospy.loginfo("terp_sim_bridge: %s (%s)", self.sim.outcome.value, self.sim.cause)
-        # Keep the clock, odometry and tf going (the robot stands where the episode ended) so the
-        # rest of the graph, and a rostest, can wind down on sim time.
-        while not self.rospy.is_shutdown():
-            self._clock += dt
-            index += 1
-            self._publish(index)
-            time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
+        return index
 
 
 def main() -> None:

@@ -1,11 +1,15 @@
 // terp_costmap_node: PointCloud2 + tf in, TERP's attention-weighted cost-map out, without
 // move_base. Publishes ~costmap (nav_msgs/OccupancyGrid in global_frame: 0..99 traversable cost,
-// 100 lethal, -1 unknown), stamped with the newest cloud's time, and the debug images of
-// TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md), all under ~.
+// 100 lethal, -1 unknown), stamped with the newest cloud's time, ~cycle_ms (std_msgs/Float32: the
+// wall time of each cost-map computed and published, for soak tests and profiling), and the debug
+// images of TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md),
+// all under ~.
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
+#include <std_msgs/Float32.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <chrono>
 #include <exception>
 #include <memory>
 
@@ -25,7 +29,9 @@ int main(int argc, char** argv) {
   }
   const auto& rp = costmap->rosParams();
   ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
+  ros::Publisher cycle_pub = pnh.advertise<std_msgs::Float32>("cycle_ms", 10);
   const ros::Timer timer = pnh.createTimer(ros::Duration(1.0 / rp.update_rate), [&](const auto&) {
+    const auto started = std::chrono::steady_clock::now();
     std::string why;
     const auto frame = costmap->update(why);
     if (!frame) {
@@ -37,6 +43,11 @@ int main(int argc, char** argv) {
                                             frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
+    std_msgs::Float32 cycle;
+    cycle.data =
+        std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+    cycle_pub.publish(cycle);
   });
   ros::spin();
   return 0;

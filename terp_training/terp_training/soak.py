@@ -1,0 +1,313 @@
+"""The closed loop through ROS for a long time: the nodes' memory and cycle times.
+
+    python -m terp_training.soak --duration 3600 --out results/soak      # make soak
+
+Starts ``roslaunch terp sim.launch episodes:=0`` (the bridge runs episode after episode, each on a
+new terrain with moving obstacles; the cost-map and planner nodes keep running) on a master of its
+own, and every ``--sample`` seconds records each node's resident memory (VmRSS of its process) and
+the wall times of the cycles it reported since the last sample (``~cycle_ms``), and the episodes'
+outcomes. Writes ``soak.csv`` (one row per sample and node), ``soak.json`` (memory slope per node
+from a least-squares line, cycle statistics, outcomes, the bounds below) and ``soak.png``.
+
+Bounds (reported, and with ``--check`` the exit status): a node's memory grows by at most
+``--max-slope`` MB per hour, no cycle takes more than ``--max-ratio`` times its node's median, and
+none more than ``--deadline`` ms (the control period: a later cycle delays the next command).
+Whatever ``--check`` says, the run fails (exit 1) when a node dies, reports no cycle, or no
+episode ends. Needs the catkin workspace sourced (``roslaunch`` on PATH).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+import xmlrpc.client
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+NODES = ("/terp_costmap", "/terp_planner")
+MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory of process `pid` [MB] (VmRSS); NaN when it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
+def slope_per_hour(t_s: list[float], values: list[float]) -> float:
+    """Least-squares slope of `values` over `t_s` [units per hour]; NaN for fewer than 2."""
+    t, v = np.asarray(t_s, float), np.asarray(values, float)
+    keep = np.isfinite(v)
+    if keep.sum() < 2 or np.ptp(t[keep]) == 0:
+        return float("nan")
+    return float(np.polyfit(t[keep], v[keep], 1)[0] * 3600.0)
+
+
+def cycle_stats(cycles: list[float]) -> dict[str, float]:
+    c = np.asarray(cycles, float)
+    if c.size == 0:
+        return {"cycles": 0}
+    return {
+        "cycles": int(c.size),
+        "median_ms": float(np.median(c)),
+        "p99_ms": float(np.percentile(c, 99)),
+        "max_ms": float(c.max()),
+    }
+
+
+def summarize(
+    rows: list[dict[str, Any]],
+    cycles: dict[str, list[float]],
+    outcomes: list[str],
+    max_slope: float,
+    max_ratio: float,
+    deadline: float = 100.0,
+) -> dict[str, Any]:
+    """The soak's result: per node memory (first, last, max, slope after the first sample) and
+    cycle statistics over the whole run, the outcomes, and whether each bound held."""
+    nodes: dict[str, Any] = {}
+    for node in NODES:
+        mine = [r for r in rows if r["node"] == node]
+        later = mine[1:] if len(mine) > 2 else mine  # start-up (model loading) is not a leak
+        stats = cycle_stats(cycles.get(node, []))
+        ratio = stats["max_ms"] / stats["median_ms"] if stats.get("median_ms") else float("nan")
+        nodes[node] = {
+            "rss_mb_first": mine[0]["rss_mb"] if mine else float("nan"),
+            "rss_mb_last": mine[-1]["rss_mb"] if mine else float("nan"),
+            "rss_mb_max": max((r["rss_mb"] for r in mine), default=float("nan")),
+            "rss_slope_mb_per_h": slope_per_hour(
+                [r["t_s"] for r in later], [r["rss_mb"] for r in later]
+            ),
+            **stats,
+            "max_over_median": ratio,
+            "cycles_over_bound": int(
+                sum(c > max_ratio * stats["median_ms"] for c in cycles.get(node, []))
+            )
+            if stats.get("median_ms")
+            else 0,
+            "cycles_over_deadline": int(sum(c > deadline for c in cycles.get(node, []))),
+        }
+    counts: dict[str, int] = {}
+    for o in outcomes:
+        key = o.split(":")[0]
+        counts[key] = counts.get(key, 0) + 1
+    bounds = {
+        "memory_slope": all(abs(n["rss_slope_mb_per_h"]) <= max_slope for n in nodes.values()),
+        "cycle_ratio": all(n["cycles_over_bound"] == 0 for n in nodes.values()),
+        "deadline": all(n["cycles_over_deadline"] == 0 for n in nodes.values()),
+    }
+    return {
+        "nodes": nodes,
+        "episodes": len(outcomes),
+        "outcomes": counts,
+        "bounds": {
+            "max_slope_mb_per_h": max_slope,
+            "max_ratio": max_ratio,
+            "deadline_ms": deadline,
+            "held": bounds,
+        },
+    }
+
+
+def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (mem, cyc) = plt.subplots(1, 2, figsize=(12, 4))
+    for node, color in zip(NODES, ("tab:blue", "tab:orange"), strict=True):
+        mine = [r for r in rows if r["node"] == node]
+        t = [r["t_s"] / 60 for r in mine]
+        mem.plot(t, [r["rss_mb"] for r in mine], "o-", color=color, label=node, ms=3)
+        cyc.plot(t, [r["cycle_ms_median"] for r in mine], "-", color=color, label=f"{node} median")
+        cyc.plot(t, [r["cycle_ms_max"] for r in mine], ":", color=color, label=f"{node} max")
+    mem.set(title="resident memory", xlabel="minutes", ylabel="MB")
+    cyc.set(title="cycle wall time per sample interval", xlabel="minutes", ylabel="ms",
+            yscale="log")  # fmt: skip
+    mem.legend(loc="best")
+    cyc.legend(loc="best", fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+class Soak:
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+        self.cycles: dict[str, list[float]] = {n: [] for n in NODES}
+        self.recent: dict[str, list[float]] = {n: [] for n in NODES}
+        self.outcomes: list[str] = []
+        self.lock = threading.Lock()
+
+    def _on_cycle(self, node: str, msg) -> None:
+        with self.lock:
+            self.cycles[node].append(float(msg.data))
+            self.recent[node].append(float(msg.data))
+
+    def _on_outcome(self, msg) -> None:
+        with self.lock:
+            self.outcomes.append(msg.data)
+
+    def run(self) -> int:
+        args = self.args
+        if shutil.which("roslaunch") is None:
+            print("terp-soak: roslaunch not found: source the catkin workspace", file=sys.stderr)
+            return 2
+        args.out.mkdir(parents=True, exist_ok=True)
+        uri = f"http://localhost:{MASTER_PORT}"
+        env = {**os.environ, "ROS_MASTER_URI": uri}
+        os.environ["ROS_MASTER_URI"] = uri
+        launch = [
+            "roslaunch", "-p", str(MASTER_PORT), "terp", "sim.launch", "episodes:=0",
+            f"family:={args.family}", f"obstacles:={args.obstacles}", f"seed:={args.seed}",
+        ]  # fmt: skip
+        log = (args.out / "soak_launch.log").open("w")
+        proc = subprocess.Popen(launch, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                start_new_session=True)  # fmt: skip
+        try:
+            return self._sample(proc)
+        finally:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+            log.close()
+
+    @staticmethod
+    def _pids(master) -> dict[str, int]:
+        """The process ids of the NODES registered so far."""
+        import rosgraph
+
+        pids = {}
+        for node in NODES:
+            try:
+                api = master.lookupNode(node)
+                pids[node] = int(xmlrpc.client.ServerProxy(api).getPid("/terp_soak")[2])
+            except (rosgraph.MasterError, OSError, xmlrpc.client.Error):
+                pass  # not up yet
+        return pids
+
+    def _sample(self, proc: subprocess.Popen) -> int:
+        import rosgraph
+        import rospy
+        from std_msgs.msg import Float32, String
+
+        args = self.args
+        deadline = time.monotonic() + 60
+        while not rosgraph.is_master_online():
+            if time.monotonic() > deadline or proc.poll() is not None:
+                print("terp-soak: the launch's master did not come up", file=sys.stderr)
+                return 1
+            time.sleep(0.5)
+        rospy.init_node("terp_soak", disable_signals=True)
+        for node in NODES:
+            rospy.Subscriber(f"{node}/cycle_ms", Float32, lambda m, n=node: self._on_cycle(n, m))
+        rospy.Subscriber("/terp_sim_bridge/outcome", String, self._on_outcome)
+        master = rosgraph.Master("/terp_soak")
+        pids: dict[str, int] = {}
+        deadline = time.monotonic() + 60
+        while len(pids) < len(NODES) and time.monotonic() < deadline:
+            pids = self._pids(master)
+            time.sleep(0.5)
+        if len(pids) < len(NODES):
+            print(f"terp-soak: nodes not up after 60 s: {sorted(pids)}", file=sys.stderr)
+            return 1
+        rows: list[dict[str, Any]] = []
+        started = time.monotonic()
+        csv_path = args.out / "soak.csv"
+        fields = ["t_s", "node", "rss_mb", "cycles", "cycle_ms_median", "cycle_ms_max",
+                  "episodes"]  # fmt: skip
+        with csv_path.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fields)
+            writer.writeheader()
+            while (now := time.monotonic() - started) < args.duration:
+                time.sleep(min(args.sample, max(args.duration - now, 0.1)))
+                t = round(time.monotonic() - started, 1)
+                with self.lock:
+                    recent = {n: self.recent[n] for n in NODES}
+                    self.recent = {n: [] for n in NODES}
+                    episodes = len(self.outcomes)
+                for node in NODES:
+                    c = np.asarray(recent[node], float)
+                    row = {
+                        "t_s": t,
+                        "node": node,
+                        "rss_mb": round(rss_mb(pids[node]), 2),
+                        "cycles": int(c.size),
+                        "cycle_ms_median": round(float(np.median(c)), 3) if c.size else "",
+                        "cycle_ms_max": round(float(c.max()), 3) if c.size else "",
+                        "episodes": episodes,
+                    }
+                    rows.append(row)
+                    writer.writerow(row)
+                f.flush()
+                print(
+                    f"[{t / 60:5.1f} min] episodes {episodes}; "
+                    + "; ".join(
+                        f"{r['node']} {r['rss_mb']} MB, {r['cycles']} cycles, median "
+                        f"{r['cycle_ms_median']} ms, max {r['cycle_ms_max']} ms"
+                        for r in rows[-len(NODES) :]
+                    ),
+                    flush=True,
+                )
+        rospy.signal_shutdown("soak done")
+        with self.lock:
+            summary = summarize(
+                rows, self.cycles, self.outcomes, args.max_slope, args.max_ratio, args.deadline
+            )
+        summary |= {"duration_s": args.duration, "sample_s": args.sample, "launch": {
+            "family": args.family, "obstacles": args.obstacles, "seed": args.seed}}  # fmt: skip
+        (args.out / "soak.json").write_text(json.dumps(summary, indent=1) + "\n")
+        title = f"terp soak: {args.duration / 60:.0f} min, {summary['episodes']} episodes"
+        plot(rows, args.out / "soak.png", title)
+        print(json.dumps(summary, indent=1))
+        died = [n for n in NODES if not np.isfinite(rss_mb(pids[n]))]
+        silent = [n for n in NODES if not self.cycles[n]]
+        if died or silent or summary["episodes"] == 0:
+            print(f"terp-soak: failed: died {died}, no cycles {silent}, "
+                  f"episodes {summary['episodes']}", file=sys.stderr)  # fmt: skip
+            return 1
+        if args.check and not all(summary["bounds"]["held"].values()):
+            print(f"terp-soak: a bound failed: {summary['bounds']['held']}", file=sys.stderr)
+            return 1
+        return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="terp-soak", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--duration", type=float, default=3600.0, help="[s] wall time")
+    ap.add_argument("--sample", type=float, default=60.0, help="[s] between samples")
+    ap.add_argument("--out", type=Path, default=Path("out/soak"))
+    ap.add_argument("--family", default="medium")
+    ap.add_argument("--obstacles", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-slope", type=float, default=20.0, help="[MB/h] memory growth bound")
+    ap.add_argument("--max-ratio", type=float, default=5.0, help="cycle bound / node median")
+    ap.add_argument("--deadline", type=float, default=100.0, help="[ms] cycle bound")
+    ap.add_argument("--check", action="store_true", help="exit 1 when a bound fails")
+    args = ap.parse_args(argv)
+    if args.duration <= 0 or args.sample <= 0:
+        ap.error("--duration and --sample must be positive")
+    return Soak(args).run()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""The soak's bookkeeping (terp_training.soak) and the bridge's episode sites, without ROS."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+
+import pytest
+
+from terp_training.sim_bridge import EPISODE_RING, EPISODE_SITES, episode_offset
+from terp_training.soak import NODES, rss_mb, slope_per_hour, summarize
+
+
+def test_consecutive_episodes_lie_far_apart_and_inside_the_octomaps_range():
+    assert episode_offset(0) == (0.0, 0.0)
+    sites = [episode_offset(k) for k in range(40)]
+    for a, b in itertools.pairwise(sites):
+        assert math.dist(a, b) > 100.0  # > keep_radius (30 m) + the grid's reach
+    assert max(math.hypot(*s) for s in sites) == pytest.approx(EPISODE_RING)
+    assert episode_offset(1) == episode_offset(1 + EPISODE_SITES)
+
+
+def test_memory_slope_cycle_bound_and_outcomes_are_counted():
+    assert slope_per_hour([0, 1800, 3600], [100.0, 110.0, 120.0]) == pytest.approx(20.0)
+    assert math.isnan(slope_per_hour([0], [1.0]))
+    rows = [
+        {"t_s": t, "node": n, "rss_mb": 100.0 + (t / 360 if n == NODES[0] else 0.0)}
+        for t in (60, 1800, 3600)
+        for n in NODES
+    ]
+    cycles = {NODES[0]: [1.0] * 99 + [6.0], NODES[1]: [2.0] * 100}
+    s = summarize(rows, cycles, ["success: at goal", "stuck: moved", "success: x"], 5.0, 5.0)
+    first, second = s["nodes"][NODES[0]], s["nodes"][NODES[1]]
+    assert first["rss_slope_mb_per_h"] == pytest.approx(10.0)  # the first sample left out
+    assert second["rss_slope_mb_per_h"] == pytest.approx(0.0)
+    assert first["cycles_over_bound"] == 1 and second["cycles_over_bound"] == 0
+    assert s["outcomes"] == {"success": 2, "stuck": 1} and s["episodes"] == 3
+    assert s["bounds"]["held"] == {"memory_slope": False, "cycle_ratio": False, "deadline": True}
+    late = summarize(rows, {NODES[0]: [1.0, 150.0], NODES[1]: [1.0]}, [], 50.0, 500.0, 100.0)
+    assert late["nodes"][NODES[0]]["cycles_over_deadline"] == 1
+    assert late["bounds"]["held"] == {"memory_slope": True, "cycle_ratio": True, "deadline": False}
+
+
+def test_resident_memory_of_this_process_and_of_none():
+    assert rss_mb(os.getpid()) > 1.0
+    assert math.isnan(rss_mb(2**22 + 12345))
