@@ -70,6 +70,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/costmap_node_io.test)
   add_rostest(test/ros/costmap_tf_gap.test)
   add_rostest(test/ros/planner_node_io.test)
+  add_rostest(test/ros/planner_goal_lethal.test)
   add_rostest(test/ros/sim_closed_loop.test)
   add_rostest(test/ros/sim_obstacles.test)
   # The soak (make soak: an hour) for 2 minutes: nodes alive, cycles reported, an episode ended.

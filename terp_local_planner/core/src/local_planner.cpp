@@ -1,6 +1,7 @@
 #include "terp_local_planner/local_planner.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace terp_local_planner {
 
@@ -206,6 +207,16 @@ PlannerOutput LocalPlanner::computeVelocity(
     waypoint_ = map.mapping.centreOf(last_selection_.waypoint);
     for (const Cell& c : last_selection_.path) path_.push_back(map.mapping.centreOf(c));
     if (last_selection_.status == WaypointStatus::kGoal) waypoint_ = *goal_;
+  }
+  if (last_selection_.status == WaypointStatus::kNearestToGoal &&
+      (here - *waypoint_).norm() <= params_.planner.waypoint_tolerance) {
+    // As near as it gets: stand, and do not count it as a lack of progress to recover from.
+    history_.clear();
+    std::ostringstream why;
+    why.precision(2);
+    why << std::fixed << "the goal lies in a lethal cell; stopped at the nearest reachable cell, "
+        << (here - *goal_).norm() << " m from it";
+    return stop(PlannerStatus::kNoSafeWaypoint, why.str());
   }
   if (!waypoint_) return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
 

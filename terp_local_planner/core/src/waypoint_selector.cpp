@@ -76,6 +76,8 @@ const char* toString(WaypointStatus status) {
       return "rear_arc";
     case WaypointStatus::kGoal:
       return "goal";
+    case WaypointStatus::kNearestToGoal:
+      return "nearest_to_goal";
     case WaypointStatus::kNoSafeWaypoint:
       return "no_safe_waypoint";
     case WaypointStatus::kInvalidInput:
@@ -217,6 +219,30 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   };
   if (goal_inside && std::isfinite(d.cost(goal_cell.row, goal_cell.col))) {
     return finish(WaypointStatus::kGoal, goal_cell);
+  }
+  // Beyond the paper: a goal in a lethal cell would send the robot round and round it on arc
+  // waypoints. It heads for the reachable cell nearest to the goal instead (ties: the cheaper
+  // path), where the planner stops and says why; should the cell turn out free once seen from
+  // nearer, the goal is planned to again. The search was exhaustive (its target unreachable).
+  if (goal_inside && lethal(goal_cell.row, goal_cell.col)) {
+    Cell nearest{-1, -1};
+    double best_distance = std::numeric_limits<double>::infinity(), best_cost = 0;
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        if (!std::isfinite(d.cost(r, c))) continue;
+        const double distance = std::hypot(goal.x() - r, goal.y() - c);
+        if (distance < best_distance - 1e-9 ||
+            (distance < best_distance + 1e-9 && d.cost(r, c) < best_cost)) {
+          nearest = {r, c};
+          best_distance = distance;
+          best_cost = d.cost(r, c);
+        }
+      }
+    }
+    if (nearest.row >= 0) {
+      result.message = "the goal lies in a lethal cell";
+      return finish(WaypointStatus::kNearestToGoal, nearest);
+    }
   }
   Cell best;
   result.candidates = a1;

@@ -63,6 +63,30 @@ TEST(LocalPlanner, DrivesAroundALethalDiscToAGoalInsideTheMap) {
   EXPECT_EQ(d.last.waypoint.status, WaypointStatus::kGoal) << "planned to the goal directly";
 }
 
+TEST(LocalPlanner, AGoalInALethalCellIsApproachedAndTheRobotStopsAtTheNearestReachableCell) {
+  World world;  // the goal (10, 0.3) is the lethal disc's centre, 3 m inside it
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({10.0, 0.3});
+  const Drive d = drive(planner, world, 1500);
+  EXPECT_FALSE(d.entered_lethal);
+  EXPECT_EQ(d.last.status, PlannerStatus::kNoSafeWaypoint) << d.last.message;
+  EXPECT_NE(d.last.message.find("the goal lies in a lethal cell"), std::string::npos)
+      << d.last.message;
+  EXPECT_EQ(d.last.waypoint.status, WaypointStatus::kNearestToGoal);
+  const double from_goal =
+      (Eigen::Vector2d(d.state.x, d.state.y) - Eigen::Vector2d(10, 0.3)).norm();
+  // At the edge the inflation leaves open (3 m disc + inflation), not circling it.
+  EXPECT_GT(from_goal, 3.0);
+  EXPECT_LT(from_goal, 3.0 + PlannerParams{}.waypoint.inflation_radius + 1.0) << from_goal;
+  // It stays stopped: standing there is not a lack of progress to back off from.
+  RobotState still = d.state;
+  still.v = still.omega = 0;
+  for (int i = 0; i < 100; ++i) {
+    const PlannerOutput out = planner.computeVelocity(world.view(), 1, still);
+    ASSERT_EQ(out.status, PlannerStatus::kNoSafeWaypoint) << i << ": " << out.message;
+  }
+}
+
 TEST(LocalPlanner, FollowsSuccessiveArcWaypointsTowardsAFarGoal) {
   World world;
   LocalPlanner planner{PlannerParams{}};

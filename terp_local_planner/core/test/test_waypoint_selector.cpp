@@ -344,6 +344,30 @@ TEST(WaypointSelector, GoalInsideTheMapIsPlannedToDirectly) {
             WaypointStatus::kArc);
 }
 
+TEST(WaypointSelector, AGoalInALethalCellGivesTheNearestReachableCell) {
+  const Grid cost = Grid::Zero(kN, kN);
+  MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+  for (int r = 5; r <= 11; ++r) {
+    for (int c = 22; c <= 28; ++c) lethal(r, c) = true;  // a block round the goal
+  }
+  const Eigen::Vector2d goal(8.0, 25.0);
+  WaypointParams p;
+  p.inflation_radius = 0.0;  // the nearest free cells are the block's neighbours
+  const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goal, p);
+  ASSERT_EQ(w.status, WaypointStatus::kNearestToGoal) << w.message;
+  EXPECT_TRUE(w.ok());
+  EXPECT_EQ(w.message, "the goal lies in a lethal cell");
+  // The block's edge is 4 cells from the goal: the nearest free cell is (12, 25), on the
+  // robot's side, or one of the other three mid-edges; every one is 4 cells away.
+  EXPECT_DOUBLE_EQ(std::hypot(w.waypoint.row - goal.x(), w.waypoint.col - goal.y()), 4.0);
+  EXPECT_EQ(w.waypoint, (Cell{12, 25})) << "ties: the cheaper path";
+  expectConnected(w.path, lethal);
+  // A free goal is planned to as before.
+  lethal(8, 25) = false;
+  lethal(9, 25) = lethal(10, 25) = lethal(11, 25) = false;  // and a way in
+  EXPECT_EQ(selectWaypoint(cost, lethal, kRes, kRobot, goal, p).status, WaypointStatus::kGoal);
+}
+
 TEST(WaypointSelector, AdaptiveRadiusGrowsOnFlatGroundAndShrinksOnRoughGround) {
   const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
   WaypointParams p;  // k1 2 m, k2 50, radius in [2, 4.5] m

@@ -20,6 +20,8 @@ enum class WaypointStatus {
   kWidenedArc,      ///< every A1 cell was unreachable: the least-cost cell of A2 \ A1
   kRearArc,         ///< A2 unreachable too: the least-cost cell of the rest of the circle
   kGoal,            ///< the goal lies inside the grid and is reachable: planned to directly
+  kNearestToGoal,   ///< the goal's cell is lethal: the reachable cell nearest to it (beyond the
+                    ///< paper)
   kNoSafeWaypoint,  ///< nothing reachable on the whole circle: stop (never a made-up waypoint)
   kInvalidInput,    ///< see message
 };
@@ -27,7 +29,7 @@ const char* toString(WaypointStatus status);
 
 struct WaypointResult {
   WaypointStatus status = WaypointStatus::kInvalidInput;
-  std::string message;           ///< why, for kNoSafeWaypoint and kInvalidInput
+  std::string message;           ///< why, for kNoSafeWaypoint, kNearestToGoal and kInvalidInput
   Cell waypoint;                 ///< valid when ok()
   double path_cost = 0;          ///< [cost x m] Dijkstra cost of `path`
   std::vector<Cell> path;        ///< least-cost path, robot cell first, waypoint last
@@ -36,7 +38,8 @@ struct WaypointResult {
   std::vector<Cell> candidates;  ///< the candidate cells of the last arc tried
   bool ok() const {
     return status == WaypointStatus::kArc || status == WaypointStatus::kWidenedArc ||
-           status == WaypointStatus::kRearArc || status == WaypointStatus::kGoal;
+           status == WaypointStatus::kRearArc || status == WaypointStatus::kGoal ||
+           status == WaypointStatus::kNearestToGoal;
   }
 };
 
