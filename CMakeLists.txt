@@ -96,6 +96,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
     find_package(move_base QUIET)
     if(move_base_FOUND)
       add_rostest(test/ros/sim_move_base.test)
+      add_rostest(test/ros/sim_move_base_stale_cloud.test)
     endif()
   else()
     add_test(NAME test_plugins_skipped COMMAND sh -c

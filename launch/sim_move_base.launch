@@ -6,6 +6,8 @@
   <arg name="family" default="medium"/>
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0"/>
+  <!-- fault tests: the bridge's LiDAR stops this long into the episode (0: never) -->
+  <arg name="cloud_until" default="0.0"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">
@@ -13,6 +15,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="warmup" value="5.0"/>
+    <param name="cloud_until" value="$(arg cloud_until)"/>
     <remap from="goal" to="/move_base_simple/goal"/>
   </node>
 

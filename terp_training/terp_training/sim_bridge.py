@@ -72,6 +72,7 @@ class BridgeParams(Params):
     scan_every: int = param(1, "", 1, 100, "a LiDAR scan every this many control steps")
     obstacles: int = param(0, "", 0, 50, "moving obstacles crossing the start-goal line")
     episodes: int = param(1, "", 0, 10**6, "episodes one after another (0: until shut down)")
+    cloud_until: float = param(0.0, "s", 0.0, 1e6, "fault test: no clouds after this (0: never)")
     warmup: float = param(3.0, "s", 0.0, 600.0, "clock and sensors run, the robot waits (sim time)")
     odom_frame: str = param("odom", "", None, None, "world-fixed frame")
     base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
@@ -274,7 +275,9 @@ class SimBridge:
         self.scan_pub.publish(laser_scan_msg(ranges, LASER_RANGE, stamp, p.laser_frame, dt))
         self.odom_pub.publish(odom_msg(s, stamp, p.odom_frame, p.base_frame))
         self.imu_pub.publish(imu_msg(s, stamp, p.base_frame))
-        if index % p.scan_every == 0:
+        # A sensor that stops (fault tests): no cloud once the episode is cloud_until old.
+        stopped = p.cloud_until > 0 and self.step.state.t > p.cloud_until
+        if index % p.scan_every == 0 and not stopped:
             points = self.lidar.scan(self.rng, frame="sensor")
             self.cloud_pub.publish(cloud_msg(points, stamp, p.sensor_frame))
 
