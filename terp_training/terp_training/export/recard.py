@@ -70,6 +70,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--models", type=Path, default=models_dir(), help="folder of the card")
     ap.add_argument("--episodes", type=int, default=100, help="held-out episodes per family")
     args = ap.parse_args(argv)
+    commit = subprocess.run(  # the code that runs (read before the minutes of evaluation)
+        ["git", "-C", str(SOURCE_ROOT), "rev-parse", "--short", "HEAD"],
+        capture_output=True, text=True, check=False,
+    ).stdout.strip() or "an unknown commit"  # fmt: skip
     meta = json.loads((args.models / "dwa_rl_policy.json").read_text())
     config = TrainConfig.from_dict(meta["config"])
     policies = dwa_rl_card_policies(
@@ -80,10 +84,6 @@ def main(argv: list[str] | None = None) -> int:
     (args.models / "dwa_rl_eval.json").write_text(
         json.dumps({"summary": summaries(results), "episodes": results}, indent=1) + "\n"
     )
-    commit = subprocess.run(
-        ["git", "-C", str(SOURCE_ROOT), "rev-parse", "--short", "HEAD"],
-        capture_output=True, text=True, check=False,
-    ).stdout.strip() or "an unknown commit"  # fmt: skip
     lines = section(results, families, _limit_note(config, None), commit)
     card = args.models / "dwa_rl_card.md"
     card.write_text(replace_section(card.read_text(), lines))
