@@ -13,7 +13,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
-from ros_test_support import Feed
+from ros_test_support import Feed, square_grid
 
 GOAL = (6.0, 0.0)
 DISC = 1.5  # [m] lethal radius round the goal
@@ -21,19 +21,10 @@ RATE = 20.0  # [Hz] odometry and cost-map
 
 
 def disc_grid() -> OccupancyGrid:
-    g = OccupancyGrid()
-    g.header.frame_id = "odom"
-    g.info.resolution = 0.25
-    g.info.width = g.info.height = 100  # 25 m x 25 m round the start
-    g.info.origin.position.x = g.info.origin.position.y = -12.5
-    g.info.origin.orientation.w = 1.0
-    data = []
-    for iy in range(100):
-        for ix in range(100):
-            x, y = -12.5 + (ix + 0.5) * 0.25, -12.5 + (iy + 0.5) * 0.25
-            data.append(100 if math.hypot(x - GOAL[0], y - GOAL[1]) < DISC else 0)
-    g.data = data
-    return g
+    """25 m x 25 m round the start, lethal within DISC of the goal."""
+    return square_grid(
+        100, 0.25, lambda x, y: 100 if math.hypot(x - GOAL[0], y - GOAL[1]) < DISC else 0
+    )
 
 
 class GoalInLethal(unittest.TestCase):

@@ -13,7 +13,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
-from ros_test_support import Feed, transform
+from ros_test_support import Feed, square_grid, transform
 from sensor_msgs.msg import LaserScan
 from tf2_ros import StaticTransformBroadcaster
 
@@ -26,14 +26,7 @@ SLACK = 0.15  # [s]
 
 
 def free_grid() -> OccupancyGrid:
-    g = OccupancyGrid()
-    g.header.frame_id = "odom"
-    g.info.resolution = 0.25
-    g.info.width = g.info.height = 80  # 20 m x 20 m around the origin
-    g.info.origin.position.x = g.info.origin.position.y = -10.0
-    g.info.origin.orientation.w = 1.0
-    g.data = [0] * (80 * 80)
-    return g
+    return square_grid(80, 0.25)  # 20 m x 20 m around the origin
 
 
 # [m] ahead of the robot's centre: with robot_radius 0.55 m, a rollout going more than 0.05 m

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import rospy
 from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import OccupancyGrid
 
 
 def transform(parent: str, child: str, z: float) -> TransformStamped:
@@ -17,6 +18,26 @@ def transform(parent: str, child: str, z: float) -> TransformStamped:
     t.transform.translation.z = z
     t.transform.rotation.w = 1.0
     return t
+
+
+def square_grid(
+    cells: int,
+    resolution: float,
+    value: Callable[[float, float], int] = lambda x, y: 0,
+    frame: str = "odom",
+) -> OccupancyGrid:
+    """A `cells` x `cells` OccupancyGrid centred on the frame's origin; cell (ix, iy) holds
+    `value` of its centre (x, y) [m]."""
+    g = OccupancyGrid()
+    g.header.frame_id = frame
+    g.info.resolution = resolution
+    g.info.width = g.info.height = cells
+    half = cells * resolution / 2
+    g.info.origin.position.x = g.info.origin.position.y = -half
+    g.info.origin.orientation.w = 1.0
+    centre = [-half + (i + 0.5) * resolution for i in range(cells)]
+    g.data = [value(x, y) for y in centre for x in centre]
+    return g
 
 
 class Feed:
