@@ -1,7 +1,9 @@
-"""Shared pytest fixtures: paths of the cross-language golden files."""
+"""Shared pytest fixtures: paths of the cross-language golden files; SB3's logs kept in pytest's
+temporary folder."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +13,19 @@ from terp_training.gridio import load_grid
 
 REPO = Path(__file__).resolve().parents[2]
 FIXTURES = REPO / "test" / "fixtures"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _sb3_logs_in_pytest_tmp(tmp_path_factory):
+    """stable-baselines3 makes a log folder for every model it sets up a logger for, in the
+    system's temporary folder unless SB3_LOGDIR names one: keep them where pytest cleans up."""
+    before = os.environ.get("SB3_LOGDIR")
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3"))
+    yield
+    if before is None:
+        os.environ.pop("SB3_LOGDIR", None)
+    else:
+        os.environ["SB3_LOGDIR"] = before
 
 
 @pytest.fixture(scope="session")
