@@ -37,7 +37,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
+from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, laser_ring
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
@@ -270,7 +270,7 @@ class SimBridge:
                 level_quaternion(s.roll, s.pitch),
             )
         )
-        ranges, _ = self.lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+        ranges, _ = laser_ring(self.lidar)
         dt = 1.0 / self.sim.config.husky.control_hz
         self.scan_pub.publish(laser_scan_msg(ranges, LASER_RANGE, stamp, p.laser_frame, dt))
         self.odom_pub.publish(odom_msg(s, stamp, p.odom_frame, p.base_frame))

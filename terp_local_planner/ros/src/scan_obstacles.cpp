@@ -88,6 +88,10 @@ std::string ScanObstacles::problem(const ros::Time& now) const {
   return s.str();
 }
 
+std::string ScanObstacles::description() const {
+  return enabled() ? "'" + sub_.getTopic() + "'" : "off (scan_topic '')";
+}
+
 ScanObstacles::Counters ScanObstacles::counters() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return counters_;

@@ -63,10 +63,9 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   initialized_ = true;
   // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
   pnh.setParam("loaded_velocity_stage", planner_->velocityStage());
-  ROS_INFO(
-      "%s: TERP local planner (velocity stage %s) on costmap '%s', obstacles %s", name.c_str(),
-      planner_->velocityStage().c_str(), costmap_ros_->getName().c_str(),
-      obstacles_->enabled() ? ("'" + obstacles_->topic() + "'").c_str() : "off (scan_topic '')");
+  ROS_INFO("%s: TERP local planner (velocity stage %s) on costmap '%s', obstacles %s", name.c_str(),
+           planner_->velocityStage().c_str(), costmap_ros_->getName().c_str(),
+           obstacles_->description().c_str());
 }
 
 bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>& plan) {

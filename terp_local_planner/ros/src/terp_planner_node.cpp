@@ -75,7 +75,7 @@ class PlannerNode {
         "terp_planner_node: velocity stage %s, costmap '%s', odom '%s', goal '%s', obstacles %s",
         planner_->velocityStage().c_str(), costmap_sub_.getTopic().c_str(),
         odom_sub_.getTopic().c_str(), goal_sub_.getTopic().c_str(),
-        obstacles_->enabled() ? ("'" + obstacles_->topic() + "'").c_str() : "off (scan_topic '')");
+        obstacles_->description().c_str());
   }
 
  private:

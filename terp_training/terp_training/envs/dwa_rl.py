@@ -81,6 +81,12 @@ LASER_RANGE = 8.0  # m
 LASER_HEIGHT = 0.5
 
 
+def laser_ring(lidar) -> tuple[np.ndarray, np.ndarray]:
+    """The planar laser ring the DWA-RL policy sees obstacles with, on `lidar` (a sim Vlp16): its
+    beams' ranges and hit points (Vlp16.planar_scan at LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)."""
+    return lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+
+
 class TerpDwaRlEnv(SimEnv):
     """See the module docstring. `velocity` overrides the core's VelocityParams (e.g.
     {"v_samples": 6}); `sim` overrides SimConfig settings like TerpAttnDrlEnv's; `teacher`
@@ -154,9 +160,7 @@ class TerpDwaRlEnv(SimEnv):
 
     # ---- pieces --------------------------------------------------------------------------------
     def _sense(self) -> None:
-        ranges, points = self.sim.perception.lidar.planar_scan(  # type: ignore[union-attr]
-            LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
-        )
+        ranges, points = laser_ring(self.sim.perception.lidar)  # type: ignore[union-attr]
         self._ranges = ranges
         self._frames.appendleft(points)
 

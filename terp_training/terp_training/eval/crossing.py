@@ -1,10 +1,10 @@
 """Crossing-obstacle episodes: TERP with and without the planar laser's obstacle frames.
 
-The ROS closed loop with moving obstacles (test/ros/sim_obstacles*.test) needs an episode where
-the obstacle input matters: with the laser TERP arrives without touching an obstacle, without it
-the same episode ends in a collision with one. This picks it by that rule, in the simulation the
-bridge runs (its seed, family and obstacle count build the same terrain, task and obstacles), with
-the planner core the nodes run and the VLP-16 cost-map:
+Whether the obstacle input matters: each bridge episode (its seed, family and obstacle count build
+the same terrain, task and obstacles as terp_sim_bridge) driven twice by the planner core the nodes
+run, on the VLP-16 cost-map, with and without the laser; an episode "meets the rule" when TERP
+with the laser arrives and without it collides with an obstacle (results/crossing has the counts;
+through ROS, test/ros/sim_obstacles.test checks the plumbing, not an outcome):
 
     python -m terp_training.eval.crossing --family flat --obstacles 2 --seeds 0-20
 

@@ -34,7 +34,7 @@ import torch
 
 from terp_training import core
 from terp_training.envs.attn_drl import AttnDrlRewardParams, observation
-from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
+from terp_training.envs.dwa_rl import laser_ring
 from terp_training.eval.anchors import Oracle, StraightLine
 from terp_training.eval.base import Method, file_fingerprint, goal_of
 from terp_training.export.torchscript import load_torchscript
@@ -274,7 +274,7 @@ class Terp(Method):
         frame = step.frame
         self.version += 1  # a new cost-map every control step
         if self.laser:
-            _, points = sim.perception.lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+            _, points = laser_ring(sim.perception.lidar)
             self.frames.appendleft(points)
         out = self.planner.compute_velocity(
             frame.cost_scaled,

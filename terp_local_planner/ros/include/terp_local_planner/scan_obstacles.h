@@ -44,7 +44,8 @@ class ScanObstacles {
   std::vector<std::vector<Eigen::Vector2d>> frames(const ros::Time& now) const;
   /// Why frames(now) is empty ("" when it is not, or when the input is disabled).
   std::string problem(const ros::Time& now) const;
-  std::string topic() const { return sub_ ? sub_.getTopic() : std::string(); }
+  /// For start-up logs: the resolved topic in quotes, or "off (scan_topic '')".
+  std::string description() const;
 
   struct Counters {
     std::size_t used = 0;          ///< scans offered to the buffer
@@ -58,7 +59,7 @@ class ScanObstacles {
 
   PlannerRosParams params_;
   tf2_ros::Buffer& tf_;
-  mutable std::mutex mutex_;  // buffer_, counters_, last_scan_frame_
+  mutable std::mutex mutex_;  // buffer_, counters_
   ObstacleFrameBuffer buffer_;
   Counters counters_;
   ros::Subscriber sub_;
