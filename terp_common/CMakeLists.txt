@@ -20,7 +20,8 @@ else()
 endif()
 
 if(TERP_BUILD_TESTS)
-  add_executable(test_common test/test_grid.cpp test/test_param_fields.cpp)
+  add_executable(test_common test/test_grid.cpp test/test_param_fields.cpp
+    test/test_cycle_timer.cpp)
   target_link_libraries(test_common PRIVATE terp_common GTest::gtest GTest::gtest_main)
   add_test(NAME test_common COMMAND test_common --gtest_color=no)
 endif()

@@ -10,6 +10,8 @@ namespace terp_common {
 
 namespace {
 
+constexpr int kWarmupRuns = 3;
+
 std::string firstLine(const std::string& text) {
   return text.substr(0, text.find('\n'));
 }
@@ -72,7 +74,10 @@ TorchScriptModule::TorchScriptModule(const std::string& path, TorchScriptContrac
   const TorchScriptContract& c = impl_->contract();
   const std::vector<float> zeros(static_cast<std::size_t>(elementCount(c.input_shape)), 0.f);
   try {
-    impl_->run(zeros.data());
+    // The graph executor profiles the first call and builds its optimised graph on the second
+    // (a few ms each, 30x a later call for the attention model): both happen here, not in the
+    // first control cycles.
+    for (int i = 0; i < kWarmupRuns; ++i) impl_->run(zeros.data());
   } catch (const ModelLoadError&) {
     throw;
   } catch (const std::exception& e) {  // c10::Error, or the interpreter's own errors

@@ -4,14 +4,17 @@
 
 Starts ``roslaunch terp sim.launch episodes:=0`` (the bridge runs episode after episode, each on a
 new terrain with moving obstacles; the cost-map and planner nodes keep running) on a master of its
-own, and every ``--sample`` seconds records each node's resident memory (VmRSS of its process) and
-the wall times of the cycles it reported since the last sample (``~cycle_ms``), and the episodes'
-outcomes. Writes ``soak.csv`` (one row per sample and node), ``soak.json`` (memory slope per node
-from a least-squares line, cycle statistics, outcomes, the bounds below) and ``soak.png``.
+own, and every ``--sample`` seconds records each node's resident memory (VmRSS of its process),
+the wall times and CPU times of the cycles it reported since the last sample (``~cycle_ms``,
+``~cycle_cpu_ms``: the CPU time of the thread that ran the cycle, without the time it waited for a
+core while other processes ran), and the episodes' outcomes. Writes ``soak.csv`` (one row per
+sample and node), ``soak.json`` (memory slope per node from a least-squares line, cycle
+statistics, outcomes, the bounds below) and ``soak.png``.
 
 Bounds (reported, and with ``--check`` the exit status): a node's memory grows by at most
-``--max-slope`` MB per hour, no cycle takes more than ``--max-ratio`` times its node's median, and
-none more than ``--deadline`` ms (the control period: a later cycle delays the next command).
+``--max-slope`` MB per hour, no cycle takes more than ``--max-ratio`` times its node's median (by
+wall time, and by CPU time: the work of the cycle itself), and none more than ``--deadline`` ms of
+wall time (the control period: a later cycle delays the next command).
 Whatever ``--check`` says, the run fails (exit 1) when a node dies, reports no cycle, or no
 episode ends. Needs the catkin workspace sourced (``roslaunch`` on PATH).
 """
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import shutil
 import signal
@@ -35,6 +39,8 @@ from typing import Any
 import numpy as np
 
 NODES = ("/terp_costmap", "/terp_planner")
+CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms
+TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms"}
 MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
 
 
@@ -70,38 +76,43 @@ def cycle_stats(cycles: list[float]) -> dict[str, float]:
     }
 
 
+def over(cycles: list[float], bound: float) -> int:
+    return int(sum(c > bound for c in cycles))
+
+
 def summarize(
     rows: list[dict[str, Any]],
-    cycles: dict[str, list[float]],
+    cycles: dict[str, dict[str, list[float]]],
     outcomes: list[str],
     max_slope: float,
     max_ratio: float,
     deadline: float = 100.0,
 ) -> dict[str, Any]:
     """The soak's result: per node memory (first, last, max, slope after the first sample) and
-    cycle statistics over the whole run, the outcomes, and whether each bound held."""
+    cycle statistics over the whole run (`cycles[node]["wall"]` and `["cpu"]` [ms]; the CPU
+    statistics prefixed cpu_), the outcomes, and whether each bound held."""
     nodes: dict[str, Any] = {}
     for node in NODES:
         mine = [r for r in rows if r["node"] == node]
         later = mine[1:] if len(mine) > 2 else mine  # start-up (model loading) is not a leak
-        stats = cycle_stats(cycles.get(node, []))
-        ratio = stats["max_ms"] / stats["median_ms"] if stats.get("median_ms") else float("nan")
-        nodes[node] = {
+        entry: dict[str, Any] = {
             "rss_mb_first": mine[0]["rss_mb"] if mine else float("nan"),
             "rss_mb_last": mine[-1]["rss_mb"] if mine else float("nan"),
             "rss_mb_max": max((r["rss_mb"] for r in mine), default=float("nan")),
             "rss_slope_mb_per_h": slope_per_hour(
                 [r["t_s"] for r in later], [r["rss_mb"] for r in later]
             ),
-            **stats,
-            "max_over_median": ratio,
-            "cycles_over_bound": int(
-                sum(c > max_ratio * stats["median_ms"] for c in cycles.get(node, []))
-            )
-            if stats.get("median_ms")
-            else 0,
-            "cycles_over_deadline": int(sum(c > deadline for c in cycles.get(node, []))),
         }
+        for clock in CLOCKS:
+            c = cycles.get(node, {}).get(clock, [])
+            stats = cycle_stats(c)
+            median = stats.get("median_ms")
+            prefix = "" if clock == "wall" else "cpu_"
+            entry |= {prefix + k: v for k, v in stats.items()}
+            entry[prefix + "max_over_median"] = stats["max_ms"] / median if median else math.nan
+            entry[prefix + "cycles_over_bound"] = over(c, max_ratio * median) if median else 0
+        entry["cycles_over_deadline"] = over(cycles.get(node, {}).get("wall", []), deadline)
+        nodes[node] = entry
     counts: dict[str, int] = {}
     for o in outcomes:
         key = o.split(":")[0]
@@ -109,6 +120,7 @@ def summarize(
     bounds = {
         "memory_slope": all(abs(n["rss_slope_mb_per_h"]) <= max_slope for n in nodes.values()),
         "cycle_ratio": all(n["cycles_over_bound"] == 0 for n in nodes.values()),
+        "cycle_ratio_cpu": all(n["cpu_cycles_over_bound"] == 0 for n in nodes.values()),
         "deadline": all(n["cycles_over_deadline"] == 0 for n in nodes.values()),
     }
     return {
@@ -137,9 +149,11 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
         mem.plot(t, [r["rss_mb"] for r in mine], "o-", color=color, label=node, ms=3)
         cyc.plot(t, [r["cycle_ms_median"] for r in mine], "-", color=color, label=f"{node} median")
         cyc.plot(t, [r["cycle_ms_max"] for r in mine], ":", color=color, label=f"{node} max")
+        cyc.plot(t, [r["cpu_ms_max"] for r in mine], "--", color=color, lw=0.8,
+                 label=f"{node} max CPU time")  # fmt: skip
     mem.set(title="resident memory", xlabel="minutes", ylabel="MB")
-    cyc.set(title="cycle wall time per sample interval", xlabel="minutes", ylabel="ms",
-            yscale="log")  # fmt: skip
+    cyc.set(title="cycle time per sample interval (wall; CPU: dashed)", xlabel="minutes",
+            ylabel="ms", yscale="log")  # fmt: skip
     mem.legend(loc="best")
     cyc.legend(loc="best", fontsize=7)
     fig.suptitle(title)
@@ -151,15 +165,15 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 class Soak:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.cycles: dict[str, list[float]] = {n: [] for n in NODES}
-        self.recent: dict[str, list[float]] = {n: [] for n in NODES}
+        self.cycles = {n: {c: [] for c in CLOCKS} for n in NODES}
+        self.recent = {n: {c: [] for c in CLOCKS} for n in NODES}
         self.outcomes: list[str] = []
         self.lock = threading.Lock()
 
-    def _on_cycle(self, node: str, msg) -> None:
+    def _on_cycle(self, node: str, clock: str, msg) -> None:
         with self.lock:
-            self.cycles[node].append(float(msg.data))
-            self.recent[node].append(float(msg.data))
+            self.cycles[node][clock].append(float(msg.data))
+            self.recent[node][clock].append(float(msg.data))
 
     def _on_outcome(self, msg) -> None:
         with self.lock:
@@ -219,7 +233,9 @@ class Soak:
             time.sleep(0.5)
         rospy.init_node("terp_soak", disable_signals=True)
         for node in NODES:
-            rospy.Subscriber(f"{node}/cycle_ms", Float32, lambda m, n=node: self._on_cycle(n, m))
+            for clock in CLOCKS:
+                rospy.Subscriber(f"{node}/{TOPICS[clock]}", Float32,
+                                 lambda m, n=node, c=clock: self._on_cycle(n, c, m))  # fmt: skip
         rospy.Subscriber("/terp_sim_bridge/outcome", String, self._on_outcome)
         master = rosgraph.Master("/terp_soak")
         pids: dict[str, int] = {}
@@ -234,7 +250,7 @@ class Soak:
         started = time.monotonic()
         csv_path = args.out / "soak.csv"
         fields = ["t_s", "node", "rss_mb", "cycles", "cycle_ms_median", "cycle_ms_max",
-                  "episodes"]  # fmt: skip
+                  "cpu_ms_median", "cpu_ms_max", "episodes"]  # fmt: skip
         with csv_path.open("w", newline="") as f:
             writer = csv.DictWriter(f, fields)
             writer.writeheader()
@@ -242,11 +258,12 @@ class Soak:
                 time.sleep(min(args.sample, max(args.duration - now, 0.1)))
                 t = round(time.monotonic() - started, 1)
                 with self.lock:
-                    recent = {n: self.recent[n] for n in NODES}
-                    self.recent = {n: [] for n in NODES}
+                    recent = self.recent
+                    self.recent = {n: {c: [] for c in CLOCKS} for n in NODES}
                     episodes = len(self.outcomes)
                 for node in NODES:
-                    c = np.asarray(recent[node], float)
+                    c = np.asarray(recent[node]["wall"], float)
+                    u = np.asarray(recent[node]["cpu"], float)
                     row = {
                         "t_s": t,
                         "node": node,
@@ -254,6 +271,8 @@ class Soak:
                         "cycles": int(c.size),
                         "cycle_ms_median": round(float(np.median(c)), 3) if c.size else "",
                         "cycle_ms_max": round(float(c.max()), 3) if c.size else "",
+                        "cpu_ms_median": round(float(np.median(u)), 3) if u.size else "",
+                        "cpu_ms_max": round(float(u.max()), 3) if u.size else "",
                         "episodes": episodes,
                     }
                     rows.append(row)
@@ -263,7 +282,8 @@ class Soak:
                     f"[{t / 60:5.1f} min] episodes {episodes}; "
                     + "; ".join(
                         f"{r['node']} {r['rss_mb']} MB, {r['cycles']} cycles, median "
-                        f"{r['cycle_ms_median']} ms, max {r['cycle_ms_max']} ms"
+                        f"{r['cycle_ms_median']} ms, max {r['cycle_ms_max']} ms (CPU "
+                        f"{r['cpu_ms_median']} / {r['cpu_ms_max']} ms)"
                         for r in rows[-len(NODES) :]
                     ),
                     flush=True,
@@ -280,7 +300,7 @@ class Soak:
         plot(rows, args.out / "soak.png", title)
         print(json.dumps(summary, indent=1))
         died = [n for n in NODES if not np.isfinite(rss_mb(pids[n]))]
-        silent = [n for n in NODES if not self.cycles[n]]
+        silent = [n for n in NODES if not self.cycles[n]["wall"]]
         if died or silent or summary["episodes"] == 0:
             print(f"terp-soak: failed: died {died}, no cycles {silent}, "
                   f"episodes {summary['episodes']}", file=sys.stderr)  # fmt: skip

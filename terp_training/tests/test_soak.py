@@ -29,17 +29,30 @@ def test_memory_slope_cycle_bound_and_outcomes_are_counted():
         for t in (60, 1800, 3600)
         for n in NODES
     ]
-    cycles = {NODES[0]: [1.0] * 99 + [6.0], NODES[1]: [2.0] * 100}
+    # A preempted cycle: 6 ms of wall time, 1 ms of its own CPU time.
+    cycles = {
+        NODES[0]: {"wall": [1.0] * 99 + [6.0], "cpu": [0.8] * 99 + [1.0]},
+        NODES[1]: {"wall": [2.0] * 100, "cpu": [1.0] * 99 + [5.5]},
+    }
     s = summarize(rows, cycles, ["success: at goal", "stuck: moved", "success: x"], 5.0, 5.0)
     first, second = s["nodes"][NODES[0]], s["nodes"][NODES[1]]
     assert first["rss_slope_mb_per_h"] == pytest.approx(10.0)  # the first sample left out
     assert second["rss_slope_mb_per_h"] == pytest.approx(0.0)
     assert first["cycles_over_bound"] == 1 and second["cycles_over_bound"] == 0
+    assert first["cpu_cycles_over_bound"] == 0 and second["cpu_cycles_over_bound"] == 1
+    assert first["max_over_median"] == pytest.approx(6.0)
+    assert second["cpu_max_ms"] == pytest.approx(5.5)
     assert s["outcomes"] == {"success": 2, "stuck": 1} and s["episodes"] == 3
-    assert s["bounds"]["held"] == {"memory_slope": False, "cycle_ratio": False, "deadline": True}
-    late = summarize(rows, {NODES[0]: [1.0, 150.0], NODES[1]: [1.0]}, [], 50.0, 500.0, 100.0)
+    assert s["bounds"]["held"] == {
+        "memory_slope": False, "cycle_ratio": False, "cycle_ratio_cpu": False, "deadline": True
+    }  # fmt: skip
+    one = {"wall": [1.0, 150.0], "cpu": [1.0, 1.0]}
+    late = summarize(rows, {NODES[0]: one, NODES[1]: {"wall": [1.0], "cpu": [1.0]}}, [], 50.0,
+                     500.0, 100.0)  # fmt: skip
     assert late["nodes"][NODES[0]]["cycles_over_deadline"] == 1
-    assert late["bounds"]["held"] == {"memory_slope": True, "cycle_ratio": True, "deadline": False}
+    assert late["bounds"]["held"] == {
+        "memory_slope": True, "cycle_ratio": True, "cycle_ratio_cpu": True, "deadline": False
+    }  # fmt: skip
 
 
 def test_resident_memory_of_this_process_and_of_none():

@@ -38,10 +38,10 @@ std::int64_t elementCount(const std::vector<std::int64_t>& shape);
 /// thread-safe; `threads` sets libtorch's intra-op thread count, a process-wide setting.
 class TorchScriptModule {
  public:
-  /// Loads `path` and runs one forward pass on zeros to check the output shape (and warm the
-  /// graph executor up). Throws ModelLoadError naming the file and the contract when the file is
-  /// missing, is not TorchScript, fails on zeros, or returns an unacceptable shape; also when
-  /// this build has no libtorch.
+  /// Loads `path` and runs forward passes on zeros: the first checks the output shape, and
+  /// together they warm the graph executor up (its profiling and optimising calls). Throws
+  /// ModelLoadError naming the file and the contract when the file is missing, is not TorchScript,
+  /// fails on zeros, or returns an unacceptable shape; also when this build has no libtorch.
   TorchScriptModule(const std::string& path, TorchScriptContract contract, int threads = 1);
   ~TorchScriptModule();
   TorchScriptModule(const TorchScriptModule&) = delete;

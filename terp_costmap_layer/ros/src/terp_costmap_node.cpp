@@ -1,7 +1,9 @@
 // terp_costmap_node: PointCloud2 + tf in, TERP's attention-weighted cost-map out, without
 // move_base. Publishes ~costmap (nav_msgs/OccupancyGrid in global_frame: 0..99 traversable cost,
-// 100 lethal, -1 unknown), stamped with the newest cloud's time, ~cycle_ms (std_msgs/Float32: the
-// wall time of each cost-map computed and published, for soak tests and profiling), and the debug
+// 100 lethal, -1 unknown) at update_rate, or one per cloud as it arrives (update_rate 0), stamped
+// with the newest cloud's time, ~cycle_ms and ~cycle_cpu_ms
+// (std_msgs/Float32: the wall time and the thread's CPU time of each cost-map computed and
+// published, for soak tests and profiling; terp_common/cycle_timer.h), and the debug
 // images of TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md),
 // all under ~.
 #include <nav_msgs/OccupancyGrid.h>
@@ -9,10 +11,10 @@
 #include <std_msgs/Float32.h>
 #include <tf2_ros/transform_listener.h>
 
-#include <chrono>
 #include <exception>
 #include <memory>
 
+#include "terp_common/cycle_timer.h"
 #include "terp_costmap_layer/terrain_costmap_ros.h"
 
 int main(int argc, char** argv) {
@@ -30,8 +32,9 @@ int main(int argc, char** argv) {
   const auto& rp = costmap->rosParams();
   ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
   ros::Publisher cycle_pub = pnh.advertise<std_msgs::Float32>("cycle_ms", 10);
-  const ros::Timer timer = pnh.createTimer(ros::Duration(1.0 / rp.update_rate), [&](const auto&) {
-    const auto started = std::chrono::steady_clock::now();
+  ros::Publisher cycle_cpu_pub = pnh.advertise<std_msgs::Float32>("cycle_cpu_ms", 10);
+  const auto publish = [&] {
+    const terp_common::CycleTimer timer;
     std::string why;
     const auto frame = costmap->update(why);
     if (!frame) {
@@ -43,12 +46,19 @@ int main(int argc, char** argv) {
                                             frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
-    std_msgs::Float32 cycle;
-    cycle.data =
-        std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - started)
-            .count();
-    cycle_pub.publish(cycle);
-  });
+    std_msgs::Float32 wall, cpu;
+    wall.data = static_cast<float>(timer.wallMs());
+    cpu.data = static_cast<float>(timer.cpuMs());
+    cycle_pub.publish(wall);
+    cycle_cpu_pub.publish(cpu);
+  };
+  ros::Timer update_timer;
+  if (rp.update_rate > 0.0) {
+    update_timer =
+        pnh.createTimer(ros::Duration(1.0 / rp.update_rate), [&](const auto&) { publish(); });
+  } else {
+    costmap->setOnCloudInserted(publish);  // one cost-map per cloud, as soon as it is in
+  }
   ros::spin();
   return 0;
 }

@@ -176,7 +176,17 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     return;
   }
   const PointMatrix points = cloudToWorld(*msg, tf2::transformToEigen(sensor));
-  std::lock_guard<std::mutex> lock(mutex_);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!insert(points, robot, sensor, msg->header.stamp)) return;
+  }
+  if (on_inserted_) on_inserted_();
+}
+
+bool TerrainCostmapROS::insert(const PointMatrix& points,
+                               const geometry_msgs::TransformStamped& robot,
+                               const geometry_msgs::TransformStamped& sensor,
+                               const ros::Time& stamp) {
   InsertStats stats;
   try {
     const geometry_msgs::Vector3& origin =
@@ -187,7 +197,7 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     ++counters_.bad_pose;
     ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud (%zu so far): %s", counters_.bad_pose,
                       e.what());
-    return;
+    return false;
   }
   ++counters_.used;
   if (stats.non_finite > 0) {
@@ -195,7 +205,8 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     ROS_WARN_THROTTLE(10.0, "terp costmap: %zu non-finite points dropped so far",
                       counters_.points_dropped);
   }
-  last_cloud_ = msg->header.stamp;
+  last_cloud_ = stamp;
+  return true;
 }
 
 std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {

@@ -2,8 +2,9 @@
 // Subscribes costmap (nav_msgs/OccupancyGrid, terp_costmap_node's encoding), odom
 // (nav_msgs/Odometry), goal (geometry_msgs/PoseStamped, any frame with tf) and scan_topic
 // (sensor_msgs/LaserScan: the velocity stage's obstacle frames, ScanObstacles); publishes cmd_vel
-// (geometry_msgs/Twist) at control_rate, ~markers, ~cycle_ms (std_msgs/Float32: the wall time of
-// each control cycle, for soak tests and profiling) and /diagnostics. A stale cost-map or odometry,
+// (geometry_msgs/Twist) at control_rate, ~markers, ~cycle_ms and ~cycle_cpu_ms (std_msgs/Float32:
+// the wall time and the thread's CPU time of each control cycle, for soak tests and profiling;
+// terp_common/cycle_timer.h) and /diagnostics. A stale cost-map or odometry,
 // a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics);
 // a stale or missing laser leaves the stage with the cost-map only and says so.
 // Parameters: the planner core's and PlannerRosParams (docs/parameters.md), all under ~.
@@ -18,13 +19,13 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <chrono>
 #include <exception>
 #include <memory>
 #include <optional>
 
 #include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
 
+#include "terp_common/cycle_timer.h"
 #include "terp_common/reconfigure.h"
 #include "terp_common/ros_params.h"
 #include "terp_local_planner/planner_conversions.h"
@@ -59,6 +60,7 @@ class PlannerNode {
             });
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     cycle_pub_ = pnh_.advertise<std_msgs::Float32>("cycle_ms", 10);
+    cycle_cpu_pub_ = pnh_.advertise<std_msgs::Float32>("cycle_cpu_ms", 10);
     if (ros_params_.publish_markers) {
       marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
     }
@@ -128,7 +130,7 @@ class PlannerNode {
   }
 
   void onTimer(const ros::TimerEvent&) {
-    const auto started = std::chrono::steady_clock::now();
+    const terp_common::CycleTimer cycle;
     const ros::Time now = ros::Time::now();
     geometry_msgs::Twist cmd;  // zero unless the planner moves
     status_ = inputProblem(now);
@@ -168,11 +170,11 @@ class PlannerNode {
     }
     cmd_pub_.publish(cmd);
     diagnostics_.update();
-    std_msgs::Float32 cycle;
-    cycle.data =
-        std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - started)
-            .count();
-    cycle_pub_.publish(cycle);
+    std_msgs::Float32 wall, cpu;
+    wall.data = static_cast<float>(cycle.wallMs());
+    cpu.data = static_cast<float>(cycle.cpuMs());
+    cycle_pub_.publish(wall);
+    cycle_cpu_pub_.publish(cpu);
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -201,7 +203,7 @@ class PlannerNode {
   std::unique_ptr<ScanObstacles> obstacles_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
-  ros::Publisher cmd_pub_, marker_pub_, cycle_pub_;
+  ros::Publisher cmd_pub_, marker_pub_, cycle_pub_, cycle_cpu_pub_;
   ros::Subscriber costmap_sub_, odom_sub_, goal_sub_;
   ros::Timer timer_;
   diagnostic_updater::Updater diagnostics_;

@@ -15,7 +15,7 @@ struct CostmapRosParams {
   std::string cloud_topic = "cloud";      ///< sensor_msgs/PointCloud2 input (any frame with tf)
   double tf_timeout = 0.1;                ///< [s] wait for a cloud's or the robot's transform
   double cloud_timeout = 1.0;             ///< [s] no cloud for this long: the map is stale
-  double update_rate = 5.0;               ///< [Hz] standalone node: cost-map computations
+  double update_rate = 5.0;               ///< [Hz] standalone node; 0: a cost-map per cloud
   double output_resolution = 0.25;        ///< [m/cell] standalone node: OccupancyGrid cells
   bool publish_debug = true;              ///< publish E_N, A and C as 32FC1 images
 
@@ -28,7 +28,9 @@ struct CostmapRosParams {
     f(ParamField{"tf_timeout", "s", 0.0, 10.0, "wait for a transform"}, s.tf_timeout);
     f(ParamField{"cloud_timeout", "s", 0.01, 600.0, "no cloud for this long: stale map"},
       s.cloud_timeout);
-    f(ParamField{"update_rate", "Hz", 0.1, 100.0, "standalone node: cost-map rate"}, s.update_rate);
+    f(ParamField{"update_rate", "Hz", 0.0, 100.0,
+                 "standalone node: cost-map rate (0: one per cloud, as it arrives)"},
+      s.update_rate);
     f(ParamField{"output_resolution", "m", 0.01, 10.0, "standalone node: OccupancyGrid cells"},
       s.output_resolution);
     f(ParamField{"publish_debug", "", 0, 0, "publish E_N, A and C images"}, s.publish_debug);

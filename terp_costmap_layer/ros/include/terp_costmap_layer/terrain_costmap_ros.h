@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -89,9 +90,15 @@ class TerrainCostmapROS {
   /// Stamp of the newest cloud inserted (zero before the first).
   ros::Time lastCloudStamp() const;
   void reset();
+  /// `f` runs on the cloud callback's thread after each cloud is inserted (none before: the
+  /// standalone node's update_rate 0 computes a cost-map per cloud with it).
+  void setOnCloudInserted(std::function<void()> f) { on_inserted_ = std::move(f); }
 
  private:
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg);
+  /// Inserts a cloud into the core (mutex_ held); false when the core refused its pose.
+  bool insert(const PointMatrix& points, const geometry_msgs::TransformStamped& robot,
+              const geometry_msgs::TransformStamped& sensor, const ros::Time& stamp);
 
   ros::NodeHandle nh_;
   tf2_ros::Buffer& tf_;
@@ -103,6 +110,7 @@ class TerrainCostmapROS {
   mutable std::mutex mutex_;  // guards core_, core_params_, counters_, last_cloud_
   CloudCounters counters_;
   ros::Time last_cloud_;
+  std::function<void()> on_inserted_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>
       reconfigure_;
 };
