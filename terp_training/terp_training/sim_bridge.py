@@ -14,9 +14,20 @@ simulation's control rate and paced to `real_time_factor`; the bridge owns ROS t
 - subscribes ``cmd_vel`` (geometry_msgs/Twist); a command older than `cmd_timeout` [s of sim
   time] is replaced by zero.
 
-ROS time starts at 1 s (time zero means "unset" to ROS); for the first `warmup` seconds the clock
-and the sensors run while the episode waits, so the nodes can start and map before its clock
-(timeout, stuck test) starts.
+ROS time starts at 1 s (time zero means "unset" to ROS) and moves in whole control periods
+(integer nanoseconds, so that a node's timer at the control rate fires on every tick); for the
+first `warmup` seconds the clock and the sensors run while the episode waits, so the nodes can
+start and map before its clock (timeout, stuck test) starts.
+
+With `lockstep` the bridge waits for the graph at every step, so that an episode through ROS is
+repeatable: it publishes the step's sensors stamped t (tf, scan, odometry, the cloud) while the
+clock still reads the last step, waits for the cost-map stamped t on `lockstep_map_topic` (the
+cost-map node with update_rate 0 computes one per cloud), then moves the clock to t, which fires
+the planner's timer, and waits for its cmd_vel before stepping the physics with it. Every wait
+ends after `lockstep_timeout` of wall time at the latest (counted in the metrics as
+``lockstep_timeouts``; the episode then goes on as without lockstep), so a node that died or a
+graph without a planner slows the bridge down but never hangs it. `real_time_factor` still caps
+the pace (0: as fast as the graph goes).
 
 With `obstacles` > 0 the episode has that many moving cylinders walking across its start-goal
 line (NavigationSim's ObstacleParams); touching one ends it as a collision. With `episodes` other
@@ -41,16 +52,32 @@ from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, laser_ring
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
-from terp_training.sim.terrain import FAMILIES
+from terp_training.sim.terrain import FAMILIES, Terrain
 from terp_training.sim.world import HuskyState
+from terp_training.train.heldout import HELD_OUT_BASE
 
-CLOCK_START = 1.0  # [s] ROS time of the first step
+CLOCK_START_NS = 10**9  # ROS time of the first step: 1 s
 # Where episode k > 0 lies in odom: on a ring of EPISODE_SITES sites EPISODE_RING apart from the
 # centre, so that consecutive episodes are > 100 m apart and the cost-map forgets the last terrain
 # (keep_radius 30 m) instead of meeting it under the new one; the sites stay well inside the
 # OctoMap's range (+-6.5 km at 0.2 m) however many episodes run.
 EPISODE_RING = 150.0  # [m]
 EPISODE_SITES = 8
+
+
+def clock_ns(tick: int, control_hz: float) -> int:
+    """ROS time [ns] of control step `tick`: whole periods from CLOCK_START_NS, no float sums (a
+    timer at control_hz then fires on every tick, however long the run)."""
+    return CLOCK_START_NS + tick * round(1e9 / control_hz)
+
+
+def held_out_terrain(family: str, held_out: int, episode: int, params=None) -> Terrain:
+    """The terrain of held-out seed HELD_OUT_BASE + held_out + episode (the protocol's
+    validation block below held_out 40 000, its test block above; XML-RPC's 32-bit ints cannot
+    carry the seed itself)."""
+    if not 0 <= held_out + episode < 60_000:
+        raise ValueError(f"held-out offset {held_out + episode} lies outside [0, 60000)")
+    return Terrain.generate(family, HELD_OUT_BASE + held_out + episode, params)
 
 
 def episode_offset(k: int) -> tuple[float, float]:
@@ -67,6 +94,9 @@ class BridgeParams(Params):
 
     family: str = param("medium", "", None, None, "terrain family: low, medium, high, curb, ...")
     seed: int = param(0, "", 0, 2**31 - 1, "seeds the terrain, the task and the LiDAR noise")
+    held_out: int = param(
+        -1, "", -1, 59_999, "terrain of held-out seed 2**31 + this (-1: drawn from seed)"
+    )
     real_time_factor: float = param(1.0, "", 0.0, 100.0, "sim time per wall time (0: no pacing)")
     cmd_timeout: float = param(0.5, "s", 0.0, 10.0, "older commands count as zero (sim time)")
     scan_every: int = param(1, "", 1, 100, "a LiDAR scan every this many control steps")
@@ -78,6 +108,14 @@ class BridgeParams(Params):
     base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
     sensor_frame: str = param("velodyne", "", None, None, "LiDAR frame")
     laser_frame: str = param("laser", "", None, None, "planar laser frame (level)")
+    lockstep: bool = param(False, "", None, None, "wait for the cost-map and the command each step")
+    lockstep_map_topic: str = param(
+        "/terp_costmap/costmap", "", None, None, "lockstep: the cost-map to wait for ('': none)"
+    )
+    lockstep_timeout: float = param(5.0, "s", 0.01, 600.0, "lockstep: longest wait (wall time)")
+    lockstep_margin: float = param(
+        0.01, "s", 0.0, 1.0, "lockstep: wall time for the other subscribers to receive a message"
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -221,7 +259,7 @@ class SimBridge:
         )
         self.sim = NavigationSim(config, perceive=False)
         self.rng = np.random.default_rng(params.seed)
-        self.step = self.sim.reset(self.rng, family=params.family)
+        self.step = self.reset(0)
         self.lidar = Vlp16(self.sim.world, self.sim.config.lidar)
         self._clock_type, self._string = Clock, String
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
@@ -236,9 +274,29 @@ class SimBridge:
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._cmd = (0.0, 0.0)
         self._offset = (0.0, 0.0)  # [m] of the current episode in odom (episode_offset)
-        self._clock = CLOCK_START  # [s] ROS time now
+        self._tick = 0  # control periods since CLOCK_START_NS
+        self._clock = CLOCK_START_NS * 1e-9  # [s] ROS time now
         self._cmd_time = -math.inf  # [s] ROS time of the newest command
-        rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
+        self._cmds = 0  # commands received
+        self._map_stamp_ns = -1  # stamp of the newest cost-map on lockstep_map_topic
+        self.lockstep_timeouts = 0
+        self._cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
+        self._map_sub = None
+        if params.lockstep and params.lockstep_map_topic:
+            from nav_msgs.msg import OccupancyGrid
+
+            self._map_sub = rospy.Subscriber(
+                params.lockstep_map_topic, OccupancyGrid, self._on_map, queue_size=1
+            )
+
+    def reset(self, episode: int):
+        """Episode `episode`'s terrain (drawn from the generator, or held_out_terrain), task and
+        obstacles."""
+        p = self.params
+        if p.held_out < 0:
+            return self.sim.reset(self.rng, family=p.family)
+        terrain = held_out_terrain(p.family, p.held_out, episode, self.sim.config.terrain)
+        return self.sim.reset(self.rng, terrain=terrain)
 
     def _on_cmd(self, msg) -> None:
         v, omega = msg.linear.x, msg.angular.z
@@ -246,12 +304,87 @@ class SimBridge:
             self._cmd, self._cmd_time = (v, omega), self._clock
         else:
             self.rospy.logwarn_throttle(2.0, "terp_sim_bridge: ignored a non-finite cmd_vel")
+        self._cmds += 1
+
+    def _on_map(self, msg) -> None:
+        self._map_stamp_ns = msg.header.stamp.to_nsec()
+
+    def _stamp(self):
+        return self.rospy.Time(0, clock_ns(self._tick, self.sim.config.husky.control_hz))
+
+    def _advance(self) -> None:
+        """The clock one control period on."""
+        self._tick += 1
+        self._clock = clock_ns(self._tick, self.sim.config.husky.control_hz) * 1e-9
+
+    def _wait(self, done, what: str) -> None:
+        """Lockstep: polls `done()` until it holds or lockstep_timeout (wall time) passed."""
+        deadline = time.monotonic() + self.params.lockstep_timeout
+        while not done():
+            if time.monotonic() > deadline:
+                self.lockstep_timeouts += 1
+                self.rospy.logwarn_throttle(
+                    5.0,
+                    f"terp_sim_bridge: lockstep: no {what} within {self.params.lockstep_timeout} "
+                    f"s at t = {self._clock:.1f} s ({self.lockstep_timeouts} waits timed out)",
+                )
+                return
+            if self.rospy.is_shutdown():
+                return
+            time.sleep(0.0005)
+
+    def _wait_for_graph(self) -> None:
+        """Lockstep: before the first step, until the nodes listen (the cloud, the odometry and
+        the clock have two subscribers each: the cost-map and the planner node), publish cmd_vel
+        and the cost-map; or lockstep_timeout x 12 of wall time."""
+        p = self.params
+        wanted = [
+            (self.cloud_pub, 1, "a subscriber of the cloud"),
+            (self.odom_pub, 1, "a subscriber of the odometry"),
+            (self._cmd_sub, 1, "a publisher of cmd_vel"),
+        ]
+        if self._map_sub is not None:
+            wanted.append((self._map_sub, 1, f"a publisher of {p.lockstep_map_topic}"))
+        deadline = time.monotonic() + 12 * p.lockstep_timeout
+        settled = None  # wall time when every connection was up
+        while not self.rospy.is_shutdown():
+            # The clock stands at the first tick meanwhile: the nodes' timers start from it.
+            self.clock_pub.publish(self._clock_type(clock=self._stamp()))
+            missing = [what for end, n, what in wanted if end.get_num_connections() < n]
+            if missing:
+                settled = None
+            elif settled is None:
+                settled = time.monotonic()
+            elif time.monotonic() - settled > 0.5:  # the other ends finish setting up
+                break
+            if time.monotonic() > deadline:
+                self.rospy.logwarn(f"terp_sim_bridge: lockstep: still no {', '.join(missing)}")
+                break
+            time.sleep(0.05)
+        self._advance()  # the first step's clock is new to every timer
 
     def _publish(self, index: int) -> None:
+        """The clock (at the current tick) and the sensors stamped with it; with lockstep, the
+        sensors first, then the clock once the cost-map of this tick is out, then waits for the
+        planner's command."""
+        if not self.params.lockstep:
+            self.clock_pub.publish(self._clock_type(clock=self._stamp()))
+            self._publish_sensors(index)
+            return
+        stamp_ns = self._stamp().to_nsec()
+        if self._publish_sensors(index) and self._map_sub is not None:
+            self._wait(lambda: self._map_stamp_ns >= stamp_ns, "cost-map")
+        time.sleep(self.params.lockstep_margin)  # the planner receives what the bridge did
+        cmds = self._cmds
+        self.clock_pub.publish(self._clock_type(clock=self._stamp()))
+        self._wait(lambda: self._cmds > cmds, "cmd_vel")
+
+    def _publish_sensors(self, index: int) -> bool:
+        """tf, scan, odometry, IMU and (every scan_every steps) the cloud, stamped with the
+        current tick; whether a cloud went out."""
         p, s = self.params, self.step.state
         s = dataclasses.replace(s, x=s.x + self._offset[0], y=s.y + self._offset[1])
-        stamp = self.rospy.Time.from_sec(self._clock)
-        self.clock_pub.publish(self._clock_type(clock=stamp))
+        stamp = self._stamp()
         self.tf.sendTransform(
             transform_msg(
                 p.odom_frame,
@@ -280,17 +413,18 @@ class SimBridge:
         if index % p.scan_every == 0 and not stopped:
             points = self.lidar.scan(self.rng, frame="sensor")
             self.cloud_pub.publish(cloud_msg(points, stamp, p.sensor_frame))
+            return True
+        return False
 
     def run(self) -> None:
         p, lp = self.params, self.sim.config.lidar
         self.static_tf.sendTransform(
             transform_msg(
-                p.base_frame,
-                p.sensor_frame,
-                self.rospy.Time.from_sec(self._clock),
-                (lp.mount_x, 0.0, lp.mount_z),
+                p.base_frame, p.sensor_frame, self._stamp(), (lp.mount_x, 0.0, lp.mount_z)
             )
         )
+        if p.lockstep:
+            self._wait_for_graph()
         dt = 1.0 / self.sim.config.husky.control_hz
         episode, index = 0, 0
         while not self.rospy.is_shutdown():
@@ -298,13 +432,13 @@ class SimBridge:
             episode += 1
             if self.rospy.is_shutdown() or (p.episodes and episode >= p.episodes):
                 break
-            self.step = self.sim.reset(self.rng, family=p.family)
+            self.step = self.reset(episode)
             self._offset = episode_offset(episode)
             self._cmd_time = -math.inf  # the last episode's commands do not carry over
         # Keep the clock, odometry and tf going (the robot stands where the episode ended) so the
         # rest of the graph, and a rostest, can wind down on sim time.
         while not self.rospy.is_shutdown():
-            self._clock += dt
+            self._advance()
             index += 1
             self._publish(index)
             time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
@@ -313,11 +447,8 @@ class SimBridge:
         """Warmup, then steps until the episode ends (or ROS shuts down); returns the step index."""
         p = self.params
         gx, gy = (g + o for g, o in zip(self.sim.task.goal, self._offset, strict=True))
-        dt = 1.0 / self.sim.config.husky.control_hz
+        self.goal_pub.publish(pose_stamped_msg(gx, gy, self._stamp(), p.odom_frame))
         self._publish(index)
-        self.goal_pub.publish(
-            pose_stamped_msg(gx, gy, self.rospy.Time.from_sec(self._clock), p.odom_frame)
-        )
         sx, sy = (s + o for s, o in zip(self.sim.task.start, self._offset, strict=True))
         self.rospy.loginfo(
             "terp_sim_bridge: episode %d, %s terrain, seed %d: start (%.1f, %.1f), goal "
@@ -326,7 +457,7 @@ class SimBridge:
         )  # fmt: skip
         wall0, clock0 = time.monotonic(), self._clock
         while not self.rospy.is_shutdown() and not self.sim.done:
-            self._clock += dt
+            self._advance()
             index += 1
             if self._clock - clock0 > p.warmup:
                 fresh = self._clock - self._cmd_time <= p.cmd_timeout
@@ -343,6 +474,7 @@ class SimBridge:
                 if isinstance(v, int | float | str)
             }
             metrics["episode"] = episode
+            metrics["lockstep_timeouts"] = self.lockstep_timeouts
             self.outcome_pub.publish(
                 self._string(data=f"{self.sim.outcome.value}: {self.sim.cause}")
             )

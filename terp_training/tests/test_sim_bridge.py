@@ -15,14 +15,18 @@ from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 from terp_training.sim.world import HuskyState
 from terp_training.sim_bridge import (
+    CLOCK_START_NS,
     BridgeParams,
+    clock_ns,
     cloud_msg,
+    held_out_terrain,
     imu_msg,
     laser_scan_msg,
     level_quaternion,
     odom_msg,
     quaternion,
 )
+from terp_training.train.heldout import HELD_OUT_BASE
 
 rospy = pytest.importorskip("rospy")
 point_cloud2 = pytest.importorskip("sensor_msgs.point_cloud2")
@@ -95,6 +99,29 @@ def test_bridge_params_are_validated():
     with pytest.raises(KeyError, match="unknown"):
         BridgeParams.from_dict({"sead": 3})
     assert math.isfinite(BridgeParams().warmup)
+
+
+def test_the_clock_moves_in_whole_periods_however_long_the_run():
+    # A float sum of 0.1 s drifts off the nanosecond grid a node's 10 Hz timer expects.
+    assert clock_ns(0, 10.0) == CLOCK_START_NS
+    for tick in (1, 3, 7, 29, 10**6 + 3):
+        assert clock_ns(tick, 10.0) == CLOCK_START_NS + tick * 100_000_000
+    assert sum([0.1] * 3) != 0.3  # what the bridge used to add up
+    assert rospy.Time(0, clock_ns(13, 10.0)).to_nsec() == 2_300_000_000
+
+
+def test_held_out_terrains_are_the_protocols_validation_and_test_seeds():
+    from terp_training.protocol import block_of
+
+    t = held_out_terrain("medium", 30_000, 2)
+    assert t.seed == HELD_OUT_BASE + 30_002 and block_of(t.seed) == "validation"
+    assert block_of(held_out_terrain("flat", 40_000, 0).seed) == "test"
+    assert np.array_equal(t.heights, held_out_terrain("medium", 30_002, 0).heights)
+    assert not np.array_equal(t.heights, held_out_terrain("medium", 30_001, 0).heights)
+    with pytest.raises(ValueError, match="outside"):
+        held_out_terrain("flat", 59_999, 1)
+    with pytest.raises(ValueError, match="held_out"):
+        BridgeParams(held_out=-2)
 
 
 def test_package_root_from_rospkg_or_the_source_tree(monkeypatch, tmp_path):

@@ -65,7 +65,8 @@ class SimClosedLoop(unittest.TestCase):
             self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
-            self.assertTrue(-1e-9 <= v <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
+            # Backwards only while recovering (back-off speed 0.2 m/s, below MAX_V).
+            self.assertTrue(abs(v) <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
 
 
 if __name__ == "__main__":

@@ -1,28 +1,45 @@
 """Crossing-obstacle episodes: TERP with and without the planar laser's obstacle frames.
 
-Whether the obstacle input matters: each bridge episode (its seed, family and obstacle count build
-the same terrain, task and obstacles as terp_sim_bridge) driven twice by the planner core the nodes
-run, on the VLP-16 cost-map, with and without the laser; an episode "meets the rule" when TERP
-with the laser arrives and without it collides with an obstacle (results/crossing has the counts;
-through ROS, test/ros/sim_obstacles.test checks the plumbing, not an outcome):
+Whether the obstacle input matters: each bridge episode (its seed, family, obstacle count and,
+with --held-out, the terrain of a held-out seed build the same terrain, task and obstacles as
+terp_sim_bridge) driven twice by TERP, with and without the laser; an episode "meets the rule"
+when TERP with the laser arrives and without it collides with an obstacle.
 
     python -m terp_training.eval.crossing --family flat --obstacles 2 --seeds 0-20
+    python -m terp_training.eval.crossing --ros --held-out 30000 --obstacles 1 --seeds 0-20
 
 prints one line per seed and run and stops at the first seed that meets the rule (--all goes on
-to the end). The laser is the DWA-RL env's ring (envs.dwa_rl: 180 beams, 8 m, 0.5 m above
-base_footprint), one frame per control step, the k newest kept, newest first, as the velocity
-stage reads them (eval.methods.Terp with laser=True).
+to the end). Without --ros the episode runs in this process with the planner core the nodes run,
+on the VLP-16 cost-map core's frames (eval.methods.Terp with laser=True: the DWA-RL env's ring,
+180 beams, 8 m, 0.5 m above base_footprint, one frame per control step). With --ros it runs
+through ROS as a robot would: ``roslaunch terp sim.launch lockstep:=true`` (the bridge, the
+cost-map node, the planner node; laser:=false switches the obstacle input off), which repeats an
+episode exactly, so that the episode found can be a rostest (test/ros/sim_obstacles*.test). Episode
+k uses
+bridge seed k and, with --held-out H, the terrain of held-out seed 2**31 + H + k (H = 30000: the
+validation block's crossing episodes, protocol.py). --ros needs the catkin workspace sourced.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from terp_training.eval.methods import Terp
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
+from terp_training.sim.terrain import Terrain
+from terp_training.train.heldout import HELD_OUT_BASE
+
+ROS_PORT = 11431  # the master of --ros runs (roslaunch -p), apart from any other graph
 
 
 @dataclass(frozen=True)
@@ -38,10 +55,12 @@ class CrossingRun:
         return self.outcome == "collision" and "obstacle" in self.cause
 
 
-def run_episode(seed: int, family: str, obstacles: int, laser: bool) -> CrossingRun:
-    """One bridge episode (the bridge's draws: default_rng(seed), reset with `family`) driven by
-    TERP (shipped models, Terp(laser=...)) on LiDAR cost-maps, with or without the laser's
-    obstacle frames."""
+def run_episode(
+    seed: int, family: str, obstacles: int, laser: bool, held_out: int = -1
+) -> CrossingRun:
+    """One bridge episode (the bridge's draws: default_rng(seed); its terrain that of held-out
+    seed HELD_OUT_BASE + held_out, or with -1 drawn from the generator) driven by TERP (shipped
+    models, Terp(laser=...)) on LiDAR cost-maps, with or without the laser's obstacle frames."""
     method = Terp(laser=laser)
     config = SimConfig(
         families=(family,),
@@ -51,7 +70,12 @@ def run_episode(seed: int, family: str, obstacles: int, laser: bool) -> Crossing
     )
     sim = NavigationSim(config)
     try:
-        step = sim.reset(np.random.default_rng(seed), family=family)
+        rng = np.random.default_rng(seed)
+        if held_out < 0:
+            step = sim.reset(rng, family=family)
+        else:
+            terrain = Terrain.generate(family, HELD_OUT_BASE + held_out, config.terrain)
+            step = sim.reset(rng, terrain=terrain)
         method.start(sim)
         while not sim.done:
             v, omega = method.act(sim, step)
@@ -62,17 +86,76 @@ def run_episode(seed: int, family: str, obstacles: int, laser: bool) -> Crossing
         sim.close()
 
 
+def parse_metrics(echoed: str) -> dict:
+    """The bridge's ~metrics JSON from `rostopic echo -n1` output ('data: "..."' + '---')."""
+    import yaml
+
+    doc = yaml.safe_load(echoed.split("\n---")[0])
+    return json.loads(doc["data"])
+
+
+def run_ros_episode(
+    seed: int,
+    family: str,
+    obstacles: int,
+    laser: bool,
+    held_out: int = -1,
+    timeout: float = 300.0,
+    log_dir: Path | None = None,
+) -> CrossingRun:
+    """The same episode through ROS: sim.launch in lockstep on a master of its own (ROS_PORT);
+    the outcome from the bridge's ~metrics. RuntimeError when the episode does not end within
+    `timeout` seconds of wall time."""
+    env = {**os.environ, "ROS_MASTER_URI": f"http://localhost:{ROS_PORT}"}
+    launch = [
+        "roslaunch", "-p", str(ROS_PORT), "terp", "sim.launch", f"family:={family}",
+        f"seed:={seed}", f"held_out:={held_out}", f"obstacles:={obstacles}",
+        f"laser:={str(laser).lower()}", "lockstep:=true", "real_time_factor:=0",
+    ]  # fmt: skip
+    log_dir = log_dir or Path(tempfile.gettempdir())
+    log_path = log_dir / f"crossing_{seed}_{'on' if laser else 'off'}.log"
+    with log_path.open("w") as log:
+        proc = subprocess.Popen(launch, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                start_new_session=True)  # fmt: skip
+        try:
+            deadline = time.monotonic() + timeout
+            while time.monotonic() < deadline:
+                if proc.poll() is not None:
+                    raise RuntimeError(f"roslaunch exited ({proc.returncode}); see {log_path}")
+                echo = subprocess.run(
+                    ["rostopic", "echo", "-n1", "/terp_sim_bridge/metrics"],
+                    env=env, capture_output=True, text=True, timeout=timeout,
+                )  # fmt: skip
+                if echo.returncode == 0 and echo.stdout.strip():
+                    m = parse_metrics(echo.stdout)
+                    return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"])
+                time.sleep(1.0)  # the master is not up yet
+            raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
+        finally:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--family", default="flat")
     ap.add_argument("--obstacles", type=int, default=4)
     ap.add_argument("--seeds", default="0-20", help="first-last, inclusive")
+    ap.add_argument(
+        "--held-out", type=int, default=-1, help="episode k's terrain: held-out seed 2**31 + H + k"
+    )
+    ap.add_argument("--ros", action="store_true", help="through ROS (sim.launch, lockstep)")
     ap.add_argument("--all", action="store_true", help="go on past the first seed that qualifies")
     args = ap.parse_args(argv)
     first, last = (int(s) for s in args.seeds.split("-"))
+    run = run_ros_episode if args.ros else run_episode
     for seed in range(first, last + 1):
-        on = run_episode(seed, args.family, args.obstacles, laser=True)
-        off = run_episode(seed, args.family, args.obstacles, laser=False)
+        held_out = args.held_out + seed if args.held_out >= 0 else -1
+        on = run(seed, args.family, args.obstacles, True, held_out)
+        off = run(seed, args.family, args.obstacles, False, held_out)
         for r in (on, off):
             print(
                 f"seed {seed:3d} laser {'on ' if r.laser else 'off'}: {r.outcome} "
