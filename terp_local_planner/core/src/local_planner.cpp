@@ -104,6 +104,47 @@ std::optional<PlannerOutput> LocalPlanner::backOff(const RobotState& state,
   return out;
 }
 
+std::optional<PlannerOutput> LocalPlanner::yieldTo(const RobotState& state,
+                                                   const CriticContext& context) {
+  const LocalPlannerParams& p = params_.planner;
+  const VelocityParams& vp = params_.velocity;
+  if (!(p.yield_clearance > 0) || context.obstacles.empty()) return std::nullopt;
+  const MovingPoints moving = trackObstacles(context.obstacles, vp);
+  if (moving.points.empty()) return std::nullopt;
+  VelocityParams ahead = vp;
+  ahead.sim_time = vp.prediction_time;
+  const double standing = predictedClearance(rollout(state, 0.0, 0.0, ahead), vp.sim_dt, moving);
+  if (standing >= p.yield_clearance) return std::nullopt;
+  // The terrain decides where the robot may go; the obstacles' newest frame would rule out
+  // every rollout here (that is why nothing was feasible), so only the prediction judges them.
+  CriticContext terrain = context;
+  terrain.obstacles.clear();
+  double best_clearance = standing;
+  std::optional<double> best_omega;
+  for (const double share : {0.0, -0.5, 0.5, -1.0, 1.0}) {
+    const double omega = share * vp.max_omega;
+    if (!stage_.score(state, terrain, -p.backoff_speed, omega).feasible) continue;
+    const double clearance =
+        predictedClearance(rollout(state, -p.backoff_speed, omega, ahead), vp.sim_dt, moving);
+    if (clearance > best_clearance) {
+      best_clearance = clearance;
+      best_omega = omega;
+    }
+  }
+  if (!best_omega) return std::nullopt;
+  PlannerOutput out;
+  out.status = PlannerStatus::kRecovering;
+  std::ostringstream why;
+  why.precision(2);
+  why << std::fixed << "yielding: an obstacle is predicted " << standing
+      << " m from the standing robot; backing away (" << best_clearance << " m)";
+  out.message = why.str();
+  out.v = -p.backoff_speed;
+  out.omega = *best_omega;
+  out.waypoint = last_selection_;
+  return out;
+}
+
 Grid LocalPlanner::costWithTraps(const CostMapView& map) const {
   Grid cost = *map.cost;
   const LocalPlannerParams& p = params_.planner;
@@ -200,9 +241,15 @@ PlannerOutput LocalPlanner::computeVelocity(
     waypoint_.reset();
     path_.clear();
     if (!last_selection_.ok()) {
-      const bool invalid = last_selection_.status == WaypointStatus::kInvalidInput;
-      return stop(invalid ? PlannerStatus::kInvalidInput : PlannerStatus::kNoSafeWaypoint,
-                  last_selection_.message);
+      if (last_selection_.status == WaypointStatus::kInvalidInput) {
+        return stop(PlannerStatus::kInvalidInput, last_selection_.message);
+      }
+      // An obstacle beside the robot can close every way out in the cost-map too.
+      if (auto yielding = yieldTo(state, context)) {
+        yielding->replanned = true;
+        return *yielding;
+      }
+      return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
     }
     waypoint_ = map.mapping.centreOf(last_selection_.waypoint);
     for (const Cell& c : last_selection_.path) path_.push_back(map.mapping.centreOf(c));
@@ -218,7 +265,10 @@ PlannerOutput LocalPlanner::computeVelocity(
         << (here - *goal_).norm() << " m from it";
     return stop(PlannerStatus::kNoSafeWaypoint, why.str());
   }
-  if (!waypoint_) return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
+  if (!waypoint_) {
+    if (auto yielding = yieldTo(state, context)) return *yielding;
+    return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
+  }
 
   context.path = path_;
   context.waypoint = *waypoint_;
@@ -235,6 +285,11 @@ PlannerOutput LocalPlanner::computeVelocity(
       out.omega = out.velocity.omega;
       break;
     case VelocityStatus::kNoFeasibleSample:
+      if (auto yielding = yieldTo(state, context)) {
+        yielding->replanned = replanned;
+        yielding->velocity = std::move(out.velocity);
+        return *yielding;
+      }
       out.status = PlannerStatus::kNoFeasibleSample;
       break;
     case VelocityStatus::kInvalidInput:

@@ -219,6 +219,81 @@ TEST(LocalPlanner, ABackOffThatIsNotFeasibleReplansAtOnceAndZeroProgressNeverRec
   EXPECT_TRUE(patient.traps().empty());
 }
 
+// Ten laser frames (newest first, 0.1 s apart) of a 0.2 m wide obstacle at x = 0.3 m crossing
+// the robot's line from the left at `speed` [m/s]; its nearest point is 0.5 m from the robot now.
+std::vector<std::vector<Eigen::Vector2d>> crossingFrames(double speed) {
+  std::vector<std::vector<Eigen::Vector2d>> frames;
+  for (int age = 0; age < 10; ++age) {
+    const double y = 0.5 + speed * 0.1 * age;
+    frames.push_back({{0.3, y - 0.1}, {0.3, y}, {0.3, y + 0.1}});
+  }
+  return frames;
+}
+
+TEST(LocalPlanner, YieldsToAnObstacleThatWouldWalkIntoTheStandingRobot) {
+  World world;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const PlannerOutput out =
+      planner.computeVelocity(world.view(), 1, RobotState{}, crossingFrames(0.4));
+  EXPECT_EQ(out.velocity.status, VelocityStatus::kNoFeasibleSample) << "within the robot radius";
+  ASSERT_EQ(out.status, PlannerStatus::kRecovering) << out.message;
+  EXPECT_NE(out.message.find("yielding"), std::string::npos) << out.message;
+  EXPECT_DOUBLE_EQ(out.v, -PlannerParams{}.planner.backoff_speed);
+  // The arc chosen keeps the robot clearer of the crossing obstacle than standing does.
+  const VelocityParams& vp = planner.params().velocity;
+  VelocityParams ahead = vp;
+  ahead.sim_time = vp.prediction_time;
+  const MovingPoints moving =
+      trackObstacles(makeObstacleFrames(crossingFrames(0.4), Eigen::Vector2d::Zero()), vp);
+  ASSERT_FALSE(moving.points.empty());
+  EXPECT_NEAR(moving.velocities[0].y(), -0.4, 1e-9);
+  const double standing = predictedClearance(rollout({}, 0.0, 0.0, ahead), vp.sim_dt, moving);
+  const double backing =
+      predictedClearance(rollout({}, out.v, out.omega, ahead), vp.sim_dt, moving);
+  EXPECT_LT(standing, vp.robot_radius) << "standing, it would be hit";
+  EXPECT_GT(backing, standing);
+}
+
+TEST(LocalPlanner, YieldsWhenTheObstacleAlsoClosesEveryWayOutInTheCostMap) {
+  World world;
+  for (int r = 0; r < 80; ++r) {  // a lethal ring 2 m round the robot: no arc cell is reachable
+    for (int c = 0; c < 80; ++c) {
+      const double d = world.mapping.centreOf({r, c}).norm();
+      if (d > 1.8 && d < 2.6) world.lethal(r, c) = true;
+    }
+  }
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const PlannerOutput alone = planner.computeVelocity(world.view(), 1, RobotState{});
+  ASSERT_EQ(alone.status, PlannerStatus::kNoSafeWaypoint) << alone.message;
+  const PlannerOutput out =
+      planner.computeVelocity(world.view(), 2, RobotState{}, crossingFrames(0.4));
+  EXPECT_EQ(out.status, PlannerStatus::kRecovering) << out.message;
+  EXPECT_LT(out.v, 0.0);
+}
+
+TEST(LocalPlanner, DoesNotYieldWhenSwitchedOffOrWhenTheTerrainBehindIsLethal) {
+  World world;
+  PlannerParams off;
+  off.planner.yield_clearance = 0.0;
+  LocalPlanner patient{off};
+  patient.setGoal({20.0, 0.0});
+  const PlannerOutput stands =
+      patient.computeVelocity(world.view(), 1, RobotState{}, crossingFrames(0.4));
+  EXPECT_EQ(stands.status, PlannerStatus::kNoFeasibleSample) << stands.message;
+  EXPECT_EQ(stands.v, 0.0);
+  for (int r = 0; r < 80; ++r) {  // lethal ground right behind the robot, across the map
+    const Cell c = world.mapping.cellOf({-0.5, 0.0});
+    world.lethal(r, c.col) = true;
+  }
+  LocalPlanner cornered{PlannerParams{}};
+  cornered.setGoal({20.0, 0.0});
+  const PlannerOutput out =
+      cornered.computeVelocity(world.view(), 1, RobotState{}, crossingFrames(0.4));
+  EXPECT_EQ(out.status, PlannerStatus::kNoFeasibleSample) << out.message;
+}
+
 TEST(PlanLocalGoal, IsTheFirstPlanPointBeyondTheMapAfterTheRobotOrTheFinalGoal) {
   const Eigen::AlignedBox2d map(Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5));
   std::vector<Eigen::Vector2d> plan;

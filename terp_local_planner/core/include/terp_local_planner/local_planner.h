@@ -21,7 +21,7 @@ enum class PlannerStatus {
   kNoSafeWaypoint,    ///< no reachable arc cell: stop
   kNoFeasibleSample,  ///< every velocity sample is infeasible: stop
   kInvalidInput,      ///< see message: stop
-  kRecovering,        ///< backing off from where it made no progress (see LocalPlanner)
+  kRecovering,        ///< backing off: no progress, or yielding to an obstacle (LocalPlanner)
 };
 const char* toString(PlannerStatus status);
 /// Whether `status` comes with a command to drive (kMoving or kRecovering).
@@ -56,6 +56,14 @@ std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>&
 /// it backs off straight back at backoff_speed for backoff_distance while that rollout is
 /// feasible for the velocity stage's critics, remembers the spot, and re-plans with the cost
 /// within trap_radius of each remembered spot raised by trap_cost, so the next path goes round.
+///
+/// Yielding (beyond the paper): when no sample is feasible or no waypoint is reachable (an
+/// obstacle beside the robot closes the cost-map round it too), and the obstacle frames show an
+/// obstacle that, moving as they show, comes within yield_clearance of the standing robot within
+/// prediction_time, the robot backs away instead of standing in its way: of the reverse arcs at
+/// backoff_speed (omega -max_omega, -max_omega / 2, 0, max_omega / 2, max_omega) whose rollouts
+/// stay on traversable terrain, the one that keeps the largest predicted clearance, if that is
+/// larger than standing's. Re-judged every control period; the status is kRecovering.
 class LocalPlanner {
  public:
   /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
@@ -90,6 +98,9 @@ class LocalPlanner {
   bool noProgress(const Eigen::Vector2d& here);
   /// The back-off command while it lasts and is feasible; nullopt when it ends.
   std::optional<PlannerOutput> backOff(const RobotState& state, const CriticContext& context);
+  /// The yielding command (see the class comment), or nullopt: no obstacle predicted within
+  /// yield_clearance, or no reverse arc that keeps more clearance than standing.
+  std::optional<PlannerOutput> yieldTo(const RobotState& state, const CriticContext& context);
   /// `cost` with trap_cost added within trap_radius of each remembered spot.
   Grid costWithTraps(const CostMapView& map) const;
 

@@ -152,6 +152,7 @@ struct LocalPlannerParams {
   double trap_radius = 1.5;       ///< [m] around a spot recovered from, the path's cost ...
   double trap_cost = 100.0;       ///< [cost] ... is raised by this (C is 0..100)
   int max_traps = 5;              ///< the spots remembered (the oldest is forgotten)
+  double yield_clearance = 1.0;   ///< [m] an obstacle predicted this close: back away; 0 = never
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -171,6 +172,10 @@ struct LocalPlannerParams {
     f(ParamField{"trap_cost", "", 0.0, 1e6, "cost added within trap_radius of a spot left"},
       s.trap_cost);
     f(ParamField{"max_traps", "", 0, 1000, "spots left that are remembered"}, s.max_traps);
+    f(ParamField{"yield_clearance", "m", 0.0, 10.0,
+                 "no sample feasible and a moving obstacle predicted this close to the standing "
+                 "robot: back away from it (0 = never)"},
+      s.yield_clearance);
   }
   void validate() const { checkRanges(*this); }
 };
