@@ -27,7 +27,9 @@ the planner's timer, and waits for its cmd_vel before stepping the physics with 
 ends after `lockstep_timeout` of wall time at the latest (counted in the metrics as
 ``lockstep_timeouts``; the episode then goes on as without lockstep), so a node that died or a
 graph without a planner slows the bridge down but never hangs it. `real_time_factor` still caps
-the pace (0: as fast as the graph goes).
+the pace (0: as fast as the graph goes). Repeatable means: as long as `lockstep_margin` of wall
+time covers the delivery of tf before the scan and cloud, and of the cost-map before the clock;
+an episode with ``lockstep_timeouts`` > 0 may not repeat (a node starved of CPU for longer).
 
 With `obstacles` > 0 the episode has that many moving cylinders walking across its start-goal
 line (NavigationSim's ObstacleParams); touching one ends it as a collision. With `episodes` other
@@ -114,7 +116,7 @@ class BridgeParams(Params):
     )
     lockstep_timeout: float = param(5.0, "s", 0.01, 600.0, "lockstep: longest wait (wall time)")
     lockstep_margin: float = param(
-        0.01, "s", 0.0, 1.0, "lockstep: wall time for the other subscribers to receive a message"
+        0.01, "s", 0.0, 1.0, "lockstep: wall time for the nodes to receive tf and the cost-map"
     )
 
     def __post_init__(self) -> None:
@@ -403,6 +405,10 @@ class SimBridge:
                 level_quaternion(s.roll, s.pitch),
             )
         )
+        if p.lockstep:
+            # The nodes look the transforms up at the stamp of the scan and the cloud; a lookup
+            # that has to wait, waits on the clock, which stands still until the cost-map is out.
+            time.sleep(p.lockstep_margin)
         ranges, _ = laser_ring(self.lidar)
         dt = 1.0 / self.sim.config.husky.control_hz
         self.scan_pub.publish(laser_scan_msg(ranges, LASER_RANGE, stamp, p.laser_frame, dt))

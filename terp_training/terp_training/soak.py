@@ -136,6 +136,32 @@ def summarize(
     }
 
 
+def slowest(
+    cycles: dict[str, dict[str, list[float]]],
+    times: dict[str, dict[str, list[float]]],
+    outcome_times: list[float],
+    count: int = 5,
+) -> dict[str, dict[str, list[dict[str, float]]]]:
+    """Each node's `count` slowest cycles by each clock: when they came [s since the start], how
+    long they took [ms], and how far into its episode (seconds after the last episode ended, or
+    after the start): a cycle that is slow right after an episode change is the new terrain's."""
+    out: dict[str, dict[str, list[dict[str, float]]]] = {}
+    ends = np.asarray(outcome_times, float)
+    for node, by_clock in cycles.items():
+        out[node] = {}
+        for clock, c in by_clock.items():
+            t = times[node][clock]
+            worst = sorted(range(len(c)), key=lambda i: -c[i])[:count]
+            rows = []
+            for i in worst:
+                before = ends[ends <= t[i]]
+                since = t[i] - (before[-1] if before.size else 0.0)
+                row = {"t_s": round(t[i], 1), "ms": round(c[i], 3), "episode": int(before.size)}
+                rows.append(row | {"s_into_episode": round(since, 1)})
+            out[node][clock] = rows
+    return out
+
+
 def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     import matplotlib
 
@@ -166,18 +192,23 @@ class Soak:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
         self.cycles = {n: {c: [] for c in CLOCKS} for n in NODES}
+        self.times = {n: {c: [] for c in CLOCKS} for n in NODES}  # [s] since start, per cycle
         self.recent = {n: {c: [] for c in CLOCKS} for n in NODES}
+        self.outcome_times: list[float] = []
+        self.started = time.monotonic()
         self.outcomes: list[str] = []
         self.lock = threading.Lock()
 
     def _on_cycle(self, node: str, clock: str, msg) -> None:
         with self.lock:
             self.cycles[node][clock].append(float(msg.data))
+            self.times[node][clock].append(time.monotonic() - self.started)
             self.recent[node][clock].append(float(msg.data))
 
     def _on_outcome(self, msg) -> None:
         with self.lock:
             self.outcomes.append(msg.data)
+            self.outcome_times.append(time.monotonic() - self.started)
 
     def run(self) -> int:
         args = self.args
@@ -247,7 +278,7 @@ class Soak:
             print(f"terp-soak: nodes not up after 60 s: {sorted(pids)}", file=sys.stderr)
             return 1
         rows: list[dict[str, Any]] = []
-        started = time.monotonic()
+        started = self.started = time.monotonic()
         csv_path = args.out / "soak.csv"
         fields = ["t_s", "node", "rss_mb", "cycles", "cycle_ms_median", "cycle_ms_max",
                   "cpu_ms_median", "cpu_ms_max", "episodes"]  # fmt: skip
@@ -293,6 +324,7 @@ class Soak:
             summary = summarize(
                 rows, self.cycles, self.outcomes, args.max_slope, args.max_ratio, args.deadline
             )
+        summary["slowest"] = slowest(self.cycles, self.times, self.outcome_times)
         summary |= {"duration_s": args.duration, "sample_s": args.sample, "launch": {
             "family": args.family, "obstacles": args.obstacles, "seed": args.seed}}  # fmt: skip
         (args.out / "soak.json").write_text(json.dumps(summary, indent=1) + "\n")

@@ -58,3 +58,16 @@ def test_memory_slope_cycle_bound_and_outcomes_are_counted():
 def test_resident_memory_of_this_process_and_of_none():
     assert rss_mb(os.getpid()) > 1.0
     assert math.isnan(rss_mb(2**22 + 12345))
+
+
+def test_the_slowest_cycles_say_when_they_came_and_how_far_into_their_episode():
+    from terp_training.soak import slowest
+
+    cycles = {NODES[0]: {"wall": [1.0, 9.0, 2.0, 8.0], "cpu": [1.0, 1.0, 1.0, 1.0]}}
+    times = {NODES[0]: {"wall": [1.0, 12.0, 13.0, 30.0], "cpu": [1.0, 12.0, 13.0, 30.0]}}
+    s = slowest(cycles, times, outcome_times=[10.0, 25.0], count=2)
+    assert s[NODES[0]]["wall"] == [
+        {"t_s": 12.0, "ms": 9.0, "episode": 1, "s_into_episode": 2.0},
+        {"t_s": 30.0, "ms": 8.0, "episode": 2, "s_into_episode": 5.0},
+    ]
+    assert s[NODES[0]]["cpu"][0]["episode"] == 0 and len(s[NODES[0]]["cpu"]) == 2

@@ -49,6 +49,7 @@ class CrossingRun:
     outcome: str
     cause: str
     time_s: float
+    lockstep_timeouts: int = 0  # through ROS: > 0, the run may not repeat
 
     @property
     def hit_obstacle(self) -> bool:
@@ -128,7 +129,8 @@ def run_ros_episode(
                 )  # fmt: skip
                 if echo.returncode == 0 and echo.stdout.strip():
                     m = parse_metrics(echo.stdout)
-                    return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"])
+                    return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"],
+                                       int(m.get("lockstep_timeouts", 0)))  # fmt: skip
                 time.sleep(1.0)  # the master is not up yet
             raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
         finally:
@@ -159,7 +161,12 @@ def main(argv: list[str] | None = None) -> None:
         for r in (on, off):
             print(
                 f"seed {seed:3d} laser {'on ' if r.laser else 'off'}: {r.outcome} "
-                f"({r.cause}) {r.time_s:.1f} s",
+                f"({r.cause}) {r.time_s:.1f} s"
+                + (
+                    f" [{r.lockstep_timeouts} lockstep waits timed out]"
+                    if r.lockstep_timeouts
+                    else ""
+                ),
                 flush=True,
             )
         if on.outcome == "success" and off.hit_obstacle:
