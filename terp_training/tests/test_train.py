@@ -271,13 +271,18 @@ def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
 class CountingEnv(gym.Env):
     """Observation k (every entry) at the k-th call of reset/step, info["teacher"] = k % 5 and
     info["teacher_safe"] = rows k % 5 and (k + 2) % 5, episodes of 3 steps: labels that name
-    the observation they belong to."""
+    the observation they belong to. Row (k + 4) % 5 is closed (action_masks); `taken` records
+    (k, action) for each step."""
 
     observation_space = gym.spaces.Box(0.0, 1e6, (2,), np.float32)
     action_space = gym.spaces.Discrete(5)
 
     def __init__(self) -> None:
         self.k, self.t = 0, 0
+        self.taken: list[tuple[int, int]] = []
+
+    def action_masks(self) -> np.ndarray:
+        return np.arange(5) != (self.k + 4) % 5
 
     def _out(self):
         self.k += 1
@@ -290,6 +295,7 @@ class CountingEnv(gym.Env):
         return self._out()
 
     def step(self, action):
+        self.taken.append((self.k, int(action)))
         self.t += 1
         obs, info = self._out()
         return obs, 0.0, self.t >= 3, False, info
@@ -303,8 +309,9 @@ def test_teacher_labels_belong_to_the_observations_they_are_stored_with():
     buffer = model.rollout_buffer
     assert isinstance(buffer, LabelledRolloutBuffer)
     assert buffer.generator_ready  # flattened by PPO's update
-    observations, labels, safe = buffer.labelled_observations()
+    observations, labels, safe, masks = buffer.labelled_observations()
     assert labels.shape == (16,) and labels.min() >= 0 and safe.shape == (16, 5)
+    np.testing.assert_array_equal(masks, np.arange(5) != (observations[:, :1] + 4) % 5)
     k = observations[:, 0].astype(int)
     np.testing.assert_array_equal(labels, k % 5)
     np.testing.assert_array_equal(
@@ -314,7 +321,7 @@ def test_teacher_labels_belong_to_the_observations_they_are_stored_with():
     buffer.labels[:] = np.arange(16).reshape(8, 2)  # (steps, envs), unflattened
     buffer.safe[:, :, 0] = np.arange(16).reshape(8, 2) % 3 == 0
     buffer.observations[:, :, 0] = np.arange(16).reshape(8, 2)
-    observations, labels, safe = buffer.labelled_observations()
+    observations, labels, safe, _ = buffer.labelled_observations()
     np.testing.assert_array_equal(labels, observations[:, 0])
     np.testing.assert_array_equal(safe[:, 0], observations[:, 0] % 3 == 0)
 
@@ -326,11 +333,34 @@ def test_imitation_loss_is_minus_log_p_of_the_safe_rows_plus_the_weighted_row_te
     obs = torch.tensor([[1.0, 1.0], [2.0, 2.0]])
     rows = torch.tensor([0, 3])
     safe = torch.tensor([[True, False, True, False, False], [False] * 5])  # none in state 2
+    open_rows = torch.ones(2, 5, dtype=torch.bool)
     with torch.no_grad():
         p = model.policy.get_distribution(obs).distribution.probs
         expected = 0.5 * -torch.log(p[[0, 1], rows]).mean() - torch.log(p[0, 0] + p[0, 2])
-        loss = model.imitation_loss(obs, rows, safe)
+        loss = model.imitation_loss(obs, rows, safe, open_rows)
     assert loss.item() == pytest.approx(expected.item(), rel=1e-5)
+    # Under a mask the probabilities are those of the open rows; a closed teacher row (state
+    # 2's row 3) drops out of the row term instead of costing log(0).
+    masks = torch.tensor([[True, True, True, False, True], [True, True, True, False, False]])
+    with torch.no_grad():
+        q = model.policy.get_distribution(obs, action_masks=masks).distribution.probs
+        expected = 0.5 * -torch.log(q[0, 0]) - torch.log(q[0, 0] + q[0, 2])
+        loss = model.imitation_loss(obs, rows, safe, masks)
+    assert torch.all(q[~masks] < 1e-6)
+    assert loss.item() == pytest.approx(expected.item(), rel=1e-5)
+
+
+def test_masked_rollouts_never_take_a_closed_row():
+    envs = [CountingEnv(), CountingEnv()]
+    env = TeacherLabels(DummyVecEnv([lambda e=e: e for e in envs]))
+    model = TeacherPPO("MlpPolicy", env, n_steps=32, batch_size=16, n_epochs=1, teacher_epochs=1,
+                       seed=0)  # fmt: skip
+    model.learn(256)
+    taken = [pair for e in envs for pair in e.taken]
+    assert len(taken) >= 256
+    closed = [(k, a) for k, a in taken if a == (k + 4) % 5]
+    assert closed == [], f"{len(closed)} closed rows sampled"
+    assert {a for _, a in taken} == set(range(5))  # every row is open somewhere
 
 
 def test_dwa_rl_imitation_logs_its_loss_and_agreement(teacher_run, tmp_path):

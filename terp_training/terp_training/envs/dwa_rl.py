@@ -158,6 +158,15 @@ class TerpDwaRlEnv(SimEnv):
         info = self._info(current=not (terminated or truncated)) | info_extra
         return self._observation(), reward, terminated, truncated, info
 
+    def action_masks(self) -> np.ndarray:
+        """The rows the policy may take now (MaskablePPO asks before each step): the feasible
+        ones, as the planner's bestFeasibleRow masks them; all rows when none is (every action is
+        then the stage's stop)."""
+        if self._window is None:
+            raise RuntimeError("reset() before action_masks()")
+        feasible = np.asarray(self._window["feasible"], dtype=bool)
+        return feasible if feasible.any() else np.ones_like(feasible)
+
     # ---- pieces --------------------------------------------------------------------------------
     def _sense(self) -> None:
         ranges, points = laser_ring(self.sim.perception.lidar)  # type: ignore[union-attr]

@@ -136,8 +136,10 @@ def write_card(
     families: list[str],
     extra: list[str],
     evaluation_note: str = "",
+    exported: dict[str, Any] | None = None,
 ) -> Path:
-    """The Markdown card; `results` maps policy names to held-out episode rows."""
+    """The Markdown card; `results` maps policy names to held-out episode rows; `exported`: the
+    exported file's metadata (its checkpoint, "model", and that one's step, "model_step")."""
     summary = run_summary(run)
     config = run.load_config().resolved()
     lines = [
@@ -153,6 +155,11 @@ def write_card(
         "",
         f"- run folder: `{run.path.name}` (not shipped), algorithm `{config['run']['algo']}`",
         f"- steps: {summary['steps']} env steps (10 Hz control)",
+        *(
+            [f"- exported: the `{exported['model']}` checkpoint, at {exported['model_step']} steps"]
+            if exported
+            else []
+        ),
         f"- wall time: {summary['wall_s'] / 60:.1f} min on this machine (2 shared CPU cores)",
         f"- sessions: {summary['sessions']} ({summary['resumptions']} resumption(s)); "
         f"last session {summary['ended']}",

@@ -182,9 +182,11 @@ def export_attn_drl(
 
 
 def _publish(
-    run, out, stem, curves_title, card_title, intro, files, results, families, extra, note
-):
-    """Learning curves, evaluation rows and the card of one exported model; the summaries."""
+    run, out, stem, curves_title, card_title, intro, files, results, families, extra, note,
+    exported=None,
+):  # fmt: skip
+    """Learning curves, evaluation rows and the card of one exported model (`exported`: its
+    metadata, for the checkpoint line); the summaries."""
     plot_curves(run, out / f"{stem}_curves.png", curves_title)
     summary = summaries(results)
     (out / f"{stem}_eval.json").write_text(
@@ -192,8 +194,9 @@ def _publish(
     )
     files = [*files, f"{stem}_curves.png", f"{stem}_eval.json"]
     write_card(
-        out / f"{stem}_card.md", card_title, run, intro, files, results, families, extra, note
-    )
+        out / f"{stem}_card.md", card_title, run, intro, files, results, families, extra, note,
+        exported,
+    )  # fmt: skip
     return summary
 
 
@@ -318,11 +321,11 @@ def export_dwa_rl(
         run,
         out,
         "dwa_rl",
-        "DWA-RL (PPO) training",
+        "DWA-RL (masked PPO) training",
         "DWA-RL velocity policy",
         [
-            f"PPO (stable-baselines3, {_dwa_network(config.algo)}{_dwa_training(config.algo)}) "
-            "on `TerpDwaRL-v0`: the C++ "
+            "Masked PPO (sb3-contrib's MaskablePPO: rollouts sample the feasible rows only, "
+            f"{_dwa_network(config.algo)}{_dwa_training(config.algo)}) on `TerpDwaRL-v0`: the C++ "
             "velocity stage's sorted 144 x 10 x 5 dynamic-window observation, Discrete(144) "
             "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
             "classic DWA row is the same core's minimum-cost choice on the same episodes. "
@@ -339,6 +342,7 @@ def export_dwa_rl(
             "",
         ],
         _limit_note(config, time_limit),
+        json.loads((out / "dwa_rl_policy.json").read_text()),
     )
     return report | {"summary": summary}
 

@@ -16,7 +16,8 @@ import copy
 
 import numpy as np
 import torch
-from stable_baselines3.common.policies import ActorCriticPolicy
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+from stable_baselines3.common.policies import BasePolicy
 from torch import nn
 
 from terp_training import core
@@ -121,7 +122,7 @@ class RowScorerExtractor(nn.Module):
         return self.forward_actor(features), self.forward_critic(features)
 
 
-class RowScorerPolicy(ActorCriticPolicy):
+class RowScorerPolicy(MaskableActorCriticPolicy):
     """PPO policy over the sorted dynamic window with `DwaRlRowScorer` as the actor: the
     distribution's logits are the scorer's output (no action layer mixes rows). `rank_bias`
     starts the rank weight at -rank_bias, near the classic cost ranking."""
@@ -156,7 +157,7 @@ class RowScorerPolicy(ActorCriticPolicy):
         }
 
 
-def policy_logits(policy: ActorCriticPolicy) -> nn.Module:
+def policy_logits(policy: BasePolicy) -> nn.Module:
     """The logits network of a trained PPO policy of either kind, as a plain module taking
     the observation (B, samples, frames, F): what terp-export scripts."""
     if isinstance(policy, RowScorerPolicy):

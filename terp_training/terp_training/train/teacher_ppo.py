@@ -1,4 +1,10 @@
-"""DWA-RL's learner: PPO with imitation of the velocity stage's privileged teacher."""
+"""DWA-RL's learner: PPO over the feasible rows only (sb3-contrib's MaskablePPO, the env's
+``action_masks()``), with imitation of the velocity stage's privileged teacher.
+
+Masked, training samples from the rule the planner executes: the deployed stage takes the
+feasible row with the highest logit (``bestFeasibleRow``), so a policy that learnt with every
+row open spent probability on rows the robot never drives (the env turned them into the classic
+choice, a different action than the one PPO credited)."""
 
 from __future__ import annotations
 
@@ -8,8 +14,8 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F
-from stable_baselines3 import PPO
-from stable_baselines3.common.buffers import RolloutBuffer
+from sb3_contrib import MaskablePPO
+from sb3_contrib.common.maskable.buffers import MaskableRolloutBuffer
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 
@@ -59,8 +65,9 @@ class TeacherLabels(VecEnvWrapper):
         return obs, rewards, dones, infos
 
 
-class LabelledRolloutBuffer(RolloutBuffer):
-    """A rollout buffer that also keeps the teacher's labels of every stored observation."""
+class LabelledRolloutBuffer(MaskableRolloutBuffer):
+    """A rollout buffer (with the action masks) that also keeps the teacher's labels of every
+    stored observation."""
 
     source: TeacherLabels | None = None
 
@@ -76,19 +83,20 @@ class LabelledRolloutBuffer(RolloutBuffer):
             self.safe[self.pos] = self.source.previous.safe
         super().add(*args, **kwargs)
 
-    def labelled_observations(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(observations (N, *shape), their teacher rows (N,), safe rows (N, n_actions)), in the
-        same order before and after SB3's get() has flattened the buffer env by env (it does not
-        know the labels)."""
+    def labelled_observations(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(observations (N, *shape), their teacher rows (N,), safe rows (N, n_actions), action
+        masks (N, n_actions)), in the same order before and after SB3's get() has flattened the
+        buffer env by env (it does not know the labels)."""
         labels = self.labels.swapaxes(0, 1).reshape(-1)
         safe = self.safe.swapaxes(0, 1).reshape(-1, self.safe.shape[-1])
         if self.generator_ready:  # already swapped and flattened
-            return self.observations, labels, safe
-        return self.swap_and_flatten(self.observations), labels, safe
+            return self.observations, labels, safe, self.action_masks
+        flat = self.swap_and_flatten
+        return flat(self.observations), labels, safe, flat(self.action_masks)
 
 
-class TeacherPPO(PPO):
-    """PPO whose every update is followed by `teacher_epochs` passes of imitation on the same
+class TeacherPPO(MaskablePPO):
+    """Masked PPO whose every update is followed by `teacher_epochs` passes of imitation on the same
     rollout (DAgger, Ross et al. 2011: the student's own states, the teacher's labels), until
     `teacher_until` steps; then plain PPO. `teacher_epochs = 0` is plain PPO. The imitation
     loss of a state is -log P(the teacher's safe rows) (where it has one) plus `row_weight` x
@@ -132,26 +140,28 @@ class TeacherPPO(PPO):
     def _imitate(self) -> None:
         buffer = self.rollout_buffer
         assert isinstance(buffer, LabelledRolloutBuffer)
-        observations, labels, safe = buffer.labelled_observations()
+        observations, labels, safe, masks = buffer.labelled_observations()
         obs = torch.as_tensor(observations, device=self.device)
         labels = torch.as_tensor(labels, device=self.device)
         safe = torch.as_tensor(safe, device=self.device)
+        masks = torch.as_tensor(masks, device=self.device) > 0
         known = labels >= 0
-        obs, labels, safe = obs[known], labels[known], safe[known]
+        obs, labels, safe, masks = obs[known], labels[known], safe[known], masks[known]
         if labels.numel() == 0:
             raise RuntimeError("no teacher labels in the rollout (env not in TeacherLabels?)")
         self.policy.set_training_mode(True)
         losses = []
         for _ in range(self.teacher_epochs):
             for batch in torch.randperm(labels.numel()).split(self.batch_size):
-                loss = self.imitation_loss(obs[batch], labels[batch], safe[batch])
+                loss = self.imitation_loss(obs[batch], labels[batch], safe[batch], masks[batch])
                 self.policy.optimizer.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
                 self.policy.optimizer.step()
                 losses.append(loss.item())
         with torch.no_grad():
-            chosen = self.policy.get_distribution(obs).distribution.probs.argmax(dim=1)
+            dist = self.policy.get_distribution(obs, action_masks=masks).distribution
+            chosen = dist.probs.argmax(dim=1)
         self.logger.record("train/teacher_loss", float(np.mean(losses)))
         self.logger.record("train/teacher_agreement", float((chosen == labels).float().mean()))
         has_safe = safe.any(dim=1)
@@ -160,12 +170,17 @@ class TeacherPPO(PPO):
             self.logger.record("train/teacher_safe_choice", float(on_safe.float().mean()))
 
     def imitation_loss(
-        self, obs: torch.Tensor, rows: torch.Tensor, safe: torch.Tensor
+        self, obs: torch.Tensor, rows: torch.Tensor, safe: torch.Tensor, masks: torch.Tensor
     ) -> torch.Tensor:
         """Mean over the states of -log P(safe rows) (states with one) + row_weight x
-        cross-entropy toward `rows` (see the class docstring)."""
-        logits = self.policy.get_distribution(obs).distribution.logits  # log-probabilities
-        loss = self.row_weight * F.cross_entropy(logits, rows)
+        cross-entropy toward `rows` (states where that row is open), both under the masked
+        distribution the rollouts sample from (see the class docstring)."""
+        dist = self.policy.get_distribution(obs, action_masks=masks).distribution
+        logits = dist.logits  # log-probabilities over the open rows
+        open_row = masks[torch.arange(len(rows)), rows]
+        loss = torch.zeros((), device=obs.device)
+        if open_row.any():
+            loss = self.row_weight * F.cross_entropy(logits[open_row], rows[open_row])
         has_safe = safe.any(dim=1)
         if has_safe.any():
             log_safe = torch.logsumexp(logits.masked_fill(~safe, -torch.inf), dim=1)
