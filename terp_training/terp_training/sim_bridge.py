@@ -336,14 +336,21 @@ class SimBridge:
             time.sleep(0.0005)
 
     def _wait_for_graph(self) -> None:
-        """Lockstep: before the first step, until the nodes listen (the cloud, the odometry and
-        the clock have two subscribers each: the cost-map and the planner node), publish cmd_vel
-        and the cost-map; or lockstep_timeout x 12 of wall time."""
+        """Lockstep: before the first step, until the nodes listen (the cloud, the odometry, the
+        goal, /tf and /tf_static: the cost-map and the planner node), publish cmd_vel and the
+        cost-map; or lockstep_timeout x 12 of wall time."""
         p = self.params
         wanted = [
             (self.cloud_pub, 1, "a subscriber of the cloud"),
             (self.odom_pub, 1, "a subscriber of the odometry"),
             (self._cmd_sub, 1, "a publisher of cmd_vel"),
+            # A latched goal reaches a late subscriber whenever it connects: at a tick that
+            # would differ from run to run.
+            (self.goal_pub, 1, "a subscriber of the goal"),
+            # Both nodes' tf listeners: a first cloud whose transform is not there yet would wait
+            # on the standing clock and be dropped.
+            (self.tf.pub_tf, 2, "two listeners of /tf"),
+            (self.static_tf.pub_tf, 2, "two listeners of /tf_static"),
         ]
         if self._map_sub is not None:
             wanted.append((self._map_sub, 1, f"a publisher of {p.lockstep_map_topic}"))

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """rostest: the simulated Husky, driven by the TERP nodes through ROS topics, ends its episode as
-expected (~expected_outcome: its prefix, default "success"; "" takes any outcome), with the velocity
-stage the launch asked for and, where ~obstacle_input is set, the planner reporting that obstacle
-input for at least 90 % of its cycles."""
+expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
+a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
+set, the planner reporting that obstacle input for at least 90 % of its cycles. With the bridge in
+lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
 
+import json
 import math
 import re
 import time
@@ -23,6 +25,10 @@ class SimClosedLoop(unittest.TestCase):
         outcome: list[str] = []
         cmds: list[tuple[float, float]] = []
         rospy.Subscriber("/terp_sim_bridge/outcome", String, lambda m: outcome.append(m.data))
+        metrics: list[dict] = []
+        rospy.Subscriber(
+            "/terp_sim_bridge/metrics", String, lambda m: metrics.append(json.loads(m.data))
+        )
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
         obstacle_input: list[str] = []  # the planner node's diagnostics value, cycle by cycle
         rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: obstacle_input.extend(
@@ -41,6 +47,11 @@ class SimClosedLoop(unittest.TestCase):
         expected_outcome = rospy.get_param("~expected_outcome", "success")
         self.assertTrue(outcome[0].startswith(expected_outcome), outcome[0])
         self.assertIn(rospy.get_param("~expected_cause", ""), outcome[0])
+        if rospy.get_param("/terp_sim_bridge/lockstep", False):
+            while not metrics and time.time() < deadline:
+                time.sleep(0.1)
+            self.assertTrue(metrics, "no ~metrics from the bridge")
+            self.assertEqual(metrics[0]["lockstep_timeouts"], 0, "a lockstep wait timed out")
         self.assertGreater(len(cmds), 50)
         # The velocity stage that drove: the shipped DWA-RL policy unless the launch says not.
         planner = rospy.get_param("~planner", "/terp_planner")
