@@ -457,6 +457,11 @@ def test_shipped_models_reproduce_their_golden_pairs():
     )
     for name in ("attention", "attn_drl_actor", "dwa_rl_policy"):
         meta = json.loads((MODELS / f"{name}.json").read_text())
-        # trained for real, and the file is the run's last step when it was exported
-        assert meta["steps"] >= 20_000 and meta["model_step"] == meta["steps"]
+        # trained for real, and the file is the run's last step when it was exported, or the
+        # run's best held-out checkpoint (terp-export --which best) of a finished run
+        assert meta["steps"] >= 20_000
+        if meta["model"] == "best":
+            assert 0 < meta["model_step"] <= meta["steps"]
+        else:
+            assert meta["model_step"] == meta["steps"]
         assert meta["config"]["run"]["algo"] in ("attn-drl", "dwa-rl")
