@@ -8,6 +8,9 @@
   <arg name="real_time_factor" default="1.0"/>
   <!-- fault tests: the bridge's LiDAR stops this long into the episode (0: never) -->
   <arg name="cloud_until" default="0.0"/>
+  <!-- moving obstacles crossing the start-goal line, and a held-out terrain (sim.launch's) -->
+  <arg name="obstacles" default="0"/>
+  <arg name="held_out" default="-1"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">
@@ -16,6 +19,8 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="warmup" value="5.0"/>
     <param name="cloud_until" value="$(arg cloud_until)"/>
+    <param name="obstacles" value="$(arg obstacles)"/>
+    <param name="held_out" value="$(arg held_out)"/>
     <remap from="goal" to="/move_base_simple/goal"/>
   </node>
 
