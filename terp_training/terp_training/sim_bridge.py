@@ -276,8 +276,7 @@ class SimBridge:
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._cmd = (0.0, 0.0)
         self._offset = (0.0, 0.0)  # [m] of the current episode in odom (episode_offset)
-        self._tick = 0  # control periods since CLOCK_START_NS
-        self._clock = CLOCK_START_NS * 1e-9  # [s] ROS time now
+        self._tick = 0  # control periods since CLOCK_START_NS: ROS time now
         self._cmd_time = -math.inf  # [s] ROS time of the newest command
         self._cmds = 0  # commands received
         self._map_stamp_ns = -1  # stamp of the newest cost-map on lockstep_map_topic
@@ -311,13 +310,17 @@ class SimBridge:
     def _on_map(self, msg) -> None:
         self._map_stamp_ns = msg.header.stamp.to_nsec()
 
+    @property
+    def _clock(self) -> float:
+        """ROS time now [s]."""
+        return clock_ns(self._tick, self.sim.config.husky.control_hz) * 1e-9
+
     def _stamp(self):
         return self.rospy.Time(0, clock_ns(self._tick, self.sim.config.husky.control_hz))
 
     def _advance(self) -> None:
         """The clock one control period on."""
         self._tick += 1
-        self._clock = clock_ns(self._tick, self.sim.config.husky.control_hz) * 1e-9
 
     def _wait(self, done, what: str) -> None:
         """Lockstep: polls `done()` until it holds or lockstep_timeout (wall time) passed."""

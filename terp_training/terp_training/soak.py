@@ -27,7 +27,6 @@ import json
 import math
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import threading
@@ -37,6 +36,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from terp_training.launching import master_env, roslaunched
 
 NODES = ("/terp_costmap", "/terp_planner")
 CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms
@@ -216,25 +217,13 @@ class Soak:
             print("terp-soak: roslaunch not found: source the catkin workspace", file=sys.stderr)
             return 2
         args.out.mkdir(parents=True, exist_ok=True)
-        uri = f"http://localhost:{MASTER_PORT}"
-        env = {**os.environ, "ROS_MASTER_URI": uri}
-        os.environ["ROS_MASTER_URI"] = uri
+        os.environ["ROS_MASTER_URI"] = master_env(MASTER_PORT)["ROS_MASTER_URI"]  # rospy's
         launch = [
-            "roslaunch", "-p", str(MASTER_PORT), "terp", "sim.launch", "episodes:=0",
-            f"family:={args.family}", f"obstacles:={args.obstacles}", f"seed:={args.seed}",
+            "sim.launch", "episodes:=0", f"family:={args.family}",
+            f"obstacles:={args.obstacles}", f"seed:={args.seed}",
         ]  # fmt: skip
-        log = (args.out / "soak_launch.log").open("w")
-        proc = subprocess.Popen(launch, stdout=log, stderr=subprocess.STDOUT, env=env,
-                                start_new_session=True)  # fmt: skip
-        try:
+        with roslaunched(MASTER_PORT, launch, args.out / "soak_launch.log") as (proc, _):
             return self._sample(proc)
-        finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-            log.close()
 
     @staticmethod
     def _pids(master) -> dict[str, int]:

@@ -3,18 +3,17 @@
 // 100 lethal, -1 unknown) at update_rate, or one per cloud as it arrives (update_rate 0), stamped
 // with the newest cloud's time, ~cycle_ms and ~cycle_cpu_ms
 // (std_msgs/Float32: the wall time and the thread's CPU time of each cost-map computed and
-// published, for soak tests and profiling; terp_common/cycle_timer.h), and the debug
+// published, for soak tests and profiling; terp_common/cycle_publisher.h), and the debug
 // images of TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md),
 // all under ~.
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
-#include <std_msgs/Float32.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <exception>
 #include <memory>
 
-#include "terp_common/cycle_timer.h"
+#include "terp_common/cycle_publisher.h"
 #include "terp_costmap_layer/terrain_costmap_ros.h"
 
 int main(int argc, char** argv) {
@@ -31,8 +30,7 @@ int main(int argc, char** argv) {
   }
   const auto& rp = costmap->rosParams();
   ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
-  ros::Publisher cycle_pub = pnh.advertise<std_msgs::Float32>("cycle_ms", 10);
-  ros::Publisher cycle_cpu_pub = pnh.advertise<std_msgs::Float32>("cycle_cpu_ms", 10);
+  const terp_common::CyclePublisher cycles(pnh);
   const auto publish = [&] {
     const terp_common::CycleTimer timer;
     std::string why;
@@ -46,11 +44,7 @@ int main(int argc, char** argv) {
                                             frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
-    std_msgs::Float32 wall, cpu;
-    wall.data = static_cast<float>(timer.wallMs());
-    cpu.data = static_cast<float>(timer.cpuMs());
-    cycle_pub.publish(wall);
-    cycle_cpu_pub.publish(cpu);
+    cycles.publish(timer);
   };
   ros::Timer update_timer;
   if (rp.update_rate > 0.0) {

@@ -4,7 +4,7 @@
 // (sensor_msgs/LaserScan: the velocity stage's obstacle frames, ScanObstacles); publishes cmd_vel
 // (geometry_msgs/Twist) at control_rate, ~markers, ~cycle_ms and ~cycle_cpu_ms (std_msgs/Float32:
 // the wall time and the thread's CPU time of each control cycle, for soak tests and profiling;
-// terp_common/cycle_timer.h) and /diagnostics. A stale cost-map or odometry,
+// terp_common/cycle_publisher.h) and /diagnostics. A stale cost-map or odometry,
 // a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics);
 // a stale or missing laser leaves the stage with the cost-map only and says so.
 // Parameters: the planner core's and PlannerRosParams (docs/parameters.md), all under ~.
@@ -14,7 +14,6 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <std_msgs/Float32.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -25,7 +24,7 @@
 
 #include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
 
-#include "terp_common/cycle_timer.h"
+#include "terp_common/cycle_publisher.h"
 #include "terp_common/reconfigure.h"
 #include "terp_common/ros_params.h"
 #include "terp_local_planner/planner_conversions.h"
@@ -59,8 +58,7 @@ class PlannerNode {
               if (goal_) planner_->setGoal(*goal_);
             });
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
-    cycle_pub_ = pnh_.advertise<std_msgs::Float32>("cycle_ms", 10);
-    cycle_cpu_pub_ = pnh_.advertise<std_msgs::Float32>("cycle_cpu_ms", 10);
+    cycles_ = terp_common::CyclePublisher(pnh_);
     if (ros_params_.publish_markers) {
       marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
     }
@@ -170,11 +168,7 @@ class PlannerNode {
     }
     cmd_pub_.publish(cmd);
     diagnostics_.update();
-    std_msgs::Float32 wall, cpu;
-    wall.data = static_cast<float>(cycle.wallMs());
-    cpu.data = static_cast<float>(cycle.cpuMs());
-    cycle_pub_.publish(wall);
-    cycle_cpu_pub_.publish(cpu);
+    cycles_.publish(cycle);
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -203,7 +197,8 @@ class PlannerNode {
   std::unique_ptr<ScanObstacles> obstacles_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
-  ros::Publisher cmd_pub_, marker_pub_, cycle_pub_, cycle_cpu_pub_;
+  ros::Publisher cmd_pub_, marker_pub_;
+  terp_common::CyclePublisher cycles_;
   ros::Subscriber costmap_sub_, odom_sub_, goal_sub_;
   ros::Timer timer_;
   diagnostic_updater::Updater diagnostics_;

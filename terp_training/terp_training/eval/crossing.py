@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import signal
 import subprocess
 import tempfile
 import time
@@ -35,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from terp_training.eval.methods import Terp
+from terp_training.launching import roslaunched
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
-from terp_training.sim.terrain import Terrain
-from terp_training.train.heldout import HELD_OUT_BASE
+from terp_training.sim_bridge import held_out_terrain
 
 ROS_PORT = 11431  # the master of --ros runs (roslaunch -p), apart from any other graph
 
@@ -75,8 +73,7 @@ def run_episode(
         if held_out < 0:
             step = sim.reset(rng, family=family)
         else:
-            terrain = Terrain.generate(family, HELD_OUT_BASE + held_out, config.terrain)
-            step = sim.reset(rng, terrain=terrain)
+            step = sim.reset(rng, terrain=held_out_terrain(family, held_out, 0, config.terrain))
         method.start(sim)
         while not sim.done:
             v, omega = method.act(sim, step)
@@ -107,38 +104,28 @@ def run_ros_episode(
     """The same episode through ROS: sim.launch in lockstep on a master of its own (ROS_PORT);
     the outcome from the bridge's ~metrics. RuntimeError when the episode does not end within
     `timeout` seconds of wall time."""
-    env = {**os.environ, "ROS_MASTER_URI": f"http://localhost:{ROS_PORT}"}
     launch = [
-        "roslaunch", "-p", str(ROS_PORT), "terp", "sim.launch", f"family:={family}",
-        f"seed:={seed}", f"held_out:={held_out}", f"obstacles:={obstacles}",
-        f"laser:={str(laser).lower()}", "lockstep:=true", "real_time_factor:=0",
+        "sim.launch", f"family:={family}", f"seed:={seed}", f"held_out:={held_out}",
+        f"obstacles:={obstacles}", f"laser:={str(laser).lower()}", "lockstep:=true",
+        "real_time_factor:=0",
     ]  # fmt: skip
     log_dir = log_dir or Path(tempfile.gettempdir())
     log_path = log_dir / f"crossing_{seed}_{'on' if laser else 'off'}.log"
-    with log_path.open("w") as log:
-        proc = subprocess.Popen(launch, stdout=log, stderr=subprocess.STDOUT, env=env,
-                                start_new_session=True)  # fmt: skip
-        try:
-            deadline = time.monotonic() + timeout
-            while time.monotonic() < deadline:
-                if proc.poll() is not None:
-                    raise RuntimeError(f"roslaunch exited ({proc.returncode}); see {log_path}")
-                echo = subprocess.run(
-                    ["rostopic", "echo", "-n1", "/terp_sim_bridge/metrics"],
-                    env=env, capture_output=True, text=True, timeout=timeout,
-                )  # fmt: skip
-                if echo.returncode == 0 and echo.stdout.strip():
-                    m = parse_metrics(echo.stdout)
-                    return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"],
-                                       int(m.get("lockstep_timeouts", 0)))  # fmt: skip
-                time.sleep(1.0)  # the master is not up yet
-            raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
-        finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
+    with roslaunched(ROS_PORT, launch, log_path) as (proc, env):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if proc.poll() is not None:
+                raise RuntimeError(f"roslaunch exited ({proc.returncode}); see {log_path}")
+            echo = subprocess.run(
+                ["rostopic", "echo", "-n1", "/terp_sim_bridge/metrics"],
+                env=env, capture_output=True, text=True, timeout=timeout,
+            )  # fmt: skip
+            if echo.returncode == 0 and echo.stdout.strip():
+                m = parse_metrics(echo.stdout)
+                return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"],
+                                   int(m.get("lockstep_timeouts", 0)))  # fmt: skip
+            time.sleep(1.0)  # the master is not up yet
+        raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
 
 
 def main(argv: list[str] | None = None) -> None:
