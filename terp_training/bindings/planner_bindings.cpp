@@ -75,9 +75,15 @@ py::array_t<double> pointsToNumpy(const std::vector<Eigen::Vector2d>& points) {
 struct MapArrays {
   Grid cost;
   MaskGrid lethal;
-  std::optional<Grid> elevation;  ///< E [m] for the tilt critic, if given
-  MapArrays(const py::array& c, const py::array& l, const py::object& e = py::none())
+  std::optional<Grid> elevation;     ///< E [m] for the tilt critic, if given
+  std::optional<MaskGrid> observed;  ///< where E was measured, if given
+  MapArrays(const py::array& c, const py::array& l, const py::object& e = py::none(),
+            const py::object& o = py::none())
       : cost(toGrid(c, "cost", false)), lethal(toMask(l, "lethal", cost.rows(), cost.cols())) {
+    if (!o.is_none()) {
+      if (e.is_none()) throw py::value_error("observed is the mask of an elevation: give both");
+      observed = toMask(o.cast<py::array>(), "observed", cost.rows(), cost.cols());
+    }
     if (e.is_none()) return;
     elevation = toGrid(e.cast<py::array>(), "elevation", false);
     if (elevation->rows() != cost.rows() || elevation->cols() != cost.cols()) {
@@ -86,7 +92,7 @@ struct MapArrays {
     }
   }
   tlp::CostMapView view(const tlp::CellMapping& m) const {
-    return {&cost, &lethal, m, elevation ? &*elevation : nullptr};
+    return {&cost, &lethal, m, elevation ? &*elevation : nullptr, observed ? &*observed : nullptr};
   }
 };
 
@@ -314,8 +320,9 @@ void bindPlanner(py::module_& m) {
           "compute",
           [](tlp::VelocityStage& self, const py::sequence& state, const py::array& cost,
              const py::array& lethal, const tlp::CellMapping& mapping, const py::sequence& waypoint,
-             const py::object& path, const py::sequence& obstacles, const py::object& elevation) {
-            const MapArrays arrays(cost, lethal, elevation);
+             const py::object& path, const py::sequence& obstacles, const py::object& elevation,
+             const py::object& observed) {
+            const MapArrays arrays(cost, lethal, elevation, observed);
             tlp::CriticContext c;
             c.map = arrays.view(mapping);
             c.waypoint = toVec2(waypoint, "waypoint");
@@ -332,9 +339,10 @@ void bindPlanner(py::module_& m) {
           },
           py::arg("state"), py::arg("cost"), py::arg("lethal"), py::arg("mapping"),
           py::arg("waypoint"), py::arg("path") = py::none(), py::arg("obstacles") = py::list(),
-          py::arg("elevation") = py::none(),
+          py::arg("elevation") = py::none(), py::arg("observed") = py::none(),
           "state: (x, y, yaw, v, omega); obstacles: (N, 2) point frames, newest first; elevation: "
-          "E [m] of the cost-map's cells for the tilt critic (None: not judged). Returns "
+          "E [m] of the cost-map's cells for the tilt critic (None: not judged); observed: where "
+          "E was measured (None: everywhere). Returns "
           "status, v, omega, sample, observation (S, K, 5), order, feasible, total, samples, "
           "trajectories (S, steps, 3).")
       .def_property_readonly("policy_description", [](const tlp::VelocityStage& self) {
@@ -355,8 +363,9 @@ void bindPlanner(py::module_& m) {
           "compute_velocity",
           [](tlp::LocalPlanner& self, const py::array& cost, const py::array& lethal,
              const tlp::CellMapping& mapping, long map_version, const py::sequence& state,
-             const py::sequence& obstacles, const py::object& elevation) {
-            const MapArrays arrays(cost, lethal, elevation);
+             const py::sequence& obstacles, const py::object& elevation,
+             const py::object& observed) {
+            const MapArrays arrays(cost, lethal, elevation, observed);
             const tlp::RobotState s = toState(state);
             const auto frames = toFrames(obstacles);
             tlp::PlannerOutput out;
@@ -381,9 +390,11 @@ void bindPlanner(py::module_& m) {
           },
           py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("map_version"),
           py::arg("state"), py::arg("obstacles") = py::list(), py::arg("elevation") = py::none(),
+          py::arg("observed") = py::none(),
           "One control cycle. state: (x, y, yaw, v, omega) in the mapping's frame; elevation: E "
-          "[m] "
-          "of the cost-map's cells for the tilt critic (None: not judged).")
+          "[m] of the cost-map's cells for the tilt critic (None: not judged); observed: where E "
+          "was measured (None: everywhere; the tilt is judged on measured ground only, "
+          "tilt_observed_only).")
       .def("goal_reached", [](const tlp::LocalPlanner& self, const py::sequence& state) {
         return self.goalReached(toState(state));
       });

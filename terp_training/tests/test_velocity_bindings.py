@@ -198,6 +198,30 @@ def test_elevation_makes_a_side_slope_infeasible_and_must_match_the_map():
         STAGE.compute(state, cost, lethal, mapping, (4.0, 1.5), elevation=small)
 
 
+def test_the_tilt_is_judged_on_measured_ground_only():
+    """The observed mask through the bindings: a 28 deg rise that was never measured (the fill
+    made it) is not judged, unless tilt_observed_only is off; a mask without an elevation, or of
+    another shape, is refused."""
+    cost = np.zeros((N, N), np.float32)
+    lethal = np.zeros((N, N), bool)
+    mapping = core.CellMapping.heading_aligned(N, RES)
+    centres = mapping.centres(N, N)
+    ahead = (np.tan(np.radians(28.0)) * np.maximum(centres[..., 0] - 0.5, 0.0)).astype(np.float32)
+    observed = centres[..., 0] < 0.5  # the rise itself unmeasured
+    start = (0.0, 0.0, 0.0, 0.6, 0.0)
+    args = (start, cost, lethal, mapping, (4.0, 0.0))
+    measured = STAGE.compute(*args, elevation=ahead, observed=observed)
+    assert measured["feasible"].all(), "no rollout is refused on filled-in ground"
+    reads_all = core.VelocityStage({"tilt_observed_only": False})
+    assert not reads_all.compute(*args, elevation=ahead, observed=observed)["feasible"].all()
+    seen = STAGE.compute(*args, elevation=ahead, observed=np.ones((N, N), bool))
+    assert not seen["feasible"].all(), "measured, the rise is refused as before"
+    with pytest.raises(ValueError, match="give both"):
+        STAGE.compute(*args, observed=observed)
+    with pytest.raises(ValueError, match="observed"):
+        STAGE.compute(*args, elevation=ahead, observed=np.ones((3, 3), bool))
+
+
 def test_step_cells_mark_a_kerb_not_a_slope():
     seen = np.ones((N, N), bool)
     slope = np.tile((np.arange(N) * RES * np.tan(np.radians(30.0)))[:, None], (1, N))

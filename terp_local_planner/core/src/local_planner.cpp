@@ -228,6 +228,7 @@ PlannerOutput LocalPlanner::computeVelocity(
     const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
     PathTilt tilt;
     tilt.elevation = map.elevation;
+    tilt.observed = params_.velocity.tilt_observed_only ? map.observed : nullptr;
     tilt.mapping = map.mapping;
     tilt.wheels = {params_.velocity.wheelbase, params_.velocity.track};
     tilt.roll_limit = params_.velocity.rollLimit();

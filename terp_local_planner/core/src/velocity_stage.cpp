@@ -64,6 +64,11 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
     return stop(VelocityStatus::kInvalidInput,
                 "the elevation grid and the cost-map differ in shape");
   }
+  if (map.observed != nullptr &&
+      (map.observed->rows() != map.cost->rows() || map.observed->cols() != map.cost->cols())) {
+    return stop(VelocityStatus::kInvalidInput,
+                "the observed mask and the cost-map differ in shape");
+  }
   if (!map.contains(map.mapping.cellOf({state.x, state.y}))) {
     return stop(VelocityStatus::kInvalidInput, "the robot lies outside the cost-map");
   }

@@ -194,14 +194,17 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   }
   EdgeCost edge_cost = nullptr;
   if (tilt != nullptr && tilt->elevation != nullptr && tilt->elevation->rows() == rows &&
-      tilt->elevation->cols() == cols && tilt->roll_limit > 0 && tilt->pitch_limit > 0) {
+      tilt->elevation->cols() == cols && tilt->roll_limit > 0 && tilt->pitch_limit > 0 &&
+      (tilt->observed == nullptr ||
+       (tilt->observed->rows() == rows && tilt->observed->cols() == cols))) {
     edge_cost = [tilt, robot](const Cell& from, int dr, int dc) {
       const CellMapping& m = tilt->mapping;
       const Eigen::Vector2d a = m.centreOf(from), b = m.centreOf({from.row + dr, from.col + dc});
       const Eigen::Vector2d u = b - a;
-      const auto t = predictTilt(
-          *tilt->elevation, m,
-          {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())}, tilt->wheels);
+      const auto t =
+          predictTilt(*tilt->elevation, m,
+                      {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())},
+                      tilt->wheels, tilt->observed);
       if (!t) return 0.0;
       const double worst = tiltRatio(*t, tilt->roll_limit, tilt->pitch_limit);
       if (worst > 1.0 && from != robot) return std::numeric_limits<double>::infinity();

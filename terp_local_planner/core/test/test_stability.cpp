@@ -71,6 +71,47 @@ TEST(Stability, OffTheGridOrOnUnknownGroundThereIsNoTilt) {
   EXPECT_FALSE(groundHeight(Grid(), m, {0, 0}).has_value());
 }
 
+TEST(Stability, FilledInContactsAreNotRead) {
+  // A 0.3 slope, but the cells under the front left wheel were not measured and the fill gave
+  // them 1 m more (behind a crest, the crest's height).
+  const double s = 0.3;
+  const CellMapping m = CellMapping::headingAligned(80, 0.1);
+  Grid e = heights(80, 0.1, [s](double x, double) { return s * x; });
+  MaskGrid observed = MaskGrid::Constant(80, 80, true);
+  const WheelContacts w;
+  const Eigen::Vector3d pose{0, 0, 0};
+  const auto truth = predictTilt(e, m, pose, w);
+  ASSERT_TRUE(truth.has_value());
+  const auto all_measured = predictTilt(e, m, pose, w, &observed);
+  ASSERT_TRUE(all_measured.has_value());
+  EXPECT_NEAR(all_measured->pitch, truth->pitch, 1e-9);
+  EXPECT_NEAR(all_measured->roll, truth->roll, 1e-9);
+  for (int r = 0; r < 80; ++r) {
+    for (int c = 0; c < 80; ++c) {
+      const Eigen::Vector2d p = m.centreOf({r, c});
+      if (p.x() > 0.1 && p.y() > 0.1) {  // around the front left contact (0.256, 0.285)
+        observed(r, c) = false;
+        e(r, c) += 1.0f;
+      }
+    }
+  }
+  const auto filled = predictTilt(e, m, pose, w);
+  EXPECT_GT(std::abs(filled->roll - truth->roll), 20 * kDeg) << "the fill read as ground";
+  const auto measured = predictTilt(e, m, pose, w, &observed);
+  ASSERT_TRUE(measured.has_value()) << "three measured contacts fix the plane";
+  EXPECT_NEAR(measured->pitch, truth->pitch, 1e-6);
+  EXPECT_NEAR(measured->roll, truth->roll, 1e-6);
+  EXPECT_FALSE(groundHeight(e, m, {0.256, 0.285}, &observed).has_value());
+  EXPECT_NEAR(*groundHeight(e, m, {-0.256, 0.285}, &observed), s * -0.256, 1e-6);
+  // Both front contacts unmeasured: two points do not fix a plane.
+  for (int r = 0; r < 80; ++r) {
+    for (int c = 0; c < 80; ++c) {
+      if (m.centreOf({r, c}).x() > 0.1) observed(r, c) = false;
+    }
+  }
+  EXPECT_FALSE(predictTilt(e, m, pose, w, &observed).has_value());
+}
+
 struct SlopeScene {
   Grid cost = Grid::Zero(80, 80);
   MaskGrid lethal = MaskGrid::Constant(80, 80, false);
@@ -114,6 +155,33 @@ TEST(TiltCritic, ARolloutOntoASideSlopeIsInfeasibleTheSameUpTheFallLineFeasible)
   EXPECT_DOUBLE_EQ(critic.score(straight, blind), 0.0) << "no elevation: nothing to judge";
 }
 
+TEST(TiltCritic, FilledInGroundIsNotJudgedWhenTheMaskIsGiven) {
+  VelocityParams p;  // 25 deg limits with the margin
+  SlopeScene scene;
+  // Flat where it was measured (x < 0.5 m); beyond, the fill's 0.3 m ledge under the right
+  // wheels, which reads as 30 deg of roll.
+  scene.elevation = heights(80, 0.1, [](double x, double y) { return x > 0.5 && y < 0 ? 0.3 : 0; });
+  MaskGrid observed = MaskGrid::Constant(80, 80, true);
+  const CellMapping m = CellMapping::headingAligned(80, 0.1);
+  for (int r = 0; r < 80; ++r) {
+    for (int c = 0; c < 80; ++c) observed(r, c) = m.centreOf({r, c}).x() < 0.5;
+  }
+  const RobotState start{0, 0, 0, 0.6, 0};
+  const Trajectory straight = rollout(start, 0.6, 0.0, p);
+  CriticContext c = scene.context();
+  TiltCritic unmasked(1.0, p);
+  unmasked.prepare(c, start);
+  EXPECT_LT(unmasked.score(straight, c), 0.0) << "without the mask the ledge is read";
+  c.map.observed = &observed;
+  TiltCritic masked(1.0, p);
+  masked.prepare(c, start);
+  EXPECT_GE(masked.score(straight, c), 0.0) << "filled-in cells are not ground";
+  p.tilt_observed_only = false;
+  TiltCritic reads_all(1.0, p);
+  reads_all.prepare(c, start);
+  EXPECT_LT(reads_all.score(straight, c), 0.0) << "tilt_observed_only false reads every cell";
+}
+
 TEST(TiltCritic, ARobotAlreadyBeyondTheLimitMayLeaveButNotTiltFurther) {
   VelocityParams p;  // 25 deg limits with the margin
   SlopeScene scene;
@@ -131,13 +199,20 @@ TEST(TiltCritic, ARobotAlreadyBeyondTheLimitMayLeaveButNotTiltFurther) {
   EXPECT_LT(critic.score(rollout(start, 0.3, 0.0, p), c), 0.0) << "ahead it rolls further";
 }
 
-TEST(TiltCritic, TheStageRefusesAnElevationGridOfAnotherShape) {
+TEST(TiltCritic, TheStageRefusesAnElevationGridOrMaskOfAnotherShape) {
   SlopeScene scene;
   scene.elevation = Grid::Zero(40, 40);
   VelocityStage stage{VelocityParams{}};
   const VelocityCommand cmd = stage.compute(RobotState{}, scene.context());
   EXPECT_EQ(cmd.status, VelocityStatus::kInvalidInput);
   EXPECT_NE(cmd.message.find("elevation"), std::string::npos) << cmd.message;
+  scene.elevation = Grid::Zero(80, 80);
+  const MaskGrid observed = MaskGrid::Constant(40, 40, true);
+  CriticContext c = scene.context();
+  c.map.observed = &observed;
+  const VelocityCommand masked = stage.compute(RobotState{}, c);
+  EXPECT_EQ(masked.status, VelocityStatus::kInvalidInput);
+  EXPECT_NE(masked.message.find("observed"), std::string::npos) << masked.message;
 }
 
 }  // namespace

@@ -284,6 +284,7 @@ class Terp(Method):
             step.state.planar,
             obstacles=list(self.frames),
             elevation=frame.elevation,
+            observed=frame.observed,
         )
         self.last = out
         return out["v"], out["omega"]

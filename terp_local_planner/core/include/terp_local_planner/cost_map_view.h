@@ -13,6 +13,9 @@ struct CostMapView {
   /// The ground's height E [m] (any offset), same shape as `cost`; optional: without it the
   /// tilt critic has nothing to judge (the DWA baseline, a costmap_2d master grid).
   const Grid* elevation = nullptr;
+  /// Where E was measured (same shape as `cost`); optional: null = every cell. The tilt is
+  /// judged on measured ground only (VelocityParams::tilt_observed_only).
+  const MaskGrid* observed = nullptr;
   bool contains(const Cell& c) const {
     return c.row >= 0 && c.row < cost->rows() && c.col >= 0 && c.col < cost->cols();
   }

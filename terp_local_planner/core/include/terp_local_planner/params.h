@@ -92,6 +92,12 @@ struct VelocityParams {
   double tilt_margin = 5.0;  ///< [deg] rollouts keep this far inside both limits
   double wheelbase = 0.512;  ///< [m] front to rear wheel contact (husky.urdf)
   double track = 0.5708;     ///< [m] left to right wheel contact (husky.urdf)
+  /// Judge the tilt on measured ground only, where the view carries the observed mask: a wheel
+  /// contact on filled-in cells is completed from the other three, two such contacts leave the
+  /// pose unjudged (predictTilt()). With LiDAR maps the fill gives the ground behind a crest the
+  /// crest's height, and the check refused poses that were not dangerous
+  /// (results/validation/probes/lidar_no_tilt).
+  bool tilt_observed_only = true;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -131,6 +137,9 @@ struct VelocityParams {
       s.tilt_margin);
     f(ParamField{"wheelbase", "m", 0.05, 5.0, "front to rear wheel contact"}, s.wheelbase);
     f(ParamField{"track", "m", 0.05, 5.0, "left to right wheel contact"}, s.track);
+    f(ParamField{"tilt_observed_only", "", 0, 0,
+                 "judge the tilt on measured cells only (where the observed mask is given)"},
+      s.tilt_observed_only);
   }
   void validate() const;
   int numSamples() const { return v_samples * omega_samples; }

@@ -64,8 +64,9 @@ MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution)
 /// `pitch_limit` is not taken (moves out of the robot's own cell excepted: it may leave where it
 /// stands); others cost `weight` x max(roll / roll_limit, pitch / pitch_limit)^2 per metre.
 struct PathTilt {
-  const Grid* elevation = nullptr;  ///< E [m] of the cost grid's cells
-  CellMapping mapping;              ///< where the cost grid's cells lie
+  const Grid* elevation = nullptr;     ///< E [m] of the cost grid's cells
+  const MaskGrid* observed = nullptr;  ///< where E was measured (predictTilt()); null = all
+  CellMapping mapping;                 ///< where the cost grid's cells lie
   WheelContacts wheels;
   double roll_limit = 0, pitch_limit = 0;  ///< [rad], > 0
   double weight = 0;                       ///< [cost/m] at the limit

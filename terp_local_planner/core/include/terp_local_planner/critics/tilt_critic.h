@@ -13,7 +13,9 @@ namespace terp_local_planner {
 /// a limit, that limit is its present tilt, so that a way off the slope stays open. The cost is
 /// the mean over the poses of max((roll / roll limit)^2, (pitch / pitch limit)^2), at most 1.
 /// Without an elevation grid it scores 0: there is nothing to judge. Poses whose wheels leave
-/// the grid are not judged (the terrain cost critic refuses poses off the map).
+/// the grid are not judged (the terrain cost critic refuses poses off the map); with
+/// tilt_observed_only and the view's observed mask, contacts on filled-in cells are not read
+/// (predictTilt()).
 class TiltCritic : public TrajectoryCritic {
  public:
   TiltCritic(double scale, const VelocityParams& params);
@@ -26,7 +28,13 @@ class TiltCritic : public TrajectoryCritic {
   double pitchLimit() const { return pitch_limit_; }  ///< [rad] this period's
 
  private:
+  /// The view's observed mask when the tilt is judged on measured ground only, else null.
+  const MaskGrid* observed(const CriticContext& c) const {
+    return observed_only_ ? c.map.observed : nullptr;
+  }
+
   WheelContacts wheels_;
+  bool observed_only_;
   double base_roll_, base_pitch_;    ///< [rad] the limits minus the margin
   double roll_limit_, pitch_limit_;  ///< [rad]
 };
