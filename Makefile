@@ -2,7 +2,8 @@
 # work on a fresh Debian 12 machine as root and are idempotent.
 #   make test       every test: lint, C++ gtests (ctest), pytest, then the catkin workspace build
 #                   and the rostests (node I/O, the closed loop through ROS)
-#   make demo       the main job: a simulated Husky on a seeded high-elevation terrain, with a figure
+#   make demo       the main job: TERP and DWA drive a simulated Husky across terp-eval's first
+#                   high-elevation hazard episode of the test block, with a figure and metrics
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
 #   make validation the benchmark's validation block: its tasks (terp-tasks) and every method and
 #                   anchor on 30 episodes per scenario (results/validation)

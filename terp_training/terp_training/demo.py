@@ -1,4 +1,4 @@
-"""``make demo``: TERP drives a simulated Husky across a seeded high-elevation terrain.
+"""``make demo``: TERP drives a simulated Husky across an episode of the benchmark's test block.
 
 Each control step runs the deployed pipeline through the bindings: the simulated VLP-16's cloud
 -> the C++ cost-map core (voxel filter, OctoMap, E, E_N, the shipped attention model
@@ -8,15 +8,21 @@ exploration arc by Dijkstra, adaptive radius, velocity stage with the shipped DW
 rate. The same episode is driven by the classic DWA baseline for contrast (``--methods`` picks
 any of terp-eval's).
 
+The episode is terp-eval's own (the same terrain, task and noise): by default the first one of
+the test block's high-elevation scenario, index 0, which asks for a hazard on its straight line
+(eval.tasks.wants_hazard); not chosen for TERP. ``--split validation`` or another
+``--family`` / ``--index`` shows another.
+
 Writes ``drive.png`` (terrain with the trajectories and TERP's waypoints, elevation profile,
 roll/pitch, TERP's cost-map 3 s in with its plan) and ``metrics.json`` (paper Sec. V-B metrics).
 
-    python -m terp_training.demo --out out/demo [--seed 3] [--family high]
+    python -m terp_training.demo --out out/demo [--split test] [--family high] [--index 0]
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import time
 from dataclasses import dataclass, field
@@ -33,8 +39,11 @@ from tqdm import tqdm
 
 from terp_training.eval.figures import COLOURS, shade_terrain
 from terp_training.eval.methods import METHODS, Method, make_method
-from terp_training.eval.runner import Settings, sim_config
+from terp_training.eval.runner import SCENARIOS, Settings, sim_config
+from terp_training.eval.tasks import BenchmarkEpisode, benchmark_episode
+from terp_training.protocol import SPLITS, eval_episodes
 from terp_training.sim.navigation import NavigationSim
+from terp_training.sim.task import TaskParams
 from terp_training.sim.terrain import Terrain, TerrainParams
 
 SNAPSHOT_STEP = 30  # TERP's cost-map panel: 3 s into the episode
@@ -51,11 +60,32 @@ class Drive:
     snapshot: dict[str, Any] | None = None
 
 
-def drive(settings: Settings, terrain: Terrain, seed: int, key: str) -> Drive:
+@dataclass(frozen=True)
+class EpisodeRef:
+    """Which of terp-eval's episodes: split, scenario and index within it."""
+
+    split: str
+    family: str
+    index: int
+
+    @property
+    def seed(self) -> int:
+        """The terrain seed terp-eval gives this episode."""
+        episodes = eval_episodes(self.split, SCENARIOS, self.index + 1)
+        return [e.seed for e in episodes if e.family == self.family][self.index]
+
+    def episode(self, settings: Settings) -> BenchmarkEpisode:
+        """Its terrain, task and generator, as terp-eval draws them."""
+        task = TaskParams(time_limit=settings.time_limit)  # as eval.runner.sim_config sets it
+        return benchmark_episode(self.family, self.seed, self.index, TerrainParams(), task)
+
+
+def drive(settings: Settings, episode: BenchmarkEpisode, key: str) -> Drive:
     method = make_method(key, **settings.method_kwargs(key))
-    sim = NavigationSim(sim_config(settings, terrain.family, method))
+    sim = NavigationSim(sim_config(settings, episode.terrain.family, method))
     try:
-        step = sim.reset(np.random.default_rng(seed), terrain=terrain)
+        rng = copy.deepcopy(episode.rng)  # every method starts from the same generator state
+        step = sim.reset(rng, terrain=episode.terrain, task=episode.task.task)
         method.start(sim)
         waypoints: list[tuple[float, float]] = []
         snapshot = None
@@ -88,18 +118,22 @@ def drive(settings: Settings, terrain: Terrain, seed: int, key: str) -> Drive:
         sim.close()
 
 
-def run(out: Path, seed: int, family: str, methods: list[str], settings: Settings) -> dict:
+def run(out: Path, ref: EpisodeRef, methods: list[str], settings: Settings) -> dict:
     out.mkdir(parents=True, exist_ok=True)
-    terrain = Terrain.generate(family, seed, TerrainParams())
-    drives = {key: drive(settings, terrain, seed, key) for key in methods}
+    episode = ref.episode(settings)
+    drives = {key: drive(settings, episode, key) for key in methods}
+    terrain = episode.terrain
     metrics = {
-        "family": family,
-        "seed": seed,
+        "split": ref.split,
+        "family": ref.family,
+        "index": ref.index,
+        "seed": ref.seed,
+        "line": episode.task.as_dict(),
         "elevation_gain_m": terrain.elevation_gain,
         "settings": settings.__dict__,
         "runs": {k: d.metrics for k, d in drives.items()},
     }
-    draw(out / "drive.png", terrain, drives)
+    draw(out / "drive.png", terrain, drives, settings.perception)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_plain) + "\n")
     return metrics
 
@@ -108,7 +142,7 @@ def _plain(x: Any) -> Any:
     return x.item() if isinstance(x, np.generic) else str(x)
 
 
-def draw(path: Path, terrain: Terrain, drives: dict[str, Drive]) -> None:
+def draw(path: Path, terrain: Terrain, drives: dict[str, Drive], perception: str) -> None:
     fig, axes = plt.subplots(1, 4, figsize=(24, 5.6), constrained_layout=True)
     ax = axes[0]
     shade_terrain(ax, terrain)
@@ -158,7 +192,8 @@ def draw(path: Path, terrain: Terrain, drives: dict[str, Drive]) -> None:
         ax.legend(loc="lower left", fontsize=8)
     ax.set(title=f"{METHODS[key].label}: cost-map C 3 s in (0..100, red lethal)",
            xlabel="x [m]", ylabel="y [m]")  # fmt: skip
-    fig.suptitle("TERP in simulation: a Husky on uneven terrain, maps from a simulated VLP-16")
+    maps = "a simulated VLP-16" if perception == "lidar" else "the true terrain"
+    fig.suptitle(f"TERP in simulation: a Husky on uneven terrain, maps from {maps}")
     fig.savefig(path, dpi=80)
     plt.close(fig)
 
@@ -166,18 +201,22 @@ def draw(path: Path, terrain: Terrain, drives: dict[str, Drive]) -> None:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder")
-    parser.add_argument("--seed", type=int, default=3, help="terrain, task and noise seed")
-    parser.add_argument("--family", default="high", help="terrain family")
+    parser.add_argument("--split", default="test", choices=SPLITS, help="terp-eval seed block")
+    parser.add_argument("--family", default="high", choices=SCENARIOS, help="scenario")
+    parser.add_argument("--index", type=int, default=0,
+                        help="episode of the scenario (even: a hazard on the line)")  # fmt: skip
     parser.add_argument("--methods", default="terp,dwa", help="comma-separated terp-eval methods")
     parser.add_argument("--perception", default="lidar", choices=("lidar", "ground_truth"))
-    parser.add_argument("--time-limit", type=float, default=150.0, help="[s]")
+    parser.add_argument("--time-limit", type=float, default=120.0, help="[s] (terp-eval's)")
     args = parser.parse_args(argv)
+    if not 0 <= args.index < 1000:
+        parser.error(f"--index must be in 0..999, got {args.index}")
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     unknown = [m for m in methods if m not in METHODS]
     if unknown or not methods:
         parser.error(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
     settings = Settings(perception=args.perception, time_limit=args.time_limit)
-    metrics = run(args.out, args.seed, args.family, methods, settings)
+    metrics = run(args.out, EpisodeRef(args.split, args.family, args.index), methods, settings)
     for key, m in metrics.pop("runs").items():
         print(
             f"{key:>17}: {m['outcome']:<9} {m['cause']:<40} CEG {m['ceg_m']:.2f} m, "

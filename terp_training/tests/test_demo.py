@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from terp_training import demo
+from terp_training.eval.runner import SCENARIOS, Job, Settings, run_job
+from terp_training.protocol import eval_episodes
 
 
 def test_demo_writes_figure_and_metrics(tmp_path, capsys):
@@ -14,12 +17,27 @@ def test_demo_writes_figure_and_metrics(tmp_path, capsys):
     demo.main(["--out", str(out), "--perception", "ground_truth", "--time-limit", "4",
                "--methods", "terp,ego_graph"])  # fmt: skip
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["family"] == "high" and metrics["seed"] == 3
+    # terp-eval's first high-elevation episode of the test block: a hazard on its line.
+    assert (metrics["split"], metrics["family"], metrics["index"]) == ("test", "high", 0)
+    assert metrics["seed"] == eval_episodes("test", SCENARIOS, 1)[2].seed
+    assert metrics["line"]["kind"] == "hazard"
     assert set(metrics["runs"]) == {"terp", "ego_graph"}
     for run in metrics["runs"].values():
         assert run["steps"] > 10 and run["ceg_m"] >= 0 and run["outcome"] != "running"
     assert (out / "drive.png").stat().st_size > 10_000
     assert "terp" in capsys.readouterr().out
+
+
+def test_the_demo_episode_is_terp_evals(tmp_path):
+    """The demo drives the same episode as terp-eval (terrain, task, noise): the same outcome
+    and trajectory as the runner's row for it."""
+    settings = Settings(perception="ground_truth", time_limit=3.0)
+    ref = demo.EpisodeRef("validation", "low", 1)
+    drive = demo.drive(settings, ref.episode(settings), "dwa")
+    row = run_job(Job("dwa", "low", ref.seed, 1), settings)
+    assert drive.metrics["start"] == row["start"] and drive.metrics["goal"] == row["goal"]
+    assert drive.metrics["steps"] == row["steps"]
+    assert np.allclose(drive.trajectory["x"][::5], row["trajectory"]["x"], atol=1e-3)
 
 
 def test_demo_refuses_unknown_methods(tmp_path):
