@@ -2,7 +2,7 @@
 hazard and the clear-line subsets against the best baseline's, its CEG over successes on the
 hazard subset against DWA's, its normalised length on clear lines (the mean over all their
 episodes, as terp-eval's table gives it); with a second folder (the LiDAR run of the same
-tasks), TERP's success there against the first folder's.
+tasks), TERP's success there against the first folder's on the tasks both drove, paired.
 
 Run from the repository root: ``python3 results/test/targets.py results/test
 [results/test_lidar]`` (prints Markdown). The baselines are the paper's: DWA, the ego-graph,
@@ -74,15 +74,26 @@ def main() -> None:
         length = metric(summary, f"terp/{s}/clear", "length")
         print(f"| {s} | {cells[0]} | {cells[1]} | {fmt(length, 2)} |")
     if len(sys.argv) > 2:
-        other = load(Path(sys.argv[2]))
         print()
-        print("| scenario | TERP, first folder | TERP, second folder | difference |")
-        print("|---|---|---|---|")
+        print("| scenario | tasks | TERP, first folder | TERP, second folder | difference | "
+              "only first / only second |")  # fmt: skip
+        print("|---|---|---|---|---|---|")
+        first, second = episodes(folder), episodes(Path(sys.argv[2]))
         for s in SCENARIOS:
-            a, b = success(summary, "terp", s, None), success(other, "terp", s, None)
-            print(
-                f"| {s} | {fmt(a)} % | {fmt(b)} % | {fmt(b - a if None not in (a, b) else None)} |"
-            )
+            keys = [k for k, r in second.items()
+                    if r["method"] == "terp" and r["scenario"] == s and k in first]  # fmt: skip
+            a = 100 * sum(first[k]["success"] for k in keys) / len(keys)
+            b = 100 * sum(second[k]["success"] for k in keys) / len(keys)
+            only = [sum(x[k]["success"] and not y[k]["success"] for k in keys)
+                    for x, y in ((first, second), (second, first))]  # fmt: skip
+            print(f"| {s} | {len(keys)} | {a:.0f} % | {b:.0f} % | {b - a:+.0f} | "
+                  f"{only[0]} / {only[1]} |")  # fmt: skip
+
+
+def episodes(folder: Path) -> dict[str, dict]:
+    """episodes.jsonl by episode key (method/scenario/seed: the same task in every folder)."""
+    lines = (folder / "episodes.jsonl").read_text().splitlines()
+    return {r["key"]: r for r in map(json.loads, filter(str.strip, lines))}
 
 
 if __name__ == "__main__":

@@ -215,7 +215,7 @@ def main(argv: list[str] | None = None) -> None:
     unknown = [m for m in methods if m not in METHODS]
     if unknown or not methods:
         parser.error(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
-    settings = Settings(perception=args.perception, time_limit=args.time_limit)
+    settings = Settings(perception=args.perception, time_limit=args.time_limit, split=args.split)
     metrics = run(args.out, EpisodeRef(args.split, args.family, args.index), methods, settings)
     for key, m in metrics.pop("runs").items():
         print(
