@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from terp_training import protocol
-from terp_training.eval import cli, table
+from terp_training.eval import cli, figures, table
 from terp_training.eval.methods import (
     METHODS,
     Dwa,
@@ -308,8 +308,11 @@ def test_quick_benchmark_writes_table_and_figures(tmp_path, capsys):
         assert len(list(csv.DictReader(f))) == len(METHODS) * 4 * 4
     text = (out / "table.md").read_text()
     assert all(METHODS[m].label in text for m in METHODS) and "/ 73 |" in text
-    for name in ("trajectories.png", "terp_panels.png", "summary.json"):
+    for name in ("success.png", "trajectories.png", "terp_panels.png", "summary.json"):
         assert (out / name).stat().st_size > 1000
+    (out / "success.png").unlink()
+    figures.main([str(out)])  # re-drawn from episodes.jsonl alone
+    assert (out / "success.png").stat().st_size > 1000
     assert "table.md" in capsys.readouterr().out
 
 

@@ -147,6 +147,8 @@ def report(
     # Rows without a "line" come from before the benchmark's task rule (their terrains and tasks
     # cannot be redrawn): their folder keeps the figures it was made with.
     current = figures_too and all("line" in r for r in rows)
+    if current:
+        made.append(figures.success(rows, out / "success.png"))
     if current and any("trajectory" in r for r in rows):
         made.append(figures.trajectories(rows, out / "trajectories.png"))
     if current and any(r["method"] == "terp" for r in rows):

@@ -1,5 +1,9 @@
-"""Benchmark figures: every method's trajectory on the same terrains (paper Fig. 3) and TERP's
-perception and planning panels on one step (paper Fig. 2: E_N, A, C, arc and waypoint)."""
+"""Benchmark figures: success on the hazard and the clear-line subsets with their intervals,
+every method's trajectory on the same terrains (paper Fig. 3) and TERP's perception and
+planning panels on one step (paper Fig. 2: E_N, A, C, arc and waypoint).
+
+``python -m terp_training.eval.figures FOLDER`` re-draws FOLDER/success.png from its
+episodes.jsonl (no episode is driven)."""
 
 from __future__ import annotations
 
@@ -14,6 +18,7 @@ import numpy as np
 from matplotlib.colors import LightSource, ListedColormap
 
 from terp_training import core
+from terp_training.eval import table
 from terp_training.eval.methods import METHODS, Terp
 from terp_training.eval.table import SCENARIO_LABELS
 from terp_training.eval.tasks import benchmark_episode
@@ -32,6 +37,42 @@ COLOURS = {
     "straight_line": "#868e96",
     "oracle": "#212529",
 }
+
+
+def success(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Success [%] per scenario and method, one panel per subset (hazard on the line, clear
+    line), bars with their Wilson 95 % intervals: the benchmark's question at a glance."""
+    by_subset = table.summaries(rows)
+    names = [n for n in ("hazard", "clear") if by_subset.get(n)]
+    if not names:
+        names = ["all"]
+    fig, axes = plt.subplots(1, len(names), figsize=(7 * len(names), 4.8), squeeze=False,
+                             constrained_layout=True)  # fmt: skip
+    for ax, name in zip(axes[0], names, strict=True):
+        part = by_subset[name]
+        methods = [m for m in METHODS if any(m == k for k, _ in part)]
+        scenarios = [s for s in SCENARIO_LABELS if any(s == k for _, k in part)]
+        width = 0.8 / max(len(methods), 1)
+        for i, m in enumerate(methods):
+            x = np.arange(len(scenarios)) + (i - (len(methods) - 1) / 2) * width
+            est = [part.get((m, s), {}).get("success") for s in scenarios]
+            value = np.array([e.value if e else np.nan for e in est])
+            low = np.array([e.low if e else np.nan for e in est])
+            high = np.array([e.high if e else np.nan for e in est])
+            ax.bar(x, value, width, color=COLOURS.get(m, "grey"), label=METHODS[m].label)
+            ax.errorbar(x, value, yerr=[value - low, high - value], fmt="none", ecolor="k",
+                        elinewidth=0.8, capsize=2)  # fmt: skip
+        n = max((g["episodes"] for g in part.values()), default=0)
+        title = {"hazard": "hazard on the straight line", "clear": "clear straight line"}
+        ax.set(title=f"{title.get(name, 'all tasks')} ({n} per cell)", ylabel="success [%]",
+               ylim=(0, 105), xticks=range(len(scenarios)),
+               xticklabels=[SCENARIO_LABELS[s] for s in scenarios])  # fmt: skip
+        ax.grid(axis="y", alpha=0.3)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
 
 
 def shade_terrain(ax, terrain: Terrain) -> None:
@@ -135,3 +176,18 @@ def terp_panels(
     fig.savefig(path, dpi=70)
     plt.close(fig)
     return Path(path)
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description="re-draw FOLDER/success.png")
+    parser.add_argument("folder", type=Path, help="a terp-eval results folder")
+    folder = parser.parse_args(argv).folder
+    lines = (folder / "episodes.jsonl").read_text().splitlines()
+    print(success([json.loads(x) for x in lines if x.strip()], folder / "success.png"))
+
+
+if __name__ == "__main__":
+    main()
