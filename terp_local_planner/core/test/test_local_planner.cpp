@@ -194,6 +194,34 @@ TEST(LocalPlanner, NoProgressForTheWindowBacksOffAndReplansRoundTheSpot) {
   EXPECT_TRUE(planner.traps().empty());
 }
 
+TEST(LocalPlanner, AWindowWithNoFeasibleSampleEndsInTheRecoveryNotInStanding) {
+  // A wall 1 m ahead, open only far to the left (so a waypoint exists), and a robot that may
+  // not drive slower than 0.4 m/s: every sample of the window reaches the wall within 1.5 s.
+  World world;
+  for (int r = 0; r < 80; ++r) {
+    for (int c = 0; c < 80; ++c) {
+      const Eigen::Vector2d p = world.mapping.centreOf({r, c});
+      if (p.x() > 1.0 && p.x() < 1.7 && std::abs(p.y() - 8.0) > 1.5) world.lethal(r, c) = true;
+    }
+  }
+  PlannerParams p;
+  p.velocity.min_v = 0.4;
+  LocalPlanner planner{p};
+  planner.setGoal({20.0, 0.0});
+  std::vector<PlannerOutput> outs;
+  for (int step = 0; step < 52; ++step) {
+    outs.push_back(planner.computeVelocity(world.view(), 1, RobotState{}));  // it cannot move
+  }
+  for (int step = 0; step < 50; ++step) {
+    ASSERT_EQ(outs[step].status, PlannerStatus::kNoFeasibleSample)
+        << step << ": " << outs[step].message;
+    EXPECT_EQ(outs[step].v, 0.0);
+  }
+  EXPECT_EQ(outs[50].status, PlannerStatus::kRecovering) << outs[50].message;
+  EXPECT_DOUBLE_EQ(outs[50].v, -p.planner.backoff_speed) << "backs off the way it came";
+  EXPECT_EQ(planner.traps().size(), 1u) << "and re-plans round the spot afterwards";
+}
+
 TEST(LocalPlanner, ABackOffThatIsNotFeasibleReplansAtOnceAndZeroProgressNeverRecovers) {
   World world;
   const Cell behind = world.mapping.cellOf({-0.5, 0.0});
