@@ -39,12 +39,11 @@ from tqdm import tqdm
 
 from terp_training.eval.figures import COLOURS, shade_terrain
 from terp_training.eval.methods import METHODS, Method, make_method
-from terp_training.eval.runner import SCENARIOS, Settings, sim_config
-from terp_training.eval.tasks import BenchmarkEpisode, benchmark_episode
-from terp_training.protocol import SPLITS, eval_episodes
+from terp_training.eval.runner import SCENARIOS, Job, Settings, job_episode, make_jobs, sim_config
+from terp_training.eval.tasks import BenchmarkEpisode
+from terp_training.protocol import SPLITS
 from terp_training.sim.navigation import NavigationSim
-from terp_training.sim.task import TaskParams
-from terp_training.sim.terrain import Terrain, TerrainParams
+from terp_training.sim.terrain import Terrain
 
 SNAPSHOT_STEP = 30  # TERP's cost-map panel: 3 s into the episode
 
@@ -60,24 +59,9 @@ class Drive:
     snapshot: dict[str, Any] | None = None
 
 
-@dataclass(frozen=True)
-class EpisodeRef:
-    """Which of terp-eval's episodes: split, scenario and index within it."""
-
-    split: str
-    family: str
-    index: int
-
-    @property
-    def seed(self) -> int:
-        """The terrain seed terp-eval gives this episode."""
-        episodes = eval_episodes(self.split, SCENARIOS, self.index + 1)
-        return [e.seed for e in episodes if e.family == self.family][self.index]
-
-    def episode(self, settings: Settings) -> BenchmarkEpisode:
-        """Its terrain, task and generator, as terp-eval draws them."""
-        task = TaskParams(time_limit=settings.time_limit)  # as eval.runner.sim_config sets it
-        return benchmark_episode(self.family, self.seed, self.index, TerrainParams(), task)
+def demo_job(split: str, family: str, index: int) -> Job:
+    """terp-eval's job for episode `index` of scenario `family` in `split` (its seed)."""
+    return make_jobs(["terp"], [family], index + 1, split)[-1]
 
 
 def drive(settings: Settings, episode: BenchmarkEpisode, key: str) -> Drive:
@@ -118,16 +102,16 @@ def drive(settings: Settings, episode: BenchmarkEpisode, key: str) -> Drive:
         sim.close()
 
 
-def run(out: Path, ref: EpisodeRef, methods: list[str], settings: Settings) -> dict:
+def run(out: Path, job: Job, methods: list[str], settings: Settings) -> dict:
     out.mkdir(parents=True, exist_ok=True)
-    episode = ref.episode(settings)
+    episode = job_episode(job, settings)
     drives = {key: drive(settings, episode, key) for key in methods}
     terrain = episode.terrain
     metrics = {
-        "split": ref.split,
-        "family": ref.family,
-        "index": ref.index,
-        "seed": ref.seed,
+        "split": settings.split,
+        "family": job.scenario,
+        "index": job.index,
+        "seed": job.seed,
         "line": episode.task.as_dict(),
         "elevation_gain_m": terrain.elevation_gain,
         "settings": settings.__dict__,
@@ -216,7 +200,7 @@ def main(argv: list[str] | None = None) -> None:
     if unknown or not methods:
         parser.error(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
     settings = Settings(perception=args.perception, time_limit=args.time_limit, split=args.split)
-    metrics = run(args.out, EpisodeRef(args.split, args.family, args.index), methods, settings)
+    metrics = run(args.out, demo_job(args.split, args.family, args.index), methods, settings)
     for key, m in metrics.pop("runs").items():
         print(
             f"{key:>17}: {m['outcome']:<9} {m['cause']:<40} CEG {m['ceg_m']:.2f} m, "

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from terp_training import demo
-from terp_training.eval.runner import SCENARIOS, Job, Settings, run_job
+from terp_training.eval.runner import SCENARIOS, Job, Settings, job_episode, run_job
 from terp_training.protocol import eval_episodes
 
 
@@ -32,9 +32,9 @@ def test_the_demo_episode_is_terp_evals(tmp_path):
     """The demo drives the same episode as terp-eval (terrain, task, noise): the same outcome
     and trajectory as the runner's row for it."""
     settings = Settings(perception="ground_truth", time_limit=3.0)
-    ref = demo.EpisodeRef("validation", "low", 1)
-    drive = demo.drive(settings, ref.episode(settings), "dwa")
-    row = run_job(Job("dwa", "low", ref.seed, 1), settings)
+    job = demo.demo_job("validation", "low", 1)
+    drive = demo.drive(settings, job_episode(job, settings), "dwa")
+    row = run_job(Job("dwa", "low", job.seed, 1), settings)
     assert drive.metrics["start"] == row["start"] and drive.metrics["goal"] == row["goal"]
     assert drive.metrics["steps"] == row["steps"]
     assert np.allclose(drive.trajectory["x"][::5], row["trajectory"]["x"], atol=1e-3)

@@ -148,7 +148,7 @@ def report(
     # cannot be redrawn): their folder keeps the figures it was made with.
     current = figures_too and all("line" in r for r in rows)
     if current:
-        made.append(figures.success(rows, out / "success.png"))
+        made.append(figures.success(by_subset, out / "success.png"))
     if current and any("trajectory" in r for r in rows):
         made.append(figures.trajectories(rows, out / "trajectories.png"))
     if current and any(r["method"] == "terp" for r in rows):

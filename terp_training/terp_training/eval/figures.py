@@ -7,6 +7,8 @@ episodes.jsonl (no episode is driven)."""
 
 from __future__ import annotations
 
+import argparse
+import json
 from pathlib import Path
 from typing import Any
 
@@ -39,10 +41,10 @@ COLOURS = {
 }
 
 
-def success(rows: list[dict[str, Any]], path: Path) -> Path:
-    """Success [%] per scenario and method, one panel per subset (hazard on the line, clear
-    line), bars with their Wilson 95 % intervals: the benchmark's question at a glance."""
-    by_subset = table.summaries(rows)
+def success(by_subset: dict[str, dict[tuple[str, str], dict[str, Any]]], path: Path) -> Path:
+    """Success [%] per scenario and method from table.summaries(), one panel per subset (hazard
+    on the line, clear line), bars with their Wilson 95 % intervals: the benchmark's question at
+    a glance."""
     names = [n for n in ("hazard", "clear") if by_subset.get(n)]
     if not names:
         names = ["all"]
@@ -50,8 +52,8 @@ def success(rows: list[dict[str, Any]], path: Path) -> Path:
                              constrained_layout=True)  # fmt: skip
     for ax, name in zip(axes[0], names, strict=True):
         part = by_subset[name]
-        methods = [m for m in METHODS if any(m == k for k, _ in part)]
-        scenarios = [s for s in SCENARIO_LABELS if any(s == k for _, k in part)]
+        methods = [m for m in METHODS if m in {k for k, _ in part}]
+        scenarios = [s for s in SCENARIO_LABELS if s in {k for _, k in part}]
         width = 0.8 / max(len(methods), 1)
         for i, m in enumerate(methods):
             x = np.arange(len(scenarios)) + (i - (len(methods) - 1) / 2) * width
@@ -179,14 +181,12 @@ def terp_panels(
 
 
 def main(argv: list[str] | None = None) -> None:
-    import argparse
-    import json
-
     parser = argparse.ArgumentParser(description="re-draw FOLDER/success.png")
     parser.add_argument("folder", type=Path, help="a terp-eval results folder")
     folder = parser.parse_args(argv).folder
     lines = (folder / "episodes.jsonl").read_text().splitlines()
-    print(success([json.loads(x) for x in lines if x.strip()], folder / "success.png"))
+    rows = [json.loads(x) for x in lines if x.strip()]
+    print(success(table.summaries(rows), folder / "success.png"))
 
 
 if __name__ == "__main__":

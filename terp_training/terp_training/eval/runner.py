@@ -35,10 +35,11 @@ from tqdm import tqdm
 
 from terp_training import core
 from terp_training.eval.methods import METHODS, Method, file_fingerprint, make_method
-from terp_training.eval.tasks import benchmark_episode
+from terp_training.eval.tasks import BenchmarkEpisode, benchmark_episode
 from terp_training.protocol import EVAL_OFFSETS, SPLITS, code_fingerprint, eval_episodes
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import TaskParams
+from terp_training.sim.terrain import TerrainParams
 
 SCENARIOS = ("low", "medium", "high", "curb")
 EVAL_SEED_OFFSET = EVAL_OFFSETS["validation"]  # the seeds of every benchmark before the split
@@ -139,14 +140,26 @@ def _cached(key: Any, build: Callable[[], Any]) -> Any:
     return _CACHE[key]
 
 
+def _terrain_and_task(settings: Settings) -> tuple[TerrainParams, TaskParams]:
+    """What an episode's terrain and task are drawn with; no method changes them."""
+    return TerrainParams(), TaskParams(time_limit=settings.time_limit)
+
+
 def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
     """The simulation of `method`'s episodes in `scenario` (SimConfig rejects unknown ones)."""
+    terrain, task = _terrain_and_task(settings)
     return SimConfig(
         families=(scenario,),
         perception=settings.perception,
         costmap={**method.costmap(), **settings.costmap},
-        task=TaskParams(time_limit=settings.time_limit),
+        terrain=terrain,
+        task=task,
     )
+
+
+def job_episode(job: Job, settings: Settings) -> BenchmarkEpisode:
+    """The job's terrain, task and generator, the same for every method."""
+    return benchmark_episode(job.scenario, job.seed, job.index, *_terrain_and_task(settings))
 
 
 def run_job(job: Job, settings: Settings) -> dict[str, Any]:
@@ -159,7 +172,7 @@ def run_job(job: Job, settings: Settings) -> dict[str, Any]:
     )
     config = sim_config(settings, job.scenario, method)
     sim: NavigationSim = _cached(("sim", repr(config)), lambda: NavigationSim(config))
-    episode = benchmark_episode(job.scenario, job.seed, job.index, config.terrain, config.task)
+    episode = job_episode(job, settings)
     started = time.perf_counter()
     step = sim.reset(episode.rng, terrain=episode.terrain, task=episode.task.task)
     method.start(sim)
