@@ -98,6 +98,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
     if(move_base_FOUND)
       add_rostest(test/ros/sim_move_base.test)
       add_rostest(test/ros/sim_move_base_stale_cloud.test)
+      add_rostest(test/ros/sim_move_base_obstacles.test)
     endif()
   else()
     add_test(NAME test_plugins_skipped COMMAND sh -c

@@ -11,6 +11,15 @@
   <!-- moving obstacles crossing the start-goal line, and a held-out terrain (sim.launch's) -->
   <arg name="obstacles" default="0"/>
   <arg name="held_out" default="-1"/>
+  <!-- The plugin's LaserScan topic (its obstacle frames); laser:=false takes none. -->
+  <arg name="laser" default="true"/>
+  <!-- The bridge waits each step for move_base's command (no cost-map to wait for: the layer
+       computes in costmap_2d's update thread, on ROS time; no command in warmup, where move_base
+       may have no plan yet, and at most 1 s, as after move_base gave up), and the local costmap
+       updates every step: the pace is move_base's, whatever the machine's load. Closer to repeatable than
+       without, not exact: the update and controller threads wake on the same tick in either
+       order (terp_training.sim_bridge: lockstep). -->
+  <arg name="lockstep" default="false"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">
@@ -21,6 +30,11 @@
     <param name="cloud_until" value="$(arg cloud_until)"/>
     <param name="obstacles" value="$(arg obstacles)"/>
     <param name="held_out" value="$(arg held_out)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="lockstep_map_topic" value=""/>
+    <param name="lockstep_tf_listeners" value="1"/>
+    <param name="lockstep_idle_cmd" value="false"/>
+    <param name="lockstep_timeout" value="1.0"/>
     <remap from="goal" to="/move_base_simple/goal"/>
   </node>
 
@@ -30,4 +44,6 @@
   <!-- the simulated robot's frame on the ground is base_footprint -->
   <param name="move_base/local_costmap/robot_base_frame" value="base_footprint"/>
   <param name="move_base/global_costmap/robot_base_frame" value="base_footprint"/>
+  <param unless="$(arg laser)" name="move_base/TerpLocalPlannerROS/scan_topic" value=""/>
+  <param if="$(arg lockstep)" name="move_base/local_costmap/update_frequency" value="10.0"/>
 </launch>

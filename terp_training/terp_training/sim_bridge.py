@@ -30,6 +30,12 @@ graph without a planner slows the bridge down but never hangs it. `real_time_fac
 the pace (0: as fast as the graph goes). Repeatable means: as long as `lockstep_margin` of wall
 time covers the delivery of tf before the scan and cloud, and of the cost-map before the clock;
 an episode with ``lockstep_timeouts`` > 0 may not repeat (a node starved of CPU for longer).
+Under move_base (sim_move_base.launch lockstep:=true) there is no per-cloud cost-map to wait for
+(`lockstep_map_topic` ''): the layer computes in costmap_2d's update thread, which the same tick
+wakes as the controller, in either order. The bridge then waits for move_base's command only, not
+while the robot ignores it (`lockstep_idle_cmd` false: warmup, where move_base may have no plan
+yet, and after the episode): it paces the episode to move_base whatever the machine's load, but
+does not make it repeat exactly.
 
 With `obstacles` > 0 the episode has that many moving cylinders walking across its start-goal
 line (NavigationSim's ObstacleParams); touching one ends it as a collision. With `episodes` other
@@ -117,6 +123,12 @@ class BridgeParams(Params):
     lockstep_timeout: float = param(5.0, "s", 0.01, 600.0, "lockstep: longest wait (wall time)")
     lockstep_margin: float = param(
         0.01, "s", 0.0, 1.0, "lockstep: wall time for the nodes to receive tf and the cost-map"
+    )
+    lockstep_idle_cmd: bool = param(
+        True, "", None, None, "lockstep: wait for commands while the robot ignores them (warmup)"
+    )
+    lockstep_tf_listeners: int = param(
+        2, "", 1, 16, "lockstep: tf listeners to wait for before the first step (one per node)"
     )
 
     def __post_init__(self) -> None:
@@ -343,6 +355,7 @@ class SimBridge:
         goal, /tf and /tf_static: the cost-map and the planner node), publish cmd_vel and the
         cost-map; or lockstep_timeout x 12 of wall time."""
         p = self.params
+        listeners = p.lockstep_tf_listeners
         wanted = [
             (self.cloud_pub, 1, "a subscriber of the cloud"),
             (self.odom_pub, 1, "a subscriber of the odometry"),
@@ -350,10 +363,11 @@ class SimBridge:
             # A latched goal reaches a late subscriber whenever it connects: at a tick that
             # would differ from run to run.
             (self.goal_pub, 1, "a subscriber of the goal"),
-            # Both nodes' tf listeners: a first cloud whose transform is not there yet would wait
-            # on the standing clock and be dropped.
-            (self.tf.pub_tf, 2, "two listeners of /tf"),
-            (self.static_tf.pub_tf, 2, "two listeners of /tf_static"),
+            # Every node's tf listener (the cost-map and planner nodes, or move_base alone): a
+            # first cloud whose transform is not there yet would wait on the standing clock and
+            # be dropped.
+            (self.tf.pub_tf, listeners, f"{listeners} listeners of /tf"),
+            (self.static_tf.pub_tf, listeners, f"{listeners} listeners of /tf_static"),
         ]
         if self._map_sub is not None:
             wanted.append((self._map_sub, 1, f"a publisher of {p.lockstep_map_topic}"))
@@ -375,10 +389,11 @@ class SimBridge:
             time.sleep(0.05)
         self._advance()  # the first step's clock is new to every timer
 
-    def _publish(self, index: int) -> None:
+    def _publish(self, index: int, idle: bool = False) -> None:
         """The clock (at the current tick) and the sensors stamped with it; with lockstep, the
         sensors first, then the clock once the cost-map of this tick is out, then waits for the
-        planner's command."""
+        planner's command; while the robot ignores it (`idle`: warmup, after the episode) only
+        with lockstep_idle_cmd (move_base sends none before it has a plan)."""
         if not self.params.lockstep:
             self.clock_pub.publish(self._clock_type(clock=self._stamp()))
             self._publish_sensors(index)
@@ -389,7 +404,8 @@ class SimBridge:
         time.sleep(self.params.lockstep_margin)  # the planner receives what the bridge did
         cmds = self._cmds
         self.clock_pub.publish(self._clock_type(clock=self._stamp()))
-        self._wait(lambda: self._cmds > cmds, "cmd_vel")
+        if self.params.lockstep_idle_cmd or not idle:
+            self._wait(lambda: self._cmds > cmds, "cmd_vel")
 
     def _publish_sensors(self, index: int) -> bool:
         """tf, scan, odometry, IMU and (every scan_every steps) the cloud, stamped with the
@@ -456,7 +472,7 @@ class SimBridge:
         while not self.rospy.is_shutdown():
             self._advance()
             index += 1
-            self._publish(index)
+            self._publish(index, idle=True)
             time.sleep(dt / max(p.real_time_factor, 1e-3) if p.real_time_factor > 0 else dt)
 
     def _run_episode(self, episode: int, index: int) -> int:
@@ -464,7 +480,7 @@ class SimBridge:
         p = self.params
         gx, gy = (g + o for g, o in zip(self.sim.task.goal, self._offset, strict=True))
         self.goal_pub.publish(pose_stamped_msg(gx, gy, self._stamp(), p.odom_frame))
-        self._publish(index)
+        self._publish(index, idle=True)
         sx, sy = (s + o for s, o in zip(self.sim.task.start, self._offset, strict=True))
         self.rospy.loginfo(
             "terp_sim_bridge: episode %d, %s terrain, seed %d: start (%.1f, %.1f), goal "
@@ -475,10 +491,11 @@ class SimBridge:
         while not self.rospy.is_shutdown() and not self.sim.done:
             self._advance()
             index += 1
-            if self._clock - clock0 > p.warmup:
+            warming = self._clock - clock0 <= p.warmup
+            if not warming:
                 fresh = self._clock - self._cmd_time <= p.cmd_timeout
                 self.step = self.sim.step(*(self._cmd if fresh else (0.0, 0.0)))
-            self._publish(index)
+            self._publish(index, idle=warming)
             if p.real_time_factor > 0:
                 ahead = (self._clock - clock0) / p.real_time_factor - (time.monotonic() - wall0)
                 if ahead > 0:

@@ -407,3 +407,33 @@ def test_driving_on_flat_ground_reaches_the_goal():
     m = sim.metrics()
     assert m["normalized_length"] == pytest.approx(1.0, abs=0.1)
     assert m["ceg_m"] < 0.1 and m["max_abs_pitch_deg"] < 5
+
+
+def test_metrics_report_how_close_the_moving_obstacles_came():
+    from terp_training.sim.navigation import ObstacleParams
+
+    config = SimConfig(families=("flat",), obstacles=ObstacleParams(count=2))
+    sim = NavigationSim(config, perceive=False)
+    try:
+        step = sim.reset(np.random.default_rng(3), task=Task((-6.0, -2.0), 0.3, (6.0, 3.0)))
+
+        def gap() -> float:
+            s = step.state
+            d = np.hypot(*(sim.obstacle_positions() - (s.x, s.y)).T).min()
+            return float(d) - config.obstacles.radius
+
+        gaps = [gap()]
+        for _ in range(40):  # standing: the cylinders walk across the line, the gap changes
+            step = sim.step(0.0, 0.0)
+            gaps.append(gap())
+        assert max(gaps) - min(gaps) > 0.05, "the test needs obstacles that move"
+        assert sim.metrics()["obstacle_gap_m"] == pytest.approx(min(gaps), abs=1e-9)
+    finally:
+        sim.close()
+    clear = NavigationSim(SimConfig(families=("flat",)), perceive=False)
+    try:
+        clear.reset(np.random.default_rng(3), task=Task((-6.0, -2.0), 0.3, (6.0, 3.0)))
+        clear.step(0.0, 0.0)
+        assert "obstacle_gap_m" not in clear.metrics()  # no obstacles: no such metric
+    finally:
+        clear.close()

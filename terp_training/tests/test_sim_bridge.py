@@ -99,6 +99,8 @@ def test_bridge_params_are_validated():
     with pytest.raises(KeyError, match="unknown"):
         BridgeParams.from_dict({"sead": 3})
     assert math.isfinite(BridgeParams().warmup)
+    with pytest.raises(ValueError, match="lockstep_tf_listeners"):
+        BridgeParams(lockstep_tf_listeners=0)  # lockstep would start before any node listens
 
 
 def test_the_clock_moves_in_whole_periods_however_long_the_run():

@@ -2,7 +2,8 @@
 """rostest: the simulated Husky, driven by the TERP nodes through ROS topics, ends its episode as
 expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
 a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
-set, the planner reporting that obstacle input for at least 90 % of its cycles. With the bridge in
+set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
+~max_obstacle_gap is set, a moving obstacle that came at least that close [m]. With the bridge in
 lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
 
 import json
@@ -47,11 +48,16 @@ class SimClosedLoop(unittest.TestCase):
         expected_outcome = rospy.get_param("~expected_outcome", "success")
         self.assertTrue(outcome[0].startswith(expected_outcome), outcome[0])
         self.assertIn(rospy.get_param("~expected_cause", ""), outcome[0])
+        while not metrics and time.time() < deadline:
+            time.sleep(0.1)
+        self.assertTrue(metrics, "no ~metrics from the bridge")
         if rospy.get_param("/terp_sim_bridge/lockstep", False):
-            while not metrics and time.time() < deadline:
-                time.sleep(0.1)
-            self.assertTrue(metrics, "no ~metrics from the bridge")
             self.assertEqual(metrics[0]["lockstep_timeouts"], 0, "a lockstep wait timed out")
+        # Where set, a moving obstacle came this close (the robot's centre to its surface): the
+        # robot met it, the episode did not avoid it by chance.
+        max_gap = rospy.get_param("~max_obstacle_gap", math.inf)
+        if math.isfinite(max_gap):
+            self.assertLessEqual(metrics[0]["obstacle_gap_m"], max_gap)
         self.assertGreater(len(cmds), 50)
         # The velocity stage that drove: the shipped DWA-RL policy unless the launch says not.
         planner = rospy.get_param("~planner", "/terp_planner")

@@ -7,6 +7,7 @@ when TERP with the laser arrives and without it collides with an obstacle.
 
     python -m terp_training.eval.crossing --family flat --obstacles 2 --seeds 0-20
     python -m terp_training.eval.crossing --ros --held-out 30000 --obstacles 1 --seeds 0-20
+    python -m terp_training.eval.crossing --move-base --held-out 30000 --obstacles 1 --repeat 2
 
 prints one line per seed and run and stops at the first seed that meets the rule (--all goes on
 to the end). Without --ros the episode runs in this process with the planner core the nodes run,
@@ -18,11 +19,15 @@ episode exactly, so that the episode found can be a rostest (test/ros/sim_obstac
 k uses
 bridge seed k and, with --held-out H, the terrain of held-out seed 2**31 + H + k (H = 30000: the
 validation block's crossing episodes, protocol.py). --ros needs the catkin workspace sourced.
+--move-base runs it through sim_move_base.launch instead (TERP's plugins in move_base, where the
+navigation stack is built), whose lockstep paces the episode but does not make it repeat, so
+--repeat N drives each setting N times and the rule must hold in every run.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import subprocess
 import tempfile
@@ -48,6 +53,7 @@ class CrossingRun:
     cause: str
     time_s: float
     lockstep_timeouts: int = 0  # through ROS: > 0, the run may not repeat
+    obstacle_gap_m: float = float("nan")  # the closest approach of an obstacle's surface
 
     @property
     def hit_obstacle(self) -> bool:
@@ -79,7 +85,8 @@ def run_episode(
             v, omega = method.act(sim, step)
             step = sim.step(v, omega)
         m = sim.metrics()
-        return CrossingRun(seed, laser, sim.outcome.value, sim.cause, float(m["duration_s"]))
+        return CrossingRun(seed, laser, sim.outcome.value, sim.cause, float(m["duration_s"]),
+                           obstacle_gap_m=float(m.get("obstacle_gap_m", "nan")))  # fmt: skip
     finally:
         sim.close()
 
@@ -100,17 +107,22 @@ def run_ros_episode(
     held_out: int = -1,
     timeout: float = 300.0,
     log_dir: Path | None = None,
+    move_base: bool = False,
 ) -> CrossingRun:
-    """The same episode through ROS: sim.launch in lockstep on a master of its own (ROS_PORT);
-    the outcome from the bridge's ~metrics. RuntimeError when the episode does not end within
-    `timeout` seconds of wall time."""
+    """The same episode through ROS: sim.launch (or, with `move_base`, sim_move_base.launch: TERP's
+    plugins in move_base, which lockstep paces but does not make exactly repeatable) in lockstep
+    on a master of its own (ROS_PORT); the outcome from the bridge's ~metrics. RuntimeError when
+    the episode does not end within `timeout` seconds of wall time."""
     launch = [
-        "sim.launch", f"family:={family}", f"seed:={seed}", f"held_out:={held_out}",
+        "sim_move_base.launch" if move_base else "sim.launch",
+        f"family:={family}", f"seed:={seed}", f"held_out:={held_out}",
         f"obstacles:={obstacles}", f"laser:={str(laser).lower()}", "lockstep:=true",
         "real_time_factor:=0",
     ]  # fmt: skip
     log_dir = log_dir or Path(tempfile.gettempdir())
-    log_path = log_dir / f"crossing_{seed}_{'on' if laser else 'off'}.log"
+    log_path = (
+        log_dir / f"crossing_{seed}_{'on' if laser else 'off'}{'_mb' if move_base else ''}.log"
+    )
     with roslaunched(ROS_PORT, launch, log_path) as (proc, env):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
@@ -122,8 +134,10 @@ def run_ros_episode(
             )  # fmt: skip
             if echo.returncode == 0 and echo.stdout.strip():
                 m = parse_metrics(echo.stdout)
+                gap = m.get("obstacle_gap_m")
                 return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"],
-                                   int(m.get("lockstep_timeouts", 0)))  # fmt: skip
+                                   int(m.get("lockstep_timeouts", 0)),
+                                   float("nan") if gap is None else float(gap))  # fmt: skip
             time.sleep(1.0)  # the master is not up yet
         raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
 
@@ -137,18 +151,31 @@ def main(argv: list[str] | None = None) -> None:
         "--held-out", type=int, default=-1, help="episode k's terrain: held-out seed 2**31 + H + k"
     )
     ap.add_argument("--ros", action="store_true", help="through ROS (sim.launch, lockstep)")
+    ap.add_argument(
+        "--move-base", action="store_true", help="through ROS in move_base (sim_move_base.launch)"
+    )
+    ap.add_argument("--repeat", type=int, default=1, help="runs of each episode and setting")
+    ap.add_argument(
+        "--laser", choices=("both", "on", "off"), default="both", help="the settings to drive"
+    )
     ap.add_argument("--all", action="store_true", help="go on past the first seed that qualifies")
     args = ap.parse_args(argv)
     first, last = (int(s) for s in args.seeds.split("-"))
-    run = run_ros_episode if args.ros else run_episode
+    if args.move_base:
+        args.ros = True
+    if args.ros:
+        run = functools.partial(run_ros_episode, move_base=args.move_base)
+    else:
+        run = run_episode
     for seed in range(first, last + 1):
         held_out = args.held_out + seed if args.held_out >= 0 else -1
-        on = run(seed, args.family, args.obstacles, True, held_out)
-        off = run(seed, args.family, args.obstacles, False, held_out)
-        for r in (on, off):
+        settings = {"both": (True, False), "on": (True,), "off": (False,)}[args.laser]
+        runs = {laser: [run(seed, args.family, args.obstacles, laser, held_out)
+                        for _ in range(args.repeat)] for laser in settings}  # fmt: skip
+        for r in [r for laser in settings for r in runs[laser]]:
             print(
                 f"seed {seed:3d} laser {'on ' if r.laser else 'off'}: {r.outcome} "
-                f"({r.cause}) {r.time_s:.1f} s"
+                f"({r.cause}) {r.time_s:.1f} s, obstacle within {r.obstacle_gap_m:.2f} m"
                 + (
                     f" [{r.lockstep_timeouts} lockstep waits timed out]"
                     if r.lockstep_timeouts
@@ -156,7 +183,12 @@ def main(argv: list[str] | None = None) -> None:
                 ),
                 flush=True,
             )
-        if on.outcome == "success" and off.hit_obstacle:
+        # Every run with the laser arrives, every run without it is hit by an obstacle.
+        if (
+            len(settings) == 2
+            and all(r.outcome == "success" for r in runs[True])
+            and all(r.hit_obstacle for r in runs[False])
+        ):
             print(f"seed {seed} meets the rule")
             if not args.all:
                 return

@@ -102,6 +102,8 @@ class NavigationSim:
         self.last: StepResult | None = None
         self._rng = np.random.default_rng(0)
         self._detector: OutcomeDetector | None = None
+        # [m] the episode's closest approach so far of the robot's centre to an obstacle's surface
+        self.obstacle_gap = math.inf
 
     @property
     def outcome(self) -> Outcome:
@@ -135,6 +137,7 @@ class NavigationSim:
         self.task = task or sample_task(terrain, rng, self.config.task)
         state = self.world.reset(terrain, *self.task.start, self.task.start_yaw)
         self.obstacles = self._place_obstacles(rng)
+        self.obstacle_gap = math.inf
         if self.perception is not None:
             self.perception.reset()
         self.trajectory = Trajectory(self.task.goal)
@@ -155,6 +158,11 @@ class NavigationSim:
     def _observe(self, state: HuskyState, command: tuple[float, float]) -> StepResult:
         assert self.task is not None and self.trajectory is not None and self._detector
         self.trajectory.record(state)
+        if self.obstacles:
+            gaps = np.hypot(*(self.obstacle_positions() - (state.x, state.y)).T)
+            self.obstacle_gap = min(
+                self.obstacle_gap, float(gaps.min()) - self.config.obstacles.radius
+            )
         outcome, cause = (
             self._detector.update(state, self._contact_names())
             if len(self.trajectory) > 1  # the reset pose is not judged: it has not moved yet
@@ -204,6 +212,8 @@ class NavigationSim:
             terrain_seed=self.terrain.seed,
             elevation_gain_m=self.terrain.elevation_gain,
         )
+        if self.obstacles:  # how close the moving obstacles came (the robot's centre to a surface)
+            m["obstacle_gap_m"] = self.obstacle_gap
         return m
 
     # ---- moving obstacles -----------------------------------------------------------------------
