@@ -125,7 +125,7 @@ class BridgeParams(Params):
         0.01, "s", 0.0, 1.0, "lockstep: wall time for the nodes to receive tf and the cost-map"
     )
     lockstep_idle_cmd: bool = param(
-        True, "", None, None, "lockstep: wait for commands while the robot ignores them (warmup)"
+        True, "", None, None, "lockstep: also wait for ignored commands (warmup, after the end)"
     )
     lockstep_tf_listeners: int = param(
         2, "", 1, 16, "lockstep: tf listeners to wait for before the first step (one per node)"
