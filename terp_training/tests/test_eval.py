@@ -423,3 +423,17 @@ def test_paired_comparisons_by_hand():
     assert q.ceg_difference.value == pytest.approx(0.5) and q.ceg_difference.n == 2
     text = table.paired_markdown(table.paired(rows))
     assert "| Low | DWA | TERP | 5 | 2 | 1 | 1 | 0.50 [0.50, 0.50] (2) |" in text
+
+
+def test_a_crossing_run_reads_the_simulations_and_the_bridges_metrics():
+    from terp_training.eval.crossing import CrossingRun, parse_metrics
+
+    bridge = {"outcome": "collision", "cause": "chassis touched obstacle 0", "duration_s": 44.2,
+              "lockstep_timeouts": 3, "obstacle_gap_m": None}  # fmt: skip
+    echoed = f"data: {json.dumps(json.dumps(bridge))}\n---\n"  # as rostopic echo -n1 prints it
+    run = CrossingRun.from_metrics(25, False, parse_metrics(echoed))
+    assert run.hit_obstacle and run.time_s == 44.2 and run.lockstep_timeouts == 3
+    assert math.isnan(run.obstacle_gap_m)  # the bridge's JSON carries inf as null
+    m = {"outcome": "success", "cause": "at the goal", "duration_s": 30.0, "obstacle_gap_m": 1.2}
+    run = CrossingRun.from_metrics(3, True, m)  # NavigationSim.metrics(): no lockstep
+    assert not run.hit_obstacle and run.lockstep_timeouts == 0 and run.obstacle_gap_m == 1.2

@@ -55,6 +55,15 @@ class CrossingRun:
     lockstep_timeouts: int = 0  # through ROS: > 0, the run may not repeat
     obstacle_gap_m: float = float("nan")  # the closest approach of an obstacle's surface
 
+    @classmethod
+    def from_metrics(cls, seed: int, laser: bool, m: dict) -> CrossingRun:
+        """The run from an episode's metrics (NavigationSim.metrics(), or the bridge's ~metrics,
+        whose JSON carries a non-finite number as null)."""
+        gap = m.get("obstacle_gap_m")
+        return cls(seed, laser, m["outcome"], m["cause"], float(m["duration_s"]),
+                   int(m.get("lockstep_timeouts", 0)),
+                   float("nan") if gap is None else float(gap))  # fmt: skip
+
     @property
     def hit_obstacle(self) -> bool:
         return self.outcome == "collision" and "obstacle" in self.cause
@@ -84,9 +93,7 @@ def run_episode(
         while not sim.done:
             v, omega = method.act(sim, step)
             step = sim.step(v, omega)
-        m = sim.metrics()
-        return CrossingRun(seed, laser, sim.outcome.value, sim.cause, float(m["duration_s"]),
-                           obstacle_gap_m=float(m.get("obstacle_gap_m", "nan")))  # fmt: skip
+        return CrossingRun.from_metrics(seed, laser, sim.metrics())
     finally:
         sim.close()
 
@@ -133,11 +140,7 @@ def run_ros_episode(
                 env=env, capture_output=True, text=True, timeout=timeout,
             )  # fmt: skip
             if echo.returncode == 0 and echo.stdout.strip():
-                m = parse_metrics(echo.stdout)
-                gap = m.get("obstacle_gap_m")
-                return CrossingRun(seed, laser, m["outcome"], m["cause"], m["duration_s"],
-                                   int(m.get("lockstep_timeouts", 0)),
-                                   float("nan") if gap is None else float(gap))  # fmt: skip
+                return CrossingRun.from_metrics(seed, laser, parse_metrics(echo.stdout))
             time.sleep(1.0)  # the master is not up yet
         raise RuntimeError(f"the episode did not end within {timeout} s; see {log_path}")
 
@@ -161,15 +164,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--all", action="store_true", help="go on past the first seed that qualifies")
     args = ap.parse_args(argv)
     first, last = (int(s) for s in args.seeds.split("-"))
-    if args.move_base:
-        args.ros = True
-    if args.ros:
+    if args.ros or args.move_base:
         run = functools.partial(run_ros_episode, move_base=args.move_base)
     else:
         run = run_episode
+    settings = {"both": (True, False), "on": (True,), "off": (False,)}[args.laser]
     for seed in range(first, last + 1):
         held_out = args.held_out + seed if args.held_out >= 0 else -1
-        settings = {"both": (True, False), "on": (True,), "off": (False,)}[args.laser]
         runs = {laser: [run(seed, args.family, args.obstacles, laser, held_out)
                         for _ in range(args.repeat)] for laser in settings}  # fmt: skip
         for r in [r for laser in settings for r in runs[laser]]:

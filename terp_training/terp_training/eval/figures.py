@@ -8,7 +8,6 @@ episodes.jsonl (no episode is driven)."""
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +21,7 @@ from matplotlib.colors import LightSource, ListedColormap
 from terp_training import core
 from terp_training.eval import table
 from terp_training.eval.methods import METHODS, Terp
+from terp_training.eval.runner import Results
 from terp_training.eval.table import SCENARIO_LABELS
 from terp_training.eval.tasks import benchmark_episode
 from terp_training.sim.navigation import NavigationSim
@@ -184,8 +184,9 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="re-draw FOLDER/success.png")
     parser.add_argument("folder", type=Path, help="a terp-eval results folder")
     folder = parser.parse_args(argv).folder
-    lines = (folder / "episodes.jsonl").read_text().splitlines()
-    rows = [json.loads(x) for x in lines if x.strip()]
+    rows = Results(folder).load()
+    if not rows:
+        parser.error(f"no episodes in {folder / 'episodes.jsonl'}")
     print(success(table.summaries(rows), folder / "success.png"))
 
 
