@@ -14,11 +14,15 @@ add_dependencies(terp_costmap_ros ${PROJECT_NAME}_gencfg)
 add_executable(terp_costmap_node src/terp_costmap_node.cpp)
 target_link_libraries(terp_costmap_node PRIVATE terp_costmap_ros)
 target_compile_options(terp_costmap_node PRIVATE -Wall -Wextra)
+# The soak's control: one fixed cost-map cycle, repeated (launch/soak.launch).
+add_executable(terp_cycle_probe src/terp_cycle_probe.cpp)
+target_link_libraries(terp_cycle_probe PRIVATE terp_costmap_ros)
+target_compile_options(terp_cycle_probe PRIVATE -Wall -Wextra)
 
 install(TARGETS terp_costmap_core terp_costmap_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS terp_costmap_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS terp_costmap_node terp_cycle_probe RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The costmap_2d layer plugin, only where costmap_2d is found (Debian 12 does not package it).
 find_package(costmap_2d QUIET)

@@ -2,21 +2,31 @@
 
     python -m terp_training.soak --duration 3600 --out results/soak      # make soak
 
-Starts ``roslaunch terp sim.launch episodes:=0`` (the bridge runs episode after episode, each on a
-new terrain with moving obstacles; the cost-map and planner nodes keep running) on a master of its
-own, and every ``--sample`` seconds records each node's resident memory (VmRSS of its process),
-the wall times and CPU times of the cycles it reported since the last sample (``~cycle_ms``,
-``~cycle_cpu_ms``: the CPU time of the thread that ran the cycle, without the time it waited for a
-core while other processes ran), and the episodes' outcomes. Writes ``soak.csv`` (one row per
-sample and node), ``soak.json`` (memory slope per node from a least-squares line, cycle
-statistics, outcomes, the bounds below) and ``soak.png``.
+Starts ``roslaunch terp soak.launch`` (sim.launch with ``episodes:=0``: the bridge runs episode
+after episode, each on a new terrain with moving obstacles; the cost-map and planner nodes keep
+running; beside them the control, ``terp_cycle_probe``) on a master of its own, and every
+``--sample`` seconds records each node's resident memory (VmRSS of its process), the wall times
+and CPU times of the cycles it reported since the last sample (``~cycle_ms``, ``~cycle_cpu_ms``:
+the CPU time of the thread that ran the cycle, without the time it waited for a core while other
+processes ran), and the episodes' outcomes. Writes ``soak.csv`` (one row per sample and node),
+``soak.json`` (memory slope per node from a least-squares line, cycle statistics, outcomes, the
+bounds below) and ``soak.png``.
+
+The control repeats one fixed cost-map cycle (the same map, the same pose, the same work) at
+10 Hz, so the spread of its cycle times is the machine's: other processes, the hypervisor, the
+caches they evict. It is reported like a node (``control`` in soak.json) and held to no bound;
+a node's cycle over the bound means something about the node only where the control's cycles
+stay under it.
 
 Bounds (reported, and with ``--check`` the exit status): a node's memory grows by at most
 ``--max-slope`` MB per hour, no cycle takes more than ``--max-ratio`` times its node's median (by
 wall time, and by CPU time: the work of the cycle itself), and none more than ``--deadline`` ms of
-wall time (the control period: a later cycle delays the next command).
-Whatever ``--check`` says, the run fails (exit 1) when a node dies, reports no cycle, or no
-episode ends. Needs the catkin workspace sourced (``roslaunch`` on PATH).
+wall time (the control period: a later cycle delays the next command). The ratio bound is also
+judged without the cycles in the first ``--start-window`` s of an episode (the bridge has just
+rebuilt the world and moved the robot to a new site: at_episode_start()); soak.json counts those
+apart.
+Whatever ``--check`` says, the run fails (exit 1) when a node or the control dies or reports no
+cycle, or no episode ends. Needs the catkin workspace sourced (``roslaunch`` on PATH).
 """
 
 from __future__ import annotations
@@ -40,6 +50,8 @@ import numpy as np
 from terp_training.launching import master_env, roslaunched
 
 NODES = ("/terp_costmap", "/terp_planner")
+CONTROL = "/terp_cycle_probe"  # one fixed cost-map cycle, repeated: the machine's spread
+MONITORED = (*NODES, CONTROL)
 CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms
 TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms"}
 MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
@@ -81,6 +93,20 @@ def over(cycles: list[float], bound: float) -> int:
     return int(sum(c > bound for c in cycles))
 
 
+def at_episode_start(arrivals: list[float], episode_ends: list[float], window: float) -> list[bool]:
+    """Per cycle, whether it came within `window` [s] of wall time after an episode ended (times
+    since the start, as the soak records them). Then the bridge rebuilds the world (pybullet,
+    the terrain: a fifth of a second in which it evicts the nodes' caches) and the robot
+    reappears 115-150 m away: the cost-map forgets the old site and fills its window anew. No
+    robot's day has such a jump but for a relocalisation."""
+    ends = np.sort(np.asarray(episode_ends, float))
+    out = []
+    for t in arrivals:
+        before = ends[ends <= t]
+        out.append(bool(before.size) and bool(t - before[-1] <= window))
+    return out
+
+
 def summarize(
     rows: list[dict[str, Any]],
     cycles: dict[str, dict[str, list[float]]],
@@ -88,12 +114,19 @@ def summarize(
     max_slope: float,
     max_ratio: float,
     deadline: float = 100.0,
+    starts: dict[str, dict[str, list[bool]]] | None = None,
 ) -> dict[str, Any]:
     """The soak's result: per node memory (first, last, max, slope after the first sample) and
     cycle statistics over the whole run (`cycles[node]["wall"]` and `["cpu"]` [ms]; the CPU
-    statistics prefixed cpu_), the outcomes, and whether each bound held."""
+    statistics prefixed cpu_), the same for the control where `rows` or `cycles` have it, the
+    outcomes, and whether each bound held for the nodes. `starts[node][clock]`
+    (at_episode_start()) marks the cycles at the start of an episode: how many of the cycles over
+    the ratio bound they are is reported (..._at_episode_start), and the bound is also judged
+    without them (cycle_ratio_within_episodes, cycle_ratio_cpu_within_episodes)."""
     nodes: dict[str, Any] = {}
-    for node in NODES:
+    for node in MONITORED:
+        if node == CONTROL and node not in cycles and not any(r["node"] == node for r in rows):
+            continue
         mine = [r for r in rows if r["node"] == node]
         later = mine[1:] if len(mine) > 2 else mine  # start-up (model loading) is not a leak
         entry: dict[str, Any] = {
@@ -111,9 +144,16 @@ def summarize(
             prefix = "" if clock == "wall" else "cpu_"
             entry |= {prefix + k: v for k, v in stats.items()}
             entry[prefix + "max_over_median"] = stats["max_ms"] / median if median else math.nan
-            entry[prefix + "cycles_over_bound"] = over(c, max_ratio * median) if median else 0
+            bound = max_ratio * median if median else math.inf
+            entry[prefix + "cycles_over_bound"] = over(c, bound)
+            marked = (starts or {}).get(node, {}).get(clock) or [False] * len(c)
+            first = [x for x, m in zip(c, marked, strict=True) if m]
+            entry[prefix + "cycles_at_episode_start"] = len(first)
+            entry[prefix + "max_at_episode_start_ms"] = max(first, default=math.nan)
+            entry[prefix + "cycles_over_bound_at_episode_start"] = over(first, bound)
         entry["cycles_over_deadline"] = over(cycles.get(node, {}).get("wall", []), deadline)
         nodes[node] = entry
+    control = nodes.pop(CONTROL, None)
     counts: dict[str, int] = {}
     for o in outcomes:
         key = o.split(":")[0]
@@ -122,10 +162,19 @@ def summarize(
         "memory_slope": all(abs(n["rss_slope_mb_per_h"]) <= max_slope for n in nodes.values()),
         "cycle_ratio": all(n["cycles_over_bound"] == 0 for n in nodes.values()),
         "cycle_ratio_cpu": all(n["cpu_cycles_over_bound"] == 0 for n in nodes.values()),
+        "cycle_ratio_within_episodes": all(
+            n["cycles_over_bound"] == n["cycles_over_bound_at_episode_start"]
+            for n in nodes.values()
+        ),
+        "cycle_ratio_cpu_within_episodes": all(
+            n["cpu_cycles_over_bound"] == n["cpu_cycles_over_bound_at_episode_start"]
+            for n in nodes.values()
+        ),
         "deadline": all(n["cycles_over_deadline"] == 0 for n in nodes.values()),
     }
     return {
         "nodes": nodes,
+        "control": control,
         "episodes": len(outcomes),
         "outcomes": counts,
         "bounds": {
@@ -170,7 +219,8 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, (mem, cyc) = plt.subplots(1, 2, figsize=(12, 4))
-    for node, color in zip(NODES, ("tab:blue", "tab:orange"), strict=True):
+    colors = ("tab:blue", "tab:orange", "tab:gray")
+    for node, color in zip(MONITORED, colors, strict=True):
         mine = [r for r in rows if r["node"] == node]
         t = [r["t_s"] / 60 for r in mine]
         mem.plot(t, [r["rss_mb"] for r in mine], "o-", color=color, label=node, ms=3)
@@ -192,9 +242,9 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 class Soak:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.cycles = {n: {c: [] for c in CLOCKS} for n in NODES}
-        self.times = {n: {c: [] for c in CLOCKS} for n in NODES}  # [s] since start, per cycle
-        self.recent = {n: {c: [] for c in CLOCKS} for n in NODES}
+        self.cycles = {n: {c: [] for c in CLOCKS} for n in MONITORED}
+        self.times = {n: {c: [] for c in CLOCKS} for n in MONITORED}  # [s] since start, per cycle
+        self.recent = {n: {c: [] for c in CLOCKS} for n in MONITORED}
         self.outcome_times: list[float] = []
         self.started = time.monotonic()
         self.outcomes: list[str] = []
@@ -219,19 +269,19 @@ class Soak:
         args.out.mkdir(parents=True, exist_ok=True)
         os.environ["ROS_MASTER_URI"] = master_env(MASTER_PORT)["ROS_MASTER_URI"]  # rospy's
         launch = [
-            "sim.launch", "episodes:=0", f"family:={args.family}",
-            f"obstacles:={args.obstacles}", f"seed:={args.seed}",
+            "soak.launch", f"family:={args.family}", f"obstacles:={args.obstacles}",
+            f"seed:={args.seed}",
         ]  # fmt: skip
         with roslaunched(MASTER_PORT, launch, args.out / "soak_launch.log") as (proc, _):
             return self._sample(proc)
 
     @staticmethod
     def _pids(master) -> dict[str, int]:
-        """The process ids of the NODES registered so far."""
+        """The process ids of the MONITORED nodes registered so far."""
         import rosgraph
 
         pids = {}
-        for node in NODES:
+        for node in MONITORED:
             try:
                 api = master.lookupNode(node)
                 pids[node] = int(xmlrpc.client.ServerProxy(api).getPid("/terp_soak")[2])
@@ -252,7 +302,7 @@ class Soak:
                 return 1
             time.sleep(0.5)
         rospy.init_node("terp_soak", disable_signals=True)
-        for node in NODES:
+        for node in MONITORED:
             for clock in CLOCKS:
                 rospy.Subscriber(f"{node}/{TOPICS[clock]}", Float32,
                                  lambda m, n=node, c=clock: self._on_cycle(n, c, m))  # fmt: skip
@@ -260,10 +310,10 @@ class Soak:
         master = rosgraph.Master("/terp_soak")
         pids: dict[str, int] = {}
         deadline = time.monotonic() + 60
-        while len(pids) < len(NODES) and time.monotonic() < deadline:
+        while len(pids) < len(MONITORED) and time.monotonic() < deadline:
             pids = self._pids(master)
             time.sleep(0.5)
-        if len(pids) < len(NODES):
+        if len(pids) < len(MONITORED):
             print(f"terp-soak: nodes not up after 60 s: {sorted(pids)}", file=sys.stderr)
             return 1
         rows: list[dict[str, Any]] = []
@@ -279,9 +329,9 @@ class Soak:
                 t = round(time.monotonic() - started, 1)
                 with self.lock:
                     recent = self.recent
-                    self.recent = {n: {c: [] for c in CLOCKS} for n in NODES}
+                    self.recent = {n: {c: [] for c in CLOCKS} for n in MONITORED}
                     episodes = len(self.outcomes)
-                for node in NODES:
+                for node in MONITORED:
                     c = np.asarray(recent[node]["wall"], float)
                     u = np.asarray(recent[node]["cpu"], float)
                     row = {
@@ -304,15 +354,21 @@ class Soak:
                         f"{r['node']} {r['rss_mb']} MB, {r['cycles']} cycles, median "
                         f"{r['cycle_ms_median']} ms, max {r['cycle_ms_max']} ms (CPU "
                         f"{r['cpu_ms_median']} / {r['cpu_ms_max']} ms)"
-                        for r in rows[-len(NODES) :]
+                        for r in rows[-len(MONITORED) :]
                     ),
                     flush=True,
                 )
         rospy.signal_shutdown("soak done")
         with self.lock:
+            starts = {
+                n: {c: at_episode_start(self.times[n][c], self.outcome_times, args.start_window)
+                    for c in CLOCKS}
+                for n in MONITORED
+            }  # fmt: skip
             summary = summarize(
-                rows, self.cycles, self.outcomes, args.max_slope, args.max_ratio, args.deadline
-            )
+                rows, self.cycles, self.outcomes, args.max_slope, args.max_ratio, args.deadline,
+                starts,
+            )  # fmt: skip
         summary["slowest"] = slowest(self.cycles, self.times, self.outcome_times)
         summary |= {"duration_s": args.duration, "sample_s": args.sample, "launch": {
             "family": args.family, "obstacles": args.obstacles, "seed": args.seed}}  # fmt: skip
@@ -320,8 +376,8 @@ class Soak:
         title = f"terp soak: {args.duration / 60:.0f} min, {summary['episodes']} episodes"
         plot(rows, args.out / "soak.png", title)
         print(json.dumps(summary, indent=1))
-        died = [n for n in NODES if not np.isfinite(rss_mb(pids[n]))]
-        silent = [n for n in NODES if not self.cycles[n]["wall"]]
+        died = [n for n in MONITORED if not np.isfinite(rss_mb(pids[n]))]
+        silent = [n for n in MONITORED if not self.cycles[n]["wall"]]
         if died or silent or summary["episodes"] == 0:
             print(f"terp-soak: failed: died {died}, no cycles {silent}, "
                   f"episodes {summary['episodes']}", file=sys.stderr)  # fmt: skip
@@ -343,10 +399,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-slope", type=float, default=20.0, help="[MB/h] memory growth bound")
     ap.add_argument("--max-ratio", type=float, default=5.0, help="cycle bound / node median")
     ap.add_argument("--deadline", type=float, default=100.0, help="[ms] cycle bound")
+    ap.add_argument("--start-window", type=float, default=1.0,
+                    help="[s] cycles this soon after an episode's end start the next")  # fmt: skip
     ap.add_argument("--check", action="store_true", help="exit 1 when a bound fails")
     args = ap.parse_args(argv)
-    if args.duration <= 0 or args.sample <= 0:
-        ap.error("--duration and --sample must be positive")
+    if args.duration <= 0 or args.sample <= 0 or args.start_window < 0:
+        ap.error("--duration and --sample must be positive, --start-window not negative")
     return Soak(args).run()
 
 

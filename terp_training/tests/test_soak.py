@@ -9,7 +9,14 @@ import os
 import pytest
 
 from terp_training.sim_bridge import EPISODE_RING, EPISODE_SITES, episode_offset
-from terp_training.soak import NODES, rss_mb, slope_per_hour, summarize
+from terp_training.soak import (
+    CONTROL,
+    NODES,
+    at_episode_start,
+    rss_mb,
+    slope_per_hour,
+    summarize,
+)
 
 
 def test_consecutive_episodes_lie_far_apart_and_inside_the_octomaps_range():
@@ -44,15 +51,56 @@ def test_memory_slope_cycle_bound_and_outcomes_are_counted():
     assert second["cpu_max_ms"] == pytest.approx(5.5)
     assert s["outcomes"] == {"success": 2, "stuck": 1} and s["episodes"] == 3
     assert s["bounds"]["held"] == {
-        "memory_slope": False, "cycle_ratio": False, "cycle_ratio_cpu": False, "deadline": True
+        "memory_slope": False, "cycle_ratio": False, "cycle_ratio_cpu": False, "deadline": True,
+        "cycle_ratio_within_episodes": False, "cycle_ratio_cpu_within_episodes": False,
     }  # fmt: skip
     one = {"wall": [1.0, 150.0], "cpu": [1.0, 1.0]}
     late = summarize(rows, {NODES[0]: one, NODES[1]: {"wall": [1.0], "cpu": [1.0]}}, [], 50.0,
                      500.0, 100.0)  # fmt: skip
     assert late["nodes"][NODES[0]]["cycles_over_deadline"] == 1
     assert late["bounds"]["held"] == {
-        "memory_slope": True, "cycle_ratio": True, "cycle_ratio_cpu": True, "deadline": False
+        "memory_slope": True, "cycle_ratio": True, "cycle_ratio_cpu": True, "deadline": False,
+        "cycle_ratio_within_episodes": True, "cycle_ratio_cpu_within_episodes": True,
     }  # fmt: skip
+
+
+def test_the_control_is_reported_beside_the_nodes_and_held_to_no_bound():
+    rows = [
+        {"t_s": t, "node": n, "rss_mb": 50.0} for t in (60, 120, 180) for n in (*NODES, CONTROL)
+    ]
+    steady = {"wall": [1.0] * 100, "cpu": [1.0] * 100}
+    # The machine stalls the fixed cycle once: 30 x its median, by either clock.
+    cycles = {NODES[0]: steady, NODES[1]: steady,
+              CONTROL: {"wall": [1.0] * 99 + [30.0], "cpu": [1.0] * 99 + [30.0]}}  # fmt: skip
+    s = summarize(rows, cycles, ["success: at goal"], 5.0, 5.0)
+    assert set(s["nodes"]) == set(NODES)
+    assert s["control"]["cycles_over_bound"] == 1 and s["control"]["cpu_max_over_median"] == 30.0
+    assert all(s["bounds"]["held"].values())
+    without = summarize([r for r in rows if r["node"] != CONTROL],
+                        {n: steady for n in NODES}, [], 5.0, 5.0)  # fmt: skip
+    assert without["control"] is None
+
+
+def test_cycles_at_the_start_of_an_episode_are_counted_apart():
+    # An episode ends at 2.0 s: the cycles up to 1 s later start the next one.
+    arrivals = [0.0, 0.1, 0.2, 2.2, 2.9, 3.1]
+    marked = at_episode_start(arrivals, [2.0], 1.0)
+    assert marked == [False, False, False, True, True, False]
+    rows = [{"t_s": t, "node": n, "rss_mb": 50.0} for t in (60, 120, 180) for n in NODES]
+    woke = {"wall": marked, "cpu": marked}
+    slow_at_start = {"wall": [1.0, 1.0, 1.0, 8.0, 1.0, 1.0], "cpu": [1.0] * 3 + [6.0, 1.0, 1.0]}
+    slow_running = {"wall": [1.0] * 5 + [8.0], "cpu": [1.0] * 6}
+    s = summarize(
+        rows, {NODES[0]: slow_at_start, NODES[1]: slow_running}, [], 5.0, 5.0, 100.0,
+        {NODES[0]: woke, NODES[1]: woke},
+    )  # fmt: skip
+    first, second = s["nodes"][NODES[0]], s["nodes"][NODES[1]]
+    assert first["cycles_over_bound"] == 1 and first["cycles_over_bound_at_episode_start"] == 1
+    assert first["cpu_max_at_episode_start_ms"] == 6.0 and first["cycles_at_episode_start"] == 2
+    assert second["cycles_over_bound"] == 1 and second["cycles_over_bound_at_episode_start"] == 0
+    held = s["bounds"]["held"]
+    assert not held["cycle_ratio"] and not held["cycle_ratio_within_episodes"]  # the second's
+    assert not held["cycle_ratio_cpu"] and held["cycle_ratio_cpu_within_episodes"]
 
 
 def test_resident_memory_of_this_process_and_of_none():

@@ -119,13 +119,52 @@ MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
   return out;
 }
 
+void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
+  const std::size_t n = points.size();
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) {  // distance from c to the segment p + s v, s in [0, h]
+    const Eigen::Vector2d step = h * velocities[i];
+    const double len2 = step.squaredNorm();
+    const double s = len2 > 0 ? std::clamp((c - points[i]).dot(step) / len2, 0.0, 1.0) : 0.0;
+    d[i] = (points[i] + s * step - c).norm();
+  }
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return d[a] < d[b]; });
+  MovingPoints sorted;
+  sorted.points.reserve(n);
+  sorted.velocities.reserve(n);
+  sorted.path_distance.reserve(n);
+  for (const std::size_t i : order) {
+    sorted.points.push_back(points[i]);
+    sorted.velocities.push_back(velocities[i]);
+    sorted.path_distance.push_back(d[i]);
+  }
+  points = std::move(sorted.points);
+  velocities = std::move(sorted.velocities);
+  path_distance = std::move(sorted.path_distance);
+  centre = c;
+  horizon = h;
+}
+
 double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o) {
+  const double duration = static_cast<double>(t.poses.size()) * dt;
+  const bool sorted = o.path_distance.size() == o.points.size() && !o.points.empty() &&
+                      duration <= o.horizon * (1.0 + 1e-9);
+  double reach = 0;  // every pose lies within `reach` of the centre
+  if (sorted) {
+    for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - o.centre).norm());
+  }
   double best2 = kInf;
-  for (std::size_t k = 0; k < t.poses.size(); ++k) {
-    const double time = static_cast<double>(k + 1) * dt;
-    const Eigen::Vector2d pose = t.poses[k].head<2>();
-    for (std::size_t i = 0; i < o.points.size(); ++i) {
-      best2 = std::min(best2, (pose - o.points[i] - time * o.velocities[i]).squaredNorm());
+  for (std::size_t i = 0; i < o.points.size(); ++i) {
+    if (sorted) {
+      const double lower = o.path_distance[i] - reach;  // no pose comes closer to point i
+      if (lower > 0 && lower * lower >= best2) break;
+    }
+    for (std::size_t k = 0; k < t.poses.size(); ++k) {
+      const double time = static_cast<double>(k + 1) * dt;
+      best2 = std::min(best2,
+                       (t.poses[k].head<2>() - o.points[i] - time * o.velocities[i]).squaredNorm());
     }
   }
   return std::sqrt(best2);
@@ -142,8 +181,12 @@ std::vector<ObstacleFrame> makeObstacleFrames(
 MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& p) {
   if (frames.empty()) return {};
   const int oldest = std::min(p.obstacle_frames, static_cast<int>(frames.size())) - 1;
-  return estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period,
-                        p);
+  MovingPoints moving =
+      estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period, p);
+  // The prediction's rollouts last lround(prediction_time / sim_dt) steps (rollout()).
+  moving.sortAround(frames.front().centre(),
+                    static_cast<double>(std::lround(p.prediction_time / p.sim_dt)) * p.sim_dt);
+  return moving;
 }
 
 }  // namespace terp_local_planner

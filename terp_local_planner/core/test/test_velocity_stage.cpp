@@ -349,6 +349,39 @@ TEST(MovingObstacles, PredictedClearanceComparesPosesAndPointsAtTheSameTime) {
   EXPECT_TRUE(std::isinf(predictedClearance(t, 0.5, MovingPoints{})));
 }
 
+TEST(MovingObstacles, SortedPointsGiveTheExactPredictedClearance) {
+  // Random moving points and trajectories: the sorted search (which stops early) finds the
+  // same smallest distance as comparing every point with every pose, for trajectories up to
+  // the sorted horizon; a longer one falls back to the full comparison.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    MovingPoints all;
+    const int n = 1 + trial % 60;
+    for (int i = 0; i < n; ++i) {
+      all.points.emplace_back(6.0 * u(rng), 6.0 * u(rng));
+      all.velocities.emplace_back(trial % 3 == 0 ? 0.0 : u(rng), u(rng));
+    }
+    const Eigen::Vector2d centre(0.5 * u(rng), 0.5 * u(rng));
+    MovingPoints sorted = all;
+    sorted.sortAround(centre, 3.0);
+    ASSERT_TRUE(std::is_sorted(sorted.path_distance.begin(), sorted.path_distance.end()));
+    for (const int steps : {1, 15, 30, 40}) {
+      Trajectory t;
+      const double v = u(rng), omega = u(rng);
+      double x = centre.x(), y = centre.y(), yaw = 3.0 * u(rng);
+      for (int k = 0; k < steps; ++k) {
+        x += 0.1 * v * std::cos(yaw);
+        y += 0.1 * v * std::sin(yaw);
+        yaw += 0.1 * omega;
+        t.poses.emplace_back(x, y, yaw);
+      }
+      EXPECT_DOUBLE_EQ(predictedClearance(t, 0.1, sorted), predictedClearance(t, 0.1, all))
+          << "trial " << trial << ", " << steps << " steps";
+    }
+  }
+}
+
 TEST(DwaRlObservation, PredictedProximityWarnsOfACrossingObstacle) {
   // An obstacle 1.5 m ahead and 1.5 m to the right, walking left at 0.5 m/s across the robot's
   // line (frames 0.1 s apart, newest first): driving straight at 0.4-0.6 m/s, the robot meets

@@ -33,6 +33,7 @@ class ObstacleFrame {
   double clearance(const Trajectory& t) const;
   std::size_t size() const { return points_.size(); }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
+  const Eigen::Vector2d& centre() const { return centre_; }
 
  private:
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
@@ -48,6 +49,16 @@ std::vector<ObstacleFrame> makeObstacleFrames(
 struct MovingPoints {
   std::vector<Eigen::Vector2d> points;
   std::vector<Eigen::Vector2d> velocities;
+  /// Set by sortAround(): how close each point's path over [0, horizon] s comes to `centre`
+  /// [m], ascending, the points and velocities in the same order; empty when not sorted.
+  std::vector<double> path_distance;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double horizon = 0.0;  ///< [s]
+
+  /// Orders the points by how close their paths over [0, `horizon`] s come to `centre`, so that
+  /// predictedClearance() can stop early on trajectories no longer than `horizon`; its result
+  /// stays exact.
+  void sortAround(const Eigen::Vector2d& centre, double horizon);
 };
 
 /// The newest frame's points, each with the velocity of its obstacle: both frames are split
@@ -60,11 +71,15 @@ MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
                             const VelocityParams& params);
 
 /// The newest of `frames` (newest first) moving as estimateMotion() finds between it and the
-/// oldest of the first obstacle_frames frames, frame_period apart. Empty without frames.
+/// oldest of the first obstacle_frames frames, frame_period apart, sorted around the frames'
+/// centre for prediction_time (MovingPoints::sortAround). Empty without frames.
 MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& params);
 
 /// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point
-/// moved to that time (+inf if none).
+/// moved to that time (+inf if none). Points sorted around a centre for at least the
+/// trajectory's duration are visited nearest path first, and the search stops once no farther
+/// one can come closer (a pose lies within its distance to the centre, a point's path within
+/// its path_distance); otherwise every point is compared with every pose.
 double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles);
 
 }  // namespace terp_local_planner
