@@ -26,7 +26,7 @@ std::vector<Cell> DijkstraResult::pathTo(const Cell& target) const {
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
                             const std::vector<Cell>& targets, double tie_tolerance,
-                            const EdgeCost& edge_cost) {
+                            const EdgeCost& edge_cost, const std::vector<double>& target_offsets) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   if (lethal.rows() != rows || lethal.cols() != cols) {
     throw std::invalid_argument("gridDijkstra: cost and lethal mask differ in shape");
@@ -40,6 +40,13 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
   if (!(resolution > 0) || !(distance_weight >= 0)) {
     throw std::invalid_argument("gridDijkstra: resolution must be > 0, distance_weight >= 0");
   }
+  if (!target_offsets.empty() &&
+      (target_offsets.size() != targets.size() ||
+       !std::all_of(target_offsets.begin(), target_offsets.end(),
+                    [](double o) { return o >= 0 && std::isfinite(o); }))) {
+    throw std::invalid_argument(
+        "gridDijkstra: target_offsets must be empty or one finite, non-negative value per target");
+  }
   constexpr double kInf = std::numeric_limits<double>::infinity();
   DijkstraResult out;
   out.source = source;
@@ -47,11 +54,21 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
   out.previous.assign(static_cast<std::size_t>(rows) * cols, -1);
 
   std::vector<char> settled(out.previous.size(), 0);
-  std::vector<char> wanted(out.previous.size(), 0);
-  for (const Cell& t : targets) {
-    if (t.row >= 0 && t.row < rows && t.col >= 0 && t.col < cols) wanted[t.row * cols + t.col] = 1;
+  // Per cell: the smallest offset of a target there, +inf where there is none.
+  std::vector<double> offset(out.previous.size(), kInf);
+  double least_offset = kInf;
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const Cell& t = targets[k];
+    if (t.row < 0 || t.row >= rows || t.col < 0 || t.col >= cols) continue;
+    const double o = target_offsets.empty() ? 0.0 : target_offsets[k];
+    double& here = offset[static_cast<std::size_t>(t.row) * cols + t.col];
+    here = std::min(here, o);
+    least_offset = std::min(least_offset, o);
   }
-  double stop_above = kInf;              // set when the first target is settled
+  // Once a target is settled, a cell still open at cost d scores at least d + least_offset as a
+  // target: past best + tie_tolerance - least_offset none can tie the best settled one.
+  double best = kInf;
+  double stop_above = kInf;
   using Entry = std::pair<double, int>;  // (cost, flat index)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   const int s = source.row * cols + source.col;
@@ -64,7 +81,10 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
     open.pop();
     if (settled[i]) continue;
     settled[i] = 1;
-    if (wanted[i] && stop_above == kInf) stop_above = d + tie_tolerance;
+    if (d + offset[i] < best) {
+      best = d + offset[i];
+      stop_above = best + tie_tolerance - least_offset;
+    }
     const int r = i / cols, c = i % cols;
     const double here = cost(r, c);
     for (int dr = -1; dr <= 1; ++dr) {

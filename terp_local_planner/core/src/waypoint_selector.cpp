@@ -37,17 +37,26 @@ double discMean(const Grid& cost, const Cell& robot, double radius_cells) {
   return count ? sum / count : 0.0;
 }
 
+// A candidate's distance to the goal [cells] (Eq. 14's tie-break).
+double cellsToGoal(const Eigen::Vector2d& goal, const Cell& c) {
+  return std::hypot(goal.x() - c.row, goal.y() - c.col);
+}
+
+// What a candidate adds to its path cost: progress_weight x the metres it leaves to the goal.
+double progressCost(const Eigen::Vector2d& goal, const Cell& c, const WaypointParams& params,
+                    double resolution) {
+  return params.progress_weight * resolution * cellsToGoal(goal, c);
+}
+
 // Eq. 13-14 over one candidate set: the reachable cells of minimum cost (the path cost plus
-// progress_weight x the metres left to the goal), then the one nearest the goal (then the
-// smallest (row, col)). Returns false if none is reachable.
+// progressCost()), then the one nearest the goal (then the smallest (row, col)). Returns false
+// if none is reachable.
 bool leastCost(const DijkstraResult& d, const std::vector<Cell>& candidates,
                const Eigen::Vector2d& goal, const WaypointParams& params, double resolution,
                Cell& best) {
-  const auto to_goal = [&goal](const Cell& c) {
-    return std::hypot(goal.x() - c.row, goal.y() - c.col);
-  };
+  const auto to_goal = [&goal](const Cell& c) { return cellsToGoal(goal, c); };
   const auto cost = [&](const Cell& c) {
-    return d.cost(c.row, c.col) + params.progress_weight * resolution * to_goal(c);
+    return d.cost(c.row, c.col) + progressCost(goal, c, params, resolution);
   };
   double min_cost = std::numeric_limits<double>::infinity();
   for (const Cell& c : candidates) min_cost = std::min(min_cost, cost(c));
@@ -173,14 +182,16 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
                        static_cast<int>(std::lround(goal.y()))};
   const bool goal_inside =
       goal_cell.row >= 0 && goal_cell.row < rows && goal_cell.col >= 0 && goal_cell.col < cols;
-  // One search: towards the goal if it lies in the map, else towards A1. It stops early only
-  // once its target(s) are settled; when nothing is reachable it is exhaustive, and A1 / A2 are
-  // read off the same result.
-  // With a progress term the arc's minimum is not the minimum path cost, which is all the early
-  // stop knows: the search is then exhaustive (0.1 ms on a 40 x 40 grid).
-  const std::vector<Cell> targets = goal_inside                  ? std::vector<Cell>{goal_cell}
-                                    : params.progress_weight > 0 ? std::vector<Cell>{}
-                                                                 : a1;
+  // One search: towards the goal if it lies in the map, else towards A1, each A1 cell scored
+  // as leastCost() does (its path cost plus the progress term), so that the search stops once
+  // no unsettled cell can score within tie_tolerance of the best settled one; when nothing is
+  // reachable it is exhaustive, and A1 / A2 are read off the same result.
+  const std::vector<Cell> targets = goal_inside ? std::vector<Cell>{goal_cell} : a1;
+  std::vector<double> offsets;
+  if (!goal_inside && params.progress_weight > 0) {
+    offsets.reserve(a1.size());
+    for (const Cell& c : a1) offsets.push_back(progressCost(goal, c, params, resolution));
+  }
   MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
   const int escape = static_cast<int>(std::ceil(params.inflation_radius / resolution)) + 1;
   for (int r = std::max(0, robot.row - escape); r <= std::min(rows - 1, robot.row + escape); ++r) {
@@ -212,7 +223,7 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
     };
   }
   const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
-                                        targets, params.tie_tolerance, edge_cost);
+                                        targets, params.tie_tolerance, edge_cost, offsets);
   const auto finish = [&](WaypointStatus status, const Cell& cell) {
     result.status = status;
     result.waypoint = cell;

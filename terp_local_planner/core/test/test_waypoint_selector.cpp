@@ -97,6 +97,57 @@ TEST(GridDijkstra, EarlyStopIsExactForTheCheapestTargetAndBoundsTheOthers) {
   EXPECT_TRUE((exhaustive.cost.array() == reference.cost.array()).all());
 }
 
+TEST(GridDijkstra, WithTargetOffsetsTheBestScoringTargetAndItsTiesAreExact) {
+  // A target scores its cost plus its offset: the early stop must settle every target that
+  // scores within tie_tolerance of the best, whatever the offsets, and settle fewer cells than
+  // the full search when the offsets are small beside the costs.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.f, 100.f);
+  std::uniform_real_distribution<double> small(0.0, 5.0), large(0.0, 500.0);
+  int fewer = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Grid cost(30, 30);
+    for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+    const MaskGrid lethal = cost.array() > 92.f;
+    const Cell source{15, 15};
+    const DijkstraResult full = gridDijkstra(cost, lethal, source, 0.5, 1.0);
+    std::vector<Cell> targets;
+    std::vector<double> offsets;
+    for (int k = 0; k < 12; ++k) {  // a ring of targets 8 cells out
+      const double a = 2 * M_PI * k / 12;
+      targets.push_back({15 + static_cast<int>(std::lround(8 * std::cos(a))),
+                         15 + static_cast<int>(std::lround(8 * std::sin(a)))});
+      offsets.push_back(trial % 2 ? large(rng) : small(rng));
+    }
+    const double tie = trial % 4 < 2 ? 1e-9 : 20.0;
+    const DijkstraResult early =
+        gridDijkstra(cost, lethal, source, 0.5, 1.0, targets, tie, nullptr, offsets);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      best = std::min(best, full.cost(targets[k].row, targets[k].col) + offsets[k]);
+    }
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      const Cell& t = targets[k];
+      EXPECT_GE(early.cost(t.row, t.col), full.cost(t.row, t.col));
+      if (full.cost(t.row, t.col) + offsets[k] <= best + tie) {
+        EXPECT_DOUBLE_EQ(early.cost(t.row, t.col), full.cost(t.row, t.col))
+            << "trial " << trial << ", target " << k << " ties the best and must be exact";
+      }
+    }
+    const auto reached = [](const DijkstraResult& d) {
+      return (d.cost.array() < std::numeric_limits<double>::infinity()).count();
+    };
+    fewer += reached(early) < reached(full);
+  }
+  EXPECT_GE(fewer, 10) << "the early stop settles fewer cells in most small-offset trials";
+  const Grid cost = Grid::Zero(4, 4);
+  const MaskGrid lethal = MaskGrid::Constant(4, 4, false);
+  EXPECT_THROW(gridDijkstra(cost, lethal, {0, 0}, 1.0, 1.0, {{1, 1}}, 0.0, nullptr, {1.0, 2.0}),
+               std::invalid_argument);
+  EXPECT_THROW(gridDijkstra(cost, lethal, {0, 0}, 1.0, 1.0, {{1, 1}}, 0.0, nullptr, {-1.0}),
+               std::invalid_argument);
+}
+
 TEST(GridDijkstra, BadInputThrows) {
   const Grid cost = Grid::Zero(4, 4);
   const MaskGrid lethal = MaskGrid::Constant(4, 4, false);
@@ -203,6 +254,41 @@ TEST(WaypointSelector, AProgressWeightTradesPathCostForTheDistanceLeftToTheGoal)
     EXPECT_GE(path_costs[i], path_costs[i - 1]) << "paying more path cost for it";
   }
   EXPECT_LT(angles[2], angles[0] - 5.0);
+}
+
+TEST(WaypointSelector, WithAProgressWeightTheEarlyStopPicksWhatTheFullSearchPicks) {
+  // Random maps without lethal cells (so the search's blocked mask is all free, as below): the
+  // waypoint, its path cost and its ties are what the full search's costs give.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 100.f);
+  for (int trial = 0; trial < 30; ++trial) {
+    Grid cost(kN, kN);
+    for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+    const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
+    WaypointParams p;  // the defaults: progress_weight > 0, adaptive radius
+    p.progress_weight = trial % 3 == 0 ? 5.0 : 20.0 * (trial % 3);
+    const Eigen::Vector2d goal = goalAt(12.0 * trial, 45.0);  // outside the grid
+    const WaypointResult w = selectWaypoint(cost, lethal, kRes, kRobot, goal, p);
+    ASSERT_EQ(w.status, WaypointStatus::kArc) << trial;
+    const DijkstraResult full = gridDijkstra(cost, lethal, kRobot, kRes, p.distance_weight);
+    const auto score = [&](const Cell& c) {
+      return full.cost(c.row, c.col) +
+             p.progress_weight * kRes * std::hypot(goal.x() - c.row, goal.y() - c.col);
+    };
+    double best = std::numeric_limits<double>::infinity();
+    for (const Cell& c : w.candidates) best = std::min(best, score(c));
+    Cell expected{-1, -1};
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Cell& c : w.candidates) {
+      const double to_goal = std::hypot(goal.x() - c.row, goal.y() - c.col);
+      if (score(c) <= best + p.tie_tolerance && to_goal < nearest) {
+        nearest = to_goal;
+        expected = c;
+      }
+    }
+    EXPECT_EQ(w.waypoint, expected) << "trial " << trial;
+    EXPECT_DOUBLE_EQ(w.path_cost, full.cost(expected.row, expected.col)) << "trial " << trial;
+  }
 }
 
 TEST(WaypointSelector, BlockedArcFallsBackToTheWidenedArcOnly) {

@@ -28,16 +28,20 @@ struct DijkstraResult {
 /// so a path's cost is the line integral of (C + distance_weight) along it [cost x m].
 /// Lethal cells are never entered (the source itself may be lethal: the robot can leave it), and
 /// a diagonal step is not taken past a lethal cell (no cutting the corner of a lethal region).
-/// If `targets` is not empty, the search stops as soon as no further target can cost within
-/// `tie_tolerance` of the cheapest one: the cheapest target and every target tying it are exact;
-/// other cells hold upper bounds or +inf. If no target is reachable the search is exhaustive, so
-/// every cost is exact. With no targets the search is always exhaustive.
+/// If `targets` is not empty, the search stops as soon as no further target can score within
+/// `tie_tolerance` of the best one, a target's score being its cost plus its entry of
+/// `target_offsets` (one per target, >= 0; empty: all 0): the best target and every target tying
+/// it are exact; other cells hold upper bounds or +inf. If no target is reachable the search is
+/// exhaustive, so every cost is exact. With no targets the search is always exhaustive.
 /// `edge_cost`, if given, adds its value to (C + distance_weight) for the move from `from` by
 /// (dr, dc), per metre; +inf forbids the move (e.g. a heading the robot would tip at).
+/// Throws std::invalid_argument for mismatched shapes, a source outside the grid, negative or
+/// non-finite costs or offsets, or target_offsets neither empty nor one per target.
 using EdgeCost = std::function<double(const Cell& from, int dr, int dc)>;
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
                             const std::vector<Cell>& targets = {}, double tie_tolerance = 0.0,
-                            const EdgeCost& edge_cost = nullptr);
+                            const EdgeCost& edge_cost = nullptr,
+                            const std::vector<double>& target_offsets = {});
 
 }  // namespace terp_local_planner
