@@ -74,7 +74,8 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_closed_loop.test)
   add_rostest(test/ros/sim_obstacles.test)
   add_rostest(test/ros/sim_obstacles_blind.test)
-  # The soak (make soak: an hour) for 2 minutes: nodes alive, cycles reported, an episode ended.
+  # The soak (make soak: an hour) for 2 minutes: nodes and control alive, cycles reported, an
+  # episode ended.
   # python3 of the venv on PATH, as for the bridge (make rostest activates it).
   add_test(NAME soak_short COMMAND python3 -m terp_training.soak --duration 120 --sample 20
     --out ${CMAKE_BINARY_DIR}/soak_short)

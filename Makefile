@@ -78,9 +78,10 @@ rostest: ros-build
 	  ctest --test-dir $(WS)/build --output-on-failure
 	@catkin_test_results $(WS)/build/test_results
 
-# The closed loop through ROS for SOAK_S seconds (terp_training.soak): the bridge runs episode after
-# episode with moving obstacles while the nodes keep running; each node's memory and cycle times
-# every minute, to SOAK_OUT (csv, json, png). `make test` runs a 2-minute version (ctest soak_short).
+# The closed loop through ROS for SOAK_S seconds (terp_training.soak, launch/soak.launch): the bridge
+# runs episode after episode with moving obstacles while the nodes keep running, a fixed-work
+# control cycling beside them; each one's memory and cycle times every minute, to SOAK_OUT (csv,
+# json, png). `make test` runs a 2-minute version (ctest soak_short).
 SOAK_S ?= 3600
 SOAK_OUT ?= $(ROOT)/out/soak
 soak: ros-build
