@@ -57,6 +57,11 @@ TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms"}
 MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
 
 
+def per_clock() -> dict[str, dict[str, list[float]]]:
+    """An empty list per MONITORED node and clock."""
+    return {n: {c: [] for c in CLOCKS} for n in MONITORED}
+
+
 def rss_mb(pid: int) -> float:
     """Resident memory of process `pid` [MB] (VmRSS); NaN when it is gone."""
     try:
@@ -93,6 +98,14 @@ def over(cycles: list[float], bound: float) -> int:
     return int(sum(c > bound for c in cycles))
 
 
+def into_episode(t: float, ends: np.ndarray) -> tuple[int, float]:
+    """At `t` [s since the start], given the episodes' end times `ends` (ascending, as the soak
+    records them): how many episodes had ended (the index of the one running), and how long it
+    had been running [s] (since the last end, or since the start)."""
+    ended = int(np.searchsorted(ends, t, side="right"))
+    return ended, float(t - (ends[ended - 1] if ended else 0.0))
+
+
 def at_episode_start(arrivals: list[float], episode_ends: list[float], window: float) -> list[bool]:
     """Per cycle, whether it came within `window` [s] of wall time after an episode ended (times
     since the start, as the soak records them). Then the bridge rebuilds the world (pybullet,
@@ -102,8 +115,8 @@ def at_episode_start(arrivals: list[float], episode_ends: list[float], window: f
     ends = np.sort(np.asarray(episode_ends, float))
     out = []
     for t in arrivals:
-        before = ends[ends <= t]
-        out.append(bool(before.size) and bool(t - before[-1] <= window))
+        ended, since = into_episode(t, ends)
+        out.append(ended > 0 and bool(since <= window))
     return out
 
 
@@ -196,7 +209,7 @@ def slowest(
     long they took [ms], and how far into its episode (seconds after the last episode ended, or
     after the start): a cycle that is slow right after an episode change is the new terrain's."""
     out: dict[str, dict[str, list[dict[str, float]]]] = {}
-    ends = np.asarray(outcome_times, float)
+    ends = np.sort(np.asarray(outcome_times, float))
     for node, by_clock in cycles.items():
         out[node] = {}
         for clock, c in by_clock.items():
@@ -204,9 +217,8 @@ def slowest(
             worst = sorted(range(len(c)), key=lambda i: -c[i])[:count]
             rows = []
             for i in worst:
-                before = ends[ends <= t[i]]
-                since = t[i] - (before[-1] if before.size else 0.0)
-                row = {"t_s": round(t[i], 1), "ms": round(c[i], 3), "episode": int(before.size)}
+                episode, since = into_episode(t[i], ends)
+                row = {"t_s": round(t[i], 1), "ms": round(c[i], 3), "episode": episode}
                 rows.append(row | {"s_into_episode": round(since, 1)})
             out[node][clock] = rows
     return out
@@ -242,9 +254,9 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 class Soak:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.cycles = {n: {c: [] for c in CLOCKS} for n in MONITORED}
-        self.times = {n: {c: [] for c in CLOCKS} for n in MONITORED}  # [s] since start, per cycle
-        self.recent = {n: {c: [] for c in CLOCKS} for n in MONITORED}
+        self.cycles = per_clock()
+        self.times = per_clock()  # [s] since start, per cycle
+        self.recent = per_clock()
         self.outcome_times: list[float] = []
         self.started = time.monotonic()
         self.outcomes: list[str] = []
@@ -329,7 +341,7 @@ class Soak:
                 t = round(time.monotonic() - started, 1)
                 with self.lock:
                     recent = self.recent
-                    self.recent = {n: {c: [] for c in CLOCKS} for n in MONITORED}
+                    self.recent = per_clock()
                     episodes = len(self.outcomes)
                 for node in MONITORED:
                     c = np.asarray(recent[node]["wall"], float)

@@ -4,11 +4,20 @@
 #include <cmath>
 #include <limits>
 
+#include "terp_local_planner/rollout.h"
+
 namespace terp_local_planner {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The largest distance of a pose of `t` from `centre` [m]: no pose lies farther.
+double reachFrom(const Trajectory& t, const Eigen::Vector2d& centre) {
+  double reach = 0;
+  for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - centre).norm());
+  return reach;
+}
 
 }  // namespace
 
@@ -36,8 +45,7 @@ ObstacleFrame::ObstacleFrame(const std::vector<Eigen::Vector2d>& points,
 }
 
 double ObstacleFrame::clearance(const Trajectory& t) const {
-  double reach = 0;  // every pose lies within `reach` of the centre
-  for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - centre_).norm());
+  const double reach = reachFrom(t, centre_);
   double best2 = kInf;
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const double lower = distance_[i] - reach;  // no pose is closer to point i than this
@@ -131,18 +139,15 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return d[a] < d[b]; });
-  MovingPoints sorted;
-  sorted.points.reserve(n);
-  sorted.velocities.reserve(n);
-  sorted.path_distance.reserve(n);
-  for (const std::size_t i : order) {
-    sorted.points.push_back(points[i]);
-    sorted.velocities.push_back(velocities[i]);
-    sorted.path_distance.push_back(d[i]);
+  std::vector<Eigen::Vector2d> p(n), v(n);
+  path_distance.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    p[k] = points[order[k]];
+    v[k] = velocities[order[k]];
+    path_distance[k] = d[order[k]];
   }
-  points = std::move(sorted.points);
-  velocities = std::move(sorted.velocities);
-  path_distance = std::move(sorted.path_distance);
+  points = std::move(p);
+  velocities = std::move(v);
   centre = c;
   horizon = h;
 }
@@ -151,10 +156,7 @@ double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o)
   const double duration = static_cast<double>(t.poses.size()) * dt;
   const bool sorted = o.path_distance.size() == o.points.size() && !o.points.empty() &&
                       duration <= o.horizon * (1.0 + 1e-9);
-  double reach = 0;  // every pose lies within `reach` of the centre
-  if (sorted) {
-    for (const auto& pose : t.poses) reach = std::max(reach, (pose.head<2>() - o.centre).norm());
-  }
+  const double reach = sorted ? reachFrom(t, o.centre) : 0.0;
   double best2 = kInf;
   for (std::size_t i = 0; i < o.points.size(); ++i) {
     if (sorted) {
@@ -183,9 +185,8 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
   const int oldest = std::min(p.obstacle_frames, static_cast<int>(frames.size())) - 1;
   MovingPoints moving =
       estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period, p);
-  // The prediction's rollouts last lround(prediction_time / sim_dt) steps (rollout()).
-  moving.sortAround(frames.front().centre(),
-                    static_cast<double>(std::lround(p.prediction_time / p.sim_dt)) * p.sim_dt);
+  // As long as the prediction's rollouts last (rollout() of prediction_time).
+  moving.sortAround(frames.front().centre(), rolloutSteps(p.prediction_time, p.sim_dt) * p.sim_dt);
   return moving;
 }
 

@@ -4,11 +4,15 @@
 
 namespace terp_local_planner {
 
+int rolloutSteps(double sim_time, double sim_dt) {
+  return static_cast<int>(std::lround(sim_time / sim_dt));
+}
+
 Trajectory rollout(const RobotState& s, double v, double omega, const VelocityParams& p) {
   Trajectory t;
   t.v = v;
   t.omega = omega;
-  const int steps = static_cast<int>(std::lround(p.sim_time / p.sim_dt));
+  const int steps = rolloutSteps(p.sim_time, p.sim_dt);
   t.poses.reserve(static_cast<std::size_t>(steps));
   double x = s.x, y = s.y, yaw = s.yaw;
   for (int k = 0; k < steps; ++k) {

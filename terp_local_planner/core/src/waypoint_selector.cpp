@@ -54,7 +54,6 @@ double progressCost(const Eigen::Vector2d& goal, const Cell& c, const WaypointPa
 bool leastCost(const DijkstraResult& d, const std::vector<Cell>& candidates,
                const Eigen::Vector2d& goal, const WaypointParams& params, double resolution,
                Cell& best) {
-  const auto to_goal = [&goal](const Cell& c) { return cellsToGoal(goal, c); };
   const auto cost = [&](const Cell& c) {
     return d.cost(c.row, c.col) + progressCost(goal, c, params, resolution);
   };
@@ -64,7 +63,7 @@ bool leastCost(const DijkstraResult& d, const std::vector<Cell>& candidates,
   double best_distance = std::numeric_limits<double>::infinity();
   for (const Cell& c : candidates) {  // candidates are ordered, so ties keep the first
     if (cost(c) > min_cost + params.tie_tolerance) continue;
-    const double distance = to_goal(c);
+    const double distance = cellsToGoal(goal, c);
     if (distance < best_distance) {
       best_distance = distance;
       best = c;
@@ -244,7 +243,7 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
     for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < cols; ++c) {
         if (!std::isfinite(d.cost(r, c))) continue;
-        const double distance = std::hypot(goal.x() - r, goal.y() - c);
+        const double distance = cellsToGoal(goal, {r, c});
         if (distance < best_distance - 1e-9 ||
             (distance < best_distance + 1e-9 && d.cost(r, c) < best_cost)) {
           nearest = {r, c};
