@@ -28,6 +28,7 @@ if(TERP_BUILD_TESTS)
     test/test_attention_model.cpp
     test/test_terrain_costmap.cpp)
   target_link_libraries(test_costmap_core PRIVATE terp_costmap_core GTest::gtest GTest::gtest_main)
+  target_include_directories(test_costmap_core PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
   target_compile_definitions(test_costmap_core PRIVATE
     TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
     TERP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"

@@ -31,6 +31,7 @@ if(TERP_BUILD_TESTS)
     test/test_stability.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
     GTest::gtest_main)
+  target_include_directories(test_planner_core PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
   target_compile_definitions(test_planner_core PRIVATE
     TERP_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/test/fixtures"
     TERP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

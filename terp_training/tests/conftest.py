@@ -1,8 +1,9 @@
-"""Shared pytest fixtures: paths of the cross-language golden files; SB3's logs kept in pytest's
-temporary folder."""
+"""Shared pytest fixtures: paths of the cross-language golden files and their tolerances; SB3's
+logs kept in pytest's temporary folder."""
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -41,3 +42,21 @@ def golden(fixtures: Path):
         return load_grid(fixtures / f"{name}.txt")
 
     return read
+
+
+@pytest.fixture(scope="session")
+def golden_atol():
+    """golden_atol(stem) -> the tolerance the export wrote beside the golden pair of `stem`.pt
+    (in `stem`.json, terp_training.export.tolerance): how far another CPU's output may lie
+    from it."""
+
+    def read(stem: Path) -> float:
+        return float(json.loads(Path(f"{stem}.json").read_text())["golden_atol"])
+
+    return read
+
+
+@pytest.fixture(scope="session")
+def terrain_atol(fixtures: Path) -> dict[str, float]:
+    """The cost-map chain's tolerances against the terrain_*.txt grids, on any CPU."""
+    return json.loads((fixtures / "terrain_tolerances.json").read_text())

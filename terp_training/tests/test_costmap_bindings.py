@@ -7,25 +7,38 @@ import pytest
 from scipy import ndimage
 
 from terp_training import core
+from terp_training.export.tolerance import terrain_chain_atols
 
 N = 40
 RES = 0.5
 
 
-def test_whole_chain_matches_the_golden_files(fixtures, golden):
+def test_whole_chain_matches_the_golden_files(fixtures, golden, terrain_atol, golden_atol):
     costmap = core.TerrainCostmap({"attention_model": str(fixtures / "attention_fixture.pt")})
     frame = costmap.compute_from_elevation(golden("terrain_elevation"))
+    tol = terrain_atol
     np.testing.assert_allclose(
-        frame.normalized_elevation, golden("terrain_normalized_elevation"), atol=1e-6
+        frame.normalized_elevation,
+        golden("terrain_normalized_elevation"),
+        rtol=0,
+        atol=tol["normalized_elevation"],
     )
-    np.testing.assert_allclose(frame.gradient, golden("terrain_gradient"), atol=1e-5)
     np.testing.assert_allclose(
-        frame.heading_gradient, golden("terrain_heading_gradient"), atol=1e-5
+        frame.gradient, golden("terrain_gradient"), rtol=0, atol=tol["gradient"]
     )
     np.testing.assert_allclose(
-        frame.attention, golden("attention_fixture.golden_output"), atol=1e-5
+        frame.heading_gradient, golden("terrain_heading_gradient"), rtol=0, atol=tol["gradient"]
     )
-    np.testing.assert_allclose(frame.cost_scaled, golden("terrain_cost_scaled"), atol=1e-3)
+    np.testing.assert_allclose(
+        frame.attention,
+        golden("attention_fixture.golden_output"),
+        rtol=0,
+        atol=golden_atol(fixtures / "attention_fixture"),
+    )
+    scaled = golden("terrain_cost_scaled")
+    np.testing.assert_allclose(frame.cost_scaled, scaled, rtol=0, atol=tol["cost_scaled"])
+    # Lethal cells compare exactly only while no golden value lies within the tolerance of C_max.
+    assert np.abs(scaled - 80.0).min() > tol["cost_scaled"]
     values = golden("terrain_costmap_values")
     assert frame.costmap_values.dtype == np.uint8
     np.testing.assert_array_equal(frame.costmap_values == 254, values == 254)
@@ -33,17 +46,53 @@ def test_whole_chain_matches_the_golden_files(fixtures, golden):
     assert frame.observed.all() and frame.lethal.sum() == (values == 254).sum()
 
 
-def test_single_operations_match_the_golden_files(golden):
+def test_single_operations_match_the_golden_files(golden, terrain_atol):
+    tol = terrain_atol
     e = golden("terrain_elevation")
     e_n = core.normalized_elevation(e, 0.13)
-    np.testing.assert_allclose(e_n, golden("terrain_normalized_elevation"), atol=1e-6)
-    g = core.elevation_gradient(e.astype(np.float64), RES)  # float64 input is accepted
-    np.testing.assert_allclose(g, golden("terrain_gradient"), atol=1e-5)
     np.testing.assert_allclose(
-        core.heading_gradient_vector(g), golden("terrain_heading_gradient"), atol=1e-5
+        e_n, golden("terrain_normalized_elevation"), rtol=0, atol=tol["normalized_elevation"]
+    )
+    g = core.elevation_gradient(e.astype(np.float64), RES)  # float64 input is accepted
+    np.testing.assert_allclose(g, golden("terrain_gradient"), rtol=0, atol=tol["gradient"])
+    np.testing.assert_allclose(
+        core.heading_gradient_vector(g),
+        golden("terrain_heading_gradient"),
+        rtol=0,
+        atol=tol["gradient"],
     )
     cost = core.compute_cost_map(e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0})
-    np.testing.assert_allclose(cost["scaled"], golden("terrain_cost_scaled"), atol=1e-3)
+    np.testing.assert_allclose(
+        cost["scaled"], golden("terrain_cost_scaled"), rtol=0, atol=tol["cost_scaled"]
+    )
+
+
+def test_terrain_tolerances_are_the_derived_ones(fixtures, golden, terrain_atol, golden_atol):
+    """terrain_tolerances.json is what terrain_chain_atols gives for the committed grids, and
+    a moved cell or a changed pre-processing falls outside it."""
+    e_n = golden("terrain_normalized_elevation")
+    expected = terrain_chain_atols(
+        golden("terrain_elevation"),
+        e_n,
+        golden("terrain_gradient"),
+        golden("attention_fixture.golden_output"),
+        golden_atol(fixtures / "attention_fixture"),
+        RES,
+    )
+    assert terrain_atol == pytest.approx(expected, rel=1e-12)
+    e = golden("terrain_elevation")
+    moved = e.copy()
+    r, c = np.unravel_index(np.argmax(np.abs(np.diff(e, axis=1))), (N, N - 1))
+    moved[r, c], moved[r, c + 1] = e[r, c + 1], e[r, c]  # one cell moved to its neighbour
+    gap = np.abs(core.normalized_elevation(moved, 0.13) - e_n).max()
+    assert gap > terrain_atol["normalized_elevation"]
+    gap = np.abs(core.normalized_elevation(e, 0.14) - e_n).max()  # the clearance 1 cm off
+    assert gap > terrain_atol["normalized_elevation"]
+    cost = core.compute_cost_map(e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0})
+    authors = core.compute_cost_map(
+        e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0, "cost_form": "authors"}
+    )
+    assert np.abs(authors["scaled"] - cost["scaled"]).max() > terrain_atol["cost_scaled"]
 
 
 def test_slope_weight_adds_the_gradient_and_needs_it():

@@ -10,6 +10,7 @@ import pytest
 from terp_training import demo
 from terp_training.eval.runner import SCENARIOS, Job, Settings, job_episode, run_job
 from terp_training.protocol import eval_episodes
+from terp_training.sim.metrics import cumulative_elevation_gradient
 
 
 def test_demo_writes_figure_and_metrics(tmp_path, capsys):
@@ -23,7 +24,8 @@ def test_demo_writes_figure_and_metrics(tmp_path, capsys):
     assert metrics["line"]["kind"] == "hazard"
     assert set(metrics["runs"]) == {"terp", "ego_graph"}
     for run in metrics["runs"].values():
-        assert run["steps"] > 10 and run["ceg_m"] >= 0 and run["outcome"] != "running"
+        assert run["steps"] > 10 and run["outcome"] != "running"
+        assert run["ceg_m"] > 0.01  # every drive across high-elevation ground climbs
     assert (out / "drive.png").stat().st_size > 10_000
     assert "terp" in capsys.readouterr().out
 
@@ -38,6 +40,9 @@ def test_the_demo_episode_is_terp_evals(tmp_path):
     assert drive.metrics["start"] == row["start"] and drive.metrics["goal"] == row["goal"]
     assert drive.metrics["steps"] == row["steps"]
     assert np.allclose(drive.trajectory["x"][::5], row["trajectory"]["x"], atol=1e-3)
+    ceg = cumulative_elevation_gradient(drive.trajectory["z"])
+    assert drive.metrics["ceg_m"] == pytest.approx(ceg) and ceg > 0
+    assert row["ceg_m"] == pytest.approx(ceg)
 
 
 def test_demo_refuses_unknown_methods(tmp_path):

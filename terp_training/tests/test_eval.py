@@ -35,6 +35,7 @@ from terp_training.eval.runner import (
     run_benchmark,
     run_job,
 )
+from terp_training.sim.metrics import cumulative_elevation_gradient
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import Outcome
 
@@ -302,7 +303,11 @@ def test_quick_benchmark_writes_table_and_figures(tmp_path, capsys):
     outcomes = {o.value for o in Outcome} - {"running"}
     for r in rows:
         assert r["outcome"] in outcomes
-        assert r["ceg_m"] >= 0 and r["normalized_length"] >= 0 and r["steps"] > 1
+        assert r["normalized_length"] >= 0 and r["steps"] > 1
+        assert r["ceg_m"] > 0  # no scenario of the quick benchmark is flat
+        if "trajectory" in r:  # the CEG of every 5th pose (z to 1 mm) is at most the whole
+            z = r["trajectory"]["z"]
+            assert cumulative_elevation_gradient(z) <= r["ceg_m"] + 1e-3 * len(z)
         assert math.isfinite(r["heading_deviation_rad"]) and r["plan_ms_median"] > 0
     with (out / "table.csv").open() as f:
         assert len(list(csv.DictReader(f))) == len(METHODS) * 4 * 4

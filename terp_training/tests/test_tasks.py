@@ -134,8 +134,10 @@ def test_variants_redraw_the_terrain_of_one_seed():
 def test_even_episodes_have_a_hazard_odd_ones_a_clear_line(family):
     episodes = [e for e in eval_episodes("validation", ["low", "medium", "high", "curb"], 4)
                 if e.family == family]  # fmt: skip
+    hazards = []
     for index, e in enumerate(episodes):
         ep = benchmark_episode(family, e.seed, index)
+        hazards.append(ep.task.line.hazard)
         assert ep.task.line.hazard == wants_hazard(index)
         assert ep.task.line.kind == ("hazard" if wants_hazard(index) else "clear")
         again = line_stats(ep.terrain, ep.task.task.start, ep.task.task.goal)
@@ -145,7 +147,8 @@ def test_even_episodes_have_a_hazard_odd_ones_a_clear_line(family):
         twin = benchmark_episode(family, e.seed, index)
         assert twin.task == ep.task and np.array_equal(twin.terrain.heights, ep.terrain.heights)
         assert twin.rng.random() == ep.rng.random()  # sim.reset continues the same stream
-    assert sum(wants_hazard(i) for i in range(7)) >= 7 / 2
+    # Half the tasks ask for a hazard, alternating from the first (the rule itself, spelt out).
+    assert hazards == [True, False] * (len(episodes) // 2)
 
 
 def test_no_hazard_on_flat_ground_is_a_documented_refusal():

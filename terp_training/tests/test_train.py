@@ -21,6 +21,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from terp_training import core
 from terp_training.export.cli import export_attn_drl, export_dwa_rl
 from terp_training.export.cli import main as export_main
+from terp_training.export.tolerance import module_atol
 from terp_training.export.torchscript import load_torchscript
 from terp_training.export.trained import load_model
 from terp_training.gridio import load_grid
@@ -157,7 +158,8 @@ def test_attn_drl_logs_finite_losses_and_evaluations(attn_run):
     assert finite_column(rows, "rollout/demo_steps")[-1] > 0  # demonstrations happened
     assert max(finite_column(rows, "train/bc_fraction")) > 0  # ... and were sampled
     finite_column(rows, "train/bc_loss")
-    assert (attn_run.logs / "session-0").glob("events.out.tfevents.*")
+    events = list((attn_run.logs / "session-0").glob("events.out.tfevents.*"))
+    assert events and all(e.stat().st_size > 0 for e in events)  # TensorBoard logged too
     evals = attn_run.eval_rows()
     assert sorted({r["step"] for r in evals}) == [150, 300]
     assert {r["family"] for r in evals} == {"low", "medium"}
@@ -195,26 +197,28 @@ def test_starting_into_an_existing_run_is_refused(attn_run):
         train(changed, attn_run.path, resume=True)
 
 
-def test_attn_drl_export_round_trip(attn_run, tmp_path):
+def test_attn_drl_export_round_trip(attn_run, tmp_path, golden_atol):
     report = export_attn_drl(attn_run, tmp_path, "final", per_family=0)
     assert "attention.pt" in report["files"]
     attention = load_torchscript(tmp_path / "attention.pt")
     e_n = load_grid(tmp_path / "attention.golden_input.txt")
     with torch.inference_mode():
         a = attention(torch.from_numpy(e_n[None, None].astype(np.float32)))[0].numpy()
-    np.testing.assert_allclose(a, load_grid(tmp_path / "attention.golden_output.txt"), atol=1e-5)
+    atol = golden_atol(tmp_path / "attention")
+    np.testing.assert_allclose(a, load_grid(tmp_path / "attention.golden_output.txt"), 0, atol)
     # The exported branch is the trained actor's: same mask as the Python module.
     features = load_model(attn_run).actor.features_extractor
     with torch.inference_mode():
         expected = features.attention_mask()(torch.from_numpy(e_n[None, None].astype(np.float32)))
-    np.testing.assert_allclose(a, expected[0].numpy(), atol=1e-5)
+    np.testing.assert_allclose(a, expected[0].numpy(), rtol=0, atol=atol)
     meta = json.loads((tmp_path / "attention.json").read_text())
     assert meta["grid_size"] == 40 and meta["steps"] == 300 and meta["resumptions"] == 1
     actor = load_torchscript(tmp_path / "attn_drl_actor.pt")
     golden = np.load(tmp_path / "attn_drl_actor.golden.npz")
     with torch.inference_mode():
         action = actor(torch.from_numpy(golden["elevation"]), torch.from_numpy(golden["vector"]))
-    np.testing.assert_allclose(action.numpy(), golden["action"], atol=1e-6)
+    atol = golden_atol(tmp_path / "attn_drl_actor")
+    np.testing.assert_allclose(action.numpy(), golden["action"], rtol=0, atol=atol)
     assert np.all(np.abs(golden["action"]) <= 1.0)
 
 
@@ -229,7 +233,9 @@ def test_attn_drl_card_and_attention_report(attn_run, tmp_path):
     stats = json.loads((tmp_path / "attn_drl_attention.json").read_text())["medians"]
     assert stats["uniform_cv"] == pytest.approx(0.0, abs=1e-6)
     assert stats["initial_cv"] > 0 and stats["trained_cv"] > 0
-    assert 0.0 <= stats["trained_lethal_iou_vs_uniform"] <= 1.0
+    maps = json.loads((tmp_path / "attn_drl_attention.json").read_text())["maps"]
+    for key in ("trained_lethal_iou_vs_uniform", "trained_cost_change_vs_uniform"):
+        assert stats[key] == pytest.approx(float(np.median([m[key] for m in maps])))
 
 
 # ---- DWA-RL -------------------------------------------------------------------------------------
@@ -247,7 +253,7 @@ def test_dwa_rl_logs_finite_losses_and_moves_weights(dwa_run):
     assert [r["step"] for r in dwa_run.eval_rows()] == [128]
 
 
-def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
+def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path, golden_atol):
     model = load_model(dwa_run)
     net = policy_logits(model.policy)
     obs = torch.rand(3, *OBSERVATION[1:])
@@ -264,7 +270,10 @@ def test_dwa_rl_export_matches_the_trained_policy(dwa_run, tmp_path):
     with torch.inference_mode():
         out = policy(torch.from_numpy(golden_in.astype(np.float32))).numpy()
     np.testing.assert_allclose(
-        out.ravel(), load_grid(tmp_path / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
+        out.ravel(),
+        load_grid(tmp_path / "dwa_rl_policy.golden_output.txt").ravel(),
+        rtol=0,
+        atol=golden_atol(tmp_path / "dwa_rl_policy"),
     )
 
 
@@ -432,29 +441,80 @@ def test_sigterm_checkpoints_and_the_run_resumes(tmp_path):
 MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
-def test_shipped_models_reproduce_their_golden_pairs():
-    attention = load_torchscript(MODELS / "attention.pt")
-    e_n = load_grid(MODELS / "attention.golden_input.txt").astype(np.float32)
+def _attention(module, e_n: np.ndarray) -> np.ndarray:
     with torch.inference_mode():
-        a = attention(torch.from_numpy(e_n[None, None]))[0].numpy()
-    np.testing.assert_allclose(a, load_grid(MODELS / "attention.golden_output.txt"), atol=1e-5)
+        return module(torch.from_numpy(e_n[None, None]))[0].numpy()
+
+
+def _actor(module, elevation: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    with torch.inference_mode():
+        return module(torch.from_numpy(elevation), torch.from_numpy(vector)).numpy()
+
+
+def _policy(module, obs: np.ndarray) -> np.ndarray:
+    with torch.inference_mode():
+        shape = (1, 144, 10, core.OBSERVATION_FEATURES)
+        return module(torch.from_numpy(obs.reshape(shape))).numpy().ravel()
+
+
+def _nudged(path: Path, parameter: str, delta: float = 1e-3):
+    """The TorchScript file at `path` with the first value of `parameter` moved by `delta`."""
+    module = load_torchscript(path)
+    with torch.no_grad():
+        dict(module.named_parameters())[parameter].view(-1)[0] += delta
+    return module
+
+
+def _cell_moved(grid: np.ndarray) -> np.ndarray:
+    """`grid` (..., n, n) with the cell of its steepest horizontal step swapped with the cell
+    beside it: one input cell moved."""
+    g = grid.copy()
+    plane = g.reshape(-1, *g.shape[-2:])[0]
+    steps = np.abs(np.diff(plane, axis=1))
+    r, c = np.unravel_index(np.argmax(steps), steps.shape)
+    plane[r, c], plane[r, c + 1] = plane[r, c + 1], plane[r, c]
+    return g
+
+
+def test_shipped_models_reproduce_their_golden_pairs(golden_atol):
+    """Each shipped file reproduces its golden output within the tolerance its export derived
+    from the network's float32 sums (terp_training.export.tolerance), and that tolerance is
+    tight enough to see a weight nudged by 1e-3 and one input cell moved."""
+    stem = MODELS / "attention"
+    attention, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
+    e_n = load_grid(f"{stem}.golden_input.txt").astype(np.float32)
+    expected = load_grid(f"{stem}.golden_output.txt")
+    assert atol == pytest.approx(module_atol(attention, expected, e_n.size), rel=1e-6)
+    a = _attention(attention, e_n)
+    np.testing.assert_allclose(a, expected, rtol=0, atol=atol)
     assert a.std() / a.mean() > 0.1  # a real mask, not a constant
-    actor = load_torchscript(MODELS / "attn_drl_actor.pt")
-    golden = np.load(MODELS / "attn_drl_actor.golden.npz")
-    with torch.inference_mode():
-        action = actor(torch.from_numpy(golden["elevation"]), torch.from_numpy(golden["vector"]))
-    np.testing.assert_allclose(action.numpy(), golden["action"], atol=1e-6)
-    policy = load_torchscript(MODELS / "dwa_rl_policy.pt")
-    obs = load_grid(MODELS / "dwa_rl_policy.golden_input.txt").astype(np.float32)
-    with torch.inference_mode():
-        logits = (
-            policy(torch.from_numpy(obs.reshape(1, 144, 10, core.OBSERVATION_FEATURES)))
-            .numpy()
-            .ravel()
-        )
-    np.testing.assert_allclose(
-        logits, load_grid(MODELS / "dwa_rl_policy.golden_output.txt").ravel(), atol=1e-5
-    )
+    nudged = _nudged(MODELS / "attention.pt", "branch.conv.weight")
+    assert np.abs(_attention(nudged, e_n) - expected).max() > atol
+    assert np.abs(_attention(attention, _cell_moved(e_n)) - expected).max() > atol
+
+    stem = MODELS / "attn_drl_actor"
+    actor, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
+    golden = np.load(f"{stem}.golden.npz")
+    elevation, vector = golden["elevation"], golden["vector"]
+    cells = elevation.shape[-1] ** 2
+    assert atol == pytest.approx(module_atol(actor, golden["action"], cells), rel=1e-6)
+    np.testing.assert_allclose(_actor(actor, elevation, vector), golden["action"], 0, atol)
+    nudged = _nudged(MODELS / "attn_drl_actor.pt", "features.vector.0.weight")
+    assert np.abs(_actor(nudged, elevation, vector) - golden["action"]).max() > atol
+    moved = _actor(actor, _cell_moved(elevation), vector)
+    assert np.abs(moved - golden["action"]).max() > atol
+
+    stem = MODELS / "dwa_rl_policy"
+    policy, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
+    obs = load_grid(f"{stem}.golden_input.txt").astype(np.float32)
+    expected = load_grid(f"{stem}.golden_output.txt").ravel()
+    assert atol == pytest.approx(module_atol(policy, expected), rel=1e-6)
+    np.testing.assert_allclose(_policy(policy, obs), expected, rtol=0, atol=atol)
+    nudged = _nudged(MODELS / "dwa_rl_policy.pt", "body.mlp.0.bias")
+    assert np.abs(_policy(nudged, obs) - expected).max() > atol
+    moved = obs.copy()
+    moved[0, 0] += 0.01  # the best row's v in the newest frame, 0.01 m/s off
+    assert np.abs(_policy(policy, moved) - expected).max() > atol
     for name in ("attention", "attn_drl_actor", "dwa_rl_policy"):
         meta = json.loads((MODELS / f"{name}.json").read_text())
         # trained for real, and the file is the run's last step when it was exported, or the

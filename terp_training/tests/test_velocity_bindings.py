@@ -47,19 +47,38 @@ def test_commands_stay_in_the_window_and_out_of_lethal_cells(seed, v, omega, yaw
     cmd = STAGE.compute((0.0, 0.0, yaw, v, omega), cost, lethal, mapping, waypoint, None, frames)
     assert np.isfinite(cmd["v"]) and np.isfinite(cmd["omega"])
     assert np.isfinite(cmd["observation"]).all()
+    # Every sample lies in the dynamic window, whether or not any is feasible.
+    samples = core.dynamic_window_samples(v, omega)
+    assert np.all(samples[:, 0] >= max(0.0, v - DV) - 1e-12)
+    assert np.all(samples[:, 0] <= min(V_MAX, v + DV) + 1e-12)
+    assert np.all(np.abs(samples[:, 1] - np.clip(omega, -W_MAX, W_MAX)) <= DW + 1e-12)
+    # Every row the stage calls feasible (rows are the samples in cmd["order"]) keeps its
+    # rollout on the map, out of lethal cells and clear of the newest obstacle frame, whether
+    # or not any row is feasible (the stage refuses more: tilt, the footprint).
+    for row in np.flatnonzero(cmd["feasible"]):
+        rollout = cmd["trajectories"][cmd["order"][row]]
+        assert safe(rollout, mapping, lethal, frames), f"feasible row {row} is unsafe"
     if cmd["status"] != "ok":
+        # Standing still is right only when every sample's rollout is refused.
         assert cmd["status"] == "no_feasible_sample" and (cmd["v"], cmd["omega"]) == (0.0, 0.0)
         assert not cmd["feasible"].any()
         return
-    assert max(0.0, v - DV) - 1e-12 <= cmd["v"] <= min(V_MAX, v + DV) + 1e-12
-    assert max(-W_MAX, omega - DW) - 1e-12 <= cmd["omega"] <= min(W_MAX, omega + DW) + 1e-12
-    for x, y, _ in cmd["trajectories"][cmd["sample"]]:
+    row = int(np.flatnonzero(cmd["order"] == cmd["sample"])[0])
+    assert cmd["feasible"][row], "the command is an infeasible sample"
+    np.testing.assert_allclose((cmd["v"], cmd["omega"]), samples[cmd["sample"]], atol=1e-12)
+
+
+def safe(rollout: np.ndarray, mapping, lethal: np.ndarray, frames: list[np.ndarray]) -> bool:
+    """Whether a rollout's poses (x, y, yaw) stay on the map, out of lethal cells, and at least
+    the robot's radius from every point of the newest obstacle frame."""
+    for x, y, _ in rollout:
         r, c = mapping.cell_of((x, y))
-        assert 0 <= r < N and 0 <= c < N and not lethal[r, c], "the rollout enters lethal terrain"
+        if not (0 <= r < N and 0 <= c < N) or lethal[r, c]:
+            return False
     if frames:
-        poses = cmd["trajectories"][cmd["sample"]][:, :2]
-        gaps = np.linalg.norm(poses[:, None, :] - frames[0][None, :, :], axis=2)
-        assert gaps.min() >= DEFAULTS["robot_radius"], "the rollout hits the newest obstacles"
+        gaps = np.linalg.norm(rollout[:, None, :2] - frames[0][None, :, :], axis=2)
+        return bool(gaps.min() >= DEFAULTS["robot_radius"])
+    return True
 
 
 STAGE = core.VelocityStage()

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "golden_tolerance.h"
 #include "terp_costmap_layer/attention_model.h"
 #include "test_support.h"
 
@@ -38,13 +39,14 @@ TEST(AttentionModel, BuildWithoutTorchSaysSo) {
   }
 }
 
-/// Loads `stem`.pt and reproduces its golden pair (written by the Python export).
+/// Loads `stem`.pt and reproduces its golden pair (written by the Python export) within the
+/// tolerance the export derived from the network's float32 sums.
 void expectGoldenPair(const std::string& stem) {
   auto model = loadTorchScriptAttention(stem + ".pt", 40);
   const Grid input = readGrid(stem + ".golden_input.txt");
   const Grid expected = readGrid(stem + ".golden_output.txt");
   const Grid a = model->compute(input);
-  EXPECT_LT((a - expected).cwiseAbs().maxCoeff(), 1e-5f);
+  EXPECT_LE((a - expected).cwiseAbs().maxCoeff(), terp_test::goldenAtol(stem));
   EXPECT_GT(a.maxCoeff() - a.minCoeff(), 1e-3f) << "the mask of " << stem << " is constant";
   EXPECT_NE(model->description().find(stem + ".pt"), std::string::npos);
   EXPECT_THROW(model->compute(Grid::Zero(20, 20)), std::invalid_argument);

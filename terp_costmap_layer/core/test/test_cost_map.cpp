@@ -172,7 +172,12 @@ TEST(CostMap, MatchesTheNumpyGoldenFiles) {
   const Grid a = readGrid(fixturePath("attention_fixture.golden_output.txt"));
   const CostMap c = costOf(en, a, CostParams{});
   const Grid scaled = readGrid(fixturePath("terrain_cost_scaled.txt"));
+  // A is the golden grid itself, so only C's own float32 arithmetic differs from numpy's: about
+  // 8 roundings (the mean |A|, the product, the shift, the span, the scaling) of values up to
+  // 100 x max(raw) / span = 125 here, twice (two implementations): 2 x 8 x 2^-24 x 125 = 1.2e-4.
   EXPECT_LT((c.scaled - scaled).cwiseAbs().maxCoeff(), 1e-3f);
+  // Lethal cells compare exactly only while no golden value lies within that of C_max.
+  EXPECT_GT((scaled.array() - static_cast<float>(CostParams{}.c_max)).abs().minCoeff(), 1e-3f);
   const CostGrid v = toCostmapValues(c, MaskGrid::Constant(40, 40, true), CostParams{});
   const Grid golden = readGrid(fixturePath("terrain_costmap_values.txt"));
   EXPECT_EQ((golden.array() == 254.f).count(), (v.array() == cv::kLethal).count());

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "golden_tolerance.h"
 #include "terp_costmap_layer/scan_simulator.h"
 #include "terp_costmap_layer/terrain_costmap.h"
 #include "test_support.h"
@@ -23,13 +24,19 @@ TEST(TerrainCostmap, GoldenElevationThroughTheWholeChain) {
   e.observed = MaskGrid::Constant(40, 40, true);
   const TerrainFrame f = costmap.computeFromElevation(e);
   const auto maxDiff = [](const Grid& a, const Grid& b) { return (a - b).cwiseAbs().maxCoeff(); };
-  EXPECT_LT(
+  // The tolerances the fixture's writer derived from each step's float32 roundings.
+  const std::string tolerances = fixturePath("terrain_tolerances.json");
+  const auto atol = [&](const std::string& key) {
+    return static_cast<float>(terp_test::jsonNumber(tolerances, key));
+  };
+  EXPECT_LE(
       maxDiff(f.normalized_elevation, readGrid(fixturePath("terrain_normalized_elevation.txt"))),
-      1e-6f);
-  EXPECT_LT(maxDiff(f.gradient, readGrid(fixturePath("terrain_gradient.txt"))), 1e-5f);
-  EXPECT_LT(maxDiff(f.attention, readGrid(fixturePath("attention_fixture.golden_output.txt"))),
-            1e-5f);
-  EXPECT_LT(maxDiff(f.cost.scaled, readGrid(fixturePath("terrain_cost_scaled.txt"))), 1e-3f);
+      atol("normalized_elevation"));
+  EXPECT_LE(maxDiff(f.gradient, readGrid(fixturePath("terrain_gradient.txt"))), atol("gradient"));
+  EXPECT_LE(maxDiff(f.attention, readGrid(fixturePath("attention_fixture.golden_output.txt"))),
+            terp_test::goldenAtol(fixturePath("attention_fixture")));
+  EXPECT_LE(maxDiff(f.cost.scaled, readGrid(fixturePath("terrain_cost_scaled.txt"))),
+            atol("cost_scaled"));
   EXPECT_EQ(f.heading_gradient.size(), 20);
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "golden_tolerance.h"
 #include "terp_common/torchscript_module.h"
 #include "terp_local_planner/critics/goal_distance_critic.h"
 #include "terp_local_planner/critics/obstacle_critic.h"
@@ -576,6 +577,11 @@ void expectPolicyObeysGoldenLogits(const std::string& stem) {
   std::vector<int> ranked(144);
   std::iota(ranked.begin(), ranked.end(), 0);
   std::sort(ranked.begin(), ranked.end(), [&](int a, int b) { return logits[a] > logits[b]; });
+  // The choices below are the golden ranking's on any CPU only while the logits they compare
+  // lie further apart than two outputs may differ (the export's derived tolerance, twice).
+  const float atol = terp_test::goldenAtol(stem);
+  ASSERT_GT(logits[ranked[0]] - logits[ranked[1]], 2.f * atol) << stem << ": a near tie";
+  ASSERT_GT(logits[ranked[1]] - logits[ranked[2]], 2.f * atol) << stem << ": a near tie";
   o.feasible.assign(144, 1);
   EXPECT_EQ(policy->choose(o), ranked[0]);
   o.feasible[ranked[0]] = 0;  // masked: the next best feasible row

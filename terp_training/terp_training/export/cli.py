@@ -35,6 +35,7 @@ from terp_training.export.card import (
     summaries,
     write_card,
 )
+from terp_training.export.tolerance import module_atol
 from terp_training.export.torchscript import (
     export_attention_mask,
     export_policy,
@@ -129,6 +130,7 @@ def export_attn_drl(
             | {
                 "inputs": ["elevation (1, 1, n, n)", "vector (1, 25)"],
                 "output": "(1, 2) in [-1, 1]",
+                "golden_atol": module_atol(scripted, golden, example[0].shape[-1] ** 2),
             },
             indent=2,
         )

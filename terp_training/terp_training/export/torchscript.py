@@ -5,7 +5,9 @@
 - ``NAME.pt``: the scripted E_N (1 x 1 x n x n) -> A (1 x n x n) module;
 - ``NAME.golden_input.txt`` / ``NAME.golden_output.txt``: one input and the output the exported
   file gives for it, which pytest and the C++ gtest both reproduce after loading the file;
-- ``NAME.json``: metadata (grid size, resolution, what the network is, where it came from).
+- ``NAME.json``: metadata (grid size, resolution, what the network is, where it came from) and
+  ``golden_atol``, how far another CPU's output may lie from the golden output
+  (`terp_training.export.tolerance`), which both tests compare with.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 import torch
 
 from terp_training.core import OBSERVATION_FEATURES
+from terp_training.export.tolerance import module_atol
 from terp_training.gridio import save_grid
 
 
@@ -52,9 +55,11 @@ def _export(
     expected_output_shape: tuple[int, ...],
     describe: tuple[str, str],
     metadata: dict[str, Any],
+    grid_cells: int = 0,
 ) -> np.ndarray:
     """Scripts and saves `module`, runs the *reloaded* file on `example` (batch of one) and
-    writes the golden pair plus the metadata JSON; returns the output. The golden files are 2-D
+    writes the golden pair plus the metadata JSON with the pair's tolerance (`grid_cells`: n x n
+    of a map input, 0 for none); returns the output. The golden files are 2-D
     text grids of the arrays' last axis (row-major, so the C++ side reads the same memory)."""
     module = module.eval()
     with torchscript_quietly():
@@ -74,6 +79,7 @@ def _export(
         "file": path.name,
         "input_shape": list(example.shape),
         "output_shape": list(output.shape),
+        "golden_atol": module_atol(reloaded, output, grid_cells),
         **metadata,
     }
     Path(f"{stem}.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
@@ -97,7 +103,7 @@ def export_attention_mask(
         raise ValueError(f"golden_input must be an n x n grid, got shape {e_n.shape}")
     n = e_n.shape[0]
     describe = (f"E_N input of {path.name} (1 x 1 x {n} x {n})", f"A output of {path.name}")
-    _export(module, path, e_n[None, None], (1, n, n), describe, metadata)
+    _export(module, path, e_n[None, None], (1, n, n), describe, metadata, grid_cells=n * n)
     return path
 
 
