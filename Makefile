@@ -1,7 +1,12 @@
 # The README's commands. Each target installs what is missing first (tools/setup.sh), so both
 # work on a fresh Debian 12 machine as root and are idempotent.
-#   make test       every test: lint, C++ gtests (ctest), pytest, then the catkin workspace build
-#                   and the rostests (node I/O, the closed loop through ROS)
+#   make test       every test: lint, C++ gtests (ctest), pytest, the golden tests under the
+#                   plainest kernels, then the catkin workspace build and the rostests (node I/O,
+#                   the closed loop through ROS)
+#   make test-kernels  the golden tests (pytest -m golden, the golden gtests) under the plainest
+#                   CPU kernels libtorch offers, on one thread
+#   make test-navigation NAV_WS=...  the plugin test and every sim_move_base*.test against a
+#                   navigation workspace the user built
 #   make demo       the main job: TERP and DWA drive a simulated Husky across terp-eval's first
 #                   high-elevation hazard episode of the test block, with a figure and metrics
 #   make eval       the paper's Table I and figures, every method on the same episodes (results/)
@@ -21,7 +26,7 @@ BUILD := $(ROOT)/build
 JOBS ?= 2
 CXX_SOURCES = $(shell git -C $(ROOT) ls-files '*.cpp' '*.h')
 
-.PHONY: all setup build test lint docs fuzz soak ros-build rostest demo eval validation sweeps benchmark \
+.PHONY: all setup build test test-kernels test-navigation lint docs fuzz soak ros-build rostest demo eval validation sweeps benchmark \
   benchmark-costmap \
   clean
 
@@ -91,7 +96,18 @@ soak: ros-build
 test: build lint
 	@ctest --test-dir $(BUILD) --output-on-failure
 	@cd $(ROOT) && $(PY) -m pytest -q terp_training/tests
+	@$(MAKE) --no-print-directory test-kernels
 	@$(MAKE) --no-print-directory rostest
+
+# The tests that compare float32 results with committed golden files, again under the plainest
+# kernels (no AVX in ATen, SSE4.1 in oneDNN, one thread): their tolerances are derived from the
+# computation (terp_training.export.tolerance), so they hold whichever kernels a CPU runs.
+KERNELS := ATEN_CPU_CAPABILITY=default ONEDNN_MAX_CPU_ISA=SSE41 OMP_NUM_THREADS=1
+GOLDEN_GTESTS := --gtest_filter='*TorchScript*:*Golden*' --gtest_color=no --gtest_brief=1
+test-kernels: build
+	@cd $(ROOT) && $(KERNELS) $(PY) -m pytest -q -m golden terp_training/tests
+	@$(KERNELS) $(BUILD)/terp_costmap_layer/core/test_costmap_core $(GOLDEN_GTESTS)
+	@$(KERNELS) $(BUILD)/terp_local_planner/core/test_planner_core $(GOLDEN_GTESTS)
 
 demo: build
 	@cd $(ROOT) && $(PY) -m terp_training.demo --out out/demo

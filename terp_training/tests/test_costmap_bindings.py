@@ -13,6 +13,7 @@ N = 40
 RES = 0.5
 
 
+@pytest.mark.golden
 def test_whole_chain_matches_the_golden_files(fixtures, golden, terrain_atol, golden_atol):
     costmap = core.TerrainCostmap({"attention_model": str(fixtures / "attention_fixture.pt")})
     frame = costmap.compute_from_elevation(golden("terrain_elevation"))
@@ -46,6 +47,7 @@ def test_whole_chain_matches_the_golden_files(fixtures, golden, terrain_atol, go
     assert frame.observed.all() and frame.lethal.sum() == (values == 254).sum()
 
 
+@pytest.mark.golden
 def test_single_operations_match_the_golden_files(golden, terrain_atol):
     tol = terrain_atol
     e = golden("terrain_elevation")

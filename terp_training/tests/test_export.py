@@ -15,6 +15,7 @@ from terp_training.gridio import load_grid
 from terp_training.models import AttentionMask, MapAttentionBranch
 
 
+@pytest.mark.golden
 def test_committed_fixture_reproduces_its_golden_pair(fixtures, golden_atol):
     module = load_torchscript(fixtures / "attention_fixture.pt")
     e_n = load_grid(fixtures / "attention_fixture.golden_input.txt")
@@ -26,6 +27,7 @@ def test_committed_fixture_reproduces_its_golden_pair(fixtures, golden_atol):
     np.testing.assert_allclose(a, expected, rtol=0, atol=atol)
 
 
+@pytest.mark.golden
 def test_export_round_trip_in_python_and_in_cpp(tmp_path, golden, golden_atol):
     torch.manual_seed(5)
     branch = MapAttentionBranch()

@@ -476,6 +476,7 @@ def _cell_moved(grid: np.ndarray) -> np.ndarray:
     return g
 
 
+@pytest.mark.golden
 def test_shipped_models_reproduce_their_golden_pairs(golden_atol):
     """Each shipped file reproduces its golden output within the tolerance its export derived
     from the network's float32 sums (terp_training.export.tolerance), and that tolerance is
