@@ -56,7 +56,7 @@ lint: setup
 # The generated references: config/param_fields.json from the compiled cores, then
 # docs/parameters.md from it and the Python dataclasses (pytest fails when either is stale).
 docs: build
-	@cd $(ROOT) && $(PY) -m terp_training.param_fields && $(PY) -m terp_training.param_docs
+	@cd $(ROOT) && $(PY) -m terp_training.docs.param_fields && $(PY) -m terp_training.docs.param_docs
 
 # The catkin workspace .catkin-ws (src/terp links to this checkout; hidden, because roslaunch
 # follows links when it looks for files but skips dot folders), built by catkin_make: the cores
@@ -83,7 +83,7 @@ rostest: ros-build
 	  ctest --test-dir $(WS)/build --output-on-failure
 	@catkin_test_results $(WS)/build/test_results
 
-# The closed loop through ROS for SOAK_S seconds (terp_training.soak, launch/soak.launch): the bridge
+# The closed loop through ROS for SOAK_S seconds (terp_training.ros.soak, launch/soak.launch): the bridge
 # runs episode after episode with moving obstacles while the nodes keep running, a fixed-work
 # control cycling beside them; each one's memory and cycle times every minute, to SOAK_OUT (csv,
 # json, png). `make test` runs a 2-minute version (ctest soak_short).
@@ -91,7 +91,7 @@ SOAK_S ?= 3600
 SOAK_OUT ?= $(ROOT)/out/soak
 soak: ros-build
 	@source $(VENV)/bin/activate && source $(WS)/devel/setup.bash && cd $(ROOT) && \
-	  $(PY) -m terp_training.soak --duration $(SOAK_S) --out $(SOAK_OUT)
+	  $(PY) -m terp_training.ros.soak --duration $(SOAK_S) --out $(SOAK_OUT)
 
 test: build lint
 	@ctest --test-dir $(BUILD) --output-on-failure
@@ -146,7 +146,7 @@ sweeps: build
 FUZZ_SEQUENCES ?= 10000
 fuzz: build
 	@mkdir -p $(ROOT)/out
-	@cd $(ROOT) && $(PY) -m terp_training.costmap_fuzz --sequences $(FUZZ_SEQUENCES) \
+	@cd $(ROOT) && $(PY) -m terp_training.bench.costmap_fuzz --sequences $(FUZZ_SEQUENCES) \
 	  --out out/fuzz_costmap.json
 
 # The cost-map chain against the reference way of building the map, and a 1 000-frame drive
@@ -157,12 +157,12 @@ benchmark-costmap: build
 	@mkdir -p $(BENCH_OUT)
 	@$(BUILD)/terp_costmap_layer/core/bench_costmap $(ROOT)/test/fixtures/attention_fixture.pt 30 \
 	  $(DRIVE_FRAMES) $(BENCH_OUT)/bench_costmap_drive.csv | tee $(BENCH_OUT)/bench_costmap.json
-	@cd $(ROOT) && $(PY) -m terp_training.bench_costmap_plot --json $(BENCH_OUT)/bench_costmap.json \
+	@cd $(ROOT) && $(PY) -m terp_training.bench.costmap_plot --json $(BENCH_OUT)/bench_costmap.json \
 	  --drive $(BENCH_OUT)/bench_costmap_drive.csv --out $(BENCH_OUT)
 
 benchmark: benchmark-costmap
-	@cd $(ROOT) && $(PY) -m terp_training.bench_planner --out out/bench_planner.json
-	@cd $(ROOT) && $(PY) -m terp_training.bench_sim --out out/bench_sim.json
+	@cd $(ROOT) && $(PY) -m terp_training.bench.planner --out out/bench_planner.json
+	@cd $(ROOT) && $(PY) -m terp_training.bench.sim --out out/bench_sim.json
 	@$(MAKE) --no-print-directory eval
 
 clean:

@@ -1,6 +1,6 @@
 """Shared by cfg/*.cfg: dynamic_reconfigure parameters from config/param_fields.json, which is
-written from the compiled cores' own declarations (terp_training.param_fields), so a default or a
-range is stated once, in C++."""
+written from the compiled cores' own declarations (terp_training.docs.param_fields), so a default
+or a range is stated once, in C++."""
 
 import json
 import os

@@ -15,14 +15,14 @@
   <arg name="rviz" default="false"/>
   <!-- Moving obstacles crossing the start-goal line. -->
   <arg name="obstacles" default="0"/>
-  <!-- Episodes one after another (0: until shut down; terp_training.soak runs it so). -->
+  <!-- Episodes one after another (0: until shut down; terp_training.ros.soak runs it so). -->
   <arg name="episodes" default="1"/>
   <!-- The planner's LaserScan topic (its obstacle frames); laser:=false takes none, so the
        velocity stage sees the cost-map only. -->
   <arg name="scan_topic" default="/scan"/>
   <arg name="laser" default="true"/>
   <!-- Repeatable episodes: the bridge waits each step for the cost-map (computed per cloud) and
-       the planner's command (terp_training.sim_bridge: lockstep). -->
+       the planner's command (terp_training.ros.sim_bridge: lockstep). -->
   <arg name="lockstep" default="false"/>
 
   <param name="use_sim_time" value="true"/>

@@ -18,7 +18,7 @@
        may have no plan yet, and at most 1 s, as after move_base gave up), and the local costmap
        updates every step: the pace is move_base's, whatever the machine's load. Closer to
        repeatable than without, not exact: the update and controller threads wake on the same
-       tick in either order (terp_training.sim_bridge: lockstep). -->
+       tick in either order (terp_training.ros.sim_bridge: lockstep). -->
   <arg name="lockstep" default="false"/>
   <param name="use_sim_time" value="true"/>
 

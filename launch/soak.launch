@@ -1,4 +1,4 @@
-<!-- The soak's graph (terp_training.soak, make soak): sim.launch running episode after episode,
+<!-- The soak's graph (terp_training.ros.soak, make soak): sim.launch running episode after episode,
      and its control, terp_cycle_probe, repeating one fixed cost-map cycle beside the nodes so
      that the machine's share of their slow cycles is measured, not guessed.
      roslaunch terp soak.launch obstacles:=2 -->

@@ -1,4 +1,4 @@
-"""The cost-map benchmark's figures and drive summary (terp_training.bench_costmap_plot)."""
+"""The cost-map benchmark's figures and drive summary (terp_training.bench.costmap_plot)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from terp_training import bench_costmap_plot as plot
+from terp_training.bench import costmap_plot as plot
 
 
 def write_inputs(tmp_path, frames: int = 250):

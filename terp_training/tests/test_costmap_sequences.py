@@ -1,6 +1,6 @@
-"""Random sequences of clouds and poses through the cost-map core (terp_training.costmap_fuzz):
-every call returns a finite frame or raises the documented error, and the work per call is
-bounded by what was inserted."""
+"""Random sequences of clouds and poses through the cost-map core
+(terp_training.bench.costmap_fuzz): every call returns a finite frame or raises the documented
+error, and the work per call is bounded by what was inserted."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from terp_training import costmap_fuzz
-from terp_training.costmap_fuzz import Counts, run_sequence, sequence
+from terp_training.bench import costmap_fuzz
+from terp_training.bench.costmap_fuzz import Counts, run_sequence, sequence
 
 
 @settings(

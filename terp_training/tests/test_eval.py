@@ -38,6 +38,7 @@ from terp_training.eval.runner import (
 from terp_training.sim.metrics import cumulative_elevation_gradient
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import Outcome
+from terp_training.stats import mcnemar
 
 QUICK = Settings(perception="ground_truth", time_limit=6.0)
 
@@ -413,8 +414,8 @@ def test_a_folder_made_by_other_code_is_reported_on_not_added_to(tmp_path):
 
 def test_paired_comparisons_by_hand():
     # 10 episodes only the first arrives in, 2 only the second: p = 2 P(X <= 2 | 12, 1/2)
-    assert table.mcnemar(10, 2) == pytest.approx(2 * (1 + 12 + 66) / 4096)
-    assert table.mcnemar(0, 0) == 1.0
+    assert mcnemar(10, 2) == pytest.approx(2 * (1 + 12 + 66) / 4096)
+    assert mcnemar(0, 0) == 1.0
     rows = []
     for seed, (a_ok, b_ok) in enumerate([(1, 1), (1, 0), (1, 0), (0, 1), (1, 1)]):
         rows.append({"scenario": "low", "method": "dwa", "seed": seed, "success": bool(a_ok),

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from terp_training import core, param_docs
+from terp_training import core
+from terp_training.docs import param_docs
 from terp_training.paths import SOURCE_ROOT
 
 README = SOURCE_ROOT / "README.md"

@@ -11,10 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from terp_training import paths
 from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
-from terp_training.sim.lidar import Vlp16
-from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
-from terp_training.sim.world import HuskyState
-from terp_training.sim_bridge import (
+from terp_training.ros.sim_bridge import (
     CLOCK_START_NS,
     BridgeParams,
     clock_ns,
@@ -26,6 +23,9 @@ from terp_training.sim_bridge import (
     odom_msg,
     quaternion,
 )
+from terp_training.sim.lidar import Vlp16
+from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
+from terp_training.sim.world import HuskyState
 from terp_training.train.heldout import HELD_OUT_BASE
 
 rospy = pytest.importorskip("rospy")
@@ -143,10 +143,10 @@ def test_package_root_from_rospkg_or_the_source_tree(monkeypatch, tmp_path):
 
 def test_param_fields_json_matches_the_cores():
     # cfg/*.cfg (dynamic_reconfigure) read this file; it must say what the compiled cores say.
-    from terp_training import param_fields
+    from terp_training.docs import param_fields
 
     assert param_fields.PATH.read_text(encoding="utf-8") == param_fields.render(), (
-        "config/param_fields.json is out of date: run python -m terp_training.param_fields"
+        "config/param_fields.json is out of date: run python -m terp_training.docs.param_fields"
     )
 
 

@@ -1,4 +1,4 @@
-"""The soak's bookkeeping (terp_training.soak) and the bridge's episode sites, without ROS."""
+"""The soak's bookkeeping (terp_training.ros.soak) and the bridge's episode sites, without ROS."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import os
 
 import pytest
 
-from terp_training.sim_bridge import EPISODE_RING, EPISODE_SITES, episode_offset
-from terp_training.soak import (
+from terp_training.ros.sim_bridge import EPISODE_RING, EPISODE_SITES, episode_offset
+from terp_training.ros.soak import (
     CONTROL,
     NODES,
     at_episode_start,
@@ -109,7 +109,7 @@ def test_resident_memory_of_this_process_and_of_none():
 
 
 def test_the_slowest_cycles_say_when_they_came_and_how_far_into_their_episode():
-    from terp_training.soak import slowest
+    from terp_training.ros.soak import slowest
 
     cycles = {NODES[0]: {"wall": [1.0, 9.0, 2.0, 8.0], "cpu": [1.0, 1.0, 1.0, 1.0]}}
     times = {NODES[0]: {"wall": [1.0, 12.0, 13.0, 30.0], "cpu": [1.0, 12.0, 13.0, 30.0]}}

@@ -16,7 +16,7 @@
 //    voxel top; with the ratio of its mapping time to the chain's (filter, insert, clearing,
 //    extraction: the stages both have).
 //  - "drive": `drive_frames` frames at n = 40 with clearing; every frame's stage times and the
-//    OctoMap's stored leaves go to drive.csv (plotted by terp_training.bench_costmap_plot).
+//    OctoMap's stored leaves go to drive.csv (plotted by terp_training.bench.costmap_plot).
 //    Then the last 100 frames once more on a map that saw only the 20 frames before them: if
 //    the map's history cost time, the two medians would differ.
 #include <octomap/OcTree.h>

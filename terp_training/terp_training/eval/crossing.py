@@ -38,9 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from terp_training.eval.methods import Terp
-from terp_training.launching import roslaunched
+from terp_training.ros.launching import roslaunched
+from terp_training.ros.sim_bridge import held_out_terrain
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
-from terp_training.sim_bridge import held_out_terrain
 
 ROS_PORT = 11431  # the master of --ros runs (roslaunch -p), apart from any other graph
 

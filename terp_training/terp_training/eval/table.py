@@ -25,9 +25,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.stats import binomtest
 
 from terp_training.eval.methods import METHODS
+from terp_training.stats import mcnemar
 
 SCENARIO_LABELS = {"low": "Low", "medium": "Medium", "high": "High", "curb": "City curb"}
 
@@ -155,12 +155,6 @@ class Paired:
     only_b: int
     p: float  # exact McNemar (two-sided binomial test of only_a against only_b)
     ceg_difference: Estimate  # mean CEG of a minus b [m], over episodes both succeeded in
-
-
-def mcnemar(only_a: int, only_b: int) -> float:
-    """Exact two-sided McNemar p-value for the discordant counts (1 when there are none)."""
-    n = only_a + only_b
-    return 1.0 if n == 0 else float(binomtest(only_a, n, 0.5).pvalue)
 
 
 def paired(rows: list[dict[str, Any]]) -> dict[str, list[Paired]]:

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from terp_training.eval.table import mcnemar
+from terp_training.stats import mcnemar
 from terp_training.train.heldout import summarize
 from terp_training.train.run import RunDir
 

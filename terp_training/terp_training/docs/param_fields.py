@@ -2,9 +2,9 @@
 
 The dynamic_reconfigure ``.cfg`` scripts (``cfg/``) run at build time with the system Python,
 where the bindings are not importable, so they read this file; so does the generated parameter
-reference (``terp_training.param_docs``, ``docs/parameters.md``). It is written from the compiled
-cores, never by hand: ``python -m terp_training.param_fields`` rewrites it, and a pytest fails
-when it differs from what the cores declare.
+reference (``terp_training.docs.param_docs``, ``docs/parameters.md``). It is written from the
+compiled cores, never by hand: ``python -m terp_training.docs.param_fields`` rewrites it, and a
+pytest fails when it differs from what the cores declare.
 """
 
 from __future__ import annotations

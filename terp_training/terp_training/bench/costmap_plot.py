@@ -1,7 +1,7 @@
 """Figures of ``bench_costmap`` (``make benchmark``): where a cost-map frame's time goes, for the
 chain and for the reference way of building the map, and the stage times over the long drive.
 
-    python -m terp_training.bench_costmap_plot --json out/bench_costmap.json \
+    python -m terp_training.bench.costmap_plot --json out/bench_costmap.json \
         --drive out/bench_costmap_drive.csv --out out
 
 writes ``bench_costmap_stages.png`` and ``bench_costmap_drive.png`` and prints the drive's

@@ -7,7 +7,7 @@ Our time includes the adaptive radius, the arc and the binding's array conversio
 one velocity-stage cycle (144 samples, 10 obstacle frames of 50 points) and one whole planner
 cycle (waypoint selection forced by a new map every call, plus the velocity stage). Prints JSON.
 
-    python -m terp_training.bench_planner [--repeats 50] [--maps 10] [--out out/bench_planner.json]
+    python -m terp_training.bench.planner [--repeats 50] [--maps 10] [--out out/bench_planner.json]
 """
 
 from __future__ import annotations

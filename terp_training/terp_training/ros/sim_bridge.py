@@ -41,7 +41,7 @@ With `obstacles` > 0 the episode has that many moving cylinders walking across i
 line (NavigationSim's ObstacleParams); touching one ends it as a collision. With `episodes` other
 than 1 a new episode (the next terrain and task of the same generator) follows each one, with its
 own warmup, `~outcome` and `~metrics`, placed elsewhere in odom (`episode_offset`): the nodes keep
-running across them, which is what `terp_training.soak` measures.
+running across them, which is what `terp_training.ros.soak` measures.
 
 The message builders are plain functions of the simulation's state (tested without a master).
 """

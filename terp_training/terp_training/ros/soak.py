@@ -1,6 +1,6 @@
 """The closed loop through ROS for a long time: the nodes' memory and cycle times.
 
-    python -m terp_training.soak --duration 3600 --out results/soak      # make soak
+    python -m terp_training.ros.soak --duration 3600 --out results/soak      # make soak
 
 Starts ``roslaunch terp soak.launch`` (sim.launch with ``episodes:=0``: the bridge runs episode
 after episode, each on a new terrain with moving obstacles; the cost-map and planner nodes keep
@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from terp_training.launching import master_env, roslaunched
+from terp_training.ros.launching import master_env, roslaunched
 
 NODES = ("/terp_costmap", "/terp_planner")
 CONTROL = "/terp_cycle_probe"  # one fixed cost-map cycle, repeated: the machine's spread

@@ -7,7 +7,7 @@ are not finite; clouds come with a sensor origin (so clearing runs) or without. 
 checks one sequence: every call returns a finite frame or raises the documented error, the map
 read from the column window equals the OctoMap's tree walk (``reference_elevation``), and the
 work per call is bounded by what was inserted and the window (leaves and columns, not wall
-time). The pytest runs a few hundred sequences; ``python -m terp_training.costmap_fuzz``
+time). The pytest runs a few hundred sequences; ``python -m terp_training.bench.costmap_fuzz``
 runs many more and prints what happened.
 """
 

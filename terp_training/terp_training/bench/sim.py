@@ -6,7 +6,7 @@ through the C++ cost-map core; the median time per step is reported as steps/s. 
 is the median of repeated VLP-16 scans at 360 and 1800 azimuth samples (5 760 / 28 800 rays),
 with the rays alone through the ray scene the LiDAR uses and through pybullet's ray test.
 
-    python -m terp_training.bench_sim --out out/bench_sim.json [--steps 100]
+    python -m terp_training.bench.sim --out out/bench_sim.json [--steps 100]
 """
 
 from __future__ import annotations
