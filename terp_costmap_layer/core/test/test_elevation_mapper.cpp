@@ -86,6 +86,28 @@ TEST(ElevationMapper, GridIsHeadingAligned) {
   EXPECT_NEAR(map.elevation(g.forwardToRow(3.5), g.leftToCol(0.0)), 0.0f, 1e-6);
 }
 
+TEST(ElevationMapper, ExtractionWorkIsTheGridsColumnsWhereverTheRobotIs) {
+  // extract() reads one summary per column under the grid; the column window follows the robot
+  // as clouds come in (filling it at a new site costs the insertions, not the extraction).
+  const ElevationMapParams params = testParams();
+  ElevationMapper mapper(params);
+  mapper.insertCloud(scene(), RobotPose{});
+  const ElevationMap first = mapper.extract(RobotPose{});
+  EXPECT_EQ(extractionWork(first), first.columns_read + first.leaves_visited);
+  const auto window = static_cast<std::size_t>(params.windowColumns() * params.windowColumns());
+  EXPECT_GT(first.columns_read, 0u);
+  EXPECT_LE(first.columns_read, window);
+  const RobotPose moved{0.2, 0.0, 0.0, 0.0};
+  mapper.insertCloud(scene(), moved);
+  EXPECT_EQ(extractionWork(mapper.extract(moved)), extractionWork(first));
+  // Far away (a new episode's site), the same work.
+  const RobotPose far{60.0, 0.0, 0.0, 0.0};
+  PointMatrix there = scene();
+  there.col(0).array() += 60.f;
+  mapper.insertCloud(there, far);
+  EXPECT_EQ(extractionWork(mapper.extract(far)), extractionWork(first));
+}
+
 TEST(ElevationMapper, ObservationsPersistWhileTheRobotMoves) {
   ElevationMapper mapper(testParams());
   // Frame 1 at the origin sees the scene within 6 m; frame 2 at (6, 0) sees only 2 m around it.

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
                                             frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
     pub.publish(
         terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
-    cycles.publish(timer);
+    cycles.publish(timer, terp_costmap_layer::extractionWork(frame->elevation));
   };
   ros::Timer update_timer;
   if (rp.update_rate > 0.0) {

@@ -1,6 +1,6 @@
-// terp_cycle_probe: the control of a soak test (terp_training.soak, launch/soak.launch). It runs
-// one fixed cost-map cycle at ~rate: the core's compute() and the resampling to the output grid
-// of terp_costmap_node, on the same map, at the same pose, every time, so every cycle does the
+// terp_cycle_probe: the control of a soak test (terp_training.ros.soak, launch/soak.launch). It
+// runs one fixed cost-map cycle at ~rate: the core's compute() and the resampling to the output
+// grid of terp_costmap_node, on the same map, at the same pose, every time, so every cycle does the
 // same work (the column window does not move, no column is re-read). It publishes ~cycle_ms and
 // ~cycle_cpu_ms as the nodes do (terp_common/cycle_publisher.h). Whatever spread its cycle times
 // show is the machine's (other processes, the hypervisor, the caches they evict), not the work's:
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
     const auto window =
         terp_costmap_layer::resampleToWorld(frame.costmap_values, frame.elevation.geometry,
                                             frame.elevation.pose, 0.0, 0.0, output_resolution);
-    cycles.publish(cycle);
+    cycles.publish(cycle, terp_costmap_layer::extractionWork(frame.elevation));
     if (window.data.empty()) ROS_ERROR_ONCE("terp_cycle_probe: an empty output grid");
   });
   ROS_INFO("terp_cycle_probe: one fixed cost-map cycle at %.1f Hz (attention: %s)", rate,

@@ -81,6 +81,7 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
     open.pop();
     if (settled[i]) continue;
     settled[i] = 1;
+    ++out.settled;
     if (d + offset[i] < best) {
       best = d + offset[i];
       stop_above = best + tie_tolerance - least_offset;

@@ -187,6 +187,14 @@ bool pathBlocked(const CostMapView& map, const std::vector<Eigen::Vector2d>& pat
 PlannerOutput LocalPlanner::computeVelocity(
     const CostMapView& map, long map_version, const RobotState& state,
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
+  settled_this_cycle_ = 0;
+  PlannerOutput out = plan(map, map_version, state, obstacles);
+  out.cells_settled = settled_this_cycle_;
+  return out;
+}
+
+PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const RobotState& state,
+                                 const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
   if (!goal_) return stop(PlannerStatus::kNoGoal, "no goal set");
   if (!state.isFinite() || !goal_->allFinite()) {
     return stop(PlannerStatus::kInvalidInput, "the robot state or the goal is not finite");
@@ -237,6 +245,7 @@ PlannerOutput LocalPlanner::computeVelocity(
     last_selection_ = selectWaypoint(
         traps_.empty() ? *map.cost : trapped, *map.lethal, map.mapping.row_step.norm(), robot,
         map.mapping.cellCoordinates(*goal_), params_.waypoint, map.elevation ? &tilt : nullptr);
+    settled_this_cycle_ = last_selection_.cells_settled;
     planned_ = true;
     replanned = true;
     waypoint_.reset();

@@ -152,7 +152,8 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   horizon = h;
 }
 
-double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o) {
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o,
+                          std::size_t* pairs) {
   const double duration = static_cast<double>(t.poses.size()) * dt;
   const bool sorted = o.path_distance.size() == o.points.size() && !o.points.empty() &&
                       duration <= o.horizon * (1.0 + 1e-9);
@@ -163,6 +164,7 @@ double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o)
       const double lower = o.path_distance[i] - reach;  // no pose comes closer to point i
       if (lower > 0 && lower * lower >= best2) break;
     }
+    if (pairs != nullptr) *pairs += t.poses.size();
     for (std::size_t k = 0; k < t.poses.size(); ++k) {
       const double time = static_cast<double>(k + 1) * dt;
       best2 = std::min(best2,

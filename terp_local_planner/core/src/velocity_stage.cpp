@@ -88,12 +88,15 @@ VelocityCommand VelocityStage::compute(const RobotState& state, const CriticCont
   for (int i = 0; i < n; ++i) {
     cmd.trajectories.push_back(rollout(state, samples[i].first, samples[i].second, params_));
     const Trajectory& t = cmd.trajectories.back();
+    cmd.rollout_poses += t.poses.size();
     scores[i] = scorer_.score(t, context);
     obstacle_costs[i] =
         frameObstacleCosts(t, context.obstacles, params_.obstacle_frames, context.robot_radius);
     if (!moving.points.empty()) {  // without points the longer rollout is not needed
-      const double clear = predictedClearance(
-          rollout(state, samples[i].first, samples[i].second, ahead), params_.sim_dt, moving);
+      const Trajectory longer = rollout(state, samples[i].first, samples[i].second, ahead);
+      cmd.rollout_poses += longer.poses.size();
+      const double clear =
+          predictedClearance(longer, params_.sim_dt, moving, &cmd.pose_point_pairs);
       predicted[i] = proximity(obstacleCost(clear, context.robot_radius), context.robot_radius);
     }
   }

@@ -223,6 +223,7 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   }
   const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
                                         targets, params.tie_tolerance, edge_cost, offsets);
+  result.cells_settled = d.settled;
   const auto finish = [&](WaypointStatus status, const Cell& cell) {
     result.status = status;
     result.waypoint = cell;

@@ -63,6 +63,30 @@ TEST(LocalPlanner, DrivesAroundALethalDiscToAGoalInsideTheMap) {
   EXPECT_EQ(d.last.waypoint.status, WaypointStatus::kGoal) << "planned to the goal directly";
 }
 
+TEST(LocalPlanner, ACyclesWorkCountsItsSearchItsRolloutsAndItsObstacleComparisons) {
+  World world;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const PlannerOutput first = planner.computeVelocity(world.view(), 1, RobotState{});
+  ASSERT_EQ(first.status, PlannerStatus::kMoving) << first.message;
+  ASSERT_TRUE(first.replanned);
+  std::size_t poses = 0;
+  for (const Trajectory& t : first.velocity.trajectories) poses += t.poses.size();
+  EXPECT_EQ(first.velocity.rollout_poses, poses);  // no obstacle: no prediction rollouts
+  EXPECT_EQ(first.velocity.pose_point_pairs, 0u);
+  EXPECT_EQ(first.cells_settled, first.waypoint.cells_settled);
+  EXPECT_GT(first.cells_settled, 0u);
+  EXPECT_EQ(first.work(), first.cells_settled + poses);
+  // The same map again: the plan is kept, no search; an obstacle ahead adds its comparisons.
+  const std::vector<std::vector<Eigen::Vector2d>> frames(10, {{4.0, 0.5}, {4.0, 0.7}});
+  const PlannerOutput second = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
+  ASSERT_FALSE(second.replanned);
+  EXPECT_EQ(second.cells_settled, 0u);
+  EXPECT_GT(second.velocity.pose_point_pairs, 0u);
+  EXPECT_GT(second.velocity.rollout_poses, poses);  // the prediction's rollouts too
+  EXPECT_EQ(second.work(), second.velocity.rollout_poses + second.velocity.pose_point_pairs);
+}
+
 TEST(LocalPlanner, AGoalInALethalCellIsApproachedAndTheRobotStopsAtTheNearestReachableCell) {
   World world;  // the goal (10, 0.3) is the lethal disc's centre, 3 m inside it
   LocalPlanner planner{PlannerParams{}};

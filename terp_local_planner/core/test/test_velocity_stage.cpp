@@ -348,6 +348,12 @@ TEST(MovingObstacles, PredictedClearanceComparesPosesAndPointsAtTheSameTime) {
   m.velocities = {{0.0, 0.0}};
   EXPECT_NEAR(predictedClearance(t, 0.5, m), 2.0, 1e-12);
   EXPECT_TRUE(std::isinf(predictedClearance(t, 0.5, MovingPoints{})));
+  // Unsorted points are each compared with every pose: 6 pairs per point, counted.
+  std::size_t pairs = 0;
+  m.points.push_back({9.0, 9.0});
+  m.velocities.push_back({0.0, 0.0});
+  predictedClearance(t, 0.5, m, &pairs);
+  EXPECT_EQ(pairs, 12u);
 }
 
 TEST(MovingObstacles, SortedPointsGiveTheExactPredictedClearance) {
@@ -377,8 +383,12 @@ TEST(MovingObstacles, SortedPointsGiveTheExactPredictedClearance) {
         yaw += 0.1 * omega;
         t.poses.emplace_back(x, y, yaw);
       }
-      EXPECT_DOUBLE_EQ(predictedClearance(t, 0.1, sorted), predictedClearance(t, 0.1, all))
+      std::size_t sorted_pairs = 0, all_pairs = 0;
+      EXPECT_DOUBLE_EQ(predictedClearance(t, 0.1, sorted, &sorted_pairs),
+                       predictedClearance(t, 0.1, all, &all_pairs))
           << "trial " << trial << ", " << steps << " steps";
+      EXPECT_EQ(all_pairs, static_cast<std::size_t>(n * steps));
+      EXPECT_LE(sorted_pairs, all_pairs);
     }
   }
 }

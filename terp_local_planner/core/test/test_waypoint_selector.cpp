@@ -61,6 +61,23 @@ TEST(GridDijkstra, SmallCaseByHand) {
   ASSERT_EQ(path.size(), 4u);
   EXPECT_EQ(path[1], (Cell{2, 0}));
   EXPECT_TRUE(d.pathTo({1, 1}).empty());
+  EXPECT_EQ(d.settled, 8u);  // exhaustive: every cell but the lethal one, once each
+}
+
+TEST(GridDijkstra, SettledCountsTheSearchsWorkAndTheEarlyStopCutsIt) {
+  const Grid cost = Grid::Zero(40, 40);
+  const MaskGrid lethal = MaskGrid::Constant(40, 40, false);
+  EXPECT_EQ(gridDijkstra(cost, lethal, {20, 20}, 0.5, 1.0).settled, 1600u);
+  // A target two cells away: the search stops after settling the cells no farther than it.
+  const DijkstraResult near = gridDijkstra(cost, lethal, {20, 20}, 0.5, 1.0, {{20, 22}});
+  EXPECT_GE(near.settled, 9u);
+  EXPECT_LT(near.settled, 40u);
+  // The waypoint selection reports its search's count.
+  const WaypointResult w =
+      selectWaypoint(cost, lethal, 0.5, {20, 20}, {0.0, 20.0}, WaypointParams{});
+  ASSERT_TRUE(w.ok()) << w.message;
+  EXPECT_GT(w.cells_settled, 0u);
+  EXPECT_LE(w.cells_settled, 1600u);
 }
 
 TEST(GridDijkstra, EarlyStopIsExactForTheCheapestTargetAndBoundsTheOthers) {

@@ -131,6 +131,7 @@ class PlannerNode {
     const terp_common::CycleTimer cycle;
     const ros::Time now = ros::Time::now();
     geometry_msgs::Twist cmd;  // zero unless the planner moves
+    std::size_t work = 0;      // nothing computed while an input is missing or stale
     status_ = inputProblem(now);
     obstacle_problem_ = obstacles_->problem(now);
     if (status_.empty()) {
@@ -142,6 +143,7 @@ class PlannerNode {
       }
       const PlannerOutput out = planner_->computeVelocity(
           map_->view(), map_version_, stateFromOdometry(*odom_), obstacles_->frames(now));
+      work = out.work();
       if (out.replanned) plan_mapping_ = map_->mapping;
       status_ = toString(out.status);
       if (!out.message.empty()) status_ += ": " + out.message;
@@ -168,7 +170,7 @@ class PlannerNode {
     }
     cmd_pub_.publish(cmd);
     diagnostics_.update();
-    cycles_.publish(cycle);
+    cycles_.publish(cycle, work);
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -5,12 +5,14 @@
 Starts ``roslaunch terp soak.launch`` (sim.launch with ``episodes:=0``: the bridge runs episode
 after episode, each on a new terrain with moving obstacles; the cost-map and planner nodes keep
 running; beside them the control, ``terp_cycle_probe``) on a master of its own, and every
-``--sample`` seconds records each node's resident memory (VmRSS of its process), the wall times
-and CPU times of the cycles it reported since the last sample (``~cycle_ms``, ``~cycle_cpu_ms``:
-the CPU time of the thread that ran the cycle, without the time it waited for a core while other
-processes ran), and the episodes' outcomes. Writes ``soak.csv`` (one row per sample and node),
-``soak.json`` (memory slope per node from a least-squares line, cycle statistics, outcomes, the
-bounds below) and ``soak.png``.
+``--sample`` seconds records each node's resident memory (VmRSS of its process), the wall times,
+CPU times and work counts of the cycles it reported since the last sample (``~cycle_ms``,
+``~cycle_cpu_ms``: the CPU time of the thread that ran the cycle, without the time it waited for
+a core while other processes ran; ``~cycle_work``: the cycle's elementary steps, cost-map
+columns and OctoMap leaves read, or Dijkstra cells settled, rollout poses and (pose, point)
+distances, a count that is the same on any machine), and the episodes' outcomes. Writes
+``soak.csv`` (one row per sample and node), ``soak.json`` (memory slope per node from a
+least-squares line, cycle statistics, outcomes, the bounds below) and ``soak.png``.
 
 The control repeats one fixed cost-map cycle (the same map, the same pose, the same work) at
 10 Hz, so the spread of its cycle times is the machine's: other processes, the hypervisor, the
@@ -18,13 +20,15 @@ caches they evict. It is reported like a node (``control`` in soak.json) and hel
 a node's cycle over the bound means something about the node only where the control's cycles
 stay under it.
 
-Bounds (reported, and with ``--check`` the exit status): a node's memory grows by at most
-``--max-slope`` MB per hour, no cycle takes more than ``--max-ratio`` times its node's median (by
-wall time, and by CPU time: the work of the cycle itself), and none more than ``--deadline`` ms of
-wall time (the control period: a later cycle delays the next command). The ratio bound is also
-judged without the cycles in the first ``--start-window`` s of an episode (the bridge has just
-rebuilt the world and moved the robot to a new site: at_episode_start()); soak.json counts those
-apart.
+Bounds (``bounds.held`` in soak.json, and with ``--check`` the exit status): a node's memory
+grows by at most ``--max-slope`` MB per hour; no cycle takes more than ``--deadline`` ms of wall
+time (the control period: a later cycle delays the next command); no cycle does more than
+``--max-ratio`` times its node's median work, but for the first such cycle at a new site (within
+``--start-window`` s of an episode's end, when the bridge has moved the robot 115-150 m and the
+planner's first plan there searches the new map whole, or of the node's first cycle): one per
+site start (site_starts()). The same ratio by wall time and by CPU time, with and without the cycles
+at an episode's start (at_episode_start()), is reported beside the control's
+(``bounds.informational``): on a shared machine even the control's fixed cycle breaks it.
 Whatever ``--check`` says, the run fails (exit 1) when a node or the control dies or reports no
 cycle, or no episode ends. Needs the catkin workspace sourced (``roslaunch`` on PATH).
 """
@@ -52,14 +56,15 @@ from terp_training.ros.launching import master_env, roslaunched
 NODES = ("/terp_costmap", "/terp_planner")
 CONTROL = "/terp_cycle_probe"  # one fixed cost-map cycle, repeated: the machine's spread
 MONITORED = (*NODES, CONTROL)
-CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms
-TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms"}
+CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms [ms]
+MEASURES = (*CLOCKS, "work")  # and ~cycle_work [elementary steps]
+TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms", "work": "cycle_work"}
 MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
 
 
 def per_clock() -> dict[str, dict[str, list[float]]]:
-    """An empty list per MONITORED node and clock."""
-    return {n: {c: [] for c in CLOCKS} for n in MONITORED}
+    """An empty list per MONITORED node and measure (the clocks and the work count)."""
+    return {n: {c: [] for c in MEASURES} for n in MONITORED}
 
 
 def rss_mb(pid: int) -> float:
@@ -82,15 +87,15 @@ def slope_per_hour(t_s: list[float], values: list[float]) -> float:
     return float(np.polyfit(t[keep], v[keep], 1)[0] * 3600.0)
 
 
-def cycle_stats(cycles: list[float]) -> dict[str, float]:
+def cycle_stats(cycles: list[float], unit: str = "_ms") -> dict[str, float]:
     c = np.asarray(cycles, float)
     if c.size == 0:
         return {"cycles": 0}
     return {
         "cycles": int(c.size),
-        "median_ms": float(np.median(c)),
-        "p99_ms": float(np.percentile(c, 99)),
-        "max_ms": float(c.max()),
+        "median" + unit: float(np.median(c)),
+        "p99" + unit: float(np.percentile(c, 99)),
+        "max" + unit: float(c.max()),
     }
 
 
@@ -120,6 +125,28 @@ def at_episode_start(arrivals: list[float], episode_ends: list[float], window: f
     return out
 
 
+def site_starts(arrivals: list[float], episode_ends: list[float], window: float) -> list[int]:
+    """Per cycle, the site it starts (the number of episodes ended before it) when it came
+    within `window` [s] of that episode's end or, for the first site, of the node's first cycle;
+    -1 for a cycle inside an episode. At each site start the planner's first cycle plans on a
+    map it has not seen (a Dijkstra search over the grid, no kept path)."""
+    ends = np.sort(np.asarray(episode_ends, float))
+    first = arrivals[0] if arrivals else 0.0
+    out = []
+    for t in arrivals:
+        ended, since = into_episode(t, ends)
+        at_start = since <= window if ended else t - first <= window
+        out.append(ended if at_start else -1)
+    return out
+
+
+def over_work(work: list[float], sites: list[int], bound: float) -> tuple[int, int]:
+    """(cycles over `bound`, those left when the first one at each site start is excused)."""
+    excess = [i for i, w in enumerate(work) if w > bound]
+    excused = {sites[i] for i in excess if sites[i] >= 0}
+    return len(excess), len(excess) - len(excused)
+
+
 def summarize(
     rows: list[dict[str, Any]],
     cycles: dict[str, dict[str, list[float]]],
@@ -128,14 +155,19 @@ def summarize(
     max_ratio: float,
     deadline: float = 100.0,
     starts: dict[str, dict[str, list[bool]]] | None = None,
+    sites: dict[str, list[int]] | None = None,
 ) -> dict[str, Any]:
     """The soak's result: per node memory (first, last, max, slope after the first sample) and
     cycle statistics over the whole run (`cycles[node]["wall"]` and `["cpu"]` [ms]; the CPU
-    statistics prefixed cpu_), the same for the control where `rows` or `cycles` have it, the
-    outcomes, and whether each bound held for the nodes. `starts[node][clock]`
-    (at_episode_start()) marks the cycles at the start of an episode: how many of the cycles over
-    the ratio bound they are is reported (..._at_episode_start), and the bound is also judged
-    without them (cycle_ratio_within_episodes, cycle_ratio_cpu_within_episodes)."""
+    statistics prefixed cpu_; `["work"]`, the work counts, prefixed work_), the same for the
+    control where `rows` or `cycles` have it, the outcomes, and whether each bound held for the
+    nodes: `held` the ones --check enforces (memory slope, deadline, work ratio), `informational`
+    the clocks' ratio. `starts[node][clock]` (at_episode_start()) marks the cycles at the start
+    of an episode: how many of the cycles over the clock ratio bound they are is reported
+    (..._at_episode_start), and that bound is also judged without them
+    (cycle_ratio_within_episodes, cycle_ratio_cpu_within_episodes). `sites[node]`
+    (site_starts(), one per work count; none: no cycle is at a site start) excuses the first
+    cycle over the work bound at each site start."""
     nodes: dict[str, Any] = {}
     for node in MONITORED:
         if node == CONTROL and node not in cycles and not any(r["node"] == node for r in rows):
@@ -165,14 +197,30 @@ def summarize(
             entry[prefix + "max_at_episode_start_ms"] = max(first, default=math.nan)
             entry[prefix + "cycles_over_bound_at_episode_start"] = over(first, bound)
         entry["cycles_over_deadline"] = over(cycles.get(node, {}).get("wall", []), deadline)
+        work = cycles.get(node, {}).get("work", [])
+        stats = cycle_stats(work, unit="")
+        entry |= {"work_" + k: v for k, v in stats.items()}
+        median = stats.get("median")
+        entry["work_max_over_median"] = stats["max"] / median if median else math.nan
+        at_site = (sites or {}).get(node) or [-1] * len(work)
+        total, beyond = over_work(work, at_site, max_ratio * median if median else math.inf)
+        entry["work_cycles_over_bound"] = total
+        entry["work_cycles_over_bound_beyond_first_at_site"] = beyond
         nodes[node] = entry
     control = nodes.pop(CONTROL, None)
     counts: dict[str, int] = {}
     for o in outcomes:
         key = o.split(":")[0]
         counts[key] = counts.get(key, 0) + 1
-    bounds = {
+    held = {
         "memory_slope": all(abs(n["rss_slope_mb_per_h"]) <= max_slope for n in nodes.values()),
+        "deadline": all(n["cycles_over_deadline"] == 0 for n in nodes.values()),
+        "work_ratio": all(
+            n["work_cycles"] > 0 and n["work_cycles_over_bound_beyond_first_at_site"] == 0
+            for n in nodes.values()
+        ),
+    }
+    informational = {
         "cycle_ratio": all(n["cycles_over_bound"] == 0 for n in nodes.values()),
         "cycle_ratio_cpu": all(n["cpu_cycles_over_bound"] == 0 for n in nodes.values()),
         "cycle_ratio_within_episodes": all(
@@ -183,7 +231,6 @@ def summarize(
             n["cpu_cycles_over_bound"] == n["cpu_cycles_over_bound_at_episode_start"]
             for n in nodes.values()
         ),
-        "deadline": all(n["cycles_over_deadline"] == 0 for n in nodes.values()),
     }
     return {
         "nodes": nodes,
@@ -194,7 +241,8 @@ def summarize(
             "max_slope_mb_per_h": max_slope,
             "max_ratio": max_ratio,
             "deadline_ms": deadline,
-            "held": bounds,
+            "held": held,
+            "informational": informational,
         },
     }
 
@@ -205,9 +253,10 @@ def slowest(
     outcome_times: list[float],
     count: int = 5,
 ) -> dict[str, dict[str, list[dict[str, float]]]]:
-    """Each node's `count` slowest cycles by each clock: when they came [s since the start], how
-    long they took [ms], and how far into its episode (seconds after the last episode ended, or
-    after the start): a cycle that is slow right after an episode change is the new terrain's."""
+    """Each node's `count` slowest cycles by each clock (and most laborious by the work count): when
+    they came [s since the start], how long they took [ms] (how much work), and how far into its
+    episode (seconds after the last episode ended, or after the start): a cycle that is slow right
+    after an episode change is the new terrain's."""
     out: dict[str, dict[str, list[dict[str, float]]]] = {}
     ends = np.sort(np.asarray(outcome_times, float))
     for node, by_clock in cycles.items():
@@ -218,7 +267,8 @@ def slowest(
             rows = []
             for i in worst:
                 episode, since = into_episode(t[i], ends)
-                row = {"t_s": round(t[i], 1), "ms": round(c[i], 3), "episode": episode}
+                value = {"work": int(c[i])} if clock == "work" else {"ms": round(c[i], 3)}
+                row = {"t_s": round(t[i], 1), **value, "episode": episode}
                 rows.append(row | {"s_into_episode": round(since, 1)})
             out[node][clock] = rows
     return out
@@ -304,7 +354,7 @@ class Soak:
     def _sample(self, proc: subprocess.Popen) -> int:
         import rosgraph
         import rospy
-        from std_msgs.msg import Float32, String
+        from std_msgs.msg import Float32, String, UInt64
 
         args = self.args
         deadline = time.monotonic() + 60
@@ -315,8 +365,9 @@ class Soak:
             time.sleep(0.5)
         rospy.init_node("terp_soak", disable_signals=True)
         for node in MONITORED:
-            for clock in CLOCKS:
-                rospy.Subscriber(f"{node}/{TOPICS[clock]}", Float32,
+            for clock in MEASURES:
+                kind = UInt64 if clock == "work" else Float32
+                rospy.Subscriber(f"{node}/{TOPICS[clock]}", kind,
                                  lambda m, n=node, c=clock: self._on_cycle(n, c, m))  # fmt: skip
         rospy.Subscriber("/terp_sim_bridge/outcome", String, self._on_outcome)
         master = rosgraph.Master("/terp_soak")
@@ -332,7 +383,8 @@ class Soak:
         started = self.started = time.monotonic()
         csv_path = args.out / "soak.csv"
         fields = ["t_s", "node", "rss_mb", "cycles", "cycle_ms_median", "cycle_ms_max",
-                  "cpu_ms_median", "cpu_ms_max", "episodes"]  # fmt: skip
+                  "cpu_ms_median", "cpu_ms_max", "work_median", "work_max",
+                  "episodes"]  # fmt: skip
         with csv_path.open("w", newline="") as f:
             writer = csv.DictWriter(f, fields)
             writer.writeheader()
@@ -346,6 +398,7 @@ class Soak:
                 for node in MONITORED:
                     c = np.asarray(recent[node]["wall"], float)
                     u = np.asarray(recent[node]["cpu"], float)
+                    w = np.asarray(recent[node]["work"], float)
                     row = {
                         "t_s": t,
                         "node": node,
@@ -355,6 +408,8 @@ class Soak:
                         "cycle_ms_max": round(float(c.max()), 3) if c.size else "",
                         "cpu_ms_median": round(float(np.median(u)), 3) if u.size else "",
                         "cpu_ms_max": round(float(u.max()), 3) if u.size else "",
+                        "work_median": int(np.median(w)) if w.size else "",
+                        "work_max": int(w.max()) if w.size else "",
                         "episodes": episodes,
                     }
                     rows.append(row)
@@ -377,9 +432,11 @@ class Soak:
                     for c in CLOCKS}
                 for n in MONITORED
             }  # fmt: skip
+            sites = {n: site_starts(self.times[n]["work"], self.outcome_times, args.start_window)
+                     for n in MONITORED}  # fmt: skip
             summary = summarize(
                 rows, self.cycles, self.outcomes, args.max_slope, args.max_ratio, args.deadline,
-                starts,
+                starts, sites,
             )  # fmt: skip
         summary["slowest"] = slowest(self.cycles, self.times, self.outcome_times)
         summary |= {"duration_s": args.duration, "sample_s": args.sample, "launch": {
@@ -409,10 +466,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--obstacles", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-slope", type=float, default=20.0, help="[MB/h] memory growth bound")
-    ap.add_argument("--max-ratio", type=float, default=5.0, help="cycle bound / node median")
+    ap.add_argument("--max-ratio", type=float, default=5.0,
+                    help="a cycle's work bound / the node's median work")  # fmt: skip
     ap.add_argument("--deadline", type=float, default=100.0, help="[ms] cycle bound")
     ap.add_argument("--start-window", type=float, default=1.0,
-                    help="[s] cycles this soon after an episode's end start the next")  # fmt: skip
+                    help="[s] cycles this soon after an episode's end: a new site")  # fmt: skip
     ap.add_argument("--check", action="store_true", help="exit 1 when a bound fails")
     args = ap.parse_args(argv)
     if args.duration <= 0 or args.sample <= 0 or args.start_window < 0:

@@ -59,6 +59,13 @@ struct ElevationMap {
   std::size_t merged_leaves = 0;
 };
 
+/// The work of one extract() in elementary steps, whatever the machine: the column summaries
+/// under the grid (the same count wherever the robot is, at most windowColumns() squared) plus
+/// the OctoMap leaves read to re-read columns whose voxels were freed, lowered or forgotten.
+inline std::size_t extractionWork(const ElevationMap& map) {
+  return map.columns_read + map.leaves_visited;
+}
+
 /// Accumulates clouds in an OctoMap OcTree that lives in the world-fixed (odom) frame and
 /// persists across calls, and reads robot-centred maximum-elevation grids from it.
 ///

@@ -19,6 +19,7 @@ struct DijkstraResult {
   Cell source;
   Eigen::MatrixXd cost;       ///< [cost x m] row-major indexing as the input grid
   std::vector<int> previous;  ///< flat index (row * cols + col) of the predecessor, -1 if none
+  std::size_t settled = 0;    ///< cells taken off the queue with their final cost: the work done
   /// The cells from the source to `target`, both included; empty if unreachable.
   std::vector<Cell> pathTo(const Cell& target) const;
 };

@@ -30,10 +30,16 @@ bool drives(PlannerStatus status);
 struct PlannerOutput {
   PlannerStatus status = PlannerStatus::kInvalidInput;
   std::string message;
-  double v = 0, omega = 0;   ///< [m/s, rad/s]; (0, 0) unless drives(status)
-  bool replanned = false;    ///< a new waypoint was chosen this cycle
-  WaypointResult waypoint;   ///< the last waypoint selection (cells of the map it was made on)
-  VelocityCommand velocity;  ///< this cycle's velocity stage (empty when stopped before it)
+  double v = 0, omega = 0;        ///< [m/s, rad/s]; (0, 0) unless drives(status)
+  bool replanned = false;         ///< a new waypoint was chosen this cycle
+  WaypointResult waypoint;        ///< the last waypoint selection (cells of the map it was made on)
+  VelocityCommand velocity;       ///< this cycle's velocity stage (empty when stopped before it)
+  std::size_t cells_settled = 0;  ///< cells this cycle's Dijkstra search settled (0: no search)
+  /// The cycle's work in elementary steps, whatever the machine: Dijkstra cells settled, rollout
+  /// poses generated and (pose, moving point) distances computed. A soak bounds it.
+  std::size_t work() const {
+    return cells_settled + velocity.rollout_poses + velocity.pose_point_pairs;
+  }
 };
 
 /// The goal g TERP steers by for a global plan (paper Sec. IV-D): starting from the plan point
@@ -92,6 +98,9 @@ class LocalPlanner {
   std::string velocityStage() const { return stage_.policy().description(); }
 
  private:
+  /// computeVelocity() less its work count (PlannerOutput::cells_settled).
+  PlannerOutput plan(const CostMapView& map, long map_version, const RobotState& state,
+                     const std::vector<std::vector<Eigen::Vector2d>>& obstacles);
   PlannerOutput stop(PlannerStatus status, const std::string& why);
   void resetPlan();
   /// Records `here`; true when the robot made no progress over the recovery window.
@@ -110,6 +119,7 @@ class LocalPlanner {
   std::optional<Eigen::Vector2d> waypoint_;
   std::vector<Eigen::Vector2d> path_;
   WaypointResult last_selection_;
+  std::size_t settled_this_cycle_ = 0;  ///< cells_settled of the cycle in progress
   long checked_version_ = 0;
   bool planned_ = false;
   std::deque<Eigen::Vector2d> history_;  ///< the robot's positions, one per cycle, newest last

@@ -79,7 +79,9 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
 /// moved to that time (+inf if none). Points sorted around a centre for at least the
 /// trajectory's duration are visited nearest path first, and the search stops once no farther
 /// one can come closer (a pose lies within its distance to the centre, a point's path within
-/// its path_distance); otherwise every point is compared with every pose.
-double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles);
+/// its path_distance); otherwise every point is compared with every pose. `pairs`, if given,
+/// grows by the number of (pose, point) distances computed: the work done.
+double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles,
+                          std::size_t* pairs = nullptr);
 
 }  // namespace terp_local_planner

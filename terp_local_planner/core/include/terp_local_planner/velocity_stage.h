@@ -36,6 +36,10 @@ struct VelocityCommand {
   int sample = -1;          ///< index of the chosen sample in dynamicWindowSamples(), -1 if none
   DwaRlObservation observation;
   std::vector<Trajectory> trajectories;  ///< per sample index
+  /// The work done: rollout poses generated (the window's and the prediction's rollouts) and
+  /// (pose, moving point) distances computed for the predicted clearance.
+  std::size_t rollout_poses = 0;
+  std::size_t pose_point_pairs = 0;
 };
 
 /// Call order: construct, then compute() once per control period. Not thread-safe.

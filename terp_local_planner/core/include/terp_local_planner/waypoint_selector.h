@@ -29,13 +29,14 @@ const char* toString(WaypointStatus status);
 
 struct WaypointResult {
   WaypointStatus status = WaypointStatus::kInvalidInput;
-  std::string message;           ///< why, for kNoSafeWaypoint, kNearestToGoal and kInvalidInput
-  Cell waypoint;                 ///< valid when ok()
-  double path_cost = 0;          ///< [cost x m] Dijkstra cost of `path`
-  std::vector<Cell> path;        ///< least-cost path, robot cell first, waypoint last
-  double r_explore = 0;          ///< [m] radius used (Eq. 15, clamped)
-  double mean_cost = 0;          ///< mean C over the largest exploration disc (Eq. 15 input)
-  std::vector<Cell> candidates;  ///< the candidate cells of the last arc tried
+  std::string message;            ///< why, for kNoSafeWaypoint, kNearestToGoal and kInvalidInput
+  Cell waypoint;                  ///< valid when ok()
+  double path_cost = 0;           ///< [cost x m] Dijkstra cost of `path`
+  std::vector<Cell> path;         ///< least-cost path, robot cell first, waypoint last
+  double r_explore = 0;           ///< [m] radius used (Eq. 15, clamped)
+  double mean_cost = 0;           ///< mean C over the largest exploration disc (Eq. 15 input)
+  std::vector<Cell> candidates;   ///< the candidate cells of the last arc tried
+  std::size_t cells_settled = 0;  ///< cells the Dijkstra search settled (its work)
   bool ok() const {
     return status == WaypointStatus::kArc || status == WaypointStatus::kWidenedArc ||
            status == WaypointStatus::kRearArc || status == WaypointStatus::kGoal ||
