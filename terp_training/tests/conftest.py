@@ -60,3 +60,20 @@ def golden_atol():
 def terrain_atol(fixtures: Path) -> dict[str, float]:
     """The cost-map chain's tolerances against the terrain_*.txt grids, on any CPU."""
     return json.loads((fixtures / "terrain_tolerances.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def cell_moved():
+    """cell_moved(grid) -> a copy of `grid` (..., n, n) whose cell at its steepest horizontal
+    step is swapped with the cell beside it: one input cell moved, for mutation checks of a
+    golden tolerance."""
+
+    def move(grid: np.ndarray) -> np.ndarray:
+        g = grid.copy()
+        plane = g.reshape(-1, *g.shape[-2:])[0]
+        steps = np.abs(np.diff(plane, axis=1))
+        r, c = np.unravel_index(np.argmax(steps), steps.shape)
+        plane[r, c], plane[r, c + 1] = plane[r, c + 1], plane[r, c]
+        return g
+
+    return move

@@ -69,7 +69,9 @@ def test_single_operations_match_the_golden_files(golden, terrain_atol):
     )
 
 
-def test_terrain_tolerances_are_the_derived_ones(fixtures, golden, terrain_atol, golden_atol):
+def test_terrain_tolerances_are_the_derived_ones(
+    fixtures, golden, terrain_atol, golden_atol, cell_moved
+):
     """terrain_tolerances.json is what terrain_chain_atols gives for the committed grids, and
     a moved cell or a changed pre-processing falls outside it."""
     e_n = golden("terrain_normalized_elevation")
@@ -83,10 +85,7 @@ def test_terrain_tolerances_are_the_derived_ones(fixtures, golden, terrain_atol,
     )
     assert terrain_atol == pytest.approx(expected, rel=1e-12)
     e = golden("terrain_elevation")
-    moved = e.copy()
-    r, c = np.unravel_index(np.argmax(np.abs(np.diff(e, axis=1))), (N, N - 1))
-    moved[r, c], moved[r, c + 1] = e[r, c + 1], e[r, c]  # one cell moved to its neighbour
-    gap = np.abs(core.normalized_elevation(moved, 0.13) - e_n).max()
+    gap = np.abs(core.normalized_elevation(cell_moved(e), 0.13) - e_n).max()
     assert gap > terrain_atol["normalized_elevation"]
     gap = np.abs(core.normalized_elevation(e, 0.14) - e_n).max()  # the clearance 1 cm off
     assert gap > terrain_atol["normalized_elevation"]

@@ -465,19 +465,8 @@ def _nudged(path: Path, parameter: str, delta: float = 1e-3):
     return module
 
 
-def _cell_moved(grid: np.ndarray) -> np.ndarray:
-    """`grid` (..., n, n) with the cell of its steepest horizontal step swapped with the cell
-    beside it: one input cell moved."""
-    g = grid.copy()
-    plane = g.reshape(-1, *g.shape[-2:])[0]
-    steps = np.abs(np.diff(plane, axis=1))
-    r, c = np.unravel_index(np.argmax(steps), steps.shape)
-    plane[r, c], plane[r, c + 1] = plane[r, c + 1], plane[r, c]
-    return g
-
-
 @pytest.mark.golden
-def test_shipped_models_reproduce_their_golden_pairs(golden_atol):
+def test_shipped_models_reproduce_their_golden_pairs(golden_atol, cell_moved):
     """Each shipped file reproduces its golden output within the tolerance its export derived
     from the network's float32 sums (terp_training.export.tolerance), and that tolerance is
     tight enough to see a weight nudged by 1e-3 and one input cell moved."""
@@ -491,7 +480,7 @@ def test_shipped_models_reproduce_their_golden_pairs(golden_atol):
     assert a.std() / a.mean() > 0.1  # a real mask, not a constant
     nudged = _nudged(MODELS / "attention.pt", "branch.conv.weight")
     assert np.abs(_attention(nudged, e_n) - expected).max() > atol
-    assert np.abs(_attention(attention, _cell_moved(e_n)) - expected).max() > atol
+    assert np.abs(_attention(attention, cell_moved(e_n)) - expected).max() > atol
 
     stem = MODELS / "attn_drl_actor"
     actor, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
@@ -502,7 +491,7 @@ def test_shipped_models_reproduce_their_golden_pairs(golden_atol):
     np.testing.assert_allclose(_actor(actor, elevation, vector), golden["action"], 0, atol)
     nudged = _nudged(MODELS / "attn_drl_actor.pt", "features.vector.0.weight")
     assert np.abs(_actor(nudged, elevation, vector) - golden["action"]).max() > atol
-    moved = _actor(actor, _cell_moved(elevation), vector)
+    moved = _actor(actor, cell_moved(elevation), vector)
     assert np.abs(moved - golden["action"]).max() > atol
 
     stem = MODELS / "dwa_rl_policy"
