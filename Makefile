@@ -63,15 +63,21 @@ docs: build
 # with libtorch, the ROS adapters and nodes, then `catkin_make tests` for the gtests the rostests
 # sit beside (catkin leaves them out of `all`). (catkin build works too: README.)
 WS := $(ROOT)/.catkin-ws
-ros-build: setup
-	@mkdir -p $(WS)/src
-	@ln -sfn $(ROOT) $(WS)/src/terp
-	@cd $(WS) && catkin_make -j$(JOBS) -DCMAKE_BUILD_TYPE=Release \
+# $(call catkin_ws,WORKSPACE,SOURCE_FIRST): TERP linked into WORKSPACE/src and built there by
+# catkin_make (the cores with libtorch, the adapters and nodes, then the tests), after sourcing
+# SOURCE_FIRST (a setup.bash, or /dev/null for Debian's ROS alone).
+define catkin_ws
+	@mkdir -p $(1)/src
+	@ln -sfn $(ROOT) $(1)/src/terp
+	@source $(2) && cd $(1) && catkin_make -j$(JOBS) -DCMAKE_BUILD_TYPE=Release \
 	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
 	  -DTERP_PYTHON=$(PY) -DTERP_BUILD_PYTHON=OFF -DTERP_BUILD_TESTS=OFF \
-	  -DTERP_BUILD_BENCHMARKS=OFF > $(WS)/build.log 2>&1 || { tail -60 $(WS)/build.log; exit 1; }
-	@cd $(WS) && catkin_make -j$(JOBS) tests >> $(WS)/build.log 2>&1 \
-	  || { tail -60 $(WS)/build.log; exit 1; }
+	  -DTERP_BUILD_BENCHMARKS=OFF > $(1)/build.log 2>&1 || { tail -60 $(1)/build.log; exit 1; }
+	@source $(2) && cd $(1) && catkin_make -j$(JOBS) tests >> $(1)/build.log 2>&1 \
+	  || { tail -60 $(1)/build.log; exit 1; }
+endef
+ros-build: setup
+	$(call catkin_ws,$(WS),/dev/null)
 	@echo "ros-build: ok"
 
 # The rostests (node I/O, the closed loop) and the plugin test (skipped, and said so, where the
@@ -82,6 +88,27 @@ rostest: ros-build
 	@source $(VENV)/bin/activate && source $(WS)/devel/setup.bash && \
 	  ctest --test-dir $(WS)/build --output-on-failure
 	@catkin_test_results $(WS)/build/test_results
+
+# The tests that need the navigation stack (Debian 12 packages neither costmap_2d, nav_core nor
+# move_base, so make test cannot build them): the plugin test (test_plugins) and every
+# test/ros/sim_move_base*.test, against the navigation workspace NAV_WS that the user built
+# (docs/ros.md), in the workspace .catkin-nav-ws on top of it. Fails when one of them fails or
+# when one of them was not built (no costmap_2d / nav_core / move_base in NAV_WS).
+NAV_WS ?=
+NAV_TERP_WS := $(ROOT)/.catkin-nav-ws
+NAV_TESTS := gtest_test_plugins$$|rostest_test_ros_sim_move_base
+test-navigation: setup
+	@[ -n "$(NAV_WS)" ] && [ -f "$(NAV_WS)/devel/setup.bash" ] || { echo "test-navigation:" \
+	  "NAV_WS=... must name a built navigation workspace (NAV_WS/devel/setup.bash)"; exit 2; }
+	$(call catkin_ws,$(NAV_TERP_WS),$(abspath $(NAV_WS))/devel/setup.bash)
+	@rm -rf $(NAV_TERP_WS)/build/test_results
+	@want=$$(ls $(ROOT)/test/ros/sim_move_base*.test | wc -l); \
+	  got=$$(ctest --test-dir $(NAV_TERP_WS)/build -N -R '$(NAV_TESTS)' | grep -c 'Test *#'); \
+	  [ "$$got" -eq "$$((want + 1))" ] || { echo "test-navigation: $$got of the $$((want + 1))" \
+	  "tests were built: is costmap_2d, nav_core and move_base in $(NAV_WS)?"; exit 1; }
+	@source $(VENV)/bin/activate && source $(NAV_TERP_WS)/devel/setup.bash && \
+	  ctest --test-dir $(NAV_TERP_WS)/build --output-on-failure -R '$(NAV_TESTS)'
+	@catkin_test_results $(NAV_TERP_WS)/build/test_results
 
 # The closed loop through ROS for SOAK_S seconds (terp_training.ros.soak, launch/soak.launch): the bridge
 # runs episode after episode with moving obstacles while the nodes keep running, a fixed-work
@@ -166,4 +193,4 @@ benchmark: benchmark-costmap
 	@$(MAKE) --no-print-directory eval
 
 clean:
-	rm -rf $(BUILD) $(WS)
+	rm -rf $(BUILD) $(WS) $(NAV_TERP_WS)
