@@ -75,10 +75,13 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_obstacles.test)
   add_rostest(test/ros/sim_obstacles_blind.test)
   # The soak (make soak: an hour) for 2 minutes: nodes and control alive, cycles reported, an
-  # episode ended, and its bounds held (--check: memory slope, deadline, work per cycle).
+  # episode ended, and its bounds held (--check: memory slope, deadline, work per cycle). Without
+  # moving obstacles: with them the planner's work follows how many obstacle points come near
+  # (up to 13 x its median in the committed hour, results/soak), and a 2-minute run not in
+  # lockstep meets them at no fixed time.
   # python3 of the venv on PATH, as for the bridge (make rostest activates it).
   add_test(NAME soak_short COMMAND python3 -m terp_training.ros.soak --duration 120 --sample 20
-    --check --out ${CMAKE_BINARY_DIR}/soak_short)
+    --obstacles 0 --check --out ${CMAKE_BINARY_DIR}/soak_short)
   set_tests_properties(soak_short PROPERTIES TIMEOUT 400)
   # What the planner makes of costmap_2d's and OccupancyGrid's cell values (no master needed).
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)

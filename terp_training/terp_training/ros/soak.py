@@ -280,7 +280,7 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (mem, cyc) = plt.subplots(1, 2, figsize=(12, 4))
+    fig, (mem, cyc, work) = plt.subplots(1, 3, figsize=(17, 4))
     colors = ("tab:blue", "tab:orange", "tab:gray")
     for node, color in zip(MONITORED, colors, strict=True):
         mine = [r for r in rows if r["node"] == node]
@@ -290,11 +290,16 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
         cyc.plot(t, [r["cycle_ms_max"] for r in mine], ":", color=color, label=f"{node} max")
         cyc.plot(t, [r["cpu_ms_max"] for r in mine], "--", color=color, lw=0.8,
                  label=f"{node} max CPU time")  # fmt: skip
+        work.plot(t, [r["work_median"] for r in mine], "-", color=color, label=f"{node} median")
+        work.plot(t, [r["work_max"] for r in mine], ":", color=color, label=f"{node} max")
     mem.set(title="resident memory", xlabel="minutes", ylabel="MB")
     cyc.set(title="cycle time per sample interval (wall; CPU: dashed)", xlabel="minutes",
             ylabel="ms", yscale="log")  # fmt: skip
+    work.set(title="work per cycle per sample interval (steps)", xlabel="minutes",
+             ylabel="elementary steps", yscale="log")  # fmt: skip
     mem.legend(loc="best")
     cyc.legend(loc="best", fontsize=7)
+    work.legend(loc="best", fontsize=7)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
