@@ -75,13 +75,16 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_obstacles.test)
   add_rostest(test/ros/sim_obstacles_blind.test)
   # The soak (make soak: an hour) for 2 minutes: nodes and control alive, cycles reported, an
-  # episode ended, and its bounds held (--check: memory slope, deadline, work per cycle). Without
-  # moving obstacles: with them the planner's work follows how many obstacle points come near
-  # (up to 13 x its median in the committed hour, results/soak), and a 2-minute run not in
-  # lockstep meets them at no fixed time.
+  # episode ended, and its bounds held (--check: memory slope, deadline, work per cycle). On flat
+  # ground without moving obstacles: the planner's work follows the obstacle points near it
+  # (up to 13 x its median in the committed hour, results/soak; on medium terrain the laser
+  # ring's hits on slopes alone reached 6.9 x), and a 2-minute run not in lockstep meets them at
+  # no fixed time. The memory bound is a runaway's, 100 MB/h (3.3 MB in the 2 minutes): the
+  # nodes' warm-up alone (the planner's first 0.6 MB, flat after about 10 minutes in the hour)
+  # gives 10-20 MB/h over 2 minutes; the hour holds the 20 MB/h bound.
   # python3 of the venv on PATH, as for the bridge (make rostest activates it).
   add_test(NAME soak_short COMMAND python3 -m terp_training.ros.soak --duration 120 --sample 20
-    --obstacles 0 --check --out ${CMAKE_BINARY_DIR}/soak_short)
+    --family flat --obstacles 0 --max-slope 100 --check --out ${CMAKE_BINARY_DIR}/soak_short)
   set_tests_properties(soak_short PROPERTIES TIMEOUT 400)
   # What the planner makes of costmap_2d's and OccupancyGrid's cell values (no master needed).
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
