@@ -116,13 +116,8 @@ def at_episode_start(arrivals: list[float], episode_ends: list[float], window: f
     since the start, as the soak records them). Then the bridge rebuilds the world (pybullet,
     the terrain: a fifth of a second in which it evicts the nodes' caches) and the robot
     reappears 115-150 m away: the cost-map forgets the old site and fills its window anew. No
-    robot's day has such a jump but for a relocalisation."""
-    ends = np.sort(np.asarray(episode_ends, float))
-    out = []
-    for t in arrivals:
-        ended, since = into_episode(t, ends)
-        out.append(ended > 0 and bool(since <= window))
-    return out
+    robot's day has such a jump but for a relocalisation. (site_starts() without the first site.)"""
+    return [site > 0 for site in site_starts(arrivals, episode_ends, window)]
 
 
 def site_starts(arrivals: list[float], episode_ends: list[float], window: float) -> list[int]:
