@@ -8,7 +8,8 @@ recovery_behavior_enabled: true
 
 local_costmap:
   global_frame: odom
-  robot_base_frame: base_link
+  robot_base_frame: base_footprint  # on the ground below the robot, as in the evaluation (a
+                                  # frame above it needs the layer's robot_frame_height)
   rolling_window: true            # TERP's map is robot-centred: a 20 m x 20 m window
   track_unknown_space: true       # cells no layer wrote stay NO_INFORMATION (255), which TERP
                                   # reads as lethal; false would make them 0, the cheapest cells
@@ -23,15 +24,12 @@ local_costmap:
   terp_terrain:
     cloud_topic: /velodyne_points # absolute: the robot's LiDAR
     combination_method: max       # or overwrite
-    robot_frame_height: 0.0       # [m] base_link above the ground (a real Husky: ~0.13)
-    min_cost_span: 1.0            # as TERP uses it in the evaluation
-    slope_weight: 3.0             # [m] cost of a 45 deg slope, as in the evaluation
-    max_step: 0.13                # [m] steps above the chassis clearance are lethal, as there
+    # the cost keys keep the core's defaults, TERP's evaluated ones (docs/parameters.md)
     cloud_timeout: 1.0
 
 global_costmap:                   # outdoors without a static map: a larger rolling window
   global_frame: odom
-  robot_base_frame: base_link
+  robot_base_frame: base_footprint
   rolling_window: true
   track_unknown_space: true       # as above; navfn plans through unknown cells (allow_unknown)
   width: 60.0
@@ -45,9 +43,6 @@ global_costmap:                   # outdoors without a static map: a larger roll
   terp_terrain:
     cloud_topic: /velodyne_points
     combination_method: max
-    min_cost_span: 1.0
-    slope_weight: 3.0
-    max_step: 0.13
     publish_debug: false
 
 TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md); these are the defaults

@@ -53,6 +53,17 @@ void bindCostmap(py::module_& m) {
   m.def(
       "param_fields", [] { return fieldsToList<TerrainCostmapParams>(); },
       "Every cost-map parameter: name, unit, inclusive range, documentation and default.");
+  m.def(
+      "paper_cost_params",
+      [] {
+        py::dict d;
+        for (const auto& [name, value] : terp_common::toParamMap(CostParams::paper())) {
+          std::visit([&, key = name](const auto& v) { d[py::str(key)] = v; }, value);
+        }
+        return d;
+      },
+      "The cost keys with the paper's scaling (CostParams::paper(): min_cost_span, slope_weight "
+      "and max_step 0); the defaults are TERP's evaluated configuration.");
 
   // ---- single operations -------------------------------------------------------------------
   m.def(

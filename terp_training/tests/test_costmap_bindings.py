@@ -11,11 +11,14 @@ from terp_training.export.tolerance import terrain_chain_atols
 
 N = 40
 RES = 0.5
+PAPER = core.paper_cost_params()  # the golden files' scaling: without the project's additions
 
 
 @pytest.mark.golden
 def test_whole_chain_matches_the_golden_files(fixtures, golden, terrain_atol, golden_atol):
-    costmap = core.TerrainCostmap({"attention_model": str(fixtures / "attention_fixture.pt")})
+    costmap = core.TerrainCostmap(
+        {**PAPER, "attention_model": str(fixtures / "attention_fixture.pt")}
+    )
     frame = costmap.compute_from_elevation(golden("terrain_elevation"))
     tol = terrain_atol
     np.testing.assert_allclose(
@@ -63,7 +66,9 @@ def test_single_operations_match_the_golden_files(golden, terrain_atol):
         rtol=0,
         atol=tol["gradient"],
     )
-    cost = core.compute_cost_map(e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0})
+    cost = core.compute_cost_map(
+        e_n, golden("attention_fixture.golden_output"), {**PAPER, "c_max": 80.0}
+    )
     np.testing.assert_allclose(
         cost["scaled"], golden("terrain_cost_scaled"), rtol=0, atol=tol["cost_scaled"]
     )
@@ -89,9 +94,13 @@ def test_terrain_tolerances_are_the_derived_ones(
     assert gap > terrain_atol["normalized_elevation"]
     gap = np.abs(core.normalized_elevation(e, 0.14) - e_n).max()  # the clearance 1 cm off
     assert gap > terrain_atol["normalized_elevation"]
-    cost = core.compute_cost_map(e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0})
+    cost = core.compute_cost_map(
+        e_n, golden("attention_fixture.golden_output"), {**PAPER, "c_max": 80.0}
+    )
     authors = core.compute_cost_map(
-        e_n, golden("attention_fixture.golden_output"), {"c_max": 80.0, "cost_form": "authors"}
+        e_n,
+        golden("attention_fixture.golden_output"),
+        {**PAPER, "c_max": 80.0, "cost_form": "authors"},
     )
     assert np.abs(authors["scaled"] - cost["scaled"]).max() > terrain_atol["cost_scaled"]
 
@@ -105,9 +114,11 @@ def test_slope_weight_adds_the_gradient_and_needs_it():
     cost = core.compute_cost_map(e_n, a, {"slope_weight": 0.25}, gradient=g)
     assert cost["raw"][0, 1] == pytest.approx(0.25)
     assert cost["raw"][0, 0] == pytest.approx(0.5)
-    assert core.compute_cost_map(e_n, a)["raw"][0, 1] == 0.0
+    assert core.compute_cost_map(e_n, a, PAPER)["raw"][0, 1] == 0.0
     with pytest.raises(ValueError, match="needs the gradient"):
         core.compute_cost_map(e_n, a, {"slope_weight": 0.25})
+    with pytest.raises(ValueError, match="needs the gradient"):
+        core.compute_cost_map(e_n, a)  # the default slope_weight, TERP's, is 3
 
 
 def test_heading_vector_is_the_column_ahead_nearest_first():
@@ -159,7 +170,10 @@ def test_cloud_to_cost_map_marks_a_wall_lethal_and_counts_bad_points():
     heights[:, 260:270] = 1.5  # a wall across x in [6, 7) m
     pts = core.simulate_scan(heights, -20.0, -20.0, 0.1, (0.0, 0.0, 0.6, 0.0), max_range=25.0)
     pts[:7] = np.nan
-    costmap = core.TerrainCostmap()
+    # The paper's scaling: under TERP's defaults this wall's observed face scales to 70 of 100
+    # (the slope term's maximum lies at its ends) and the step rule skips it, since the cell in
+    # front of the face is unobserved (noted on issue 34).
+    costmap = core.TerrainCostmap(PAPER)
     stats = costmap.add_cloud(pts, (0.0, 0.0, 0.0, 0.0))
     assert stats["non_finite"] == 7
     assert stats["input_points"] == len(pts)

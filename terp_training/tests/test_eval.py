@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from terp_training import protocol
+from terp_training import core, protocol
 from terp_training.eval import cli, figures, table
 from terp_training.eval.methods import (
     METHODS,
@@ -123,7 +123,7 @@ def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
 def test_terp_with_the_laser_feeds_its_obstacle_frames_to_the_planner():
     # A post 0.9 m ahead that the true-terrain map does not show: only the laser's frames tell
     # the velocity stage, which then keeps to speeds whose rollouts stay clear of it.
-    sim = NavigationSim(SimConfig(families=("flat",), costmap=Terp.COSTMAP))
+    sim = NavigationSim(SimConfig(families=("flat",)))
     try:
         step = sim.reset(np.random.default_rng(0), family="flat")
         s = step.state
@@ -198,7 +198,7 @@ def test_a_folder_keeps_each_methods_configuration(tmp_path, monkeypatch):
     run_benchmark(terp, QUICK, tmp_path, workers=1, progress=False)
     settings = tmp_path / "settings.json"
     recorded = json.loads(settings.read_text())["methods"]["terp_no_attention"]
-    assert recorded["costmap"]["slope_weight"] == Terp.COSTMAP["slope_weight"]
+    assert recorded["costmap"] == {**core.default_params(), "attention_model": "uniform"}
     assert recorded["velocity_policy"].startswith("dwa_rl_policy.pt sha256:")
     # a method new to the folder is added beside the earlier one
     dwa = make_jobs(["dwa"], ["low"], 1)
@@ -206,7 +206,8 @@ def test_a_folder_keeps_each_methods_configuration(tmp_path, monkeypatch):
     run_benchmark(dwa, QUICK, tmp_path, workers=1, progress=False)
     assert set(json.loads(settings.read_text())["methods"]) == {"terp_no_attention", "dwa"}
     # the code's configuration changed since those episodes: refused, saying what changed
-    monkeypatch.setattr(Terp, "COSTMAP", {**Terp.COSTMAP, "slope_weight": 0.5})
+    uniform = Terp.costmap
+    monkeypatch.setattr(Terp, "costmap", lambda self: {**uniform(self), "slope_weight": 0.5})
     with pytest.raises(ValueError, match=r"terp_no_attention: costmap\.slope_weight: 3\.0 -> 0\.5"):
         run_benchmark(terp, QUICK, tmp_path, workers=1, progress=False)
     run_benchmark(dwa, QUICK, tmp_path, workers=1, progress=False)  # DWA's did not change

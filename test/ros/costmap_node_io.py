@@ -20,7 +20,7 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2, PointField
 
-SENSOR_HEIGHT = 0.6  # [m] velodyne above base_link (on the ground)
+SENSOR_HEIGHT = 0.6  # [m] velodyne above base_footprint (on the ground)
 BOX = (3.0, 3.6, -0.4, 0.4, 1.0)  # x0, x1, y0, y1 [m] in odom, height [m]
 
 
@@ -48,7 +48,10 @@ class CostmapNodeIO(unittest.TestCase):
         rospy.Subscriber("/rosout", Log, lambda m: self.logs.append(m.msg))
         self.tf = tf2_ros.StaticTransformBroadcaster()
         self.tf.sendTransform(
-            [transform("odom", "base_link", 0.0), transform("base_link", "velodyne", SENSOR_HEIGHT)]
+            [
+                transform("odom", "base_footprint", 0.0),
+                transform("base_footprint", "velodyne", SENSOR_HEIGHT),
+            ]
         )
         self.cloud_pub = rospy.Publisher("/points", PointCloud2, queue_size=2)
         self.points = scene_points()
@@ -95,13 +98,16 @@ class CostmapNodeIO(unittest.TestCase):
     def test_dynamic_reconfigure_changes_the_core_and_rejects_bad_values(self):
         client = dynamic_reconfigure.client.Client("/terp_costmap", timeout=20.0)
         self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 100)
-        config = client.update_configuration({"c_max": 100.0})  # scaled 100 is no longer > c_max
+        # With the paper's scaling (no slope term, no step rule) the box top scales to 100, which
+        # is no longer > c_max: the highest traversable value.
+        paper = {"c_max": 100.0, "max_step": 0.0, "slope_weight": 0.0}
+        config = client.update_configuration(paper)
         self.assertEqual(config["c_max"], 100.0)
         self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 99)
         config = client.update_configuration({"unknown_cells": "bogus"})
         self.assertEqual(config["unknown_cells"], "filled", "an invalid value must be refused")
         self.assertEqual(config["c_max"], 100.0)
-        client.update_configuration({"c_max": 80.0})
+        client.update_configuration({"c_max": 80.0, "max_step": 0.13, "slope_weight": 3.0})
 
     def test_bad_start_up_parameters_stop_the_node_with_the_reason(self):
         for arg, expected in [

@@ -24,7 +24,7 @@ class CostmapTfGap(unittest.TestCase):
         self.received: list[float] = []
         rospy.Subscriber("/terp_costmap/costmap", OccupancyGrid, self.on_grid)
         self.static = tf2_ros.StaticTransformBroadcaster()
-        self.static.sendTransform(transform("base_link", "velodyne", SENSOR_HEIGHT))
+        self.static.sendTransform(transform("base_footprint", "velodyne", SENSOR_HEIGHT))
         self.tf = tf2_ros.TransformBroadcaster()
         self.cloud_pub = rospy.Publisher("/points", PointCloud2, queue_size=2)
         g = np.arange(-8.0, 8.0, 0.2)
@@ -43,7 +43,7 @@ class CostmapTfGap(unittest.TestCase):
 
     def publish(self):
         if self.tf_on:
-            self.tf.sendTransform(transform("odom", "base_link", 0.0))
+            self.tf.sendTransform(transform("odom", "base_footprint", 0.0))
         header = rospy.Header(stamp=rospy.Time.now(), frame_id="velodyne")
         self.cloud_pub.publish(point_cloud2.create_cloud_xyz32(header, self.points))
 

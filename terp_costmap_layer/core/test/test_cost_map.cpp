@@ -23,7 +23,7 @@ CostMap costOf(const Grid& en, const Grid& a, const CostParams& p) {
 }
 
 TEST(CostMap, ScalesToHundredAndThresholdsAboveCMax) {
-  CostParams p;  // c_max 80
+  CostParams p = CostParams::paper();  // c_max 80
   const Grid en = row({0.f, 4.f, 5.f, 2.f});
   const CostMap c = costOf(en, Grid::Ones(1, 4), p);
   EXPECT_FLOAT_EQ(c.scaled(0, 0), 0.f);
@@ -41,8 +41,9 @@ TEST(CostMap, SlopeWeightAddsTheGradientBeforeTheAttention) {
   // Low but steep ground (cell 1) against high flat ground (cell 2).
   const Grid en = row({0.f, 0.f, 0.5f});
   const Grid g = row({0.f, 1.f, 0.f});
-  CostParams p;
-  EXPECT_FLOAT_EQ(computeCostMap(en, g, Grid::Ones(1, 3), p).raw(0, 1), 0.f) << "off by default";
+  CostParams p = CostParams::paper();
+  EXPECT_FLOAT_EQ(computeCostMap(en, g, Grid::Ones(1, 3), p).raw(0, 1), 0.f)
+      << "off in the paper's cost";
   p.slope_weight = 0.25;
   const CostMap c = computeCostMap(en, g, Grid::Ones(1, 3), p);
   EXPECT_FLOAT_EQ(c.raw(0, 1), 0.25f);
@@ -61,7 +62,7 @@ TEST(CostMap, SlopeWeightAddsTheGradientBeforeTheAttention) {
 TEST(CostMap, AttentionWeightsTheElevationElementWise) {
   const Grid en = row({1.f, 1.f, -0.13f});
   const Grid a = row({0.f, 2.f, 1.f});
-  CostParams authors;
+  CostParams authors = CostParams::paper();
   authors.cost_form = "authors";
   const CostMap c = costOf(en, a, authors);
   EXPECT_FLOAT_EQ(c.raw(0, 0), 0.f);
@@ -69,7 +70,7 @@ TEST(CostMap, AttentionWeightsTheElevationElementWise) {
   EXPECT_FLOAT_EQ(c.raw(0, 2), -0.13f);
   EXPECT_TRUE(c.lethal(0, 1));
   // shifted (default): (E_N - min E_N) * A / mean|A|, mean|A| = 1 here
-  const CostMap s = costOf(en, a, CostParams{});
+  const CostMap s = costOf(en, a, CostParams::paper());
   EXPECT_FLOAT_EQ(s.raw(0, 0), 0.f);
   EXPECT_FLOAT_EQ(s.raw(0, 1), 2.26f);
   EXPECT_FLOAT_EQ(s.raw(0, 2), 0.f);
@@ -81,17 +82,17 @@ TEST(CostMap, ShiftedFormNeverMakesAttendedLowGroundCheaper) {
   // other flat cell scales to 45 and the raised one to 100; shifted, both flat cells cost 0.
   const Grid en = row({-0.13f, -0.13f, 0.5f});
   const Grid a = row({1.f, 5.f, 1.f});
-  CostParams authors;
+  CostParams authors = CostParams::paper();
   authors.cost_form = "authors";
   const CostMap c = costOf(en, a, authors);
   EXPECT_NEAR(c.scaled(0, 0), 100.f * 0.52f / 1.15f, 1e-3);
   EXPECT_FLOAT_EQ(c.scaled(0, 1), 0.f);
-  const CostMap s = costOf(en, a, CostParams{});
+  const CostMap s = costOf(en, a, CostParams::paper());
   EXPECT_FLOAT_EQ(s.scaled(0, 0), 0.f);
   EXPECT_FLOAT_EQ(s.scaled(0, 1), 0.f);
   EXPECT_FLOAT_EQ(s.scaled(0, 2), 100.f);
   // A / mean|A| puts min_cost_span in metres whatever the model's scale: 10 x A, same map
-  CostParams floor;
+  CostParams floor = CostParams::paper();
   floor.min_cost_span = 1.0;
   const CostMap once = costOf(en, a, floor), ten = costOf(en, a * 10.f, floor);
   EXPECT_TRUE(once.scaled.isApprox(ten.scaled));
@@ -103,21 +104,22 @@ TEST(CostMap, UniformMaskGivesTheSameScaledMapInBothForms) {
   std::uniform_real_distribution<float> u(-1.f, 2.f);
   Grid en(6, 6);
   for (Eigen::Index i = 0; i < en.size(); ++i) en.data()[i] = u(rng);
-  CostParams authors;
+  CostParams authors = CostParams::paper();
   authors.cost_form = "authors";
-  EXPECT_TRUE(costOf(en, Grid::Ones(6, 6), authors)
-                  .scaled.isApprox(costOf(en, Grid::Ones(6, 6), CostParams{}).scaled, 1e-5f));
+  EXPECT_TRUE(
+      costOf(en, Grid::Ones(6, 6), authors)
+          .scaled.isApprox(costOf(en, Grid::Ones(6, 6), CostParams::paper()).scaled, 1e-5f));
 }
 
 TEST(CostMap, FlatMapsAreFreeAndMinSpanKeepsNearFlatOnesFree) {
-  const CostMap flat = costOf(Grid::Constant(3, 3, -0.13f), Grid::Ones(3, 3), CostParams{});
+  const CostMap flat = costOf(Grid::Constant(3, 3, -0.13f), Grid::Ones(3, 3), CostParams::paper());
   EXPECT_TRUE(flat.scaled.isZero());
   EXPECT_FALSE(flat.lethal.any());
 
   const Grid pebble = row({0.f, 0.f, 0.01f});  // 1 cm of unevenness
-  EXPECT_TRUE(costOf(pebble, Grid::Ones(1, 3), CostParams{}).lethal(0, 2))
+  EXPECT_TRUE(costOf(pebble, Grid::Ones(1, 3), CostParams::paper()).lethal(0, 2))
       << "per-frame min-max (authors) stretches any bump to 100";
-  CostParams floor;
+  CostParams floor = CostParams::paper();
   floor.min_cost_span = 1.0;
   const CostMap c = costOf(pebble, Grid::Ones(1, 3), floor);
   EXPECT_FLOAT_EQ(c.scaled(0, 2), 1.f);
@@ -125,14 +127,15 @@ TEST(CostMap, FlatMapsAreFreeAndMinSpanKeepsNearFlatOnesFree) {
 }
 
 TEST(CostMap, BadInputThrows) {
-  EXPECT_THROW(costOf(Grid::Zero(2, 2), Grid::Ones(3, 3), CostParams{}), std::invalid_argument);
+  EXPECT_THROW(costOf(Grid::Zero(2, 2), Grid::Ones(3, 3), CostParams::paper()),
+               std::invalid_argument);
   Grid nan = Grid::Zero(2, 2);
   nan(1, 1) = std::nanf("");
-  EXPECT_THROW(costOf(nan, Grid::Ones(2, 2), CostParams{}), std::invalid_argument);
+  EXPECT_THROW(costOf(nan, Grid::Ones(2, 2), CostParams::paper()), std::invalid_argument);
 }
 
 TEST(CostmapValues, LinearUpToCMaxLethalAndUnknownPolicies) {
-  CostParams p;
+  CostParams p = CostParams::paper();
   const CostMap c = costOf(row({0.f, 4.f, 5.f, 2.f}), Grid::Ones(1, 4), p);
   MaskGrid observed = MaskGrid::Constant(1, 4, true);
   observed(0, 3) = false;
@@ -150,7 +153,7 @@ TEST(CostmapValues, LinearUpToCMaxLethalAndUnknownPolicies) {
 TEST(CostmapValues, ObservedCellsAreNeverNoInformationOrInscribed) {
   std::mt19937 rng(7);
   std::normal_distribution<float> height(0.f, 1.f);
-  CostParams p;
+  CostParams p = CostParams::paper();
   p.unknown_cells = "no_information";
   for (int trial = 0; trial < 50; ++trial) {
     Grid en(20, 20), a(20, 20);
@@ -170,15 +173,16 @@ TEST(CostMap, MatchesTheNumpyGoldenFiles) {
   using test::readGrid;
   const Grid en = readGrid(fixturePath("terrain_normalized_elevation.txt"));
   const Grid a = readGrid(fixturePath("attention_fixture.golden_output.txt"));
-  const CostMap c = costOf(en, a, CostParams{});
+  const CostMap c = costOf(en, a, CostParams::paper());
   const Grid scaled = readGrid(fixturePath("terrain_cost_scaled.txt"));
   // A is the golden grid itself, so only C's own float32 arithmetic differs from numpy's: about
   // 8 roundings (the mean |A|, the product, the shift, the span, the scaling) of values up to
   // 100 x max(raw) / span = 125 here, twice (two implementations): 2 x 8 x 2^-24 x 125 = 1.2e-4.
   EXPECT_LT((c.scaled - scaled).cwiseAbs().maxCoeff(), 1e-3f);
   // Lethal cells compare exactly only while no golden value lies within that of C_max.
-  EXPECT_GT((scaled.array() - static_cast<float>(CostParams{}.c_max)).abs().minCoeff(), 1e-3f);
-  const CostGrid v = toCostmapValues(c, MaskGrid::Constant(40, 40, true), CostParams{});
+  EXPECT_GT((scaled.array() - static_cast<float>(CostParams::paper().c_max)).abs().minCoeff(),
+            1e-3f);
+  const CostGrid v = toCostmapValues(c, MaskGrid::Constant(40, 40, true), CostParams::paper());
   const Grid golden = readGrid(fixturePath("terrain_costmap_values.txt"));
   EXPECT_EQ((golden.array() == 254.f).count(), (v.array() == cv::kLethal).count());
   EXPECT_LE((v.cast<float>() - golden).cwiseAbs().maxCoeff(), 1.f);  // rounding ties only

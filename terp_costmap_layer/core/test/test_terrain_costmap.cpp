@@ -13,9 +13,17 @@ namespace {
 using test::fixturePath;
 using test::readGrid;
 
+// The chain with the paper's scaling (CostParams::paper()): what the golden files and the
+// tests of Eq. 11-12 below assume.
+TerrainCostmapParams paperParams() {
+  TerrainCostmapParams p;
+  p.cost = CostParams::paper();
+  return p;
+}
+
 TEST(TerrainCostmap, GoldenElevationThroughTheWholeChain) {
   REQUIRE_TORCH();
-  TerrainCostmapParams p;
+  TerrainCostmapParams p = paperParams();
   p.attention.attention_model = fixturePath("attention_fixture.pt");
   TerrainCostmap costmap(p);
   ElevationMap e;
@@ -45,7 +53,7 @@ TEST(TerrainCostmap, ScanOfABoxMakesItLethalAndLeavesFlatGroundFree) {
   const HeightField terrain = [](double x, double y) {
     return (x > 5.0 && x < 6.0 && std::abs(y) < 1.0) ? 1.0 : 0.0;
   };
-  TerrainCostmap costmap(TerrainCostmapParams{});
+  TerrainCostmap costmap(paperParams());
   const RobotPose pose{0, 0, 0, 0};
   const PointMatrix scan = simulateScan(terrain, RobotPose{0, 0, 0.6, 0});
   EXPECT_GT(scan.rows(), 5000);
@@ -95,7 +103,7 @@ TEST(TerrainCostmap, AKerbIsLethalAtAnyScaling) {
   const int kerb = g.forwardToRow(3.0), centre = g.centre();
   for (const double span : {0.0, 1.0, 10.0}) {
     for (const double max_step : {0.0, 0.13}) {
-      TerrainCostmapParams p;
+      TerrainCostmapParams p = paperParams();
       p.cost.min_cost_span = span;
       p.cost.max_step = max_step;
       const TerrainFrame f = TerrainCostmap(p).computeFromElevation(e);
@@ -107,7 +115,7 @@ TEST(TerrainCostmap, AKerbIsLethalAtAnyScaling) {
       EXPECT_FALSE(f.cost.lethal(centre, centre)) << "span " << span << ", step " << max_step;
     }
   }
-  TerrainCostmapParams wide;
+  TerrainCostmapParams wide = paperParams();
   wide.cost.min_cost_span = 10.0;  // a 0.2 m kerb is 2 % of a 10 m span: not lethal by scaling
   EXPECT_FALSE(TerrainCostmap(wide).computeFromElevation(e).cost.lethal(kerb, centre));
 }
@@ -123,10 +131,10 @@ TEST(TerrainCostmap, UnobservedCellsCappedBelowCMaxAreNeverLethal) {
     e.elevation.row(r).setConstant(3.0f);
     if (r > 31) e.observed.row(r).setConstant(false);
   }
-  TerrainCostmapParams authors;
+  TerrainCostmapParams authors = paperParams();
   const TerrainFrame a = TerrainCostmap(authors).computeFromElevation(e);
   ASSERT_TRUE(a.cost.lethal.row(35).all()) << "by the scaling alone the filled valley is lethal";
-  TerrainCostmapParams capped;
+  TerrainCostmapParams capped = paperParams();
   capped.cost.unobserved_max_cost = capped.cost.c_max;
   const TerrainFrame c = TerrainCostmap(capped).computeFromElevation(e);
   EXPECT_FALSE(c.cost.lethal.bottomRows(8).any()) << "unobserved: costly, passable";

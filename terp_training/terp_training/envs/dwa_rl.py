@@ -70,9 +70,7 @@ DEFAULT_CONFIG = SimConfig(
         min_goal_distance=8.0, max_goal_distance=14.0, time_limit=60.0, goal_tolerance=0.5
     ),
     obstacles=ObstacleParams(count=4),
-    # Near-flat ground: without a floor on the min-max span, millimetre bumps scale to lethal.
-    costmap={"min_cost_span": 1.0},
-)
+)  # the cost-map core's defaults, TERP's (min_cost_span keeps millimetre bumps from turning lethal)
 LASER_BEAMS = 180
 LASER_RANGE = 8.0  # m
 # [m] above base_footprint, over the chassis (its collision box reaches 0.42 m). At 0.35 m the

@@ -237,23 +237,11 @@ class Terp(Method):
         self.version = 0
         self.last: dict[str, Any] = {}
 
-    # The authors' per-frame min-max stretches any map to 0..100, so on low terrain the top
-    # fifth of a 0.5 m range was lethal and TERP stalled; a 1 m floor under the span (in
-    # metres of attention-weighted E_N, cost_form "shifted") lifted TERP's low-terrain success
-    # from 1 to 5 of 5 in the sweep recorded in the CHANGELOG. E_N alone makes low ground cheap
-    # however steep, and TERP drove across hillsides into the pits until it tipped; 3 m of cost
-    # per unit of slope (G = 1, 45 deg) raised its success and cut its CEG in every scenario of
-    # the 120-episode sweep in results/benchmark/README.md.
-    # Beyond the paper (issue 22): steps higher than the chassis clearance (0.13 m, the cost
-    # core's ground_clearance) are lethal at any scaling (stepCells), and the velocity stage
-    # judges every rollout's roll and pitch on E (TiltCritic); both decided on validation runs
-    # (results/validation/README.md).
-    COSTMAP: ClassVar[dict[str, Any]] = {
-        "min_cost_span": 1.0, "slope_weight": 3.0, "max_step": 0.13
-    }  # fmt: skip
-
+    # The cost-map core's defaults are what TERP runs with everywhere (min_cost_span 1,
+    # slope_weight 3, max_step 0.13: docs/costmap.md says how each was decided on validation
+    # runs); only the attention model is the method's own.
     def costmap(self):
-        return {**self.COSTMAP, "attention_model": self.attention}
+        return {"attention_model": self.attention}
 
     def configuration(self):
         policy = self.velocity_policy

@@ -97,10 +97,11 @@ class Settings:
 
 
 def method_configuration(key: str, settings: Settings) -> dict[str, Any]:
-    """What `key`'s episodes run with under `settings`, JSON-ready: its cost-map settings (model
+    """What `key`'s episodes run with under `settings`, JSON-ready: every cost-map core
+    parameter in force (the core's defaults under the method's and the settings' own; model
     files by content) and Method.configuration()."""
     method = make_method(key, **settings.method_kwargs(key))
-    costmap = {**method.costmap(), **settings.costmap}
+    costmap = {**core.default_params(), **method.costmap(), **settings.costmap}
     model = costmap.get("attention_model", "uniform")
     if model != "uniform":
         costmap["attention_model"] = file_fingerprint(model)

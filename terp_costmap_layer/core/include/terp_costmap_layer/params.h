@@ -89,6 +89,8 @@ enum class CostForm {
 /// cell: most of the map then scales above C_max. Shifted, a higher attention always means a
 /// higher cost; with a uniform mask both forms give the same scaled map. A / mean|A| gives
 /// min_cost_span the unit of E_N (metres) for any attention model.
+/// The defaults are the configuration TERP was evaluated with (min_cost_span 1, slope_weight 3,
+/// max_step 0.13: docs/costmap.md says how each was decided); 0 restores the authors' cost.
 /// Addition (slope_weight, 0 = off as the authors): slope_weight x G joins E_N before the
 /// weighting. E_N alone makes low ground cheap whatever its slope, and the least-cost path then
 /// follows the contour lines of a hillside down into the pits, across the slope.
@@ -102,9 +104,9 @@ enum class CostForm {
 struct CostParams {
   double ground_clearance = 0.13;  ///< c [m], Husky datasheet (paper Eq. 3)
   double c_max = 80.0;             ///< C_max on the 0..100 scale; authors 80
-  double min_cost_span = 0.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
-  double slope_weight = 0.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
-  double max_step = 0.0;           ///< [m] steps higher than this are lethal (stepCells); 0 = off
+  double min_cost_span = 1.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
+  double slope_weight = 3.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
+  double max_step = 0.13;          ///< [m] steps higher than this are lethal (stepCells); 0 = off
   double unobserved_max_cost = 100.0;    ///< scaled-cost cap of unobserved cells; 100 = authors
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
   std::string cost_form = "shifted";     ///< "shifted" or "authors"
@@ -136,6 +138,14 @@ struct CostParams {
     f(ParamField{"cost_form", "", 0, 0,
                  "\"shifted\": (E_N - min E_N) * A / mean|A|; \"authors\": E_N * A"},
       s.cost_form);
+  }
+  /// The paper's scaling, without this project's additions: min_cost_span, slope_weight and
+  /// max_step 0 (the shifted cost form, the rest as the defaults). The tests of Eq. 11-12 and
+  /// their golden files use it.
+  static CostParams paper() {
+    CostParams p;
+    p.min_cost_span = p.slope_weight = p.max_step = 0.0;
+    return p;
   }
   void validate() const;
   UnknownCellPolicy unknownCellPolicy() const;  ///< parsed unknown_cells (validate() first)

@@ -10,14 +10,14 @@ namespace terp_costmap_layer {
 
 /// Settings of the ROS side (the core's are TerrainCostmapParams, read from the same namespace).
 struct CostmapRosParams {
-  std::string global_frame = "odom";      ///< world-fixed frame of the elevation map and the output
-  std::string robot_frame = "base_link";  ///< frame whose pose the robot-centred grid follows
-  std::string cloud_topic = "cloud";      ///< sensor_msgs/PointCloud2 input (any frame with tf)
-  double tf_timeout = 0.1;                ///< [s] wait for a cloud's or the robot's transform
-  double cloud_timeout = 1.0;             ///< [s] no cloud for this long: the map is stale
-  double update_rate = 5.0;               ///< [Hz] standalone node; 0: a cost-map per cloud
-  double output_resolution = 0.25;        ///< [m/cell] standalone node: OccupancyGrid cells
-  bool publish_debug = true;              ///< publish E_N, A and C as 32FC1 images
+  std::string global_frame = "odom";  ///< world-fixed frame of the elevation map and the output
+  std::string robot_frame = "base_footprint";  ///< frame whose pose the grid follows
+  std::string cloud_topic = "cloud";  ///< sensor_msgs/PointCloud2 input (any frame with tf)
+  double tf_timeout = 0.1;            ///< [s] wait for a cloud's or the robot's transform
+  double cloud_timeout = 1.0;         ///< [s] no cloud for this long: the map is stale
+  double update_rate = 5.0;           ///< [Hz] standalone node; 0: a cost-map per cloud
+  double output_resolution = 0.25;    ///< [m/cell] standalone node: OccupancyGrid cells
+  bool publish_debug = true;          ///< publish E_N, A and C as 32FC1 images
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
