@@ -21,7 +21,7 @@ option(TERP_WITH_TORCH "Load TorchScript models with libtorch" ON)
 set(TERP_ROS_COMPONENTS roscpp roslib tf2 tf2_ros tf2_eigen tf2_geometry_msgs std_msgs sensor_msgs
   nav_msgs geometry_msgs visualization_msgs diagnostic_updater dynamic_reconfigure)
 if(TERP_WITH_ROS)
-  find_package(catkin QUIET COMPONENTS ${TERP_ROS_COMPONENTS})
+  find_package(catkin QUIET COMPONENTS ${TERP_ROS_COMPONENTS} message_generation)
   if(NOT catkin_FOUND)
     message(STATUS "terp: catkin not found, building without ROS")
   endif()
@@ -37,6 +37,10 @@ if(TERP_BUILD_TESTS)
 endif()
 
 if(catkin_FOUND)
+  # terp/TerrainFrame: the cost-map core's frame as it travels from the cost-map node to the
+  # planner node.
+  add_message_files(DIRECTORY msg FILES TerrainFrame.msg)
+  generate_messages(DEPENDENCIES std_msgs)
   # dynamic_reconfigure Config types from the cores' field declarations (cfg/terp_cfg.py).
   generate_dynamic_reconfigure_options(cfg/TerpCostmap.cfg cfg/TerpPlanner.cfg)
   foreach(_cfg TerpCostmap TerpPlanner)  # they read these too: regenerate when they change
@@ -46,7 +50,7 @@ if(catkin_FOUND)
   catkin_package(
     INCLUDE_DIRS terp_common/include terp_costmap_layer/core/include terp_local_planner/core/include
     LIBRARIES terp_torchscript terp_costmap_core terp_planner_core
-    CATKIN_DEPENDS ${TERP_ROS_COMPONENTS}
+    CATKIN_DEPENDS ${TERP_ROS_COMPONENTS} message_runtime
     DEPENDS EIGEN3 PCL OCTOMAP)
 else()
   enable_testing()
@@ -71,6 +75,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/costmap_tf_gap.test)
   add_rostest(test/ros/planner_node_io.test)
   add_rostest(test/ros/planner_goal_lethal.test)
+  add_rostest(test/ros/params_in_force.test)
   add_rostest(test/ros/sim_closed_loop.test)
   add_rostest(test/ros/sim_obstacles.test)
   add_rostest(test/ros/sim_obstacles_blind.test)
@@ -89,6 +94,9 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   # What the planner makes of costmap_2d's and OccupancyGrid's cell values (no master needed).
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions terp_planner_ros)
+  # The terrain frame from the cost-map's side to the planner's: equal to the in-process map.
+  catkin_add_gtest(test_terrain_frame test/ros/test_terrain_frame.cpp)
+  target_link_libraries(test_terrain_frame terp_planner_ros terp_costmap_ros)
   # The plugin XMLs against the built plugin libraries; reported as skipped (ctest's "Not Run"),
   # never as passed, where costmap_2d and nav_core are missing and the plugins were not built.
   if(TERP_COSTMAP_PLUGIN AND TERP_PLANNER_PLUGIN)

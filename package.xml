@@ -30,6 +30,8 @@
   <depend>libpcl-all-dev</depend>
   <depend>octomap</depend>
   <build_depend>pybind11-dev</build_depend>
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
 
   <!-- Optional: the costmap_2d layer and nav_core planner plugins are built only where these are
        found (Debian 12 packages neither); the standalone nodes need none of them. -->

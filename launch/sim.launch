@@ -49,7 +49,7 @@
     <rosparam file="$(find terp)/config/terp_planner.yaml" command="load"/>
     <param if="$(arg laser)" name="scan_topic" value="$(arg scan_topic)"/>
     <param unless="$(arg laser)" name="scan_topic" value=""/>
-    <remap from="costmap" to="/terp_costmap/costmap"/>
+    <remap from="terrain_frame" to="/terp_costmap/terrain_frame"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find terp)/launch/terp.rviz"/>

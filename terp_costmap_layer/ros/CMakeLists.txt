@@ -9,7 +9,7 @@ target_link_libraries(terp_costmap_ros PUBLIC terp_costmap_core ${catkin_LIBRARI
 target_compile_options(terp_costmap_ros PRIVATE -Wall -Wextra)
 # The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
 target_include_directories(terp_costmap_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-add_dependencies(terp_costmap_ros ${PROJECT_NAME}_gencfg)
+add_dependencies(terp_costmap_ros ${PROJECT_NAME}_gencfg ${PROJECT_NAME}_generate_messages_cpp)
 
 add_executable(terp_costmap_node src/terp_costmap_node.cpp)
 target_link_libraries(terp_costmap_node PRIVATE terp_costmap_ros)

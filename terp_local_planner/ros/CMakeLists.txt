@@ -10,7 +10,7 @@ target_link_libraries(terp_planner_ros PUBLIC terp_planner_core ${catkin_LIBRARI
 target_compile_options(terp_planner_ros PRIVATE -Wall -Wextra)
 # The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
 target_include_directories(terp_planner_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-add_dependencies(terp_planner_ros ${PROJECT_NAME}_gencfg)
+add_dependencies(terp_planner_ros ${PROJECT_NAME}_gencfg ${PROJECT_NAME}_generate_messages_cpp)
 
 add_executable(terp_planner_node src/terp_planner_node.cpp)
 target_link_libraries(terp_planner_node PRIVATE terp_planner_ros)

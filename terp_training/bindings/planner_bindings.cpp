@@ -4,6 +4,7 @@
 #include "numpy_convert.h"
 #include "terp_costmap_layer/costmap_ros_params.h"
 #include "terp_local_planner/local_planner.h"
+#include "terp_local_planner/planner_map.h"
 #include "terp_local_planner/planner_ros_params.h"
 #include "terp_local_planner/waypoint_selector.h"
 
@@ -71,30 +72,19 @@ py::array_t<double> pointsToNumpy(const std::vector<Eigen::Vector2d>& points) {
   return out;
 }
 
-// Keeps the numpy-backed grids alive for as long as a CostMapView points at them.
-struct MapArrays {
-  Grid cost;
-  MaskGrid lethal;
-  std::optional<Grid> elevation;     ///< E [m] for the tilt critic, if given
-  std::optional<MaskGrid> observed;  ///< where E was measured, if given
-  MapArrays(const py::array& c, const py::array& l, const py::object& e = py::none(),
-            const py::object& o = py::none())
-      : cost(toGrid(c, "cost", false)), lethal(toMask(l, "lethal", cost.rows(), cost.cols())) {
-    if (!o.is_none()) {
-      if (e.is_none()) throw py::value_error("observed is the mask of an elevation: give both");
-      observed = toMask(o.cast<py::array>(), "observed", cost.rows(), cost.cols());
-    }
-    if (e.is_none()) return;
-    elevation = toGrid(e.cast<py::array>(), "elevation", false);
-    if (elevation->rows() != cost.rows() || elevation->cols() != cost.cols()) {
-      throw py::value_error("elevation must have the cost-map's shape " + shapeOf(c) + ", got " +
-                            shapeOf(e.cast<py::array>()));
-    }
-  }
-  tlp::CostMapView view(const tlp::CellMapping& m) const {
-    return {&cost, &lethal, m, elevation ? &*elevation : nullptr, observed ? &*observed : nullptr};
-  }
-};
+// The planner's map from numpy arrays, through makePlannerMap() as every other input of the
+// planner (the ROS nodes' TerrainFrame, the move_base plugin's): the same checks everywhere.
+tlp::PlannerMap plannerMap(const py::array& c, const py::array& l, const tlp::CellMapping& m,
+                           const py::object& e, const py::object& o) {
+  Grid cost = toGrid(c, "cost", false);
+  MaskGrid lethal = toMask(l, "lethal", cost.rows(), cost.cols());
+  std::optional<Grid> elevation;
+  std::optional<MaskGrid> observed;
+  if (!e.is_none()) elevation = toGrid(e.cast<py::array>(), "elevation", false);
+  if (!o.is_none()) observed = toMask(o.cast<py::array>(), "observed", cost.rows(), cost.cols());
+  return tlp::makePlannerMap(std::move(cost), std::move(lethal), m, std::move(elevation),
+                             std::move(observed));
+}
 
 std::unique_ptr<tlp::VelocityPolicy> makePolicy(const py::object& policy,
                                                 const tlp::VelocityParams& p) {
@@ -322,9 +312,9 @@ void bindPlanner(py::module_& m) {
              const py::array& lethal, const tlp::CellMapping& mapping, const py::sequence& waypoint,
              const py::object& path, const py::sequence& obstacles, const py::object& elevation,
              const py::object& observed) {
-            const MapArrays arrays(cost, lethal, elevation, observed);
+            const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, elevation, observed);
             tlp::CriticContext c;
-            c.map = arrays.view(mapping);
+            c.map = map.view();
             c.waypoint = toVec2(waypoint, "waypoint");
             if (!path.is_none()) c.path = toPoints2d(path, "path");
             const tlp::RobotState s = toState(state);
@@ -365,13 +355,13 @@ void bindPlanner(py::module_& m) {
              const tlp::CellMapping& mapping, long map_version, const py::sequence& state,
              const py::sequence& obstacles, const py::object& elevation,
              const py::object& observed) {
-            const MapArrays arrays(cost, lethal, elevation, observed);
+            const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, elevation, observed);
             const tlp::RobotState s = toState(state);
             const auto frames = toFrames(obstacles);
             tlp::PlannerOutput out;
             {
               py::gil_scoped_release release;
-              out = self.computeVelocity(arrays.view(mapping), map_version, s, frames);
+              out = self.computeVelocity(map.view(), map_version, s, frames);
             }
             py::dict d;
             d["status"] = tlp::toString(out.status);

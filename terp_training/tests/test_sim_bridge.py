@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from terp_training import paths
+from terp_training import core, paths
 from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
 from terp_training.ros.sim_bridge import (
     CLOCK_START_NS,
@@ -172,17 +172,32 @@ def test_move_base_config_never_reads_unknown_space_as_free():
         assert config[costmap]["track_unknown_space"] is True, costmap
 
 
-def test_shipped_configs_use_the_evaluated_cost_map_settings():
-    """What TERP was evaluated with (eval.methods.Terp.COSTMAP) is what the ROS configs set, in
-    the standalone node's file and in both move_base costmaps."""
+def test_shipped_configs_set_the_benchmarks_parameters():
+    """Every core key the shipped yaml files set (the standalone nodes', both move_base costmaps'
+    layer and the move_base planner's) has the value the benchmark's TERP runs with: the core's
+    default under the method's own (params_in_force.test reads back what the nodes load)."""
     import yaml
 
-    from terp_training.eval.methods import Terp
+    from terp_training.eval.runner import Settings, method_configuration
 
+    terp = method_configuration("terp", Settings())
+    costmap = {k: v for k, v in terp["costmap"].items() if k != "attention_model"}
+    planner = {**core.default_planner_params(), **terp["planner"]}
     config = paths.SOURCE_ROOT / "config"
-    node = yaml.safe_load((config / "terp_costmap.yaml").read_text())
     move_base = yaml.safe_load((config / "move_base_terp.yaml").read_text())
-    layers = [move_base[c]["terp_terrain"] for c in ("local_costmap", "global_costmap")]
-    for key, value in Terp.COSTMAP.items():
-        for where, settings in [("terp_costmap.yaml", node)] + [("move_base", s) for s in layers]:
-            assert settings.get(key) == value, f"{where}: {key} = {settings.get(key)}, not {value}"
+    files = [
+        ("terp_costmap.yaml", yaml.safe_load((config / "terp_costmap.yaml").read_text()), costmap),
+        ("terp_planner.yaml", yaml.safe_load((config / "terp_planner.yaml").read_text()), planner),
+        ("move_base planner", move_base["TerpLocalPlannerROS"], planner),
+    ] + [(f"move_base {c}", move_base[c]["terp_terrain"], costmap) for c in
+         ("local_costmap", "global_costmap")]  # fmt: skip
+    checked = 0
+    for where, settings, expected in files:
+        for key, value in settings.items():
+            if key in expected:
+                checked += 1
+                assert value == pytest.approx(expected[key]), f"{where}: {key} = {value}"
+    assert checked >= 3  # the planner's limits and goal tolerance at least
+    assert (
+        move_base["local_costmap"]["robot_base_frame"] == "base_footprint"
+    )  # robot_frame_height 0

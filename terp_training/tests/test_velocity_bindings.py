@@ -213,7 +213,7 @@ def test_elevation_makes_a_side_slope_infeasible_and_must_match_the_map():
     free = loose.compute(start, cost, lethal, mapping, (4.0, 0.0), elevation=ahead)
     assert free["feasible"].all()
     small = np.zeros((3, 3), np.float32)
-    with pytest.raises(ValueError, match="elevation must have the cost-map's shape"):
+    with pytest.raises(ValueError, match=r"the elevation is 3 x 3, the cost 40 x 40"):
         STAGE.compute(state, cost, lethal, mapping, (4.0, 1.5), elevation=small)
 
 
@@ -235,7 +235,7 @@ def test_the_tilt_is_judged_on_measured_ground_only():
     assert not reads_all.compute(*args, elevation=ahead, observed=observed)["feasible"].all()
     seen = STAGE.compute(*args, elevation=ahead, observed=np.ones((N, N), bool))
     assert not seen["feasible"].all(), "measured, the rise is refused as before"
-    with pytest.raises(ValueError, match="give both"):
+    with pytest.raises(ValueError, match="observed mask came without an elevation"):
         STAGE.compute(*args, observed=observed)
     with pytest.raises(ValueError, match="observed"):
         STAGE.compute(*args, elevation=ahead, observed=np.ones((3, 3), bool))

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: terp_planner_node drives toward the goal within its limits and stops, within one control
-period and saying why, on stale odometry, a stale or all-lethal cost-map; a laser scan's obstacles
-reach the velocity stage, and a stale scan stops feeding it (and says so)."""
+period and saying why, on stale odometry, a stale or all-lethal cost-map; it refuses malformed,
+stale and foreign terrain frames, counts them and stops once no good frame is current; a laser
+scan's obstacles reach the velocity stage, and a stale scan stops feeding it (and says so)."""
 
 import math
 import time
@@ -12,9 +13,10 @@ import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import OccupancyGrid, Odometry
-from ros_test_support import Feed, square_grid, transform
+from nav_msgs.msg import Odometry
+from ros_test_support import Feed, terrain_frame, transform
 from sensor_msgs.msg import LaserScan
+from terp.msg import TerrainFrame
 from tf2_ros import StaticTransformBroadcaster
 
 MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
@@ -25,8 +27,26 @@ TIMEOUT = 0.5  # [s] costmap_timeout and odom_timeout (planner_node_io.test)
 SLACK = 0.15  # [s]
 
 
-def free_grid() -> OccupancyGrid:
-    return square_grid(80, 0.25)  # 20 m x 20 m around the origin
+def free_frame() -> TerrainFrame:
+    return terrain_frame(40, 0.5)  # 20 m x 20 m around the robot, as the cost-map node's
+
+
+def bad_frames() -> list[tuple[str, TerrainFrame]]:
+    """(diagnostics counter, frame) for each kind of bad frame; stamps are set when sent."""
+    nan = free_frame()
+    nan.elevation = list(nan.elevation)
+    nan.elevation[5] = math.nan
+    short = free_frame()
+    short.cost = short.cost[:-1]
+    odd = free_frame()
+    odd.size = 39
+    return [
+        ("maps refused: malformed", nan),
+        ("maps refused: malformed", short),
+        ("maps refused: malformed", odd),
+        ("maps refused: wrong frame", terrain_frame(40, 0.5, frame="map")),
+        ("maps refused: stale", free_frame()),  # stamped 2 s in the past
+    ]
 
 
 # [m] ahead of the robot's centre: with robot_radius 0.55 m, a rollout going more than 0.05 m
@@ -51,7 +71,7 @@ class PlannerNodeIO(unittest.TestCase):
     def setUp(self):
         self.cmds: list[tuple[float, float, float]] = []  # (time, v, omega)
         rospy.Subscriber("/cmd_vel", Twist, self.on_cmd)
-        self.grid_pub = rospy.Publisher("/terp_costmap/costmap", OccupancyGrid, queue_size=1)
+        self.frame_pub = rospy.Publisher("/terp_costmap/terrain_frame", TerrainFrame, queue_size=1)
         self.odom_pub = rospy.Publisher("/odom", Odometry, queue_size=1)
         self.goal_pub = rospy.Publisher("/goal", PoseStamped, queue_size=1, latch=True)
         self.publish_map = True
@@ -60,8 +80,8 @@ class PlannerNodeIO(unittest.TestCase):
         self.last_odom = 0.0  # wall time of the last odometry published
         self.diagnostics: list[tuple[float, DiagnosticStatus]] = []
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
-        self.free, self.lethal = free_grid(), free_grid()
-        self.lethal.data = [100] * len(self.lethal.data)
+        self.free, self.lethal = free_frame(), terrain_frame(40, 0.5, lethal=True)
+        self.bad: list[tuple[str, TerrainFrame]] = []  # sent in turn instead of good frames
         self.scan_pub = rospy.Publisher("/scan", LaserScan, queue_size=1)
         self.publish_scan = False
         self.feed = Feed(self.publish, 20.0)
@@ -79,10 +99,14 @@ class PlannerNodeIO(unittest.TestCase):
 
     def publish(self):
         now = rospy.Time.now()
-        if self.publish_map:
-            grid = self.lethal if self.lethal_map else self.free
-            grid.header.stamp = now
-            self.grid_pub.publish(grid)
+        if self.bad:
+            kind, frame = self.bad[int(time.time() * 20) % len(self.bad)]
+            frame.header.stamp = now - rospy.Duration(2.0) if kind.endswith("stale") else now
+            self.frame_pub.publish(frame)
+        elif self.publish_map:
+            frame = self.lethal if self.lethal_map else self.free
+            frame.header.stamp = now
+            self.frame_pub.publish(frame)
         if self.publish_odom:
             odom = Odometry()
             odom.header.stamp, odom.header.frame_id = now, "odom"
@@ -203,6 +227,32 @@ class PlannerNodeIO(unittest.TestCase):
         self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late))
         self.lethal_map = False
         self.assertTrue(self.moving(), "did not resume on a free map")
+
+    def diagnostic(self, key: str) -> str:
+        """The newest value of `key` in the planner's diagnostics ("" before any)."""
+        values = [kv.value for _, s in self.diagnostics for kv in s.values if kv.key == key]
+        return values[-1] if values else ""
+
+    def test_terrain_frames_that_are_bad_are_refused_counted_and_stop_the_robot(self):
+        # (named to run last: it leaves a goal set)
+        self.send_goal(6.0)
+        self.assertTrue(self.moving(), "never drove")
+        self.assertTrue(self.wait_for(lambda: self.diagnostic("tilt checks") == "on", 3.0))
+        self.bad = bad_frames()
+        switched = time.time()
+        # The last good frame stays in use until it is stale (costmap_timeout), then zero.
+        latency = self.first_zero_after(switched) - switched
+        rospy.loginfo("bad frames only: first zero command %.3f s after the last good one", latency)
+        self.assertLess(latency, TIMEOUT + CONTROL_PERIOD + SLACK, "late stop on bad frames")
+        rospy.sleep(1.5)
+        late = [c for c in self.cmds if c[0] > switched + TIMEOUT + CONTROL_PERIOD + SLACK]
+        self.assertTrue(late and all(v == 0.0 and w == 0.0 for _, v, w in late), late[-3:])
+        for key in {kind for kind, _ in self.bad}:
+            self.assertTrue(self.wait_for(lambda k=key: int(self.diagnostic(k) or 0) > 0, 3.0), key)
+        self.assertTrue(self.warned(switched, "stale cost-map"), "no diagnostics reason")
+        self.assertNotEqual(self.diagnostic("last map refused"), "")
+        self.bad = []
+        self.assertTrue(self.moving(), "did not resume on good frames")
 
     def obstacle_input(self) -> str:
         """The newest "obstacle input" value of the planner's diagnostics ("" before any)."""

@@ -40,6 +40,20 @@ def square_grid(
     return g
 
 
+def terrain_frame(cells: int, resolution: float, lethal: bool = False, frame: str = "odom"):
+    """A flat terp/TerrainFrame of `cells` x `cells` around a robot at the origin, heading +x:
+    cost 0, every cell observed at E = 0, and every cell lethal if `lethal`."""
+    from terp.msg import TerrainFrame
+
+    m = TerrainFrame()
+    m.header.frame_id = frame
+    m.size, m.resolution = cells, resolution
+    n = cells * cells
+    m.cost, m.elevation = [0.0] * n, [0.0] * n
+    m.lethal, m.observed = bytes([1 if lethal else 0] * n), bytes([1] * n)
+    return m
+
+
 class Feed:
     """Calls `step()` at `hz` on a thread until stop() (or ROS shuts down)."""
 

@@ -18,7 +18,8 @@ namespace {
 TEST(FromCostmapValues, UnknownInscribedAndLethalAreLethalTheRestScalesOntoTheCost) {
   // costmap_2d's contract: 0 free .. 252, 253 inscribed, 254 lethal, 255 no information.
   const std::vector<std::uint8_t> values = {0, 126, 252, 253, 254, 255};
-  const PlannerMap map = fromCostmapValues(values.data(), 6, 1, -1.0, 2.0, 0.5);
+  const double c_max = 80.0;  // the TERP layer writes the scaled cost 0..c_max as 0..252
+  const PlannerMap map = fromCostmapValues(values.data(), 6, 1, -1.0, 2.0, 0.5, c_max);
   ASSERT_EQ(map.cost.size(), 6);
   int lethal = 0;
   for (int r = 0; r < map.lethal.rows(); ++r) {
@@ -31,12 +32,13 @@ TEST(FromCostmapValues, UnknownInscribedAndLethalAreLethalTheRestScalesOntoTheCo
     return std::pair<float, bool>{map.cost(cell.row, cell.col), map.lethal(cell.row, cell.col)};
   };
   EXPECT_EQ(at(0), std::make_pair(0.0f, false));
-  EXPECT_FLOAT_EQ(at(1).first, 126 * 99.0f / 252.0f);
+  EXPECT_FLOAT_EQ(at(1).first, 40.0f) << "half of 252 is half of C_max, on TERP's 0..100 scale";
   EXPECT_FALSE(at(1).second);
-  EXPECT_FLOAT_EQ(at(2).first, 99.0f);
+  EXPECT_FLOAT_EQ(at(2).first, 80.0f);
   EXPECT_FALSE(at(2).second);
   for (int i = 3; i < 6; ++i) EXPECT_TRUE(at(i).second) << "value " << int(values[i]);
-  EXPECT_EQ(at(5), std::make_pair(99.0f, true)) << "NO_INFORMATION must never read as free";
+  EXPECT_EQ(at(5), std::make_pair(100.0f, true)) << "NO_INFORMATION must never read as free";
+  EXPECT_FALSE(map.hasElevation()) << "a master grid has no E: the tilt checks are off";
 }
 
 TEST(FromOccupancyGrid, UnknownAndHundredAreLethal) {
@@ -46,7 +48,7 @@ TEST(FromOccupancyGrid, UnknownAndHundredAreLethal) {
   grid.info.resolution = 1.0;
   grid.info.origin.orientation.w = 1.0;
   grid.data = {0, 50, 100, -1};
-  const PlannerMap map = fromOccupancyGrid(grid);
+  const PlannerMap map = fromOccupancyGrid(grid, 80.0);
   const auto lethal_at = [&](double x) {
     const Cell cell = map.mapping.cellOf({x, 0.5});
     return map.lethal(cell.row, cell.col);
@@ -55,8 +57,11 @@ TEST(FromOccupancyGrid, UnknownAndHundredAreLethal) {
   EXPECT_FALSE(lethal_at(1.5));
   EXPECT_TRUE(lethal_at(2.5));
   EXPECT_TRUE(lethal_at(3.5)) << "unknown (-1) must never read as free";
+  const Cell half = map.mapping.cellOf({1.5, 0.5});
+  EXPECT_FLOAT_EQ(map.cost(half.row, half.col), 50.f * 80.f / 99.f)
+      << "terp_costmap_node's 0..99 stand for 0..c_max";
   grid.data.pop_back();
-  EXPECT_THROW(fromOccupancyGrid(grid), std::invalid_argument);
+  EXPECT_THROW(fromOccupancyGrid(grid, 80.0), std::invalid_argument);
 }
 
 TEST(SafeTwist, NeverNaNNeverOutsideTheLimits) {

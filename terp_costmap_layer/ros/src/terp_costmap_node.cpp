@@ -1,7 +1,9 @@
 // terp_costmap_node: PointCloud2 + tf in, TERP's attention-weighted cost-map out, without
-// move_base. Publishes ~costmap (nav_msgs/OccupancyGrid in global_frame: 0..99 traversable cost,
-// 100 lethal, -1 unknown) at update_rate, or one per cloud as it arrives (update_rate 0), stamped
-// with the newest cloud's time, ~cycle_ms and ~cycle_cpu_ms
+// move_base. Publishes ~terrain_frame (terp/TerrainFrame: the heading-aligned frame the planner
+// node plans on, its float cost, lethal cells, E and observed mask) and ~costmap
+// (nav_msgs/OccupancyGrid in global_frame for RViz and other consumers: 0..99 traversable cost,
+// 100 lethal, -1 unknown) at update_rate, or one per cloud as it arrives (update_rate 0), both
+// stamped with the newest cloud's time, ~cycle_ms and ~cycle_cpu_ms
 // (std_msgs/Float32: the wall time and the thread's CPU time of each cost-map computed and
 // published, for soak tests and profiling; terp_common/cycle_publisher.h), and the debug
 // images of TerrainCostmapROS. Parameters: the core's and CostmapRosParams (docs/parameters.md),
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& rp = costmap->rosParams();
+  ros::Publisher frame_pub = pnh.advertise<terp::TerrainFrame>("terrain_frame", 1);
   ros::Publisher pub = pnh.advertise<nav_msgs::OccupancyGrid>("costmap", 1);
   const terp_common::CyclePublisher cycles(pnh);
   const auto publish = [&] {
@@ -39,11 +42,12 @@ int main(int argc, char** argv) {
       ROS_WARN_THROTTLE(5.0, "terp_costmap_node: no cost-map: %s", why.c_str());
       return;
     }
+    const ros::Time stamp = costmap->lastCloudStamp();
+    frame_pub.publish(terp_costmap_layer::toTerrainFrameMsg(*frame, rp.global_frame, stamp));
     const auto window =
         terp_costmap_layer::resampleToWorld(frame->costmap_values, frame->elevation.geometry,
                                             frame->elevation.pose, 0.0, 0.0, rp.output_resolution);
-    pub.publish(
-        terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, costmap->lastCloudStamp()));
+    pub.publish(terp_costmap_layer::toOccupancyGrid(window, rp.global_frame, stamp));
     cycles.publish(timer, terp_costmap_layer::extractionWork(frame->elevation));
   };
   ros::Timer update_timer;

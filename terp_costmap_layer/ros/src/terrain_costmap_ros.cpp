@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "terp_common/ros_params.h"
 
@@ -99,6 +100,32 @@ nav_msgs::OccupancyGrid toOccupancyGrid(const WorldCostWindow& window, const std
   return grid;
 }
 
+terp::TerrainFrame toTerrainFrameMsg(const TerrainFrame& frame, const std::string& world_frame,
+                                     const ros::Time& stamp) {
+  terp::TerrainFrame msg;
+  msg.header.frame_id = world_frame;
+  msg.header.stamp = stamp;
+  const RobotPose& pose = frame.elevation.pose;
+  msg.x = pose.x;
+  msg.y = pose.y;
+  msg.yaw = pose.yaw;
+  msg.size = static_cast<std::uint32_t>(frame.elevation.geometry.size);
+  msg.resolution = frame.elevation.geometry.resolution;
+  const auto floats = [](const Grid& g) {
+    return std::vector<float>(g.data(), g.data() + g.size());
+  };
+  const auto flags = [](const MaskGrid& m) {
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(m.size()));
+    for (Eigen::Index i = 0; i < m.size(); ++i) out[i] = m.data()[i] ? 1 : 0;
+    return out;
+  };
+  msg.cost = floats(frame.cost.scaled);
+  msg.lethal = flags(frame.cost.lethal);
+  msg.elevation = floats(frame.elevation.elevation);
+  msg.observed = flags(frame.elevation.observed);
+  return msg;
+}
+
 sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp) {
   sensor_msgs::Image image;
   image.header.frame_id = frame;
@@ -138,6 +165,7 @@ TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
         core_ = std::move(core);
         core_params_ = next;
         last_cloud_ = ros::Time();
+        terp_common::publishInForce(nh_, next);
         ROS_WARN("terp costmap: new parameters: the elevation map starts afresh");
       });
   cloud_sub_ = nh_.subscribe(ros_params_.cloud_topic, 2, &TerrainCostmapROS::onCloud, this);
@@ -146,6 +174,8 @@ TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
     attention_pub_ = nh_.advertise<sensor_msgs::Image>("attention", 1);
     cost_pub_ = nh_.advertise<sensor_msgs::Image>("cost", 1);
   }
+  terp_common::publishInForce(nh_, ros_params_);
+  terp_common::publishInForce(nh_, core_params_);
   ROS_INFO("terp costmap: attention %s, %d x %d cells of %.2f m, cloud from '%s'",
            core_->attentionModel().description().c_str(), core_params_.elevation.grid_size,
            core_params_.elevation.grid_size, core_params_.elevation.resolution,

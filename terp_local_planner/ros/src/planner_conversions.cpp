@@ -5,31 +5,73 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace terp_local_planner {
 
 namespace {
-/// A world-aligned planner map from row-major cell values: `lethal(v)` cells are lethal (cost 99),
-/// the others cost `cost(v)`.
+/// A world-aligned planner map from row-major cell values: `lethal(v)` cells are lethal (cost
+/// 100), the others cost `cost(v)`.
 template <class T, class IsLethal, class Cost>
 PlannerMap toPlannerMap(const T* data, int size_x, int size_y, double origin_x, double origin_y,
                         double resolution, IsLethal lethal, Cost cost) {
   if (size_x <= 0 || size_y <= 0 || !(resolution > 0)) {
     throw std::invalid_argument("cost grid: empty or with a non-positive resolution");
   }
-  PlannerMap map;
-  map.cost = Grid(size_y, size_x);
-  map.lethal = MaskGrid(size_y, size_x);
-  map.mapping = CellMapping::worldAligned(origin_x, origin_y, resolution);
+  Grid c(size_y, size_x);
+  MaskGrid l(size_y, size_x);
   for (int i = 0; i < size_x * size_y; ++i) {
-    map.lethal.data()[i] = lethal(data[i]);
-    map.cost.data()[i] = map.lethal.data()[i] ? 99.f : cost(data[i]);
+    l.data()[i] = lethal(data[i]);
+    c.data()[i] = l.data()[i] ? 100.f : cost(data[i]);
   }
-  return map;
+  return makePlannerMap(std::move(c), std::move(l),
+                        CellMapping::worldAligned(origin_x, origin_y, resolution));
+}
+
+/// A message array of `n` values as a row-major size x size grid; throws naming `name`.
+template <class G, class V>
+G toSquare(const std::vector<V>& values, std::uint32_t size, const char* name) {
+  if (values.size() != static_cast<std::size_t>(size) * size) {
+    throw std::invalid_argument(std::string("terrain frame: ") + name + " has " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(size) + " x " + std::to_string(size) + " cells");
+  }
+  G g(size, size);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    g.data()[i] = static_cast<typename G::Scalar>(values[i]);
+  }
+  return g;
 }
 }  // namespace
 
-PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid) {
+PlannerMap fromTerrainFrame(const terp::TerrainFrame& msg) {
+  if (msg.size == 0 || msg.size % 2 != 0 || msg.size > 4096) {
+    throw std::invalid_argument("terrain frame: size " + std::to_string(msg.size) +
+                                " is not an even number of cells in 2..4096");
+  }
+  if (!std::isfinite(msg.resolution) || !(msg.resolution > 0)) {
+    throw std::invalid_argument("terrain frame: resolution " + std::to_string(msg.resolution) +
+                                " is not a positive number");
+  }
+  if (!std::isfinite(msg.x) || !std::isfinite(msg.y) || !std::isfinite(msg.yaw)) {
+    throw std::invalid_argument("terrain frame: its pose is not finite");
+  }
+  const auto n = msg.size;
+  try {
+    return makePlannerMap(
+        toSquare<Grid>(msg.cost, n, "cost"), toSquare<MaskGrid>(msg.lethal, n, "lethal"),
+        CellMapping::headingAligned(static_cast<int>(n), msg.resolution, msg.x, msg.y, msg.yaw),
+        toSquare<Grid>(msg.elevation, n, "elevation"),
+        toSquare<MaskGrid>(msg.observed, n, "observed"));
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("terrain frame", 0) == 0) throw;
+    throw std::invalid_argument("terrain frame: " + what);
+  }
+}
+
+PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid, double c_max) {
   const auto& q = grid.info.origin.orientation;
   if (std::abs(tf2::getYaw(q)) > 1e-6) {
     throw std::invalid_argument("cost grid: a rotated origin is not supported");
@@ -39,17 +81,19 @@ PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid) {
     throw std::invalid_argument("cost grid: " + std::to_string(grid.data.size()) + " values for " +
                                 std::to_string(w) + " x " + std::to_string(h));
   }
+  const float per_value = static_cast<float>(c_max / 99.0);
   return toPlannerMap(
       grid.data.data(), w, h, grid.info.origin.position.x, grid.info.origin.position.y,
       grid.info.resolution, [](std::int8_t v) { return v < 0 || v >= 100; },
-      [](std::int8_t v) { return static_cast<float>(v); });
+      [per_value](std::int8_t v) { return static_cast<float>(v) * per_value; });
 }
 
 PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, double origin_x,
-                             double origin_y, double resolution) {
+                             double origin_y, double resolution, double c_max) {
+  const float per_value = static_cast<float>(c_max / 252.0);
   return toPlannerMap(
       data, size_x, size_y, origin_x, origin_y, resolution, [](std::uint8_t v) { return v > 252; },
-      [](std::uint8_t v) { return static_cast<float>(v * 99.0 / 252.0); });
+      [per_value](std::uint8_t v) { return static_cast<float>(v) * per_value; });
 }
 
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {

@@ -26,10 +26,11 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   }
   tf_ = tf;
   costmap_ros_ = costmap_ros;
-  ros::NodeHandle pnh("~/" + name);
+  pnh_ = ros::NodeHandle("~/" + name);
+  ros::NodeHandle& pnh = pnh_;
   std::set<std::string> known = terp_common::fieldNames<PlannerParams>();
   known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic", "scan_topic",
-                "scan_range", "scan_timeout", "tf_timeout"});
+                "scan_range", "scan_timeout", "tf_timeout", "costmap_c_max"});
   terp_common::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
@@ -48,6 +49,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
             obstacles_->configure(next.velocity);
             core_params_ = next;
             local_goal_.reset();  // set again on the next cycle
+            terp_common::publishInForce(pnh_, next);
           });
   std::string odom_topic;
   pnh.param<std::string>("odom_topic", odom_topic, "odom");
@@ -63,6 +65,8 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   initialized_ = true;
   // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
   pnh.setParam("loaded_velocity_stage", planner_->velocityStage());
+  terp_common::publishInForce(pnh, ros_params_);
+  terp_common::publishInForce(pnh, core_params_);
   ROS_INFO("%s: TERP local planner (velocity stage %s) on costmap '%s', obstacles %s", name.c_str(),
            planner_->velocityStage().c_str(), costmap_ros_->getName().c_str(),
            obstacles_->description().c_str());
@@ -138,7 +142,8 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
     std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
     map = fromCostmapValues(costmap->getCharMap(), static_cast<int>(costmap->getSizeInCellsX()),
                             static_cast<int>(costmap->getSizeInCellsY()), costmap->getOriginX(),
-                            costmap->getOriginY(), costmap->getResolution());
+                            costmap->getOriginY(), costmap->getResolution(),
+                            ros_params_.costmap_c_max);
     bounds =
         Eigen::AlignedBox2d(Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
                             Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),

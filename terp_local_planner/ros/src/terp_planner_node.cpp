@@ -1,12 +1,18 @@
 // terp_planner_node: cost-map + odometry + goal in, cmd_vel out, without move_base.
-// Subscribes costmap (nav_msgs/OccupancyGrid, terp_costmap_node's encoding), odom
+// Subscribes terrain_frame (terp/TerrainFrame of terp_costmap_node: the float cost, lethal cells,
+// E and observed mask the benchmark plans on; map_input terrain_frame, the default) or costmap
+// (nav_msgs/OccupancyGrid, terp_costmap_node's encoding; map_input occupancy_grid: no E, the
+// tilt checks off), odom
 // (nav_msgs/Odometry), goal (geometry_msgs/PoseStamped, any frame with tf) and scan_topic
 // (sensor_msgs/LaserScan: the velocity stage's obstacle frames, ScanObstacles); publishes cmd_vel
 // (geometry_msgs/Twist) at control_rate, ~markers, ~cycle_ms and ~cycle_cpu_ms (std_msgs/Float32:
 // the wall time and the thread's CPU time of each control cycle, for soak tests and profiling;
 // terp_common/cycle_publisher.h) and /diagnostics. A stale cost-map or odometry,
 // a frame mismatch or no goal commands zero velocity and says why (throttled log + diagnostics);
-// a stale or missing laser leaves the stage with the cost-map only and says so.
+// a stale or missing laser leaves the stage with the cost-map only and says so. A map message in
+// another frame than global_frame, older than costmap_timeout, or malformed (sizes, geometry,
+// NaN or inf) is refused with its reason and counted; the last good one stays in use until it
+// is stale.
 // Parameters: the planner core's and PlannerRosParams (docs/parameters.md), all under ~.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -21,6 +27,8 @@
 #include <exception>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include <terp/TerpPlannerConfig.h>  // generated from cfg/TerpPlanner.cfg
 
@@ -56,13 +64,18 @@ class PlannerNode {
               obstacles_->configure(next.velocity);
               core_params_ = next;
               if (goal_) planner_->setGoal(*goal_);
+              terp_common::publishInForce(pnh_, next);
             });
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     cycles_ = terp_common::CyclePublisher(pnh_);
     if (ros_params_.publish_markers) {
       marker_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
     }
-    costmap_sub_ = nh.subscribe("costmap", 1, &PlannerNode::onCostmap, this);
+    if (ros_params_.map_input == kTerrainFrameInput) {
+      costmap_sub_ = nh.subscribe("terrain_frame", 1, &PlannerNode::onTerrainFrame, this);
+    } else {
+      costmap_sub_ = nh.subscribe("costmap", 1, &PlannerNode::onCostmap, this);
+    }
     odom_sub_ = nh.subscribe("odom", 1, &PlannerNode::onOdom, this);
     goal_sub_ = nh.subscribe("goal", 1, &PlannerNode::onGoal, this);
     diagnostics_.setHardwareID("terp_planner");
@@ -71,6 +84,8 @@ class PlannerNode {
                               this);
     // What was loaded, for people and for the rostests (read-only: setting it changes nothing).
     pnh_.setParam("loaded_velocity_stage", planner_->velocityStage());
+    terp_common::publishInForce(pnh_, ros_params_);
+    terp_common::publishInForce(pnh_, core_params_);
     ROS_INFO(
         "terp_planner_node: velocity stage %s, costmap '%s', odom '%s', goal '%s', obstacles %s",
         planner_->velocityStage().c_str(), costmap_sub_.getTopic().c_str(),
@@ -79,15 +94,39 @@ class PlannerNode {
   }
 
  private:
-  void onCostmap(const nav_msgs::OccupancyGridConstPtr& msg) {
-    try {
-      map_ = fromOccupancyGrid(*msg);
-      map_stamp_ = msg->header.stamp;
-      map_frame_ = msg->header.frame_id;
-      ++map_version_;
-    } catch (const std::invalid_argument& e) {
-      ROS_WARN_THROTTLE(2.0, "terp_planner_node: dropped a cost-map: %s", e.what());
+  /// Takes a map message stamped `header` that `build` converts, or refuses it with its reason.
+  template <class Build>
+  void receiveMap(const std_msgs::Header& header, Build&& build) {
+    std::string refused;
+    const double age = (ros::Time::now() - header.stamp).toSec();
+    if (header.frame_id != ros_params_.global_frame) {
+      ++maps_.wrong_frame;
+      refused = "in '" + header.frame_id + "', expected '" + ros_params_.global_frame + "'";
+    } else if (age > ros_params_.costmap_timeout) {
+      ++maps_.stale;
+      refused = "stamped " + std::to_string(age) + " s ago (costmap_timeout " +
+                std::to_string(ros_params_.costmap_timeout) + " s)";
+    } else {
+      try {
+        map_ = build();
+        map_stamp_ = header.stamp;
+        ++map_version_;
+        ++maps_.used;
+        return;
+      } catch (const std::invalid_argument& e) {
+        ++maps_.malformed;
+        refused = e.what();
+      }
     }
+    last_refusal_ = refused;
+    ROS_WARN_THROTTLE(2.0, "terp_planner_node: refused a map (%zu so far): %s", maps_.refused(),
+                      refused.c_str());
+  }
+  void onTerrainFrame(const terp::TerrainFrameConstPtr& msg) {
+    receiveMap(msg->header, [&] { return fromTerrainFrame(*msg); });
+  }
+  void onCostmap(const nav_msgs::OccupancyGridConstPtr& msg) {
+    receiveMap(msg->header, [&] { return fromOccupancyGrid(*msg, ros_params_.costmap_c_max); });
   }
   void onOdom(const nav_msgs::OdometryConstPtr& msg) { odom_ = *msg; }
   void onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
@@ -107,9 +146,10 @@ class PlannerNode {
   /// Why the robot must stop now, or "" when the inputs are fresh and consistent.
   std::string inputProblem(const ros::Time& now) const {
     if (!goal_) return "no goal";
-    if (!map_) return "no cost-map received";
-    if (map_frame_ != ros_params_.global_frame) {
-      return "cost-map in '" + map_frame_ + "', expected '" + ros_params_.global_frame + "'";
+    if (!map_) {
+      return maps_.refused() == 0
+                 ? "no cost-map received"
+                 : "no good cost-map received (the last refused: " + last_refusal_ + ")";
     }
     const double map_age = (now - map_stamp_).toSec();
     if (map_age > ros_params_.costmap_timeout) {
@@ -181,6 +221,15 @@ class PlannerNode {
       stat.mergeSummary(DiagnosticStatus::WARN, "no obstacle frames: " + obstacle_problem_);
     }
     stat.add("cost-map version", map_version_);
+    stat.add("map input", ros_params_.map_input + " on '" + costmap_sub_.getTopic() + "'");
+    stat.add("tilt checks", map_ && map_->hasElevation()
+                                ? std::string("on")
+                                : std::string("off: the map input has no elevation"));
+    stat.add("maps used", maps_.used);
+    stat.add("maps refused: wrong frame", maps_.wrong_frame);
+    stat.add("maps refused: stale", maps_.stale);
+    stat.add("maps refused: malformed", maps_.malformed);
+    if (!last_refusal_.empty()) stat.add("last map refused", last_refusal_);
     stat.add("velocity stage", planner_->velocityStage());
     const auto scans = obstacles_->counters();
     stat.add("obstacle input", !obstacles_->enabled()      ? std::string("off")
@@ -207,8 +256,12 @@ class PlannerNode {
   std::optional<PlannerMap> map_;
   CellMapping plan_mapping_;
   ros::Time map_stamp_;
-  std::string map_frame_;
   long map_version_ = 0;
+  struct MapCounters {
+    std::size_t used = 0, wrong_frame = 0, stale = 0, malformed = 0;
+    std::size_t refused() const { return wrong_frame + stale + malformed; }
+  } maps_;
+  std::string last_refusal_;  // why the last refused map was refused
   std::optional<nav_msgs::Odometry> odom_;
   std::optional<Eigen::Vector2d> goal_;
   bool goal_announced_ = false, moving_ = false;

@@ -118,7 +118,11 @@ class BridgeParams(Params):
     laser_frame: str = param("laser", "", None, None, "planar laser frame (level)")
     lockstep: bool = param(False, "", None, None, "wait for the cost-map and the command each step")
     lockstep_map_topic: str = param(
-        "/terp_costmap/costmap", "", None, None, "lockstep: the cost-map to wait for ('': none)"
+        "/terp_costmap/terrain_frame",
+        "",
+        None,
+        None,
+        "lockstep: the terp/TerrainFrame to wait for ('': none)",
     )
     lockstep_timeout: float = param(5.0, "s", 0.01, 600.0, "lockstep: longest wait (wall time)")
     lockstep_margin: float = param(
@@ -296,10 +300,10 @@ class SimBridge:
         self._cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
         self._map_sub = None
         if params.lockstep and params.lockstep_map_topic:
-            from nav_msgs.msg import OccupancyGrid
+            from terp.msg import TerrainFrame  # the planner node's input
 
             self._map_sub = rospy.Subscriber(
-                params.lockstep_map_topic, OccupancyGrid, self._on_map, queue_size=1
+                params.lockstep_map_topic, TerrainFrame, self._on_map, queue_size=1
             )
 
     def reset(self, episode: int):

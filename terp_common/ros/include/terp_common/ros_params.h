@@ -9,6 +9,8 @@
 #include <XmlRpcValue.h>
 #include <set>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "terp_common/param_fields.h"
@@ -57,6 +59,26 @@ P readParams(const ros::NodeHandle& nh, P params = P{}) {
   applyParams(params, values);
   params.validate();
   return params;
+}
+
+/// Sets every field of `params` under `nh`'s namespace `in_force` (e.g. ~in_force/max_step): what
+/// a node or plugin runs with, defaults included, for people and the rostests to read back.
+/// Setting them changes nothing; rejectUnknownParams() does not look into the sub-namespace.
+template <class P>
+void publishInForce(const ros::NodeHandle& nh, const P& params) {
+  for (const auto& [name, value] : toParamMap(params)) {
+    const std::string key = "in_force/" + name;
+    std::visit(
+        [&](const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, long>) {
+            nh.setParam(key, static_cast<int>(v));  // XmlRpc integers are 32-bit
+          } else {
+            nh.setParam(key, v);
+          }
+        },
+        value);
+  }
 }
 
 /// The field names of P.

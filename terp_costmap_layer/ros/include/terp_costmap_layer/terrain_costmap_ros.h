@@ -20,6 +20,7 @@
 #include <string>
 
 #include <terp/TerpCostmapConfig.h>  // generated from cfg/TerpCostmap.cfg
+#include <terp/TerrainFrame.h>       // generated from msg/TerrainFrame.msg
 
 #include "terp_common/param_fields.h"
 #include "terp_common/reconfigure.h"
@@ -45,6 +46,11 @@ std::int8_t occupancyFromCostmapValue(std::uint8_t value);
 /// A world-aligned window as an OccupancyGrid in `frame` (row iy, column ix = data[iy * w + ix]).
 nav_msgs::OccupancyGrid toOccupancyGrid(const WorldCostWindow& window, const std::string& frame,
                                         const ros::Time& stamp);
+
+/// What the planner plans on from `frame`: its scaled cost, lethal cells, E and observed mask at
+/// the pose it was computed at, in `world_frame`, stamped `stamp` (msg/TerrainFrame.msg).
+terp::TerrainFrame toTerrainFrameMsg(const TerrainFrame& frame, const std::string& world_frame,
+                                     const ros::Time& stamp);
 
 /// A heading-aligned grid as a 32FC1 image (row 0 = farthest ahead, column 0 = farthest left).
 sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp);

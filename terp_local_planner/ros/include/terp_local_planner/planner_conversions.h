@@ -12,28 +12,32 @@
 #include <cstdint>
 #include <string>
 
+#include <terp/TerrainFrame.h>  // generated from msg/TerrainFrame.msg
+
 #include "terp_local_planner/local_planner.h"
+#include "terp_local_planner/planner_map.h"
 #include "terp_local_planner/planner_ros_params.h"
 
 namespace terp_local_planner {
 
-/// A world-aligned cost grid as the planner core reads it.
-struct PlannerMap {
-  Grid cost;        ///< 0..99
-  MaskGrid lethal;  ///< lethal and unknown cells
-  CellMapping mapping;
-  CostMapView view() const { return CostMapView{&cost, &lethal, mapping}; }
-};
+/// From a TerrainFrame message (terp_costmap_node's ~terrain_frame): its float cost, lethal
+/// cells, E and observed mask on the heading-aligned grid placed at the message's pose, exactly
+/// what the benchmark hands the planner in process. Throws std::invalid_argument saying what is
+/// wrong: an odd or zero size, a resolution or pose that is not finite and positive, an array of
+/// another length than size^2, and whatever makePlannerMap() refuses (NaN or inf in cost or E).
+PlannerMap fromTerrainFrame(const terp::TerrainFrame& msg);
 
-/// From an OccupancyGrid (terp_costmap_node's encoding): 0..99 is the cost, 100 and -1 (unknown)
-/// are lethal. Throws std::invalid_argument for a rotated origin or a data size that does not
-/// match width x height.
-PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid);
+/// From an OccupancyGrid (terp_costmap_node's ~costmap encoding: 0..99 for the scaled cost
+/// 0..c_max): 0..99 decode onto 0..`c_max` of TERP's 0..100 scale, 100 and -1 (unknown) are
+/// lethal. No elevation: the tilt checks are off. Throws std::invalid_argument for a rotated
+/// origin or a data size that does not match width x height.
+PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid, double c_max);
 
-/// From costmap_2d values (size_x x size_y, row-major from the origin corner): 0..252 scale
-/// linearly onto 0..99, 253 (inscribed), 254 (lethal) and 255 (unknown) are lethal.
+/// From costmap_2d values (size_x x size_y, row-major from the origin corner; the TERP layer
+/// writes the scaled cost 0..c_max as 0..252): 0..252 decode onto 0..`c_max`, 253 (inscribed),
+/// 254 (lethal) and 255 (unknown) are lethal. No elevation: the tilt checks are off.
 PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, double origin_x,
-                             double origin_y, double resolution);
+                             double origin_y, double resolution, double c_max);
 
 /// Pose from the odometry's pose, (v, omega) from its twist (base frame).
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom);

@@ -10,6 +10,11 @@ namespace terp_local_planner {
 
 /// The velocity_policy value that selects the classic DWA choice.
 inline constexpr const char* kClassicPolicy = "classic";
+/// The node's map_input values: terp/TerrainFrame on `terrain_frame` (cost, lethal, E, observed:
+/// what the benchmark plans on), or nav_msgs/OccupancyGrid on `costmap` (any cost-map; no E, so
+/// the tilt checks are off).
+inline constexpr const char* kTerrainFrameInput = "terrain_frame";
+inline constexpr const char* kOccupancyGridInput = "occupancy_grid";
 
 /// Settings of the ROS side (the core's are PlannerParams, read from the same namespace).
 /// velocity_policy: the node and the plugin run shippedPolicy() (planner_factory.h) when it is not
@@ -26,6 +31,10 @@ struct PlannerRosParams {
   double scan_range = 8.0;    ///< [m] longer beams are ignored (the DWA-RL ring's 8 m)
   double scan_timeout = 0.5;  ///< [s] an older newest scan gives no obstacle frames
   double tf_timeout = 0.1;    ///< [s] wait for a scan's transform into global_frame
+  std::string map_input = kTerrainFrameInput;  ///< standalone node: what it plans on (above)
+  /// C_max of the TERP cost-map a grid input encodes (0..252 costmap_2d values or 0..99 of an
+  /// OccupancyGrid stand for the scaled cost 0..c_max): how grid costs are decoded.
+  double costmap_c_max = 80.0;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -43,10 +52,26 @@ struct PlannerRosParams {
     f(ParamField{"scan_timeout", "s", 0.01, 600.0, "older scan: no obstacle frames"},
       s.scan_timeout);
     f(ParamField{"tf_timeout", "s", 0.0, 10.0, "wait for a scan's transform"}, s.tf_timeout);
+    f(
+        ParamField{
+            "map_input", "", 0, 0,
+            "standalone node: 'terrain_frame' (terp/TerrainFrame: cost, E; the tilt checks "
+            "on) or 'occupancy_grid' (nav_msgs/OccupancyGrid on costmap; the tilt checks off)"},
+        s.map_input);
+    f(ParamField{"costmap_c_max", "", 1.0, 100.0,
+                 "C_max of the TERP cost-map a grid input encodes: grid values decode onto "
+                 "0..costmap_c_max"},
+      s.costmap_c_max);
   }
   void validate() const {
     checkRanges(*this);
     if (global_frame.empty()) throw ParameterError("parameter 'global_frame' must not be empty");
+    if (map_input != kTerrainFrameInput && map_input != kOccupancyGridInput) {
+      throw ParameterError(
+          "parameter 'map_input' must be 'terrain_frame' or 'occupancy_grid', "
+          "got '" +
+          map_input + "'");
+    }
   }
 };
 

@@ -62,6 +62,7 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   std::unique_ptr<ScanObstacles> obstacles_;
   std::unique_ptr<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>
       reconfigure_;
+  ros::NodeHandle pnh_;  ///< ~/<plugin name>
   ros::Subscriber odom_sub_;
   ros::Publisher marker_pub_;
   ros::Publisher status_pub_;  ///< ~status: "<planner status>, waypoint <waypoint status>"
