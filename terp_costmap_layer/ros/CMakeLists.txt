@@ -5,7 +5,7 @@ target_include_directories(terp_costmap_ros PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/terp_common/ros/include>)
 target_include_directories(terp_costmap_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(terp_costmap_ros PUBLIC terp_costmap_core ${catkin_LIBRARIES})
+target_link_libraries(terp_costmap_ros PUBLIC terp_costmap_core terp_frame_registry ${catkin_LIBRARIES})
 target_compile_options(terp_costmap_ros PRIVATE -Wall -Wextra)
 # The generated dynamic_reconfigure headers (devel/include/terp/*Config.h).
 target_include_directories(terp_costmap_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})

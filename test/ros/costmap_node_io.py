@@ -116,8 +116,12 @@ class CostmapNodeIO(unittest.TestCase):
             ("_c_max:=150", "c_max"),
         ]:
             name = "bad_costmap_" + str(abs(hash(arg)) % 1000)
+            # The node of the workspace sourced first (rosrun would ask which one, and hang up,
+            # when a second workspace, e.g. make test-navigation's, also holds this checkout).
+            devel = os.environ["CMAKE_PREFIX_PATH"].split(":")[0]
+            node = os.path.join(devel, "lib", "terp", "terp_costmap_node")
             run = subprocess.run(
-                ["rosrun", "terp", "terp_costmap_node", f"__name:={name}", arg],
+                [node, f"__name:={name}", arg],
                 capture_output=True, text=True, timeout=60,
             )  # fmt: skip
             self.assertNotEqual(run.returncode, 0, arg)

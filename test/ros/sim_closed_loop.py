@@ -3,7 +3,9 @@
 expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
 a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
 set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
-~max_obstacle_gap is set, a moving obstacle that came at least that close [m]. With the bridge in
+~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; under move_base,
+where ~tilt_checks is "on", the plugin planned on the TERP layer's frame (E: its tilt checks on)
+in at least 90 % of its cycles. With the bridge in
 lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
 
 import json
@@ -78,6 +80,10 @@ class SimClosedLoop(unittest.TestCase):
             if expected_input == "ok":
                 share = sum(k > 0 for k in frames) / max(len(frames), 1)
                 self.assertGreaterEqual(share, 0.9, f"obstacle frames per cycle: {frames[-10:]}")
+            if rospy.get_param("~tilt_checks", "") == "on":
+                on = sum("tilt checks on" in s for s in statuses) / max(len(statuses), 1)
+                off = [s for s in statuses if "tilt checks on" not in s]
+                self.assertGreaterEqual(on, 0.9, f"tilt checks off: {off[-3:]}")
             arcs = sum(re.search(r"waypoint (arc|widened_arc)\b", s) is not None for s in statuses)
             self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
         for v, w in cmds:

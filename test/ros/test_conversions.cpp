@@ -64,6 +64,28 @@ TEST(FromOccupancyGrid, UnknownAndHundredAreLethal) {
   EXPECT_THROW(fromOccupancyGrid(grid, 80.0), std::invalid_argument);
 }
 
+TEST(AddLethalCells, OtherLayersObstaclesJoinTheFrameUnknownAndInscribedDoNot) {
+  // A 4 x 4 heading-aligned frame of 1 m cells around the origin, yaw 90 deg (ahead = +y), over
+  // a master grid of 0.5 m cells from (-4, -4): 16 x 16.
+  const int n = 16;
+  std::vector<std::uint8_t> master(n * n, 0);
+  const auto set = [&](double x, double y, std::uint8_t v) {
+    master[static_cast<int>((y + 4.0) / 0.5) * n + static_cast<int>((x + 4.0) / 0.5)] = v;
+  };
+  // The frame's cell centres lie at x in {-2, -1, 0, 1}, y in {-1, 0, 1, 2}.
+  set(1.0, 1.0, 254);    // lethal under the centre of a frame cell
+  set(-1.0, -1.0, 255);  // unknown: the frame's own
+  set(0.0, 2.0, 253);    // inscribed: the planner inflates by its own footprint
+  set(0.7, 0.7, 254);    // lethal, but under no frame cell's centre
+  PlannerMap map = makePlannerMap(Grid::Zero(4, 4), MaskGrid::Zero(4, 4),
+                                  CellMapping::headingAligned(4, 1.0, 0.0, 0.0, M_PI / 2));
+  EXPECT_EQ(addLethalCells(map, master.data(), n, n, -4.0, -4.0, 0.5), 1u);
+  const Cell hit = map.mapping.cellOf({1.0, 1.0});
+  EXPECT_TRUE(map.lethal(hit.row, hit.col));
+  EXPECT_EQ(map.lethal.count(), 1);
+  EXPECT_EQ(addLethalCells(map, master.data(), n, n, -4.0, -4.0, 0.5), 0u) << "already lethal";
+}
+
 TEST(SafeTwist, NeverNaNNeverOutsideTheLimits) {
   PlannerParams limits;
   const geometry_msgs::Twist nan = safeTwist(std::nan(""), 0.1, limits);

@@ -4,6 +4,9 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <algorithm>
+#include <boost/make_shared.hpp>
+
+#include "terp_common/terrain_frame_registry.h"
 
 PLUGINLIB_EXPORT_CLASS(terp_costmap_layer::TerpCostmapLayer, costmap_2d::Layer)
 
@@ -36,6 +39,7 @@ void TerpCostmapLayer::onInitialize() {
                          method + "\"");
   }
   overwrite_ = method == "overwrite";
+  registry_name_ = nh.getNamespace();
   terp_ = std::make_unique<TerrainCostmapROS>(
       nh, *tf_, std::set<std::string>{"enabled", "combination_method"});
   current_ = true;
@@ -72,6 +76,9 @@ void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, doub
     return;
   }
   current_ = true;
+  terp_common::TerrainFrameRegistry::publish(
+      registry_name_, boost::make_shared<terp::TerrainFrame>(toTerrainFrameMsg(
+                          *frame, layered_costmap_->getGlobalFrameID(), terp_->lastCloudStamp())));
   const WorldCostWindow w =
       resampleToWorld(frame->costmap_values, frame->elevation.geometry, frame->elevation.pose,
                       origin_x_, origin_y_, resolution_);
@@ -108,6 +115,7 @@ void TerpCostmapLayer::updateCosts(costmap_2d::Costmap2D& master, int min_i, int
 }
 
 void TerpCostmapLayer::reset() {
+  terp_common::TerrainFrameRegistry::withdraw(registry_name_);
   terp_->reset();
   resetMaps();
   has_last_ = false;
@@ -119,7 +127,12 @@ void TerpCostmapLayer::activate() {
 }
 
 void TerpCostmapLayer::deactivate() {
+  terp_common::TerrainFrameRegistry::withdraw(registry_name_);
   has_last_ = false;
+}
+
+TerpCostmapLayer::~TerpCostmapLayer() {
+  if (!registry_name_.empty()) terp_common::TerrainFrameRegistry::withdraw(registry_name_);
 }
 
 }  // namespace terp_costmap_layer

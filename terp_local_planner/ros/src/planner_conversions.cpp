@@ -96,6 +96,25 @@ PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, d
       [per_value](std::uint8_t v) { return static_cast<float>(v) * per_value; });
 }
 
+std::size_t addLethalCells(PlannerMap& map, const std::uint8_t* values, int size_x, int size_y,
+                           double origin_x, double origin_y, double resolution) {
+  const CellMapping grid = CellMapping::worldAligned(origin_x, origin_y, resolution);
+  constexpr std::uint8_t kLethalObstacle = 254;  // costmap_2d::LETHAL_OBSTACLE
+  std::size_t added = 0;
+  for (int r = 0; r < map.lethal.rows(); ++r) {
+    for (int c = 0; c < map.lethal.cols(); ++c) {
+      if (map.lethal(r, c)) continue;
+      const Cell g = grid.cellOf(map.mapping.centreOf({r, c}));  // row = y, column = x
+      if (g.row < 0 || g.row >= size_y || g.col < 0 || g.col >= size_x) continue;
+      if (values[static_cast<std::size_t>(g.row) * size_x + g.col] == kLethalObstacle) {
+        map.lethal(r, c) = true;
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {
   RobotState s;
   s.x = odom.pose.pose.position.x;

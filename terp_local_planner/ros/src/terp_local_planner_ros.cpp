@@ -5,9 +5,13 @@
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <cstdint>
 #include <set>
+#include <stdexcept>
+#include <vector>
 
 #include "terp_common/ros_params.h"
+#include "terp_common/terrain_frame_registry.h"
 
 PLUGINLIB_EXPORT_CLASS(terp_local_planner::TerpLocalPlannerROS, nav_core::BaseLocalPlanner)
 
@@ -26,11 +30,11 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   }
   tf_ = tf;
   costmap_ros_ = costmap_ros;
-  pnh_ = ros::NodeHandle("~/" + name);
-  ros::NodeHandle& pnh = pnh_;
+  ros::NodeHandle pnh("~/" + name);
   std::set<std::string> known = terp_common::fieldNames<PlannerParams>();
   known.insert({"velocity_policy", "odom_timeout", "publish_markers", "odom_topic", "scan_topic",
-                "scan_range", "scan_timeout", "tf_timeout", "costmap_c_max"});
+                "scan_range", "scan_timeout", "tf_timeout", "costmap_c_max", "costmap_timeout",
+                "terrain_layer"});
   terp_common::rejectUnknownParams(pnh, known);
   PlannerRosParams defaults;
   defaults.global_frame = costmap_ros_->getGlobalFrameID();
@@ -38,18 +42,21 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   ros_params_ = terp_common::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_common::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
+  const std::string& layer = ros_params_.terrain_layer;
+  terrain_layer_ =
+      layer.empty() || layer[0] == '/' ? layer : ros::NodeHandle("~").getNamespace() + "/" + layer;
   obstacles_ =
       std::make_unique<ScanObstacles>(ros::NodeHandle(), ros_params_, core_params_.velocity, *tf_);
   reconfigure_ =
       std::make_unique<terp_common::ParamsReconfigure<terp::TerpPlannerConfig, PlannerParams>>(
-          pnh, core_params_, [this](const PlannerParams& next) {
+          pnh, core_params_, [this, pnh](const PlannerParams& next) {
             auto planner = makeLocalPlanner(next, ros_params_.velocity_policy);
             std::lock_guard<std::mutex> lock(planner_mutex_);
             planner_ = std::move(planner);
             obstacles_->configure(next.velocity);
             core_params_ = next;
             local_goal_.reset();  // set again on the next cycle
-            terp_common::publishInForce(pnh_, next);
+            terp_common::publishInForce(pnh, next);
           });
   std::string odom_topic;
   pnh.param<std::string>("odom_topic", odom_topic, "odom");
@@ -80,8 +87,15 @@ bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>&
   std::lock_guard<std::mutex> lock(planner_mutex_);
   global_plan_ = plan;
   local_goal_.reset();
-  planner_->clearGoal();
-  return !plan.empty();
+  if (plan.empty()) return false;
+  // move_base sends a new plan at planner_frequency: only a new goal forgets the progress
+  // history and the remembered spots, which the back-off needs.
+  const Eigen::Vector2d end(plan.back().pose.position.x, plan.back().pose.position.y);
+  if (!plan_goal_ || (end - *plan_goal_).norm() > core_params_.planner.goal_tolerance) {
+    planner_->clearGoal();
+    plan_goal_ = end;
+  }
+  return true;
 }
 
 std::optional<std::vector<Eigen::Vector2d>> TerpLocalPlannerROS::planInCostmapFrame() const {
@@ -135,19 +149,18 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
     return false;
   }
   costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
-  PlannerMap map;
   Eigen::AlignedBox2d bounds;
   {
-    // One consistent copy: the costmap's update thread may move a rolling window's origin.
     std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
-    map = fromCostmapValues(costmap->getCharMap(), static_cast<int>(costmap->getSizeInCellsX()),
-                            static_cast<int>(costmap->getSizeInCellsY()), costmap->getOriginX(),
-                            costmap->getOriginY(), costmap->getResolution(),
-                            ros_params_.costmap_c_max);
     bounds =
         Eigen::AlignedBox2d(Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
                             Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
                                             costmap->getOriginY() + costmap->getSizeInMetersY()));
+  }
+  std::string tilt_off;
+  const PlannerMap map = currentMap(tilt_off);
+  if (!tilt_off.empty()) {
+    ROS_WARN_THROTTLE(10.0, "TerpLocalPlannerROS: the tilt checks are off: %s", tilt_off.c_str());
   }
   std::lock_guard<std::mutex> lock(planner_mutex_);
   if (global_plan_.empty()) return false;
@@ -179,7 +192,8 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   if (out.replanned) plan_mapping_ = map.mapping;
   std_msgs::String status;
   status.data = std::string(toString(out.status)) + ", waypoint " + toString(out.waypoint.status) +
-                ", obstacle frames " + std::to_string(frames.size());
+                ", obstacle frames " + std::to_string(frames.size()) +
+                (tilt_off.empty() ? ", tilt checks on" : ", tilt checks off (" + tilt_off + ")");
   status_pub_.publish(status);
   if (marker_pub_) {
     marker_pub_.publish(planMarkers(out, *planner_, plan_mapping_, costmap_ros_->getGlobalFrameID(),
@@ -199,6 +213,42 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
                         out.message.empty() ? "" : ": ", out.message.c_str());
       return false;
   }
+}
+
+PlannerMap TerpLocalPlannerROS::currentMap(std::string& tilt_off) {
+  costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
+  std::vector<std::uint8_t> values;
+  int sx = 0, sy = 0;
+  double ox = 0, oy = 0, res = 0;
+  {
+    // One consistent copy: the costmap's update thread may move a rolling window's origin.
+    std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
+    sx = static_cast<int>(costmap->getSizeInCellsX());
+    sy = static_cast<int>(costmap->getSizeInCellsY());
+    ox = costmap->getOriginX(), oy = costmap->getOriginY(), res = costmap->getResolution();
+    values.assign(costmap->getCharMap(), costmap->getCharMap() + static_cast<std::size_t>(sx) * sy);
+  }
+  const terp::TerrainFrameConstPtr frame =
+      terrain_layer_.empty() ? nullptr : terp_common::TerrainFrameRegistry::latest(terrain_layer_);
+  if (terrain_layer_.empty()) {
+    tilt_off = "terrain_layer is ''";
+  } else if (!frame) {
+    tilt_off = "no frame from the layer '" + terrain_layer_ + "'";
+  } else if (frame->header.frame_id != costmap_ros_->getGlobalFrameID()) {
+    tilt_off = "the layer's frame is in '" + frame->header.frame_id + "'";
+  } else if ((ros::Time::now() - frame->header.stamp).toSec() > ros_params_.costmap_timeout) {
+    tilt_off = "the layer's newest frame is older than costmap_timeout";
+  } else {
+    try {
+      PlannerMap map = fromTerrainFrame(*frame);
+      addLethalCells(map, values.data(), sx, sy, ox, oy, res);
+      tilt_off.clear();
+      return map;
+    } catch (const std::invalid_argument& e) {
+      tilt_off = e.what();
+    }
+  }
+  return fromCostmapValues(values.data(), sx, sy, ox, oy, res, ros_params_.costmap_c_max);
 }
 
 bool TerpLocalPlannerROS::isGoalReached() {

@@ -6,7 +6,10 @@
 // combines the layer into the master grid with `combination_method`: "max" (updateWithMax) or
 // "overwrite" (updateWithOverwrite: every cell TERP observed replaces the master's). Parameters:
 // those of TerrainCostmapROS under the layer's namespace, plus `enabled` and
-// `combination_method`. Built only where costmap_2d is found.
+// `combination_method`. Each frame also goes, whole, to the TERP planner in the same process
+// (terp_common::TerrainFrameRegistry, under the layer's namespace, e.g.
+// /move_base/local_costmap/terp_terrain): the planner plans on its float cost and E, as the
+// benchmark does, not on the master grid's bytes. Built only where costmap_2d is found.
 #pragma once
 
 #include <costmap_2d/costmap_layer.h>
@@ -28,6 +31,7 @@ class TerpCostmapLayer : public costmap_2d::CostmapLayer {
   void reset() override;
   void activate() override;
   void deactivate() override;
+  ~TerpCostmapLayer() override;
 
  private:
   /// Writes 255 over the cells of the last frame's window (before a new frame replaces it).
@@ -35,6 +39,7 @@ class TerpCostmapLayer : public costmap_2d::CostmapLayer {
 
   std::unique_ptr<TerrainCostmapROS> terp_;
   bool overwrite_ = false;
+  std::string registry_name_;  ///< the layer's namespace: its frames' name for the planner
   // The last window written, in world coordinates [m] of the global frame, if there is one.
   double last_min_wx_ = 0, last_min_wy_ = 0, last_max_wx_ = 0, last_max_wy_ = 0;
   bool has_last_ = false;

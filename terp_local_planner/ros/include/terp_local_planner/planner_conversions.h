@@ -39,6 +39,14 @@ PlannerMap fromOccupancyGrid(const nav_msgs::OccupancyGrid& grid, double c_max);
 PlannerMap fromCostmapValues(const std::uint8_t* data, int size_x, int size_y, double origin_x,
                              double origin_y, double resolution, double c_max);
 
+/// Marks lethal the cells of `map` whose centre lies on a LETHAL_OBSTACLE (254) cell of the
+/// costmap_2d grid `values` (size_x x size_y from the corner (origin_x, origin_y)): what other
+/// layers (an obstacle layer, a static map) found. Unknown (255) and inscribed (253) cells are
+/// left to the frame: the planner treats unknown ground its own way and inflates lethal cells by
+/// its own footprint. Returns the number of cells that became lethal.
+std::size_t addLethalCells(PlannerMap& map, const std::uint8_t* values, int size_x, int size_y,
+                           double origin_x, double origin_y, double resolution);
+
 /// Pose from the odometry's pose, (v, omega) from its twist (base frame).
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom);
 

@@ -35,6 +35,9 @@ struct PlannerRosParams {
   /// C_max of the TERP cost-map a grid input encodes (0..252 costmap_2d values or 0..99 of an
   /// OccupancyGrid stand for the scaled cost 0..c_max): how grid costs are decoded.
   double costmap_c_max = 80.0;
+  /// move_base plugin: the TERP layer whose frames it plans on (its namespace, relative to
+  /// move_base's, or absolute; "" = the master grid, tilt-blind)
+  std::string terrain_layer = "local_costmap/terp_terrain";
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -62,6 +65,10 @@ struct PlannerRosParams {
                  "C_max of the TERP cost-map a grid input encodes: grid values decode onto "
                  "0..costmap_c_max"},
       s.costmap_c_max);
+    f(ParamField{"terrain_layer", "", 0, 0,
+                 "move_base plugin: the TERP layer (namespace under move_base's, or absolute) "
+                 "whose frames it plans on; '' = the master grid only, the tilt checks off"},
+      s.terrain_layer);
   }
   void validate() const {
     checkRanges(*this);
