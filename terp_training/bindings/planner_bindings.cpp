@@ -376,6 +376,7 @@ void bindPlanner(py::module_& m) {
                     : py::object(py::none());
             d["path"] = pointsToNumpy(self.path());
             d["r_explore"] = out.waypoint.r_explore;
+            d["ground_hits"] = out.ground_hits;
             return d;
           },
           py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("map_version"),

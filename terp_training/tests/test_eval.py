@@ -114,7 +114,8 @@ def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
     assert velocity_policy_file("classic") is None
     with pytest.raises(FileNotFoundError, match="no DWA-RL policy"):
         velocity_policy_file(tmp_path / "none.pt")
-    assert Settings().method_kwargs("terp") == {"velocity_policy": "shipped"}
+    assert Settings().method_kwargs("terp") == {"velocity_policy": "shipped", "laser": False}
+    assert Settings(laser=True).method_kwargs("terp_no_attention")["laser"] is True
     assert "velocity_policy" not in Settings().method_kwargs("dwa")
     with pytest.raises(SystemExit):
         cli.main(["--out", str(tmp_path), "--velocity-policy", str(tmp_path / "none.pt")])

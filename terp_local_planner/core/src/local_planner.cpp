@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "terp_local_planner/ground_hits.h"
+
 namespace terp_local_planner {
 
 const char* toString(PlannerStatus status) {
@@ -188,8 +190,12 @@ PlannerOutput LocalPlanner::computeVelocity(
     const CostMapView& map, long map_version, const RobotState& state,
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
   settled_this_cycle_ = 0;
-  PlannerOutput out = plan(map, map_version, state, obstacles);
+  std::size_t ground_hits = 0;
+  PlannerOutput out =
+      plan(map, map_version, state,
+           dropGroundHits(obstacles, {state.x, state.y}, map, params_.velocity, &ground_hits));
   out.cells_settled = settled_this_cycle_;
+  out.ground_hits = ground_hits;
   return out;
 }
 

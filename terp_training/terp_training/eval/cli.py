@@ -92,6 +92,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         default="validation",
         help="seed block: validation (sweeps, probes, tuning) or test (Table I, once)",
     )
+    p.add_argument("--laser", action="store_true",
+                   help="both TERPs get obstacle frames from the laser ring, as the ROS nodes do "
+                        "from a LaserScan (ground hits dropped per the planner's ground_hit_*)")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
@@ -184,6 +187,7 @@ def main(argv: list[str] | None = None) -> int:
             method_params=method_params,
             costmap=dict(args.costmap),
             split=args.split,
+            laser=args.laser,
         )
         for method in method_params:
             method_configuration(method, settings)  # a bad parameter fails here, not in a worker

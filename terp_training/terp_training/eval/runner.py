@@ -69,6 +69,7 @@ class Settings:
     method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
     costmap: dict[str, Any] = field(default_factory=dict)  # cost-map settings over every method's
     split: str = "validation"  # the seed block (protocol.SPLITS): "test" makes Table I only
+    laser: bool = False  # both TERPs: obstacle frames from the laser ring, as the ROS nodes get
 
     def __post_init__(self) -> None:
         if self.split not in SPLITS:
@@ -91,6 +92,7 @@ class Settings:
         kwargs: dict[str, Any] = {}
         if key in ("terp", "terp_no_attention"):
             kwargs["velocity_policy"] = self.velocity_policy
+            kwargs["laser"] = self.laser
         if key in self.method_params:
             kwargs["params"] = self.method_params[key]
         return kwargs

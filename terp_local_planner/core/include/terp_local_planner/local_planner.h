@@ -35,6 +35,7 @@ struct PlannerOutput {
   WaypointResult waypoint;        ///< the last waypoint selection (cells of the map it was made on)
   VelocityCommand velocity;       ///< this cycle's velocity stage (empty when stopped before it)
   std::size_t cells_settled = 0;  ///< cells this cycle's Dijkstra search settled (0: no search)
+  std::size_t ground_hits = 0;    ///< obstacle points the ground explained, dropped (ground_hits.h)
   /// The cycle's work in elementary steps, whatever the machine: Dijkstra cells settled, rollout
   /// poses generated and (pose, moving point) distances computed. A soak bounds it.
   std::size_t work() const {

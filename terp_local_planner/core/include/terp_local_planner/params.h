@@ -84,6 +84,11 @@ struct VelocityParams {
   double cluster_gap = 0.3;         ///< [m] points closer than this belong to one obstacle
   double max_obstacle_speed = 1.5;  ///< [m/s] fastest obstacle matched between frames
   double max_obstacle_size = 2.0;   ///< [m] larger clusters (walls, slopes) are held still
+  // Ground hits of a level laser ring (dropGroundHits(); beyond the paper). A ring 0.5 m up hits
+  // slopes over ~20 deg within ~1.4 m: those points are ground the cost-map already judges.
+  double ground_hit_height = 0.0;      ///< [m] the ring above the robot's ground; 0 = keep all
+  double ground_hit_tolerance = 0.15;  ///< [m] E this close below the ring explains a hit
+  double ground_max_rise = 0.35;       ///< [m] per cell along the beam: a higher rise is a step
   // Stability along the rollouts (TiltCritic; beyond the paper, docs/planner.md). Judged only
   // where the cost-map view carries the elevation grid.
   double tilt_scale = 0.0;   ///< weight of the mean (tilt / limit)^2 along the rollout
@@ -128,6 +133,17 @@ struct VelocityParams {
       s.max_obstacle_speed);
     f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
       s.max_obstacle_size);
+    f(ParamField{"ground_hit_height", "m", 0.0, 5.0,
+                 "the laser ring's height above the robot's ground: obstacle points where the "
+                 "ground rises to it without a step are dropped (0 = keep every point)"},
+      s.ground_hit_height);
+    f(ParamField{"ground_hit_tolerance", "m", 0.0, 2.0,
+                 "E within this below the ring's height explains a hit as ground"},
+      s.ground_hit_tolerance);
+    f(ParamField{"ground_max_rise", "m", 0.0, 5.0,
+                 "along the beam, a rise between neighbouring cells above this is a step (an "
+                 "obstacle), not ground"},
+      s.ground_max_rise);
     f(ParamField{"tilt_scale", "", 0.0, 1e6, "weight: mean (tilt / limit)^2 along the rollout"},
       s.tilt_scale);
     f(ParamField{"max_roll", "deg", 1.0, 90.0, "|roll| limit of the robot"}, s.max_roll);
