@@ -24,6 +24,13 @@
   <!-- Repeatable episodes: the bridge waits each step for the cost-map (computed per cloud) and
        the planner's command (terp_training.ros.sim_bridge: lockstep). -->
   <arg name="lockstep" default="false"/>
+  <!-- The benchmark's episode instead of a drawn one (terp-eval runner ros): its block
+       ("validation" or "test"), the scenario as family, its index and time limit. -->
+  <arg name="benchmark_split" default=""/>
+  <arg name="benchmark_index" default="0"/>
+  <arg name="benchmark_time_limit" default="120.0"/>
+  <!-- A yaml of planner parameters over the shipped ones ("" for none). -->
+  <arg name="planner_params" default=""/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -35,6 +42,9 @@
     <param name="obstacles" value="$(arg obstacles)"/>
     <param name="episodes" value="$(arg episodes)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="benchmark_split" value="$(arg benchmark_split)"/>
+    <param name="benchmark_index" value="$(arg benchmark_index)"/>
+    <param name="benchmark_time_limit" value="$(arg benchmark_time_limit)"/>
   </node>
 
   <node pkg="terp" type="terp_costmap_node" name="terp_costmap" output="screen" required="true">
@@ -47,6 +57,7 @@
 
   <node pkg="terp" type="terp_planner_node" name="terp_planner" output="screen" required="true">
     <rosparam file="$(find terp)/config/terp_planner.yaml" command="load"/>
+    <rosparam if="$(eval planner_params != '')" file="$(arg planner_params)" command="load"/>
     <param if="$(arg laser)" name="scan_topic" value="$(arg scan_topic)"/>
     <param unless="$(arg laser)" name="scan_topic" value=""/>
     <remap from="terrain_frame" to="/terp_costmap/terrain_frame"/>

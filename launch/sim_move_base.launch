@@ -20,6 +20,13 @@
        repeatable than without, not exact: the update and controller threads wake on the same
        tick in either order (terp_training.ros.sim_bridge: lockstep). -->
   <arg name="lockstep" default="false"/>
+  <!-- sim.launch's: the benchmark's episode, and a yaml of planner parameters -->
+  <arg name="benchmark_split" default=""/>
+  <arg name="benchmark_index" default="0"/>
+  <arg name="benchmark_time_limit" default="120.0"/>
+  <arg name="planner_params" default=""/>
+  <!-- sim.launch's attention model (the layer's in both costmaps) -->
+  <arg name="attention_model" default="$(find terp)/models/attention.pt"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">
@@ -35,6 +42,9 @@
     <param name="lockstep_tf_listeners" value="1"/>
     <param name="lockstep_idle_cmd" value="false"/>
     <param name="lockstep_timeout" value="1.0"/>
+    <param name="benchmark_split" value="$(arg benchmark_split)"/>
+    <param name="benchmark_index" value="$(arg benchmark_index)"/>
+    <param name="benchmark_time_limit" value="$(arg benchmark_time_limit)"/>
     <remap from="goal" to="/move_base_simple/goal"/>
   </node>
 
@@ -45,5 +55,9 @@
   <param name="move_base/local_costmap/robot_base_frame" value="base_footprint"/>
   <param name="move_base/global_costmap/robot_base_frame" value="base_footprint"/>
   <param unless="$(arg laser)" name="move_base/TerpLocalPlannerROS/scan_topic" value=""/>
+  <param name="move_base/local_costmap/terp_terrain/attention_model" value="$(arg attention_model)"/>
+  <param name="move_base/global_costmap/terp_terrain/attention_model" value="$(arg attention_model)"/>
+  <rosparam if="$(eval planner_params != '')" ns="move_base/TerpLocalPlannerROS"
+            file="$(arg planner_params)" command="load"/>
   <param if="$(arg lockstep)" name="move_base/local_costmap/update_frequency" value="10.0"/>
 </launch>

@@ -9,6 +9,7 @@ import math
 import subprocess
 import sys
 from dataclasses import asdict
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -114,8 +115,8 @@ def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
     assert velocity_policy_file("classic") is None
     with pytest.raises(FileNotFoundError, match="no DWA-RL policy"):
         velocity_policy_file(tmp_path / "none.pt")
-    assert Settings().method_kwargs("terp") == {"velocity_policy": "shipped", "laser": False}
-    assert Settings(laser=True).method_kwargs("terp_no_attention")["laser"] is True
+    assert Settings().method_kwargs("terp") == {"velocity_policy": "shipped", "laser": True}
+    assert Settings(laser=False).method_kwargs("terp_no_attention")["laser"] is False
     assert "velocity_policy" not in Settings().method_kwargs("dwa")
     with pytest.raises(SystemExit):
         cli.main(["--out", str(tmp_path), "--velocity-policy", str(tmp_path / "none.pt")])
@@ -130,7 +131,7 @@ def test_terp_with_the_laser_feeds_its_obstacle_frames_to_the_planner():
         s = step.state
         post = np.array([s.x + 0.9 * math.cos(s.yaw), s.y + 0.9 * math.sin(s.yaw)])
         sim.world.add_obstacle(*post, 0.3, 1.0)
-        blind, laser = Terp(), Terp(laser=True)
+        blind, laser = Terp(laser=False), Terp()
         commands = {}
         for m in (blind, laser):
             m.start(sim)
@@ -139,7 +140,7 @@ def test_terp_with_the_laser_feeds_its_obstacle_frames_to_the_planner():
         sim.close()
     assert not blind.frames and len(laser.frames) == 3  # one frame per control step
     assert np.linalg.norm(laser.frames[0] - post, axis=1).min() == pytest.approx(0.3, abs=0.01)
-    assert laser.configuration()["laser"] and "laser" not in blind.configuration()
+    assert laser.configuration()["laser"] and not blind.configuration()["laser"]
     v_blind, v_laser = commands[False][-1][0], commands[True][-1][0]
     assert v_blind > 0.08 and v_laser < 0.5 * v_blind, (v_blind, v_laser)
 
@@ -445,3 +446,39 @@ def test_a_crossing_run_reads_the_simulations_and_the_bridges_metrics():
     m = {"outcome": "success", "cause": "at the goal", "duration_s": 30.0, "obstacle_gap_m": 1.2}
     run = CrossingRun.from_metrics(3, True, m)  # NavigationSim.metrics(): no lockstep
     assert not run.hit_obstacle and run.lockstep_timeouts == 0 and run.obstacle_gap_m == 1.2
+
+
+def test_episode_seed_is_the_seed_make_jobs_gives():
+    from terp_training.eval.runner import episode_seed
+
+    jobs = make_jobs(["terp"], ["low", "curb"], 7, "validation")
+    for job in jobs:
+        assert episode_seed("validation", job.scenario, job.index) == job.seed
+    assert episode_seed("test", "curb", 3) == make_jobs(["dwa"], ["curb"], 5, "test")[3].seed
+    with pytest.raises(ValueError, match="unknown scenario"):
+        episode_seed("validation", "moon", 0)
+
+
+def test_the_ros_runners_settings_and_launch_arguments():
+    """Through ROS: LiDAR maps, the shipped policy, the cores' cost-map defaults, the two TERPs
+    only; the launch gets the benchmark's episode, the laser setting and the model."""
+    from terp_training.ros.benchmark import launch_args
+
+    assert Settings(runner="ros").runner == "ros"
+    for bad in ({"perception": "ground_truth"}, {"velocity_policy": "classic"},
+                {"costmap": {"slope_weight": 0.0}}, {"runner": "carrier_pigeon"}):  # fmt: skip
+        with pytest.raises(ValueError):
+            Settings(**{"runner": "ros", **bad})
+    args = launch_args("ros", "terp_no_attention", "high", "validation", 4, laser=True)
+    assert args[0] == "sim.launch"
+    assert {"family:=high", "benchmark_split:=validation", "benchmark_index:=4", "laser:=true",
+            "attention_model:=uniform", "lockstep:=true"} <= set(args)  # fmt: skip
+    args = launch_args("move_base", "terp", "low", "test", 0, False, Path("/tmp/p.yaml"))
+    assert args[0] == "sim_move_base.launch" and "planner_params:=/tmp/p.yaml" in args
+    assert any(
+        a.startswith("attention_model:=") and a.endswith("models/attention.pt") for a in args
+    )
+    with pytest.raises(ValueError, match="only terp"):
+        launch_args("ros", "dwa", "low", "validation", 0, False)
+    with pytest.raises(ValueError, match="runner must be"):
+        launch_args("process", "terp", "low", "validation", 0, False)

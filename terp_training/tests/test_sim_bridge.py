@@ -14,6 +14,7 @@ from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
 from terp_training.ros.sim_bridge import (
     CLOCK_START_NS,
     BridgeParams,
+    benchmark_episode_of,
     clock_ns,
     cloud_msg,
     held_out_terrain,
@@ -101,6 +102,25 @@ def test_bridge_params_are_validated():
     assert math.isfinite(BridgeParams().warmup)
     with pytest.raises(ValueError, match="lockstep_tf_listeners"):
         BridgeParams(lockstep_tf_listeners=0)  # lockstep would start before any node listens
+
+
+def test_the_bridge_drives_the_benchmarks_own_episode():
+    """benchmark_split: the bridge's episode is the in-process runner's for that job (terrain,
+    task, generator), and only scenario episodes without obstacles qualify."""
+    from terp_training.eval.runner import Settings, job_episode, make_jobs
+
+    job = make_jobs(["terp"], ["high"], 3, "validation")[2]
+    p = BridgeParams(family="high", benchmark_split="validation", benchmark_index=2)
+    mine, fields = benchmark_episode_of(p)
+    theirs = job_episode(job, Settings(split="validation"))
+    assert fields["seed"] == job.seed and fields["index"] == 2
+    assert fields["line"] == theirs.task.as_dict()
+    assert mine.task.task == theirs.task.task
+    np.testing.assert_array_equal(mine.terrain.heights, theirs.terrain.heights)
+    assert mine.rng.random() == theirs.rng.random()
+    for bad in ({"family": "flat"}, {"obstacles": 1}, {"benchmark_split": "training"}):
+        with pytest.raises(ValueError):
+            BridgeParams(**{"family": "high", "benchmark_split": "validation", **bad})
 
 
 def test_the_clock_moves_in_whole_periods_however_long_the_run():

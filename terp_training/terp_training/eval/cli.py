@@ -92,9 +92,14 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         default="validation",
         help="seed block: validation (sweeps, probes, tuning) or test (Table I, once)",
     )
-    p.add_argument("--laser", action="store_true",
-                   help="both TERPs get obstacle frames from the laser ring, as the ROS nodes do "
-                        "from a LaserScan (ground hits dropped per the planner's ground_hit_*)")  # fmt: skip
+    p.add_argument("--no-laser", dest="laser", action="store_false",
+                   help="both TERPs without the laser ring's obstacle frames (by default they get "
+                        "them, as the ROS nodes do from a LaserScan, its ground hits dropped)")  # fmt: skip
+    p.add_argument("--runner", choices=("process", "ros", "move_base"), default="process",
+                   help="where the episodes run: in process (default), or through ROS, as a "
+                        "robot runs TERP: the nodes (ros) or the plugins in move_base "
+                        "(move_base; needs navigation built); LiDAR maps, terp and "
+                        "terp_no_attention only, one episode at a time")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
@@ -188,11 +193,12 @@ def main(argv: list[str] | None = None) -> int:
             costmap=dict(args.costmap),
             split=args.split,
             laser=args.laser,
+            runner=args.runner,
         )
         for method in method_params:
             method_configuration(method, settings)  # a bad parameter fails here, not in a worker
     except (ValueError, KeyError, TypeError) as error:
-        print(f"terp-eval: --param: {error}", file=sys.stderr)
+        print(f"terp-eval: {error}", file=sys.stderr)
         return 2
     try:
         rows = run_benchmark(jobs, settings, args.out, args.workers, args.ray, not args.no_progress)

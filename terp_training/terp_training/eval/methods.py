@@ -221,7 +221,7 @@ class Terp(Method):
         attention: str | Path | None = None,
         velocity_policy: str | Path | None = None,
         params: dict[str, Any] | None = None,
-        laser: bool = False,
+        laser: bool = True,
     ) -> None:
         self.attention = str(attention or MODELS / "attention.pt")
         if self.attention != "uniform" and not Path(self.attention).exists():
@@ -249,7 +249,7 @@ class Terp(Method):
             "planner": self.params,
             "velocity_policy": file_fingerprint(policy) if policy else "classic",
         }
-        return config | ({"laser": True} if self.laser else {})
+        return config | {"laser": self.laser}
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)
@@ -287,7 +287,7 @@ class TerpNoAttention(Terp):
 
     key, label = "terp_no_attention", "TERP without attention"
 
-    def __init__(self, velocity_policy=None, params=None, laser: bool = False) -> None:
+    def __init__(self, velocity_policy=None, params=None, laser: bool = True) -> None:
         super().__init__("uniform", velocity_policy, params, laser)
 
 

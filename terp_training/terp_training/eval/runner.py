@@ -69,7 +69,10 @@ class Settings:
     method_params: dict[str, dict[str, Any]] = field(default_factory=dict)  # per method key
     costmap: dict[str, Any] = field(default_factory=dict)  # cost-map settings over every method's
     split: str = "validation"  # the seed block (protocol.SPLITS): "test" makes Table I only
-    laser: bool = False  # both TERPs: obstacle frames from the laser ring, as the ROS nodes get
+    laser: bool = True  # both TERPs: obstacle frames from the laser ring, as the ROS nodes get
+    # "process" (this process's workers) or through ROS (ros.benchmark): "ros" (the TERP nodes)
+    # or "move_base" (TERP's plugins in move_base); through ROS the maps are LiDAR maps.
+    runner: str = "process"
 
     def __post_init__(self) -> None:
         if self.split not in SPLITS:
@@ -80,6 +83,15 @@ class Settings:
             )
         if not 1.0 <= self.time_limit <= 3600.0:
             raise ValueError(f"time_limit must lie in [1, 3600] s, got {self.time_limit}")
+        if self.runner not in ("process", "ros", "move_base"):
+            raise ValueError(f"runner must be process, ros or move_base, not {self.runner!r}")
+        if self.runner != "process" and (
+            self.perception != "lidar" or self.velocity_policy != "shipped" or self.costmap
+        ):
+            raise ValueError(
+                f"runner {self.runner}: the robot's graph runs LiDAR maps, the shipped velocity "
+                "policy and the cost-map core's defaults (no --costmap)"
+            )
         unknown = sorted(set(self.method_params) - set(METHODS))
         if unknown:
             raise ValueError(f"method_params for unknown methods {unknown}")
@@ -108,6 +120,16 @@ def method_configuration(key: str, settings: Settings) -> dict[str, Any]:
     if model != "uniform":
         costmap["attention_model"] = file_fingerprint(model)
     return json.loads(json.dumps({"costmap": costmap, **method.configuration()}))
+
+
+def episode_seed(split: str, scenario: str, index: int) -> int:
+    """The terrain seed of `scenario`'s episode `index` in `split`: the one make_jobs gives it."""
+    if index < 0:
+        raise ValueError(f"index must be >= 0, got {index}")
+    seeds = [e.seed for e in eval_episodes(split, SCENARIOS, index + 1) if e.family == scenario]
+    if len(seeds) <= index:
+        raise ValueError(f"unknown scenario {scenario!r}; known: {', '.join(SCENARIOS)}")
+    return seeds[index]
 
 
 def make_jobs(
@@ -276,7 +298,10 @@ def run_benchmark(
     _check_settings(out, settings, methods, adding=bool(todo))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="episodes", unit="ep",
                disable=not progress)  # fmt: skip
-    run = _ray_results if ray_address else _local_results
+    if settings.runner != "process":
+        run = _ros_results
+    else:
+        run = _ray_results if ray_address else _local_results
     for row in run(todo, settings, workers, ray_address):
         results.append(row)
         bar.set_postfix_str(f"{row['method']}/{row['scenario']}: {row['outcome']}")
@@ -378,6 +403,41 @@ def _local_results(
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in finished:
                 yield future.result()
+
+
+def run_ros_job(job: Job, settings: Settings, log_dir: Path | None = None) -> dict[str, Any]:
+    """The job's episode through ROS (settings.runner: ros.benchmark); its result row, with the
+    fields of run_job's that the bridge reports (no plan or map timings, no trajectory)."""
+    from terp_training.ros.benchmark import run_episode
+
+    started = time.perf_counter()
+    m = run_episode(
+        settings.runner, job.method, job.scenario, settings.split, job.index, settings.laser,
+        settings.method_params.get(job.method), log_dir=log_dir,
+    )  # fmt: skip
+    if m.get("seed") != job.seed or m.get("index") != job.index:
+        raise RuntimeError(f"{job.key}: the bridge drove seed {m.get('seed')}, {m.get('index')}")
+    reported = {"episode", "seed", "index", "start", "goal", "line"}
+    return {
+        "key": job.key, "method": job.method, "scenario": job.scenario, "seed": job.seed,
+        "index": job.index,
+        **{k: v for k, v in m.items() if k not in reported},
+        "start": m["start"], "goal": m["goal"], "line": m["line"],
+        "runner": settings.runner,
+        "wall_s": time.perf_counter() - started,
+    }  # fmt: skip
+
+
+def _ros_results(
+    jobs: list[Job], settings: Settings, _workers: int, _address: str | None
+) -> Iterator[dict[str, Any]]:
+    from terp_training.ros.benchmark import METHODS as ROS_METHODS
+
+    unknown = sorted({j.method for j in jobs} - set(ROS_METHODS))
+    if unknown:
+        raise ValueError(f"runner {settings.runner}: only {', '.join(ROS_METHODS)}, not {unknown}")
+    for job in jobs:  # one at a time: an episode's nodes share the cores already
+        yield run_ros_job(job, settings)
 
 
 def _ray_results(

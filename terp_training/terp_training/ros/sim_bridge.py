@@ -53,6 +53,7 @@ import json
 import math
 import time
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -60,6 +61,7 @@ from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, laser_ring
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
+from terp_training.sim.task import TaskParams
 from terp_training.sim.terrain import FAMILIES, Terrain
 from terp_training.sim.world import HuskyState
 from terp_training.train.heldout import HELD_OUT_BASE
@@ -111,6 +113,11 @@ class BridgeParams(Params):
     obstacles: int = param(0, "", 0, 50, "moving obstacles crossing the start-goal line")
     episodes: int = param(1, "", 0, 10**6, "episodes one after another (0: until shut down)")
     cloud_until: float = param(0.0, "s", 0.0, 1e6, "fault test: no clouds after this (0: never)")
+    benchmark_split: str = param(
+        "", "", None, None, "'validation' or 'test': drive that block's episode of `family`"
+    )
+    benchmark_index: int = param(0, "", 0, 10**6, "benchmark_split: the episode's index")
+    benchmark_time_limit: float = param(120.0, "s", 1.0, 3600.0, "benchmark_split: time limit")
     warmup: float = param(3.0, "s", 0.0, 600.0, "clock and sensors run, the robot waits (sim time)")
     odom_frame: str = param("odom", "", None, None, "world-fixed frame")
     base_frame: str = param("base_footprint", "", None, None, "robot frame on the ground")
@@ -139,6 +146,16 @@ class BridgeParams(Params):
         super().__post_init__()
         if self.family not in FAMILIES:
             raise ValueError(f"family must be one of {FAMILIES}, got {self.family!r}")
+        if self.benchmark_split:
+            from terp_training.eval.runner import SCENARIOS
+            from terp_training.protocol import SPLITS
+
+            if self.benchmark_split not in SPLITS:
+                raise ValueError(f"benchmark_split must be '' or one of {SPLITS}")
+            if self.family not in SCENARIOS:
+                raise ValueError(f"benchmark_split: family must be a scenario of {SCENARIOS}")
+            if self.obstacles or self.episodes != 1 or self.held_out >= 0:
+                raise ValueError("benchmark_split: one episode, no obstacles, no held_out")
 
 
 def quaternion(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
@@ -259,6 +276,17 @@ def read_private_params(rospy) -> BridgeParams:
     )
 
 
+def benchmark_episode_of(p: BridgeParams):
+    """With benchmark_split: the episode eval.runner.run_job drives for that job (its terrain,
+    task and generator), and the fields of a benchmark row the bridge adds to its ~metrics."""
+    from terp_training.eval.runner import Job, Settings, episode_seed, job_episode
+
+    seed = episode_seed(p.benchmark_split, p.family, p.benchmark_index)
+    job = Job("terp", p.family, seed, p.benchmark_index)
+    episode = job_episode(job, Settings(time_limit=p.benchmark_time_limit, split=p.benchmark_split))
+    return episode, {"seed": seed, "index": p.benchmark_index, "line": episode.task.as_dict()}
+
+
 class SimBridge:
     """Runs the episode; call `run()` after rospy.init_node()."""
 
@@ -273,9 +301,13 @@ class SimBridge:
 
         self.rospy, self.params = rospy, params
         config = SimConfig(
-            families=(params.family,), obstacles=ObstacleParams(count=params.obstacles)
-        )
+            families=(params.family,),
+            obstacles=ObstacleParams(count=params.obstacles),
+            **({"task": TaskParams(time_limit=params.benchmark_time_limit)}
+               if params.benchmark_split else {}),
+        )  # fmt: skip
         self.sim = NavigationSim(config, perceive=False)
+        self.benchmark: dict[str, Any] = {}  # benchmark_split: the episode's seed, index, line
         self.rng = np.random.default_rng(params.seed)
         self.step = self.reset(0)
         self.lidar = Vlp16(self.sim.world, self.sim.config.lidar)
@@ -310,6 +342,9 @@ class SimBridge:
         """Episode `episode`'s terrain (drawn from the generator, or held_out_terrain), task and
         obstacles."""
         p = self.params
+        if p.benchmark_split:
+            bench, self.benchmark = benchmark_episode_of(p)
+            return self.sim.reset(bench.rng, terrain=bench.terrain, task=bench.task.task)
         if p.held_out < 0:
             return self.sim.reset(self.rng, family=p.family)
         terrain = held_out_terrain(p.family, p.held_out, episode, self.sim.config.terrain)
@@ -512,6 +547,9 @@ class SimBridge:
             }
             metrics["episode"] = episode
             metrics["lockstep_timeouts"] = self.lockstep_timeouts
+            if self.benchmark:  # a benchmark row's fields (eval.runner.run_job)
+                metrics.update(self.benchmark, start=list(self.sim.task.start),
+                               goal=list(self.sim.task.goal))  # fmt: skip
             self.outcome_pub.publish(
                 self._string(data=f"{self.sim.outcome.value}: {self.sim.cause}")
             )

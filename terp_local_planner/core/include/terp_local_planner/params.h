@@ -134,8 +134,9 @@ struct VelocityParams {
     f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
       s.max_obstacle_size);
     f(ParamField{"ground_hit_height", "m", 0.0, 5.0,
-                 "the laser ring's height above the robot's ground: obstacle points where the "
-                 "ground rises to it without a step are dropped (0 = keep every point)"},
+                 "the laser ring's height above the robot's ground (the Husky's and the "
+                 "simulation's: 0.5 m): obstacle points where the ground rises to it without a "
+                 "step are dropped (0 = keep every point)"},
       s.ground_hit_height);
     f(ParamField{"ground_hit_tolerance", "m", 0.0, 2.0,
                  "E within this below the ring's height explains a hit as ground"},
