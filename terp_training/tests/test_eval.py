@@ -296,6 +296,12 @@ def test_summary_counts_by_hand():
     assert g["failures"] == {"unstable": 1, "stuck": 1}
     text = table.markdown(table.summarize(rows))
     assert "| Success rate (%) | TERP | 50 [15, 85] (4) / 73 |" in text
+    assert g["plan_ms"] == 1.0 and g["map_ms"] == 3.0
+    # Rows through ROS carry no timings of their own: none, and the failures table says so.
+    ros = [{k: v for k, v in r.items() if not k.endswith(("_median", "_p95"))} for r in rows]
+    h = table.summarize(ros)[("terp", "high")]
+    assert h["plan_ms"] is None and h["map_ms"] is None and h["success"] == g["success"]
+    assert "| n/a, n/a | n/a |" in table.markdown(table.summarize(ros))
 
 
 # ---- the CLI in quick mode ----------------------------------------------------------------------

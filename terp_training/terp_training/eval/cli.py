@@ -93,8 +93,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         help="seed block: validation (sweeps, probes, tuning) or test (Table I, once)",
     )
     p.add_argument("--no-laser", dest="laser", action="store_false",
-                   help="both TERPs without the laser ring's obstacle frames (by default they get "
-                        "them, as the ROS nodes do from a LaserScan, its ground hits dropped)")  # fmt: skip
+                   help="both TERPs without the laser ring's obstacle frames (by default they "
+                        "get them, as the ROS nodes do from a LaserScan, its ground hits "
+                        "dropped)")  # fmt: skip
     p.add_argument("--runner", choices=("process", "ros", "move_base"), default="process",
                    help="where the episodes run: in process (default), or through ROS, as a "
                         "robot runs TERP: the nodes (ros) or the plugins in move_base "

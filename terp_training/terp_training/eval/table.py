@@ -137,11 +137,22 @@ def summarize(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, Any
             "length": bootstrap_mean([r["normalized_length"] for r in group]),
             "heading": bootstrap_mean([r["heading_deviation_rad"] for r in ok]),
             "failures": dict(failures.most_common()),
-            "plan_ms": float(np.median([r["plan_ms_median"] for r in group])),
-            "plan_ms_p95": float(np.median([r["plan_ms_p95"] for r in group])),
-            "map_ms": float(np.median([r["map_ms_median"] for r in group])),
+            "plan_ms": _median_of(group, "plan_ms_median"),
+            "plan_ms_p95": _median_of(group, "plan_ms_p95"),
+            "map_ms": _median_of(group, "map_ms_median"),
         }
     return out
+
+
+def _median_of(rows: list[dict[str, Any]], key: str) -> float | None:
+    """The median of `key` over the rows that carry it; None when none does (episodes run
+    through ROS report no timings of their own)."""
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return float(np.median(values)) if values else None
+
+
+def _ms(value: float | None, digits: int) -> str:
+    return "n/a" if value is None else f"{value:.{digits}f}"
 
 
 @dataclass(frozen=True)
@@ -237,7 +248,7 @@ def markdown(summary, title: str = "Table I") -> str:
             fails = ", ".join(f"{k} {v}" for k, v in g["failures"].items()) or "none"
             lines.append(
                 f"| {METHODS[m].label} | {SCENARIO_LABELS[s]} | {g['episodes']} | {fails} | "
-                f"{g['plan_ms']:.2f}, {g['plan_ms_p95']:.2f} | {g['map_ms']:.1f} |"
+                f"{_ms(g['plan_ms'], 2)}, {_ms(g['plan_ms_p95'], 2)} | {_ms(g['map_ms'], 1)} |"
             )
     return "\n".join(lines) + "\n"
 
