@@ -29,6 +29,9 @@
   <arg name="benchmark_split" default=""/>
   <arg name="benchmark_index" default="0"/>
   <arg name="benchmark_time_limit" default="120.0"/>
+  <!-- [s of sim time] the robot waits while clock and sensors run (terp-eval's runner ros: 0,
+       so that the clouds are the in-process runner's, scan for scan) -->
+  <arg name="warmup" default="3.0"/>
   <!-- A yaml of planner parameters over the shipped ones ("" for none). -->
   <arg name="planner_params" default=""/>
 
@@ -45,6 +48,7 @@
     <param name="benchmark_split" value="$(arg benchmark_split)"/>
     <param name="benchmark_index" value="$(arg benchmark_index)"/>
     <param name="benchmark_time_limit" value="$(arg benchmark_time_limit)"/>
+    <param name="warmup" value="$(arg warmup)"/>
   </node>
 
   <node pkg="terp" type="terp_costmap_node" name="terp_costmap" output="screen" required="true">

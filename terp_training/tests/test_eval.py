@@ -478,7 +478,7 @@ def test_the_ros_runners_settings_and_launch_arguments():
     args = launch_args("ros", "terp_no_attention", "high", "validation", 4, laser=True)
     assert args[0] == "sim.launch"
     assert {"family:=high", "benchmark_split:=validation", "benchmark_index:=4", "laser:=true",
-            "attention_model:=uniform", "lockstep:=true"} <= set(args)  # fmt: skip
+            "attention_model:=uniform", "lockstep:=true", "warmup:=0"} <= set(args)  # fmt: skip
     args = launch_args("move_base", "terp", "low", "test", 0, False, Path("/tmp/p.yaml"))
     assert args[0] == "sim_move_base.launch" and "planner_params:=/tmp/p.yaml" in args
     assert any(

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -113,3 +117,46 @@ def test_statuses_and_input_errors():
         core.select_waypoint(flat, free, 0.5, (20, 20), (0.0, 0.0), {"gama_explore": 60.0})
     fields = {f["name"]: f for f in core.planner_param_fields()}
     assert fields["gamma_explore"]["unit"] == "deg" and fields["gamma_explore"]["default"] == 90.0
+
+
+# ---- bad maps: every input reaches the planner through makePlannerMap() ------------------------
+bad_value = st.sampled_from([0.0, 1.0, 99.0, -1.0, math.nan, math.inf, -math.inf])
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    n=st.sampled_from([2, 4, 7, 40]),
+    shapes=st.lists(st.sampled_from([None, (4, 4), (40, 39), (40, 40)]), min_size=3, max_size=3),
+    cost_cell=bad_value,
+    elevation_cell=bad_value,
+    resolution=st.sampled_from([0.5, 0.0, -0.5, math.nan, math.inf]),
+    pose=st.sampled_from([(0.0, 0.0, 0.0), (1e9, 0.0, 3.0), (math.nan, 0.0, 0.0)]),
+)
+def test_malformed_maps_are_refused_with_a_reason_never_crash(
+    n, shapes, cost_cell, elevation_cell, resolution, pose
+):
+    """The bindings' door to the planner is the nodes' and the plugin's (makePlannerMap()): any
+    shape, NaN, inf, negative cost or degenerate mapping either plans (a finite command, a known
+    status) or raises ValueError naming what is wrong, and never crashes."""
+    rng = np.random.default_rng(n)
+    cost = rng.uniform(0, 100, (n, n)).astype(np.float32)
+    cost[0, 0] = cost_cell
+    lethal = np.zeros(shapes[0] or (n, n), bool)
+    elevation = None if shapes[1] is None else rng.normal(0, 0.3, shapes[1]).astype(np.float32)
+    if elevation is not None:
+        elevation.flat[0] = elevation_cell
+    observed = None if shapes[2] is None else np.ones(shapes[2], bool)
+    planner = core.LocalPlanner()
+    planner.set_goal((5.0, 0.0))
+    try:
+        mapping = core.CellMapping.heading_aligned(n, resolution, *pose)
+        out = planner.compute_velocity(
+            cost, lethal, mapping, 1, (*pose[:2], pose[2], 0.0, 0.0),
+            elevation=elevation, observed=observed,
+        )  # fmt: skip
+    except ValueError as error:
+        assert str(error)  # refused, saying why
+        return
+    assert math.isfinite(out["v"]) and math.isfinite(out["omega"])
+    assert out["status"] in {"moving", "recovering", "goal_reached", "no_safe_waypoint",
+                             "no_feasible_sample", "invalid_input", "no_goal"}  # fmt: skip

@@ -118,6 +118,22 @@ def test_the_bridge_drives_the_benchmarks_own_episode():
     assert mine.task.task == theirs.task.task
     np.testing.assert_array_equal(mine.terrain.heights, theirs.terrain.heights)
     assert mine.rng.random() == theirs.rng.random()
+    # The bridge's clouds: the in-process perception's, scan for scan, from the same generator.
+    from terp_training.sim.lidar import Vlp16
+    from terp_training.sim.navigation import NavigationSim, SimConfig
+
+    config = SimConfig(families=("high",), perception="lidar")
+    ours, in_process = NavigationSim(config, perceive=False), NavigationSim(config)
+    try:
+        a, b = benchmark_episode_of(p)[0], job_episode(job, Settings(split="validation"))
+        ours.reset(a.rng, terrain=a.terrain, task=a.task.task)
+        first = in_process.reset(b.rng, terrain=b.terrain, task=b.task.task)
+        lidar = Vlp16(ours.world, ours.config.lidar)
+        assert in_process.perception.last_scan_points == len(lidar.scan(a.rng)) > 0
+        assert first.frame is not None and a.rng.random() == b.rng.random()
+    finally:
+        ours.close()
+        in_process.close()
     for bad in ({"family": "flat"}, {"obstacles": 1}, {"benchmark_split": "training"}):
         with pytest.raises(ValueError):
             BridgeParams(**{"family": "high", "benchmark_split": "validation", **bad})

@@ -5,9 +5,10 @@ is driven by the simulation bridge (``benchmark_split`` / ``benchmark_index``) i
 with TERP as a robot runs it: ``sim.launch`` (the cost-map node publishes the terrain frame, the
 planner node plans on it) or ``sim_move_base.launch`` (TERP's layer and planner in move_base).
 The maps are LiDAR maps, as on a robot: compare with the in-process runner's
-``--perception lidar`` on the same tasks. What is not the same: the bridge casts the clouds
-with its own generator (the in-process runner with the episode's), and the robot stands for
-the bridge's warmup (3 s of sim time) while the first clouds come in.
+``--perception lidar`` on the same tasks. Through the nodes (``ros``) the bridge casts its clouds
+with the episode's generator and without a warmup, so that they are the in-process runner's,
+scan for scan; under move_base the robot stands for the bridge's warmup (5 s of sim time, while
+move_base makes its first plan), and those scans draw from the generator too.
 
 One episode at a time, on a master of its own (ROS_PORT): the three processes of an episode
 (bridge, cost-map, planner) share the cores already.
@@ -51,6 +52,8 @@ def launch_args(
         f"laser:={str(laser).lower()}", f"attention_model:={attention}",
         "lockstep:=true", "real_time_factor:=0",
     ]  # fmt: skip
+    if runner == "ros":
+        args.append("warmup:=0")  # the in-process runner's clouds, scan for scan
     if planner_params is not None:
         args.append(f"planner_params:={planner_params}")
     return args

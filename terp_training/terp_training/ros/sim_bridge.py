@@ -344,7 +344,12 @@ class SimBridge:
         p = self.params
         if p.benchmark_split:
             bench, self.benchmark = benchmark_episode_of(p)
-            return self.sim.reset(bench.rng, terrain=bench.terrain, task=bench.task.task)
+            step = self.sim.reset(bench.rng, terrain=bench.terrain, task=bench.task.task)
+            # The clouds draw from the episode's generator, one scan per control step from the
+            # reset pose on, as the in-process runner's perception does (with warmup 0 and
+            # scan_every 1 the same draws in the same order).
+            self.rng = bench.rng
+            return step
         if p.held_out < 0:
             return self.sim.reset(self.rng, family=p.family)
         terrain = held_out_terrain(p.family, p.held_out, episode, self.sim.config.terrain)
