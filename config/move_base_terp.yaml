@@ -5,6 +5,14 @@ base_local_planner: terp_local_planner/TerpLocalPlannerROS
 controller_frequency: 10.0        # [Hz] TERP's velocity stage plans for a 0.1 s control period
 planner_frequency: 1.0
 recovery_behavior_enabled: true
+# TERP backs off by itself when it makes no progress (recovery_window 5 s, within move_base's
+# controller_patience of 15 s): its back-off is judged by the cost-map and the tilt checks. The
+# default recoveries would rotate in place, blind to the tilt, so only the resets remain (they
+# clear an obstacle layer, never TERP's terrain layer).
+controller_patience: 15.0
+recovery_behaviors:
+  - {name: conservative_reset, type: clear_costmap_recovery/ClearCostmapRecovery}
+  - {name: aggressive_reset, type: clear_costmap_recovery/ClearCostmapRecovery}
 
 local_costmap:
   global_frame: odom

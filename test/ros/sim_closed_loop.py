@@ -3,10 +3,10 @@
 expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
 a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
 set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
-~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; under move_base,
-where ~tilt_checks is "on", the plugin planned on the TERP layer's frame (E: its tilt checks on)
-in at least 90 % of its cycles. With the bridge in
-lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
+~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where
+~tilt_checks is "on", the planner planned on a terrain frame (E: its tilt checks on) in at least
+90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status). With the
+bridge in lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
 
 import json
 import math
@@ -33,10 +33,13 @@ class SimClosedLoop(unittest.TestCase):
             "/terp_sim_bridge/metrics", String, lambda m: metrics.append(json.loads(m.data))
         )
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
-        obstacle_input: list[str] = []  # the planner node's diagnostics value, cycle by cycle
-        rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: obstacle_input.extend(
+        obstacle_input: list[str] = []  # the planner node's diagnostics values, cycle by cycle
+        tilt_checks: list[str] = []
+        rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: (obstacle_input.extend(
             kv.value for st in m.status for kv in st.values if kv.key == "obstacle input"
-        ))  # fmt: skip
+        ), tilt_checks.extend(
+            kv.value for st in m.status for kv in st.values if kv.key == "tilt checks"
+        )))  # fmt: skip
         # Under move_base: the plugin's per-cycle status, to see where its waypoints came from.
         status_topic = rospy.get_param("~status_topic", "")
         statuses: list[str] = []
@@ -73,6 +76,9 @@ class SimClosedLoop(unittest.TestCase):
             self.assertGreaterEqual(
                 share, 0.9, f"{len(obstacle_input)} seen: {set(obstacle_input)}"
             )
+        if rospy.get_param("~tilt_checks", "") == "on" and not status_topic:
+            on = tilt_checks.count("on") / max(len(tilt_checks), 1)
+            self.assertGreaterEqual(on, 0.9, f"{len(tilt_checks)} seen: {set(tilt_checks)}")
         if status_topic:
             # Under move_base the plugin's ~status carries the obstacle frames it passed.
             frames = [int(m.group(1)) for m in map(re.compile(r"obstacle frames (\d+)").search,
