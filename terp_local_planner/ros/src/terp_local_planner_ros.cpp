@@ -148,17 +148,9 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
     ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: no robot pose: stopping");
     return false;
   }
-  costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
   Eigen::AlignedBox2d bounds;
-  {
-    std::unique_lock<costmap_2d::Costmap2D::mutex_t> lock(*costmap->getMutex());
-    bounds =
-        Eigen::AlignedBox2d(Eigen::Vector2d(costmap->getOriginX(), costmap->getOriginY()),
-                            Eigen::Vector2d(costmap->getOriginX() + costmap->getSizeInMetersX(),
-                                            costmap->getOriginY() + costmap->getSizeInMetersY()));
-  }
   std::string tilt_off;
-  const PlannerMap map = currentMap(tilt_off);
+  const PlannerMap map = currentMap(bounds, tilt_off);
   if (!tilt_off.empty()) {
     ROS_WARN_THROTTLE(10.0, "TerpLocalPlannerROS: the tilt checks are off: %s", tilt_off.c_str());
   }
@@ -215,7 +207,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   }
 }
 
-PlannerMap TerpLocalPlannerROS::currentMap(std::string& tilt_off) {
+PlannerMap TerpLocalPlannerROS::currentMap(Eigen::AlignedBox2d& bounds, std::string& tilt_off) {
   costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
   std::vector<std::uint8_t> values;
   int sx = 0, sy = 0;
@@ -227,6 +219,9 @@ PlannerMap TerpLocalPlannerROS::currentMap(std::string& tilt_off) {
     sy = static_cast<int>(costmap->getSizeInCellsY());
     ox = costmap->getOriginX(), oy = costmap->getOriginY(), res = costmap->getResolution();
     values.assign(costmap->getCharMap(), costmap->getCharMap() + static_cast<std::size_t>(sx) * sy);
+    bounds = Eigen::AlignedBox2d(
+        Eigen::Vector2d(ox, oy),
+        Eigen::Vector2d(ox + costmap->getSizeInMetersX(), oy + costmap->getSizeInMetersY()));
   }
   const terp::TerrainFrameConstPtr frame =
       terrain_layer_.empty() ? nullptr : terp_common::TerrainFrameRegistry::latest(terrain_layer_);

@@ -61,8 +61,10 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   /// planner_mutex_ held), or nullopt without a transform.
   std::optional<std::vector<Eigen::Vector2d>> planInCostmapFrame() const;
   /// The map to plan on now: the TERP layer's frame with the master grid's lethal cells, or the
-  /// master grid; `tilt_off` says why the tilt checks are off ("" when they are on).
-  PlannerMap currentMap(std::string& tilt_off);
+  /// master grid; `bounds` gets the master grid's extent [m] from the same consistent copy (a
+  /// rolling window moves its origin on the update thread), and `tilt_off` why the tilt checks
+  /// are off ("" when they are on).
+  PlannerMap currentMap(Eigen::AlignedBox2d& bounds, std::string& tilt_off);
 
   tf2_ros::Buffer* tf_ = nullptr;
   costmap_2d::Costmap2DROS* costmap_ros_ = nullptr;
