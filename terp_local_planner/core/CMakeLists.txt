@@ -21,7 +21,8 @@ add_library(terp_planner_core
   src/velocity_stage.cpp
   src/local_planner.cpp
   src/planner_map.cpp
-  src/ground_hits.cpp)
+  src/ground_hits.cpp
+  src/laser_scan.cpp)
 target_include_directories(terp_planner_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(terp_planner_core PUBLIC terp_common PRIVATE terp_torchscript)

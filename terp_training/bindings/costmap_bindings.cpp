@@ -314,6 +314,27 @@ void bindCostmap(py::module_& m) {
           "Inserts N x 3 world-frame points observed at pose (x, y, z, yaw), seen from `sensor` "
           "(x, y, z) [m, world] if given, which enables clearing; returns counts.")
       .def(
+          "add_sensor_cloud",
+          [](TerrainCostmap& self, const py::array& points, const py::array& sensor_position,
+             const py::array& sensor_rotation, const py::sequence& pose) {
+            const PointMatrix p = toPoints(points);
+            const Eigen::Isometry3d sensor =
+                toIsometry(sensor_position, sensor_rotation, "sensor pose");
+            const RobotPose robot = toPose(pose);
+            InsertStats stats;
+            {
+              py::gil_scoped_release release;
+              stats = self.addSensorCloud(p, sensor, robot);
+            }
+            return statsToDict(stats);
+          },
+          py::arg("points"), py::arg("sensor_position"), py::arg("sensor_rotation"),
+          py::arg("pose"),
+          "Inserts N x 3 points in the sensor's frame (rounded to float32, as a PointCloud2 "
+          "carries them) from a sensor at `sensor_position` (3,) [m, world] with "
+          "`sensor_rotation` (3, 3), the robot at pose (x, y, z, yaw): what the ROS cost-map "
+          "node does with a cloud and its tf. Clearing rays start at the sensor; returns counts.")
+      .def(
           "compute",
           [](TerrainCostmap& self, const py::sequence& pose) {
             const RobotPose robot = toPose(pose);

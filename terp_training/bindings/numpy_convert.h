@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -67,6 +69,33 @@ inline PointMatrix toPoints(const py::array& a) {
   }
   const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
   return Eigen::Map<const PointMatrix>(f.data(), a.shape(0), 3);
+}
+
+/// A rigid transform from a position (3,) [m] and a rotation matrix (3, 3) of finite values;
+/// a matrix more than 1e-6 from a rotation is refused.
+inline Eigen::Isometry3d toIsometry(const py::array& position, const py::array& rotation,
+                                    const char* name) {
+  requireFloat(position, name);
+  requireFloat(rotation, name);
+  const std::string what(name);
+  if (position.ndim() != 1 || position.shape(0) != 3) {
+    throw py::value_error(what + " position must have shape (3,), got " + shapeOf(position));
+  }
+  if (rotation.ndim() != 2 || rotation.shape(0) != 3 || rotation.shape(1) != 3) {
+    throw py::value_error(what + " rotation must have shape (3, 3), got " + shapeOf(rotation));
+  }
+  const auto t = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(position);
+  const auto r = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(rotation);
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = Eigen::Map<const Eigen::Vector3d>(t.data());
+  out.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
+  if (!out.matrix().allFinite()) throw py::value_error(what + " must be finite");
+  const Eigen::Matrix3d rot = out.linear();
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      std::abs(rot.determinant() - 1.0) > 1e-6) {
+    throw py::value_error(what + " rotation is not a rotation matrix");
+  }
+  return out;
 }
 
 template <class Scalar, class Matrix>

@@ -3,6 +3,7 @@
 
 #include "numpy_convert.h"
 #include "terp_costmap_layer/costmap_ros_params.h"
+#include "terp_local_planner/laser_scan.h"
 #include "terp_local_planner/local_planner.h"
 #include "terp_local_planner/planner_map.h"
 #include "terp_local_planner/planner_ros_params.h"
@@ -261,6 +262,27 @@ void bindPlanner(py::module_& m) {
       py::arg("feasible"), py::arg("row"),
       "The row the velocity stage executes when a policy picks `row` (sorted order): `row` when "
       "feasible, else the classic choice; -1 (stop) when no row is feasible.");
+
+  m.def(
+      "laser_scan_points",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& ranges,
+         double angle_min, double angle_increment, double range_min, double range_max,
+         const py::array& position, const py::array& rotation, double max_range) {
+        if (ranges.ndim() != 1) throw py::value_error("ranges must be 1-D, got " + shapeOf(ranges));
+        tlp::PlanarScan scan;
+        scan.angle_min = angle_min;
+        scan.angle_increment = angle_increment;
+        scan.range_min = range_min;
+        scan.range_max = range_max;
+        const std::vector<float> r(ranges.data(), ranges.data() + ranges.shape(0));
+        return pointsToNumpy(
+            tlp::planarScanPoints(scan, r, toIsometry(position, rotation, "scan pose"), max_range));
+      },
+      py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"), py::arg("range_min"),
+      py::arg("range_max"), py::arg("position"), py::arg("rotation"), py::arg("max_range"),
+      "(N, 2) hit points [m] of a planar scan whose frame sits at `position` (3,) with "
+      "`rotation` (3, 3) in the planning frame: what the ROS adapters make of a LaserScan "
+      "(ranges are rounded to float32 as it carries them; inf or NaN is no return).");
 
   m.def(
       "estimate_motion",

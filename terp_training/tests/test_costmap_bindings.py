@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy import ndimage
@@ -183,6 +185,34 @@ def test_cloud_to_cost_map_marks_a_wall_lethal_and_counts_bad_points():
     assert frame.costmap_values[wall_row, N // 2] == 254
     assert not frame.lethal[N // 2 + 4, :].any(), "flat ground behind the robot is not lethal"
     assert set(frame.timings) >= {"filter_ms", "insert_ms", "attention_ms", "total_ms"}
+
+
+def test_a_sensor_frame_cloud_is_placed_by_the_sensor_pose_in_double():
+    # A scan in the sensor's frame, from a sensor turned 90 deg about z at (3, -2, 0.6): the
+    # same frame as the world-frame cloud rounded once, clearing from the sensor included.
+    heights = np.zeros((400, 400), np.float32)
+    heights[:, 260:270] = 1.5
+    world = core.simulate_scan(
+        heights, -20.0, -20.0, 0.1, (3.0, -2.0, 0.6, math.pi / 2), max_range=25.0
+    )
+    rot = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    position = np.array([3.0, -2.0, 0.6])
+    local = ((world.astype(np.float64) - position) @ rot).astype(np.float32)
+    local[:3] = np.nan
+    pose = (3.0, -2.0, 0.0, math.pi / 2)
+    a, b = core.TerrainCostmap(), core.TerrainCostmap()
+    stats = a.add_sensor_cloud(local, position, rot, pose)
+    assert stats["non_finite"] == 3 and stats["input_points"] == len(local)
+    expected = (local.astype(np.float64) @ rot.T + position).astype(np.float32)
+    b.add_cloud(expected, pose, sensor=tuple(position))
+    fa, fb = a.compute(pose), b.compute(pose)
+    assert fa.lethal.any(), "the wall is in the map"
+    np.testing.assert_array_equal(fa.elevation, fb.elevation)
+    np.testing.assert_array_equal(fa.observed, fb.observed)
+    with pytest.raises(ValueError, match="not a rotation matrix"):
+        a.add_sensor_cloud(local, position, 2 * rot, pose)
+    with pytest.raises(ValueError, match=r"position must have shape \(3,\)"):
+        a.add_sensor_cloud(local, position[:2], rot, pose)
 
 
 def test_empty_cloud_gives_an_unobserved_flat_map():

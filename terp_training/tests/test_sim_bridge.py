@@ -10,7 +10,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from terp_training import core, paths
-from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE
+from terp_training.envs.dwa_rl import LASER_BEAMS, LASER_HEIGHT, LASER_RANGE, laser_ring
 from terp_training.ros.sim_bridge import (
     CLOCK_START_NS,
     BridgeParams,
@@ -61,6 +61,7 @@ def test_the_laser_scan_through_its_level_frame_lands_on_the_rings_hits():
         s = sim.reset(np.random.default_rng(11), family="high").state
         assert min(abs(s.roll), abs(s.pitch)) > 0.05, "the test needs a rolled and pitched robot"
         ranges, hits = Vlp16(sim.world).planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+        _, benchmark_hits = laser_ring(Vlp16(sim.world))
     finally:
         sim.close()
     assert len(hits) > 0
@@ -76,6 +77,22 @@ def test_the_laser_scan_through_its_level_frame_lands_on_the_rings_hits():
     world = base.apply(laser.apply(local) + mount) + position
     assert np.allclose(world[:, :2], hits, atol=1e-4)
     assert np.allclose(laser.apply([0.0, 0.0, 1.0]), base.inv().apply([0.0, 0.0, 1.0]))
+    # The benchmark's laser (laser_ring) is the planner adapters' reading of this very message:
+    # the core's laser_scan_points on its float32 fields, placed by the same tf chain. Only the
+    # rotations' last bits may differ (1e-9 m); the float64 ring differs by up to 1e-4 m.
+    frame = base * laser
+    f32 = np.float32  # the message's fields as they arrive: serialised as float32
+    adapters = core.laser_scan_points(
+        np.asarray(msg.ranges, f32),
+        float(f32(msg.angle_min)),
+        float(f32(msg.angle_increment)),
+        float(f32(msg.range_min)),
+        float(f32(msg.range_max)),
+        position + base.apply(mount),
+        frame.as_matrix(),
+        LASER_RANGE,
+    )
+    np.testing.assert_allclose(benchmark_hits, adapters, rtol=0, atol=1e-9)
 
 
 def test_odometry_and_imu_carry_pose_and_body_twist():

@@ -20,6 +20,20 @@ const TerrainCostmapParams& validated(const TerrainCostmapParams& params) {
 
 }  // namespace
 
+PointMatrix sensorToWorld(const Eigen::Ref<const PointMatrix>& points_sensor,
+                          const Eigen::Isometry3d& sensor_to_world) {
+  PointMatrix out(points_sensor.rows(), 3);
+  for (Eigen::Index i = 0; i < points_sensor.rows(); ++i) {
+    const Eigen::Vector3d p = points_sensor.row(i).transpose().cast<double>();
+    if (p.allFinite()) {
+      out.row(i) = (sensor_to_world * p).cast<float>().transpose();
+    } else {
+      out.row(i) = points_sensor.row(i);
+    }
+  }
+  return out;
+}
+
 TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
                                std::unique_ptr<AttentionModel> attention)
     : params_(validated(params)),
@@ -37,6 +51,13 @@ InsertStats TerrainCostmap::addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud
                                      const RobotPose& pose,
                                      const std::optional<Eigen::Vector3d>& sensor_origin) {
   return recordInsert(mapper_.insertCloud(cloud_world, pose, sensor_origin));
+}
+
+InsertStats TerrainCostmap::addSensorCloud(const Eigen::Ref<const PointMatrix>& points_sensor,
+                                           const Eigen::Isometry3d& sensor_to_world,
+                                           const RobotPose& pose) {
+  return addCloud(sensorToWorld(points_sensor, sensor_to_world), pose,
+                  Eigen::Vector3d(sensor_to_world.translation()));
 }
 
 InsertStats TerrainCostmap::recordInsert(const InsertStats& stats) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "golden_tolerance.h"
 #include "terp_costmap_layer/scan_simulator.h"
@@ -142,6 +143,55 @@ TEST(TerrainCostmap, UnobservedCellsCappedBelowCMaxAreNeverLethal) {
   EXPECT_TRUE(c.cost.lethal.row(30).all()) << "the observed crest stays lethal";
   EXPECT_TRUE((c.cost.scaled.topRows(30).array() == a.cost.scaled.topRows(30).array()).all());
   EXPECT_NE(c.costmap_values(35, 20), costmap_values::kLethal);
+}
+
+TEST(SensorToWorld, RoundsEachPointOnceAndKeepsNonFinitePoints) {
+  // A sensor 300 m out, turned about a skew axis: a float32 transform would be several ulps off
+  // on many of these points; the double transform rounded once is the exact result rounded,
+  // but where double rounding strikes (about 1e-8 per coordinate, none among these seeds).
+  Eigen::Isometry3d to_world = Eigen::Isometry3d::Identity();
+  to_world.translate(Eigen::Vector3d(312.37, -287.91, 4.13));
+  to_world.rotate(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> coordinate(-30.f, 30.f);
+  PointMatrix points(1000, 3);
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    for (int k = 0; k < 3; ++k) points(i, k) = coordinate(rng);
+  }
+  points(5, 1) = std::nanf("");
+  const PointMatrix world = sensorToWorld(points, to_world);
+  ASSERT_EQ(world.rows(), points.rows());
+  EXPECT_TRUE(std::isnan(world(5, 1))) << "a non-finite point stays non-finite for the mapper";
+  using Long = Eigen::Matrix<long double, 3, 1>;
+  const Eigen::Matrix<long double, 3, 3> r = to_world.linear().cast<long double>();
+  const Long t = to_world.translation().cast<long double>();
+  int off = 0;
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    if (i == 5) continue;
+    const Long exact = r * points.row(i).transpose().cast<long double>() + t;
+    for (int k = 0; k < 3; ++k) off += static_cast<float>(exact[k]) != world(i, k);
+  }
+  EXPECT_EQ(off, 0) << "coordinates not rounded once from the exact transform";
+}
+
+TEST(TerrainCostmap, SensorCloudIsTheWorldCloudWithClearingFromTheSensor) {
+  // A 1 m box 4-5 m ahead of a sensor at (1, 2, 0.6).
+  const HeightField terrain = [](double x, double y) {
+    return (x > 5.0 && x < 6.0 && std::abs(y - 2.0) < 1.0) ? 1.0 : 0.0;
+  };
+  const PointMatrix world = simulateScan(terrain, RobotPose{1.0, 2.0, 0.6, 0.0});
+  Eigen::Isometry3d to_world = Eigen::Isometry3d::Identity();
+  to_world.translate(Eigen::Vector3d(1.0, 2.0, 0.6));
+  const PointMatrix local = world.rowwise() - Eigen::RowVector3f(1.f, 2.f, 0.6f);
+  const RobotPose robot{1.0, 2.0, 0.0, 0.0};
+  TerrainCostmap a{TerrainCostmapParams{}}, b{TerrainCostmapParams{}};
+  a.addSensorCloud(local, to_world, robot);
+  b.addCloud(sensorToWorld(local, to_world), robot, Eigen::Vector3d(1.0, 2.0, 0.6));
+  const TerrainFrame fa = a.compute(robot), fb = b.compute(robot);
+  EXPECT_GT(fa.elevation.observed.count(), 0);
+  EXPECT_TRUE(fa.cost.lethal.any()) << "the box";
+  EXPECT_TRUE(fa.elevation.observed == fb.elevation.observed);
+  EXPECT_TRUE(fa.elevation.elevation == fb.elevation.elevation);
 }
 
 TEST(TerrainCostmap, BadModelPathFailsAtConstruction) {

@@ -47,20 +47,16 @@ std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud) {
   return "";
 }
 
-PointMatrix cloudToWorld(const sensor_msgs::PointCloud2& cloud, const Eigen::Isometry3d& to_world) {
+PointMatrix cloudPoints(const sensor_msgs::PointCloud2& cloud) {
   std::uint32_t offset[3];
   for (int k = 0; k < 3; ++k) offset[k] = findField(cloud, kXyz[k])->offset;
-  const Eigen::Isometry3f t = to_world.cast<float>();
   PointMatrix out(static_cast<Eigen::Index>(cloud.width) * cloud.height, 3);
   Eigen::Index i = 0;
   for (std::uint32_t row = 0; row < cloud.height; ++row) {
     const std::uint8_t* base = cloud.data.data() + static_cast<std::size_t>(row) * cloud.row_step;
     for (std::uint32_t col = 0; col < cloud.width; ++col, ++i) {
       const std::uint8_t* point = base + static_cast<std::size_t>(col) * cloud.point_step;
-      Eigen::Vector3f p;
-      for (int k = 0; k < 3; ++k) std::memcpy(&p[k], point + offset[k], sizeof(float));
-      if (p.allFinite()) p = t * p;
-      out.row(i) = p.transpose();
+      for (int k = 0; k < 3; ++k) std::memcpy(&out(i, k), point + offset[k], sizeof(float));
     }
   }
   return out;
@@ -205,7 +201,7 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
                       counters_.no_transform, e.what());
     return;
   }
-  const PointMatrix points = cloudToWorld(*msg, tf2::transformToEigen(sensor));
+  const PointMatrix points = cloudPoints(*msg);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!insert(points, robot, sensor, msg->header.stamp)) return;
@@ -213,16 +209,14 @@ void TerrainCostmapROS::onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   if (on_inserted_) on_inserted_();
 }
 
-bool TerrainCostmapROS::insert(const PointMatrix& points,
+bool TerrainCostmapROS::insert(const PointMatrix& points_sensor,
                                const geometry_msgs::TransformStamped& robot,
                                const geometry_msgs::TransformStamped& sensor,
                                const ros::Time& stamp) {
   InsertStats stats;
   try {
-    const geometry_msgs::Vector3& origin =
-        sensor.transform.translation;  // clearing rays start here
-    stats = core_->addCloud(points, poseFromTransform(robot.transform),
-                            Eigen::Vector3d(origin.x, origin.y, origin.z));
+    stats = core_->addSensorCloud(points_sensor, tf2::transformToEigen(sensor),
+                                  poseFromTransform(robot.transform));
   } catch (const std::invalid_argument& e) {  // a pose the map cannot hold: not finite, too far
     ++counters_.bad_pose;
     ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud (%zu so far): %s", counters_.bad_pose,

@@ -2,7 +2,6 @@
 
 #include <tf2_eigen/tf2_eigen.h>
 
-#include <cmath>
 #include <sstream>
 
 namespace terp_local_planner {
@@ -10,21 +9,12 @@ namespace terp_local_planner {
 std::vector<Eigen::Vector2d> laserScanPoints(const sensor_msgs::LaserScan& scan,
                                              const Eigen::Isometry3d& to_planning,
                                              double max_range) {
-  std::vector<Eigen::Vector2d> out;
-  const double lo = scan.range_min, hi = std::min<double>(scan.range_max, max_range);
-  if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
-      !std::isfinite(lo) || !std::isfinite(hi)) {
-    return out;
-  }
-  out.reserve(scan.ranges.size());
-  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-    const double r = scan.ranges[i];
-    if (!std::isfinite(r) || r < lo || r > hi) continue;
-    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    const Eigen::Vector3d p = to_planning * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0);
-    out.emplace_back(p.x(), p.y());
-  }
-  return out;
+  PlanarScan beams;
+  beams.angle_min = scan.angle_min;
+  beams.angle_increment = scan.angle_increment;
+  beams.range_min = scan.range_min;
+  beams.range_max = scan.range_max;
+  return planarScanPoints(beams, scan.ranges, to_planning, max_range);
 }
 
 ScanObstacles::ScanObstacles(ros::NodeHandle nh, const PlannerRosParams& params,

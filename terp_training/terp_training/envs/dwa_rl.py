@@ -33,6 +33,7 @@ the label source for learning to anticipate from the observation.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any
@@ -79,10 +80,35 @@ LASER_RANGE = 8.0  # m
 LASER_HEIGHT = 0.5
 
 
+LASER_RANGE_MIN = 0.05  # [m] the ring's LaserScan range_min: nearer returns are not trusted
+
+
 def laser_ring(lidar) -> tuple[np.ndarray, np.ndarray]:
     """The planar laser ring the DWA-RL policy sees obstacles with, on `lidar` (a sim Vlp16): its
-    beams' ranges and hit points (Vlp16.planar_scan at LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)."""
-    return lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+    beams' ranges [m] (Vlp16.planar_scan at LASER_BEAMS, LASER_HEIGHT, LASER_RANGE; LASER_RANGE
+    where nothing was hit) and its hit points (N, 2) [m, world].
+
+    The points are what the planner's ROS adapters make of the LaserScan the sim bridge publishes
+    from these ranges: the core's laser_scan_points on the float32 ranges and angles a LaserScan
+    carries, placed by the ring's level frame (LASER_HEIGHT up the body, heading with it). So the
+    benchmark's obstacle frames are a robot's, to the last bit."""
+    ranges, _ = lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+    pos, rot = lidar.world.base_footprint()
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    level = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    f32 = lambda x: float(np.float32(x))  # noqa: E731 - a LaserScan's float32 fields
+    points = core.laser_scan_points(
+        np.where(ranges >= LASER_RANGE, np.inf, ranges),
+        angle_min=0.0,
+        angle_increment=f32(2 * math.pi / LASER_BEAMS),
+        range_min=f32(LASER_RANGE_MIN),
+        range_max=f32(LASER_RANGE),
+        position=pos + rot @ np.array([0.0, 0.0, LASER_HEIGHT]),
+        rotation=level,
+        max_range=LASER_RANGE,
+    )
+    return ranges, points
 
 
 class TerpDwaRlEnv(SimEnv):

@@ -57,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, laser_ring
+from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, LASER_RANGE_MIN, laser_ring
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
@@ -190,7 +190,7 @@ def laser_scan_msg(ranges: np.ndarray, max_range: float, stamp, frame: str, scan
     msg.angle_increment = 2 * math.pi / len(r)
     msg.angle_min, msg.angle_max = 0.0, msg.angle_increment * (len(r) - 1)
     msg.scan_time, msg.time_increment = scan_time, 0.0
-    msg.range_min, msg.range_max = 0.05, max_range
+    msg.range_min, msg.range_max = LASER_RANGE_MIN, max_range
     msg.ranges = np.where(r >= max_range, np.inf, r).astype(np.float32).tolist()
     return msg
 

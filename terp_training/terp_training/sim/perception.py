@@ -3,8 +3,9 @@
 Two sources feed the same core (``terp_training.core.TerrainCostmap``):
 
 - ``"lidar"``: each `update()` casts a VLP-16 scan and inserts it (voxel filter, OctoMap), then
-  extracts the robot-centred frame, exactly as the costmap_2d layer does on the robot. Every map
-  in evaluation comes this way.
+  extracts the robot-centred frame, exactly as the costmap_2d layer does on the robot: the scan
+  goes in as a PointCloud2 would, float32 in the sensor's frame, placed by the sensor's pose.
+  Every map in evaluation comes this way.
 - ``"ground_truth"``: the robot-centred grid is read off the terrain (the highest of
   `subsamples` x `subsamples` bilinear samples in each cell, like the max-z the OctoMap keeps),
   and handed to the core from E onwards. Fast, for training; cells off the terrain are
@@ -65,10 +66,12 @@ class Perception:
     def update(self, state: HuskyState, rng: np.random.Generator | None = None):
         """The frame at `state` (a TerrainFrame), after a new scan in lidar mode."""
         if self.mode == "lidar":
-            points = self.lidar.scan(rng)
+            # In the sensor's frame and float32, placed by the sensor's pose in the core: the
+            # cost-map node's path for a PointCloud2 and its tf, arithmetic included.
+            points = self.lidar.scan(rng, frame="sensor").astype(np.float32)
             self.last_scan_points = len(points)
-            origin, _ = self.lidar.sensor_origin()
-            self.costmap.add_cloud(points, state.pose, sensor=tuple(map(float, origin)))
+            origin, rot = self.lidar.sensor_origin()
+            self.costmap.add_sensor_cloud(points, origin, rot, state.pose)
             return self.costmap.compute(state.pose)
         return self.costmap.compute_from_elevation(*self.ground_truth_elevation(state))
 

@@ -3,6 +3,7 @@
 // The ROS layer, the standalone node and the Python simulator all drive this class.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <memory>
 
 #include "terp_costmap_layer/attention_model.h"
@@ -40,6 +41,13 @@ struct TerrainFrame {
   StageTimings timings;
 };
 
+/// `points_sensor` (float32, the sensor's frame, as a PointCloud2 carries them) in the world-fixed
+/// frame: each point in double, `sensor_to_world` applied, rounded to float once. Non-finite
+/// points stay non-finite (the mapper counts and drops them). The ROS node and the simulator both
+/// bring their clouds into the world this way, so their maps agree bit for bit.
+PointMatrix sensorToWorld(const Eigen::Ref<const PointMatrix>& points_sensor,
+                          const Eigen::Isometry3d& sensor_to_world);
+
 class TerrainCostmap {
  public:
   /// Validates `params` (throws ParameterError) and builds the model they name (throws
@@ -55,6 +63,10 @@ class TerrainCostmap {
                        const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
   InsertStats addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose,
                        const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
+  /// A cloud in the sensor's frame whose pose in the world is `sensor_to_world`, observed with
+  /// the robot at `pose`: sensorToWorld, then addCloud with clearing from the sensor's origin.
+  InsertStats addSensorCloud(const Eigen::Ref<const PointMatrix>& points_sensor,
+                             const Eigen::Isometry3d& sensor_to_world, const RobotPose& pose);
 
   /// Computes a frame at `pose` from everything inserted so far.
   TerrainFrame compute(const RobotPose& pose);

@@ -32,9 +32,9 @@ namespace terp_costmap_layer {
 /// "" when `cloud` has float32 x, y and z fields and data for width x height points, else why not.
 std::string checkCloudLayout(const sensor_msgs::PointCloud2& cloud);
 
-/// The points of a cloud that passed checkCloudLayout(), transformed by `to_world`, N x 3.
+/// The points of a cloud that passed checkCloudLayout(), in the cloud's own frame, N x 3.
 /// Non-finite points stay non-finite: the core drops and counts them.
-PointMatrix cloudToWorld(const sensor_msgs::PointCloud2& cloud, const Eigen::Isometry3d& to_world);
+PointMatrix cloudPoints(const sensor_msgs::PointCloud2& cloud);
 
 /// The planar pose (x, y, z and yaw) of a transform.
 RobotPose poseFromTransform(const geometry_msgs::Transform& t);
@@ -103,7 +103,7 @@ class TerrainCostmapROS {
  private:
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg);
   /// Inserts a cloud into the core (mutex_ held); false when the core refused its pose.
-  bool insert(const PointMatrix& points, const geometry_msgs::TransformStamped& robot,
+  bool insert(const PointMatrix& points_sensor, const geometry_msgs::TransformStamped& robot,
               const geometry_msgs::TransformStamped& sensor, const ros::Time& stamp);
 
   ros::NodeHandle nh_;

@@ -13,16 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "terp_local_planner/laser_scan.h"
 #include "terp_local_planner/obstacle_frame_buffer.h"
 #include "terp_local_planner/params.h"
 #include "terp_local_planner/planner_ros_params.h"
 
 namespace terp_local_planner {
 
-/// The hits of a scan, transformed by `to_planning` (scan frame -> planning frame), as planar
-/// points [m]: one per beam whose range is finite and within [range_min, range_max] and at most
-/// `max_range` (REP 117: other values are no return, or too near to trust). A scan whose angles or
-/// range limits are not finite gives none.
+/// The hits of a scan in the planning frame: the core's planarScanPoints() of its fields.
 std::vector<Eigen::Vector2d> laserScanPoints(const sensor_msgs::LaserScan& scan,
                                              const Eigen::Isometry3d& to_planning,
                                              double max_range);
