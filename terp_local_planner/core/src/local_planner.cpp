@@ -1,7 +1,9 @@
 #include "terp_local_planner/local_planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "terp_local_planner/ground_hits.h"
 
@@ -186,6 +188,13 @@ bool pathBlocked(const CostMapView& map, const std::vector<Eigen::Vector2d>& pat
 
 }  // namespace
 
+std::pair<double, double> commandWithinLimits(double v, double omega, const PlannerParams& limits) {
+  if (!std::isfinite(v) || !std::isfinite(omega)) return {0.0, 0.0};
+  const VelocityParams& l = limits.velocity;
+  return {std::clamp(v, std::min({l.min_v, 0.0, -limits.planner.backoff_speed}), l.max_v),
+          std::clamp(omega, -l.max_omega, l.max_omega)};
+}
+
 PlannerOutput LocalPlanner::computeVelocity(
     const CostMapView& map, long map_version, const RobotState& state,
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
@@ -194,6 +203,7 @@ PlannerOutput LocalPlanner::computeVelocity(
   PlannerOutput out =
       plan(map, map_version, state,
            dropGroundHits(obstacles, {state.x, state.y}, map, params_.velocity, &ground_hits));
+  std::tie(out.v, out.omega) = commandWithinLimits(out.v, out.omega, params_);
   out.cells_settled = settled_this_cycle_;
   out.ground_hits = ground_hits;
   return out;

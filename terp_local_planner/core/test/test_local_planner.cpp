@@ -52,6 +52,20 @@ Drive drive(LocalPlanner& planner, const World& world, int steps) {
   return d;
 }
 
+TEST(CommandWithinLimits, ClampsToTheLimitsExactlyAndZeroesNonFinitePairs) {
+  PlannerParams p;  // max_v 0.65, max_omega 0.4, min_v 0, backoff_speed 0.2
+  // A dynamic-window sample one ulp over the limit (seen in a benchmark episode): the robot
+  // gets the limit itself, as the ROS adapters have always sent it.
+  const auto [v, omega] = commandWithinLimits(0.3, 0.4000000000000001, p);
+  EXPECT_EQ(v, 0.3);
+  EXPECT_EQ(omega, 0.4);
+  EXPECT_EQ(commandWithinLimits(1.0, -1.0, p), std::make_pair(0.65, -0.4));
+  EXPECT_EQ(commandWithinLimits(-0.2, 0.0, p).first, -0.2) << "the back-off reverses";
+  EXPECT_EQ(commandWithinLimits(-1.0, 0.0, p).first, -0.2) << "no faster";
+  EXPECT_EQ(commandWithinLimits(std::nan(""), 0.1, p), std::make_pair(0.0, 0.0));
+  EXPECT_EQ(commandWithinLimits(0.1, INFINITY, p), std::make_pair(0.0, 0.0));
+}
+
 TEST(LocalPlanner, DrivesAroundALethalDiscToAGoalInsideTheMap) {
   World world;
   LocalPlanner planner{PlannerParams{}};

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace terp_local_planner {
@@ -127,10 +128,7 @@ RobotState stateFromOdometry(const nav_msgs::Odometry& odom) {
 
 geometry_msgs::Twist safeTwist(double v, double omega, const PlannerParams& limits) {
   geometry_msgs::Twist t;
-  if (!std::isfinite(v) || !std::isfinite(omega)) return t;
-  const VelocityParams& l = limits.velocity;
-  t.linear.x = std::clamp(v, std::min({l.min_v, 0.0, -limits.planner.backoff_speed}), l.max_v);
-  t.angular.z = std::clamp(omega, -l.max_omega, l.max_omega);
+  std::tie(t.linear.x, t.angular.z) = commandWithinLimits(v, omega, limits);
   return t;
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "terp_local_planner/velocity_stage.h"
@@ -53,6 +54,12 @@ std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>&
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map);
 
+/// (v, omega) [m/s, rad/s] within what a robot may be commanded: v in [min(min_v, 0,
+/// -backoff_speed), max_v], |omega| <= max_omega; (0, 0) when either is not finite. Every
+/// command of computeVelocity() passes through it, so a sample's last-bit overshoot
+/// (0.4000000000000001 rad/s) never reaches the simulator while the ROS adapters send 0.4.
+std::pair<double, double> commandWithinLimits(double v, double omega, const PlannerParams& limits);
+
 /// Call order: construct, setGoal(), then computeVelocity() once per control period with the
 /// newest cost-map. All positions are in one planar frame (odom), in which `map.mapping` places
 /// the cost-map. Not thread-safe.
@@ -84,7 +91,8 @@ class LocalPlanner {
   /// `map_version` changes whenever the cost-map does; a new version re-plans when it blocks the
   /// kept path (a lethal cell on it, or the path or waypoint off the map). Reaching the
   /// waypoint (waypoint_tolerance) or a new goal re-plans too.
-  /// `obstacles`: obstacle point frames, newest first. Never throws for bad data.
+  /// `obstacles`: obstacle point frames, newest first. Never throws for bad data; the command is
+  /// within the limits (commandWithinLimits()).
   PlannerOutput computeVelocity(const CostMapView& map, long map_version, const RobotState& state,
                                 const std::vector<std::vector<Eigen::Vector2d>>& obstacles = {});
   bool goalReached(const RobotState& state) const;

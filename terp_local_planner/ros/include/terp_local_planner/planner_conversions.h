@@ -50,9 +50,8 @@ std::size_t addLethalCells(PlannerMap& map, const std::uint8_t* values, int size
 /// Pose from the odometry's pose, (v, omega) from its twist (base frame).
 RobotState stateFromOdometry(const nav_msgs::Odometry& odom);
 
-/// The command to send: (0, 0) for a non-finite value, else v clamped to [min(min_v,
-/// -backoff_speed), max_v] (the planner's back-off reverses) and omega to [-max_omega,
-/// max_omega]; never NaN, never outside the limits.
+/// The command to send: the core's commandWithinLimits() as a Twist (never NaN, never outside
+/// the limits; the back-off reverses).
 geometry_msgs::Twist safeTwist(double v, double omega, const PlannerParams& limits);
 
 /// The arc's candidate cells (points), the least-cost path (line strip) and the waypoint
