@@ -1,6 +1,7 @@
 """TERP through ROS against TERP in process on the same benchmark tasks: per subset (scenario x
 hazard / clear line) the arrivals of each, the share of tasks with the same outcome, and every
-task whose outcome differs (outcome, cause, episode time of each), with the issue's criteria.
+task whose outcome differs (outcome, cause, episode time of each), with the issue's criteria, and
+how many tasks ran the same episode to the last bit.
 
     .venv/bin/python results/fidelity/compare.py PROCESS_FOLDER ROS_FOLDER [--points 5]
 """
@@ -52,7 +53,14 @@ def main() -> None:
     total_a = sum(a[k]["success"] for k in keys)
     total_b = sum(b[k]["success"] for k in keys)
     print(f"| all | {len(keys)} | {total_a} | {total_b} | |\n")
-    print(f"Same outcome: {len(same)} of {len(keys)} ({share:.1f} %).\n")
+    print(f"Same outcome: {len(same)} of {len(keys)} ({share:.1f} %).")
+    # The same episode to the last bit: as many control steps and an equal path length.
+    exact = [k for k in keys if a[k]["steps"] == b[k]["steps"]
+             and a[k]["path_length_m"] == b[k]["path_length_m"]]  # fmt: skip
+    print(
+        f"Same trajectory (steps and path length equal to the last bit): {len(exact)} of "
+        f"{len(keys)}.\n"
+    )
     print("| task | line | in process | through ROS |")
     print("|---|---|---|---|")
     for k in keys:
