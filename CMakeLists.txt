@@ -115,6 +115,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/sim_move_base.test)
       add_rostest(test/ros/sim_move_base_stale_cloud.test)
       add_rostest(test/ros/sim_move_base_obstacles.test)
+      add_rostest(test/ros/sim_move_base_trap.test)
     endif()
   else()
     add_test(NAME test_plugins_skipped COMMAND sh -c

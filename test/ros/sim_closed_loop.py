@@ -5,8 +5,11 @@ a part of the cause), with the velocity stage the launch asked for and, where ~o
 set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
 ~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where
 ~tilt_checks is "on", the planner planned on a terrain frame (E: its tilt checks on) in at least
-90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status). With the
-bridge in lockstep, no wait of the bridge timed out (so the episode is the one that repeats)."""
+90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status); where
+~min_backoff_cycles is set (under move_base), the plugin backed off (its status "recovering",
+with backwards commands on /cmd_vel) in at least that many cycles before the episode ended as
+expected. With the bridge in lockstep, no wait of the bridge timed out (so the episode is the
+one that repeats)."""
 
 import json
 import math
@@ -92,6 +95,13 @@ class SimClosedLoop(unittest.TestCase):
                 self.assertGreaterEqual(on, 0.9, f"tilt checks off: {off[-3:]}")
             arcs = sum(re.search(r"waypoint (arc|widened_arc)\b", s) is not None for s in statuses)
             self.assertGreater(arcs, 0, f"no arc waypoint in {len(statuses)} cycles")
+            # TERP's own recovery under move_base: the back-off ran (a new global plan to the
+            # same goal keeps the progress history), and the robot drove backwards meanwhile.
+            min_backoff = rospy.get_param("~min_backoff_cycles", 0)
+            if min_backoff:
+                recovering = sum(s.startswith("recovering") for s in statuses)
+                self.assertGreaterEqual(recovering, min_backoff, f"{len(statuses)} cycles")
+                self.assertTrue(any(v < -0.05 for v, _ in cmds), "no backwards command")
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             # Backwards only while recovering (back-off speed 0.2 m/s, below MAX_V).
