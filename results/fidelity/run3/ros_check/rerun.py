@@ -28,4 +28,5 @@ for key in KEYS:
     row = run_ros_job(Job("terp", r["scenario"], r["seed"], r["index"]), settings)
     out.append(row)
     same = row["steps"] == r["steps"] and row["path_length_m"] == r["path_length_m"]
-    print(key, r["outcome"], "->", row["outcome"], "same episode" if same else "differs", flush=True)
+    verdict = "same episode" if same else "differs"
+    print(key, r["outcome"], "->", row["outcome"], verdict, flush=True)
