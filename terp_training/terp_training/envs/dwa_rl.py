@@ -83,16 +83,23 @@ LASER_HEIGHT = 0.5
 LASER_RANGE_MIN = 0.05  # [m] the ring's LaserScan range_min: nearer returns are not trusted
 
 
+def laser_ring_ranges(lidar) -> np.ndarray:
+    """The beams' ranges [m] of the planar laser ring on `lidar` (a sim Vlp16): Vlp16.planar_scan
+    at LASER_BEAMS, LASER_HEIGHT, LASER_RANGE, LASER_RANGE where nothing was hit. The sim bridge
+    publishes them as a LaserScan."""
+    ranges, _ = lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+    return ranges
+
+
 def laser_ring(lidar) -> tuple[np.ndarray, np.ndarray]:
     """The planar laser ring the DWA-RL policy sees obstacles with, on `lidar` (a sim Vlp16): its
-    beams' ranges [m] (Vlp16.planar_scan at LASER_BEAMS, LASER_HEIGHT, LASER_RANGE; LASER_RANGE
-    where nothing was hit) and its hit points (N, 2) [m, world].
+    beams' ranges [m] (laser_ring_ranges) and its hit points (N, 2) [m, world].
 
     The points are what the planner's ROS adapters make of the LaserScan the sim bridge publishes
     from these ranges: the core's laser_scan_points on the float32 ranges and angles a LaserScan
     carries, placed by the ring's level frame (LASER_HEIGHT up the body, heading with it). So the
     benchmark's obstacle frames are a robot's, to the last bit."""
-    ranges, _ = lidar.planar_scan(LASER_BEAMS, LASER_HEIGHT, LASER_RANGE)
+    ranges = laser_ring_ranges(lidar)
     pos, rot = lidar.world.base_footprint()
     yaw = math.atan2(rot[1, 0], rot[0, 0])
     c, s = math.cos(yaw), math.sin(yaw)

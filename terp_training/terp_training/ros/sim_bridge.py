@@ -57,7 +57,12 @@ from typing import Any
 
 import numpy as np
 
-from terp_training.envs.dwa_rl import LASER_HEIGHT, LASER_RANGE, LASER_RANGE_MIN, laser_ring
+from terp_training.envs.dwa_rl import (
+    LASER_HEIGHT,
+    LASER_RANGE,
+    LASER_RANGE_MIN,
+    laser_ring_ranges,
+)
 from terp_training.params import Params, param
 from terp_training.sim.lidar import Vlp16
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
@@ -479,7 +484,7 @@ class SimBridge:
             # The nodes look the transforms up at the stamp of the scan and the cloud; a lookup
             # that has to wait, waits on the clock, which stands still until the cost-map is out.
             time.sleep(p.lockstep_margin)
-        ranges, _ = laser_ring(self.lidar)
+        ranges = laser_ring_ranges(self.lidar)  # the hits are the planner's to compute
         dt = 1.0 / self.sim.config.husky.control_hz
         self.scan_pub.publish(laser_scan_msg(ranges, LASER_RANGE, stamp, p.laser_frame, dt))
         self.odom_pub.publish(odom_msg(s, stamp, p.odom_frame, p.base_frame))
