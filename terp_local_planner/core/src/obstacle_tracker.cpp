@@ -127,6 +127,42 @@ MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
   return out;
 }
 
+void MovingPoints::coverWithDiscs(const Eigen::Vector2d& c, double max_radius) {
+  const std::size_t n = points.size();
+  if (!(max_radius > 0) || n == 0) return;
+  std::vector<double> to_centre(n);
+  for (std::size_t i = 0; i < n; ++i) to_centre[i] = (points[i] - c).norm();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](auto a, auto b) { return to_centre[a] < to_centre[b]; });
+  std::vector<char> covered(n, 0);
+  std::vector<Eigen::Vector2d> p, v;
+  std::vector<double> r;
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t i = order[a];
+    if (covered[i]) continue;
+    covered[i] = 1;
+    double reach = radius(i);
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const std::size_t j = order[b];
+      if (covered[j] || velocities[j] != velocities[i]) continue;
+      const double far = (points[j] - points[i]).norm() + radius(j);  // its disc's far edge
+      if (far <= max_radius) {
+        covered[j] = 1;
+        reach = std::max(reach, far);
+      }
+    }
+    p.push_back(points[i]);
+    v.push_back(velocities[i]);
+    r.push_back(reach);
+  }
+  points = std::move(p);
+  velocities = std::move(v);
+  radii = std::move(r);
+  path_distance.clear();  // the order is no longer sortAround()'s
+}
+
 void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   const std::size_t n = points.size();
   std::vector<double> d(n);
@@ -134,20 +170,23 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
     const Eigen::Vector2d step = h * velocities[i];
     const double len2 = step.squaredNorm();
     const double s = len2 > 0 ? std::clamp((c - points[i]).dot(step) / len2, 0.0, 1.0) : 0.0;
-    d[i] = (points[i] + s * step - c).norm();
+    d[i] = (points[i] + s * step - c).norm() - radius(i);
   }
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return d[a] < d[b]; });
   std::vector<Eigen::Vector2d> p(n), v(n);
+  std::vector<double> r(radii.empty() ? 0 : n);
   path_distance.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     p[k] = points[order[k]];
     v[k] = velocities[order[k]];
+    if (!r.empty()) r[k] = radii[order[k]];
     path_distance[k] = d[order[k]];
   }
   points = std::move(p);
   velocities = std::move(v);
+  radii = std::move(r);
   centre = c;
   horizon = h;
 }
@@ -158,20 +197,22 @@ double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o,
   const bool sorted = o.path_distance.size() == o.points.size() && !o.points.empty() &&
                       duration <= o.horizon * (1.0 + 1e-9);
   const double reach = sorted ? reachFrom(t, o.centre) : 0.0;
-  double best2 = kInf;
+  double best = kInf;
   for (std::size_t i = 0; i < o.points.size(); ++i) {
     if (sorted) {
-      const double lower = o.path_distance[i] - reach;  // no pose comes closer to point i
-      if (lower > 0 && lower * lower >= best2) break;
+      const double lower = o.path_distance[i] - reach;  // no pose comes closer to disc i
+      if (lower > 0 && lower >= best) break;
     }
     if (pairs != nullptr) *pairs += t.poses.size();
+    double near2 = kInf;
     for (std::size_t k = 0; k < t.poses.size(); ++k) {
       const double time = static_cast<double>(k + 1) * dt;
-      best2 = std::min(best2,
+      near2 = std::min(near2,
                        (t.poses[k].head<2>() - o.points[i] - time * o.velocities[i]).squaredNorm());
     }
+    best = std::min(best, std::sqrt(near2) - o.radius(i));
   }
-  return std::sqrt(best2);
+  return best;
 }
 
 std::vector<ObstacleFrame> makeObstacleFrames(
@@ -187,6 +228,7 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
   const int oldest = std::min(p.obstacle_frames, static_cast<int>(frames.size())) - 1;
   MovingPoints moving =
       estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period, p);
+  moving.coverWithDiscs(frames.front().centre(), p.obstacle_cover_radius);
   // As long as the prediction's rollouts last (rollout() of prediction_time).
   moving.sortAround(frames.front().centre(), rolloutSteps(p.prediction_time, p.sim_dt) * p.sim_dt);
   return moving;

@@ -393,6 +393,95 @@ TEST(MovingObstacles, SortedPointsGiveTheExactPredictedClearance) {
   }
 }
 
+namespace {
+
+// A trajectory of `steps` poses 0.1 s apart from `start`, driving (v, omega).
+Trajectory arc(const Eigen::Vector2d& start, double yaw, double v, double omega, int steps) {
+  Trajectory t;
+  double x = start.x(), y = start.y();
+  for (int k = 0; k < steps; ++k) {
+    x += 0.1 * v * std::cos(yaw);
+    y += 0.1 * v * std::sin(yaw);
+    yaw += 0.1 * omega;
+    t.poses.emplace_back(x, y, yaw);
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST(MovingObstacles, DiscsCoverThePointsWithinTheirRadius) {
+  // Random points of three velocities (one held still): every point lies in a disc of its own
+  // velocity, no disc is wider than the cover radius, and the predicted clearance to the discs
+  // lies between the clearance to the points less the radius and the clearance to the points,
+  // sorted or not.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::vector<Eigen::Vector2d> speeds = {{0.0, 0.0}, {0.8, -0.3}, {-0.2, 0.5}};
+  for (int trial = 0; trial < 200; ++trial) {
+    MovingPoints points;
+    const int n = 1 + trial % 80;
+    for (int i = 0; i < n; ++i) {
+      points.points.emplace_back(3.0 * u(rng), 3.0 * u(rng));
+      points.velocities.push_back(speeds[i % 3]);
+    }
+    const double cover = 0.05 + 0.2 * (trial % 4);
+    const Eigen::Vector2d centre(0.5 * u(rng), 0.5 * u(rng));
+    MovingPoints discs = points;
+    discs.coverWithDiscs(centre, cover);
+    ASSERT_EQ(discs.radii.size(), discs.points.size());
+    ASSERT_LE(discs.points.size(), points.points.size());
+    for (std::size_t d = 0; d < discs.points.size(); ++d) EXPECT_LE(discs.radii[d], cover);
+    for (int i = 0; i < n; ++i) {
+      bool inside = false;
+      for (std::size_t d = 0; d < discs.points.size() && !inside; ++d) {
+        inside = discs.velocities[d] == points.velocities[i] &&
+                 (points.points[i] - discs.points[d]).norm() <= discs.radii[d] + 1e-12;
+      }
+      EXPECT_TRUE(inside) << "trial " << trial << ": point " << i << " is in no disc";
+    }
+    MovingPoints sorted = discs;
+    sorted.sortAround(centre, 3.0);
+    ASSERT_TRUE(std::is_sorted(sorted.path_distance.begin(), sorted.path_distance.end()));
+    for (const int steps : {1, 15, 30}) {
+      const Trajectory t = arc(centre, 3.0 * u(rng), u(rng), u(rng), steps);
+      const double exact = predictedClearance(t, 0.1, points);
+      const double covered = predictedClearance(t, 0.1, discs);
+      EXPECT_LE(covered, exact + 1e-12) << "trial " << trial;
+      EXPECT_GE(covered, exact - cover - 1e-12) << "trial " << trial;
+      EXPECT_DOUBLE_EQ(predictedClearance(t, 0.1, sorted), covered) << "trial " << trial;
+    }
+  }
+}
+
+TEST(MovingObstacles, ACylindersHitsBecomeAFewDiscsAndTheWorkFallsWithThem) {
+  // A cylinder of radius 0.3 m 1.5 m ahead, walking across at 0.5 m/s: its 40 laser hits on the
+  // near half become at most 8 discs of 0.1 m, so the prediction compares a straight rollout
+  // with 5 x fewer points. Radius 0 keeps every point.
+  MovingPoints hits;
+  for (int i = 0; i < 40; ++i) {
+    const double a = M_PI / 2 + M_PI * (i + 0.5) / 40.0;  // the half facing the robot at 0
+    hits.points.emplace_back(1.8 + 0.3 * std::cos(a), 0.3 * std::sin(a));
+    hits.velocities.emplace_back(0.0, 0.5);
+  }
+  MovingPoints kept = hits;
+  kept.coverWithDiscs(Eigen::Vector2d::Zero(), 0.0);
+  EXPECT_EQ(kept.points, hits.points);
+  EXPECT_TRUE(kept.radii.empty());
+  MovingPoints discs = hits;
+  discs.coverWithDiscs(Eigen::Vector2d::Zero(), 0.1);
+  EXPECT_LE(discs.points.size(), 8u);
+  EXPECT_GE(discs.points.size(), 4u);  // the arc is 0.94 m long: discs of 0.1 m need 4 or more
+  const Trajectory straight = arc(Eigen::Vector2d::Zero(), 0.0, 0.5, 0.0, 30);
+  std::size_t all_pairs = 0, disc_pairs = 0;
+  const double exact = predictedClearance(straight, 0.1, hits, &all_pairs);
+  const double covered = predictedClearance(straight, 0.1, discs, &disc_pairs);
+  EXPECT_EQ(all_pairs, 40u * 30u);
+  EXPECT_LE(disc_pairs * 5, all_pairs);
+  EXPECT_LE(covered, exact);
+  EXPECT_GE(covered, exact - 0.1);
+}
+
 TEST(DwaRlObservation, PredictedProximityWarnsOfACrossingObstacle) {
   // An obstacle 1.5 m ahead and 1.5 m to the right, walking left at 0.5 m/s across the robot's
   // line (frames 0.1 s apart, newest first): driving straight at 0.4-0.6 m/s, the robot meets

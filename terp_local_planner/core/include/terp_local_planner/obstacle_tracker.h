@@ -45,17 +45,29 @@ class ObstacleFrame {
 std::vector<ObstacleFrame> makeObstacleFrames(
     const std::vector<std::vector<Eigen::Vector2d>>& frames, const Eigen::Vector2d& centre);
 
-/// Obstacle points with a velocity each [m, m/s], predicted to move at constant velocity.
+/// Obstacle points with a velocity each [m, m/s], predicted to move at constant velocity. A
+/// point may stand for a disc: `radii` (empty: all 0) holds each one's radius [m].
 struct MovingPoints {
   std::vector<Eigen::Vector2d> points;
   std::vector<Eigen::Vector2d> velocities;
-  /// Set by sortAround(): how close each point's path over [0, horizon] s comes to `centre`
-  /// [m], ascending, the points and velocities in the same order; empty when not sorted.
+  std::vector<double> radii;
+  /// Set by sortAround(): how close each disc's path over [0, horizon] s comes to `centre`
+  /// [m] (to its edge), ascending, the other vectors in the same order; empty when not sorted.
   std::vector<double> path_distance;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double horizon = 0.0;  ///< [s]
 
-  /// Orders the points by how close their paths over [0, `horizon`] s come to `centre`, so that
+  double radius(std::size_t i) const { return radii.empty() ? 0.0 : radii[i]; }
+
+  /// Replaces the points by discs of radius at most `max_radius` [m] that cover them: taken
+  /// nearest to `centre` first, each uncovered point becomes a disc's centre, and takes the
+  /// uncovered points of the same velocity within max_radius; the disc's radius is the farthest
+  /// of them. Every point lies in a disc of its own velocity, so the clearance to the discs is
+  /// at most the clearance to the points, and at least that less max_radius. A cylinder's
+  /// dozens of laser hits become a few discs. `max_radius` 0 leaves the points as they are.
+  void coverWithDiscs(const Eigen::Vector2d& centre, double max_radius);
+
+  /// Orders the discs by how close their paths over [0, `horizon`] s come to `centre`, so that
   /// predictedClearance() can stop early on trajectories no longer than `horizon`; its result
   /// stays exact.
   void sortAround(const Eigen::Vector2d& centre, double horizon);
@@ -71,15 +83,16 @@ MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
                             const VelocityParams& params);
 
 /// The newest of `frames` (newest first) moving as estimateMotion() finds between it and the
-/// oldest of the first obstacle_frames frames, frame_period apart, sorted around the frames'
-/// centre for prediction_time (MovingPoints::sortAround). Empty without frames.
+/// oldest of the first obstacle_frames frames, frame_period apart, covered by discs of
+/// obstacle_cover_radius (MovingPoints::coverWithDiscs) and sorted around the frames' centre
+/// for prediction_time (MovingPoints::sortAround). Empty without frames.
 MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& params);
 
 /// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point
-/// moved to that time (+inf if none). Points sorted around a centre for at least the
-/// trajectory's duration are visited nearest path first, and the search stops once no farther
-/// one can come closer (a pose lies within its distance to the centre, a point's path within
-/// its path_distance); otherwise every point is compared with every pose. `pairs`, if given,
+/// moved to that time, less the point's disc radius (+inf if none). Points sorted around a centre
+/// for at least the trajectory's duration are visited nearest path first, and the search stops once
+/// no farther one can come closer (a pose lies within its distance to the centre, a point's path
+/// within its path_distance); otherwise every point is compared with every pose. `pairs`, if given,
 /// grows by the number of (pose, point) distances computed: the work done.
 double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles,
                           std::size_t* pairs = nullptr);

@@ -84,6 +84,10 @@ struct VelocityParams {
   double cluster_gap = 0.3;         ///< [m] points closer than this belong to one obstacle
   double max_obstacle_speed = 1.5;  ///< [m/s] fastest obstacle matched between frames
   double max_obstacle_size = 2.0;   ///< [m] larger clusters (walls, slopes) are held still
+  /// [m] the prediction compares the rollouts with discs no wider than this that cover an
+  /// obstacle's points (MovingPoints::coverWithDiscs()): its work grows with the discs, not with
+  /// the laser's hits; the clearance is underestimated by at most this. 0 = every point.
+  double obstacle_cover_radius = 0.1;
   // Ground hits of a level laser ring (dropGroundHits(); beyond the paper). A ring 0.5 m up hits
   // slopes over ~20 deg within ~1.4 m: those points are ground the cost-map already judges.
   double ground_hit_height = 0.0;      ///< [m] the ring above the robot's ground; 0 = keep all
@@ -133,6 +137,11 @@ struct VelocityParams {
       s.max_obstacle_speed);
     f(ParamField{"max_obstacle_size", "m", 0.0, 100.0, "larger clusters are held still"},
       s.max_obstacle_size);
+    f(ParamField{"obstacle_cover_radius", "m", 0.0, 1.0,
+                 "the predicted clearance is taken to discs of at most this radius covering the "
+                 "obstacle points (fewer comparisons; clearance at most this short); 0 = every "
+                 "point"},
+      s.obstacle_cover_radius);
     f(ParamField{"ground_hit_height", "m", 0.0, 5.0,
                  "the laser ring's height above the robot's ground (the Husky's and the "
                  "simulation's: 0.5 m): obstacle points where the ground rises to it without a "
