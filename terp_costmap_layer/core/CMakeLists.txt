@@ -7,6 +7,7 @@ add_library(terp_costmap_core
   src/attention_model.cpp
   src/cost_map.cpp
   src/terrain_costmap.cpp
+  src/terrain_memory.cpp
   src/scan_simulator.cpp)
 target_include_directories(terp_costmap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -26,7 +27,8 @@ if(TERP_BUILD_TESTS)
     test/test_scan_simulator.cpp
     test/test_cost_map.cpp
     test/test_attention_model.cpp
-    test/test_terrain_costmap.cpp)
+    test/test_terrain_costmap.cpp
+    test/test_terrain_memory.cpp)
   target_link_libraries(test_costmap_core PRIVATE terp_costmap_core GTest::gtest GTest::gtest_main)
   target_include_directories(test_costmap_core PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
   target_compile_definitions(test_costmap_core PRIVATE

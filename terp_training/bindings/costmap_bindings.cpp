@@ -40,7 +40,18 @@ py::dict timingsToDict(const StageTimings& t) {
   d["features_ms"] = t.features_ms;
   d["attention_ms"] = t.attention_ms;
   d["cost_ms"] = t.cost_ms;
+  d["memory_ms"] = t.memory_ms;
   d["total_ms"] = t.total();
+  return d;
+}
+
+py::dict windowToDict(const MemoryWindow& w) {
+  py::dict d;
+  d["elevation"] = toNumpy<float>(w.elevation);
+  d["cost"] = toNumpy<float>(w.cost);
+  d["lethal"] = toNumpy<bool>(w.lethal);
+  d["observed"] = toNumpy<bool>(w.observed);
+  d["mapping"] = w.mapping;
   return d;
 }
 
@@ -283,6 +294,47 @@ void bindCostmap(py::module_& m) {
           "what reading the map took: column summaries read, OctoMap leaves read from the tree, "
           "of them larger than a voxel");
 
+  py::class_<TerrainMemory>(m, "TerrainMemory",
+                            "The ground seen so far in world-aligned cells (TerrainMemory): the "
+                            "cost-map core keeps one of its frames; the benchmark's route setting "
+                            "keeps one of each baseline's own grids.")
+      .def(py::init<double, double>(), py::arg("resolution"), py::arg("extent"))
+      .def(
+          "update",
+          [](TerrainMemory& self, const CellMapping& mapping, const py::array& elevation,
+             double reference_z, const py::array& cost, const py::array& lethal,
+             const py::array& observed, const py::sequence& robot) {
+            const Grid e = toGrid(elevation, "elevation");
+            const Grid c = toGrid(cost, "cost");
+            const MaskGrid l = toMask(lethal, "lethal", c.rows(), c.cols());
+            const MaskGrid o = toMask(observed, "observed", c.rows(), c.cols());
+            if (py::len(robot) != 2) throw py::value_error("robot must be (x, y) in metres");
+            const Eigen::Vector2d at(robot[0].cast<double>(), robot[1].cast<double>());
+            py::gil_scoped_release release;
+            self.update(mapping, e, reference_z, c, l, o, at);
+          },
+          py::arg("mapping"), py::arg("elevation"), py::arg("reference_z"), py::arg("cost"),
+          py::arg("lethal"), py::arg("observed"), py::arg("robot"),
+          "Writes one frame (its cells placed by `mapping`; E relative to reference_z) and drops "
+          "the tiles outside the extent around robot (x, y) [m].")
+      .def(
+          "window",
+          [](const TerrainMemory& self, double x_min, double y_min, double x_max, double y_max) {
+            MemoryWindow w;
+            {
+              py::gil_scoped_release release;
+              w = self.window(Eigen::AlignedBox2d(Eigen::Vector2d(x_min, y_min),
+                                                  Eigen::Vector2d(x_max, y_max)));
+            }
+            return windowToDict(w);
+          },
+          py::arg("x_min"), py::arg("y_min"), py::arg("x_max"), py::arg("y_max"),
+          "As TerrainCostmap.memory_window().")
+      .def("clear", &TerrainMemory::clear)
+      .def_property_readonly("tiles", &TerrainMemory::tiles)
+      .def_property_readonly("bytes", &TerrainMemory::bytes)
+      .def_property_readonly("max_tiles", &TerrainMemory::maxTiles);
+
   py::class_<TerrainCostmap>(m, "TerrainCostmap",
                              "Cloud -> OctoMap -> E -> E_N -> A -> C (paper Sec. IV-A to IV-C).")
       .def(py::init([](const py::dict& params) {
@@ -344,9 +396,12 @@ void bindCostmap(py::module_& m) {
           py::arg("pose"), "The frame at pose (x, y, z, yaw) from everything inserted so far.")
       .def(
           "compute_from_elevation",
-          [](TerrainCostmap& self, const py::array& elevation, const py::object& observed) {
+          [](TerrainCostmap& self, const py::array& elevation, const py::object& observed,
+             const py::object& pose, const py::object& reference_z) {
             ElevationMap e;
             e.geometry = self.mapper().geometry();
+            if (!pose.is_none()) e.pose = toPose(pose.cast<py::sequence>());
+            e.reference_z = reference_z.is_none() ? e.pose.z : reference_z.cast<double>();
             e.elevation = toGrid(elevation, "elevation");
             e.observed = observed.is_none()
                              ? MaskGrid::Constant(e.elevation.rows(), e.elevation.cols(), true)
@@ -355,8 +410,11 @@ void bindCostmap(py::module_& m) {
             py::gil_scoped_release release;
             return self.computeFromElevation(std::move(e));
           },
-          py::arg("elevation"), py::arg("observed") = py::none(),
-          "The chain from a given E [m] (n x n); `observed` defaults to all true.")
+          py::arg("elevation"), py::arg("observed") = py::none(), py::arg("pose") = py::none(),
+          py::arg("reference_z") = py::none(),
+          "The chain from a given E [m] (n x n); `observed` defaults to all true. The frame "
+          "is written into the memory at `pose` (x, y, z, yaw) [m, rad] (default the origin), "
+          "its E relative to `reference_z` [m] (default the pose's z).")
       .def(
           "reference_elevation",
           [](const TerrainCostmap& self, const py::sequence& pose) {
@@ -371,7 +429,37 @@ void bindCostmap(py::module_& m) {
           py::arg("pose"),
           "(E, observed) at pose by walking the OctoMap's leaves, as the mapper did before its "
           "column window: compute(pose) must give the same (tests and make fuzz compare them).")
-      .def("clear", &TerrainCostmap::clear, "Forgets the OctoMap.")
+      .def("clear", &TerrainCostmap::clear, "Forgets the OctoMap and the memory.")
+      .def(
+          "memory_window",
+          [](const TerrainCostmap& self, double x_min, double y_min, double x_max,
+             double y_max) -> py::object {
+            const TerrainMemory* memory = self.memory();
+            if (memory == nullptr) return py::none();
+            MemoryWindow w;
+            {
+              py::gil_scoped_release release;
+              w = memory->window(Eigen::AlignedBox2d(Eigen::Vector2d(x_min, y_min),
+                                                     Eigen::Vector2d(x_max, y_max)));
+            }
+            return py::object(windowToDict(w));
+          },
+          py::arg("x_min"), py::arg("y_min"), py::arg("x_max"), py::arg("y_max"),
+          "The memory's world-aligned cells covering the box [m] (row r along +y, column c along "
+          "+x): dict of elevation (world height; 0 where never observed), cost, lethal, observed "
+          "and mapping (a CellMapping); None without memory (memory_extent 0).")
+      .def_property_readonly(
+          "memory_bytes",
+          [](const TerrainCostmap& self) { return self.memory() ? self.memory()->bytes() : 0; },
+          "bytes the memory's tiles hold")
+      .def_property_readonly(
+          "memory_tiles",
+          [](const TerrainCostmap& self) { return self.memory() ? self.memory()->tiles() : 0; },
+          "tiles of the memory")
+      .def_property_readonly(
+          "memory_max_tiles",
+          [](const TerrainCostmap& self) { return self.memory() ? self.memory()->maxTiles() : 0; },
+          "the most tiles the memory can hold, wherever the robot drives")
       .def_property_readonly(
           "window_columns",
           [](const TerrainCostmap& self) { return self.mapper().params().windowColumns(); },

@@ -74,6 +74,13 @@ void TerrainCostmapParams::validate() const {
   elevation.validate();
   cost.validate();
   attention.validate();
+  checkRanges(memory);
+  const double side = elevation.grid_size * elevation.resolution;
+  if (memory.memory_extent > 0 && memory.memory_extent < side) {
+    throw ParameterError("parameter 'memory_extent' = " + std::to_string(memory.memory_extent) +
+                         ": must be 0 (no memory) or at least the grid's side, " +
+                         std::to_string(side) + " m");
+  }
 }
 
 }  // namespace terp_costmap_layer

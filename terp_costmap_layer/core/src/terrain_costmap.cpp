@@ -39,7 +39,11 @@ TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
     : params_(validated(params)),
       mapper_(params_.elevation),
       attention_(attention ? std::move(attention)
-                           : makeAttentionModel(params_.attention, params_.elevation.grid_size)) {}
+                           : makeAttentionModel(params_.attention, params_.elevation.grid_size)),
+      memory_(params_.memory.memory_extent > 0
+                  ? std::make_unique<TerrainMemory>(params_.elevation.resolution,
+                                                    params_.memory.memory_extent)
+                  : nullptr) {}
 
 InsertStats TerrainCostmap::addCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                      const RobotPose& pose,
@@ -116,6 +120,15 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
   }
   frame.costmap_values = toCostmapValues(frame.cost, frame.elevation.observed, params_.cost);
   frame.timings.cost_ms = msSince(start);
+
+  if (memory_) {
+    start = std::chrono::steady_clock::now();
+    const RobotPose& at = frame.elevation.pose;
+    memory_->update(frame.elevation.geometry.placedAt(at.x, at.y, at.yaw), e,
+                    frame.elevation.reference_z, frame.cost.scaled, frame.cost.lethal,
+                    frame.elevation.observed, {at.x, at.y});
+    frame.timings.memory_ms = msSince(start);
+  }
   return frame;
 }
 

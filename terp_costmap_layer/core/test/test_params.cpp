@@ -32,7 +32,7 @@ TEST(Params, FieldNamesAreUniqueAcrossComponents) {
   for (const auto& f : paramFields<TerrainCostmapParams>()) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate parameter name " << f.name;
   }
-  EXPECT_EQ(names.size(), 21u);  // unobserved_max_cost joined the cost parameters
+  EXPECT_EQ(names.size(), 22u);  // memory_extent joined them
 }
 
 TEST(Params, ApplySetsValuesByName) {

@@ -168,18 +168,36 @@ struct AttentionParams {
   void validate() const;
 };
 
-/// Everything the TerrainCostmap pipeline needs. Field names are unique across the three
+/// TerrainMemory: the ground seen so far, in world-aligned cells of the grid's resolution (beyond
+/// the paper; the route is planned over it).
+struct MemoryParams {
+  /// [m] side of the square around the robot the memory keeps (tiles wholly outside it are
+  /// dropped): 200 m at 0.5 m is at most 2.6 MB; 0 = no memory
+  double memory_extent = 200.0;
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"memory_extent", "m", 0.0, 100000.0,
+                 "side of the square around the robot whose ground the memory keeps, at least "
+                 "the grid's side (0 = no memory)"},
+      s.memory_extent);
+  }
+};
+
+/// Everything the TerrainCostmap pipeline needs. Field names are unique across the
 /// components, so a flat ParamMap addresses them without prefixes.
 struct TerrainCostmapParams {
   ElevationMapParams elevation;
   CostParams cost;
   AttentionParams attention;
+  MemoryParams memory;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
     ElevationMapParams::forEachField(s.elevation, f);
     CostParams::forEachField(s.cost, f);
     AttentionParams::forEachField(s.attention, f);
+    MemoryParams::forEachField(s.memory, f);
   }
   void validate() const;
 };

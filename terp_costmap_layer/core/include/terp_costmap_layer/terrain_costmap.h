@@ -10,6 +10,7 @@
 #include "terp_costmap_layer/cost_map.h"
 #include "terp_costmap_layer/elevation_mapper.h"
 #include "terp_costmap_layer/params.h"
+#include "terp_costmap_layer/terrain_memory.h"
 
 namespace terp_costmap_layer {
 
@@ -23,9 +24,10 @@ struct StageTimings {
   double features_ms = 0;   ///< E_N, G and h
   double attention_ms = 0;  ///< attention model forward pass
   double cost_ms = 0;       ///< C, scaling, lethal cells and costmap_2d values
+  double memory_ms = 0;     ///< writing the frame into the memory
   double total() const {
     return filter_ms + insert_ms + clear_ms + extract_ms + fill_ms + features_ms + attention_ms +
-           cost_ms;
+           cost_ms + memory_ms;
   }
 };
 
@@ -68,16 +70,23 @@ class TerrainCostmap {
   InsertStats addSensorCloud(const Eigen::Ref<const PointMatrix>& points_sensor,
                              const Eigen::Isometry3d& sensor_to_world, const RobotPose& pose);
 
-  /// Computes a frame at `pose` from everything inserted so far.
+  /// Computes a frame at `pose` from everything inserted so far, and writes it into the memory.
   TerrainFrame compute(const RobotPose& pose);
 
-  /// E -> E_N, G, h, A, C for an elevation map computed elsewhere (tests, replay, training).
+  /// E -> E_N, G, h, A, C for an elevation map computed elsewhere (tests, replay, training),
+  /// written into the memory at the map's pose as compute()'s frames are.
   TerrainFrame computeFromElevation(ElevationMap elevation);
 
   const TerrainCostmapParams& params() const { return params_; }
   const ElevationMapper& mapper() const { return mapper_; }
   const AttentionModel& attentionModel() const { return *attention_; }
-  void clear() { mapper_.clear(); }
+  /// The ground seen so far (TerrainMemory); null when memory_extent is 0.
+  const TerrainMemory* memory() const { return memory_.get(); }
+  /// Forgets the OctoMap and the memory.
+  void clear() {
+    mapper_.clear();
+    if (memory_) memory_->clear();
+  }
 
  private:
   InsertStats recordInsert(const InsertStats& stats);  ///< adds its timings to pending_
@@ -85,6 +94,7 @@ class TerrainCostmap {
   TerrainCostmapParams params_;
   ElevationMapper mapper_;
   std::unique_ptr<AttentionModel> attention_;
+  std::unique_ptr<TerrainMemory> memory_;
   StageTimings pending_;  ///< insert-side timings since the last compute()
 };
 
