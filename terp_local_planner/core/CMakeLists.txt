@@ -22,7 +22,8 @@ add_library(terp_planner_core
   src/local_planner.cpp
   src/planner_map.cpp
   src/ground_hits.cpp
-  src/laser_scan.cpp)
+  src/laser_scan.cpp
+  src/route.cpp)
 target_include_directories(terp_planner_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(terp_planner_core PUBLIC terp_common PRIVATE terp_torchscript)
@@ -31,7 +32,8 @@ target_compile_options(terp_planner_core PRIVATE -Wall -Wextra)
 if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
     test/test_local_planner.cpp test/test_obstacle_frame_buffer.cpp
-    test/test_stability.cpp test/test_planner_map.cpp test/test_ground_hits.cpp)
+    test/test_stability.cpp test/test_planner_map.cpp test/test_ground_hits.cpp
+    test/test_route.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
     GTest::gtest_main)
   target_include_directories(test_planner_core PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

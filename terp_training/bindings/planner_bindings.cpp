@@ -7,6 +7,7 @@
 #include "terp_local_planner/local_planner.h"
 #include "terp_local_planner/planner_map.h"
 #include "terp_local_planner/planner_ros_params.h"
+#include "terp_local_planner/route.h"
 #include "terp_local_planner/waypoint_selector.h"
 
 namespace terp_bindings {
@@ -372,6 +373,16 @@ void bindPlanner(py::module_& m) {
            [](tlp::LocalPlanner& self, const py::sequence& g) { self.setGoal(toVec2(g, "goal")); })
       .def("clear_goal", &tlp::LocalPlanner::clearGoal)
       .def(
+          "set_plan",
+          [](tlp::LocalPlanner& self, const py::object& plan) {
+            self.setPlan(toPoints2d(plan, "plan"));
+          },
+          py::arg("plan"),
+          "Follows a plan (N x 2) [m]: a global plan or a route (LocalPlanner::setPlan); an "
+          "empty one clears the goal.")
+      .def_property_readonly(
+          "plan", [](const tlp::LocalPlanner& self) { return pointsToNumpy(self.plan()); })
+      .def(
           "compute_velocity",
           [](tlp::LocalPlanner& self, const py::array& cost, const py::array& lethal,
              const tlp::CellMapping& mapping, long map_version, const py::sequence& state,
@@ -412,6 +423,65 @@ void bindPlanner(py::module_& m) {
         return self.goalReached(toState(state));
       });
 
+  m.def(
+      "plan_route",
+      [](const py::array& cost, const py::array& lethal, const tlp::CellMapping& mapping,
+         const py::sequence& robot, const py::sequence& goal, const py::dict& params,
+         const py::object& elevation, const py::object& observed) {
+        const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, elevation, observed);
+        const auto p = paramsFromDict<tlp::PlannerParams>(params);
+        const Eigen::Vector2d from = toVec2(robot, "robot"), to = toVec2(goal, "goal");
+        tlp::Route r;
+        {
+          py::gil_scoped_release release;
+          r = tlp::planRoute(map.view(), from, to, p);
+        }
+        py::dict d;
+        d["ok"] = r.ok;
+        d["reaches_goal"] = r.reaches_goal;
+        d["message"] = r.message;
+        d["points"] = pointsToNumpy(r.points);
+        d["cost"] = r.cost;
+        d["cells_settled"] = r.cells_settled;
+        return d;
+      },
+      py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("robot"), py::arg("goal"),
+      py::arg("params") = py::dict(), py::arg("elevation") = py::none(),
+      py::arg("observed") = py::none(),
+      "The route (planRoute) from robot to goal (x, y) [m] over a map of the ground seen, e.g. "
+      "TerrainCostmap.memory_window(): cost where observed, unknown_cost where not, lethal "
+      "cells grown by inflation_radius, the tilt cost where elevation is given. A dict: ok, "
+      "reaches_goal, message, points (N x 2) [m], cost, cells_settled.");
+  m.def(
+      "plan_local_goal",
+      [](const py::object& plan, const py::sequence& robot, const tlp::CellMapping& mapping,
+         int rows, int cols) -> py::object {
+        const Grid cells = Grid::Zero(std::max(rows, 0), std::max(cols, 0));
+        tlp::CostMapView view;
+        view.cost = &cells;
+        view.mapping = mapping;
+        const auto g = tlp::planLocalGoal(toPoints2d(plan, "plan"), toVec2(robot, "robot"), view);
+        return g ? py::object(py::make_tuple(g->x(), g->y())) : py::object(py::none());
+      },
+      py::arg("plan"), py::arg("robot"), py::arg("mapping"), py::arg("rows"), py::arg("cols"),
+      "The goal (x, y) a plan gives a planner whose map is rows x cols cells placed by mapping "
+      "(planLocalGoal): its first point beyond the map from the point nearest the robot on, or "
+      "its end; None for an empty plan.");
+  m.def(
+      "route_blocked",
+      [](const py::object& points, const py::array& cost, const py::array& lethal,
+         const tlp::CellMapping& mapping, const py::sequence& robot, const py::dict& params) {
+        tlp::Route r;
+        r.points = toPoints2d(points, "points");
+        r.ok = !r.points.empty();
+        const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, py::none(), py::none());
+        return tlp::routeBlocked(r, map.view(), toVec2(robot, "robot"),
+                                 paramsFromDict<tlp::PlannerParams>(params));
+      },
+      py::arg("points"), py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("robot"),
+      py::arg("params") = py::dict(),
+      "Whether the route's points ahead of the robot cross a cell the map now blocks "
+      "(routeBlocked).");
   m.def(
       "planner_param_fields", [] { return fieldsToList<tlp::PlannerParams>(); },
       "Every local-planner parameter (planner, waypoint, velocity): name, unit, range, default.");

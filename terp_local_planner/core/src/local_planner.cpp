@@ -52,12 +52,47 @@ std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>&
   return plan.back();
 }
 
+std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
+                                             const Eigen::Vector2d& robot, const CostMapView& map) {
+  if (plan.empty()) return std::nullopt;
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < plan.size(); ++i) {
+    if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
+  }
+  for (std::size_t i = nearest; i < plan.size(); ++i) {
+    if (map.cost == nullptr || !map.contains(map.mapping.cellOf(plan[i]))) return plan[i];
+  }
+  return plan.back();
+}
+
 void LocalPlanner::setGoal(const Eigen::Vector2d& goal) {
+  plan_.clear();
   goal_ = goal;
   resetPlan();
 }
 
+void LocalPlanner::setPlan(std::vector<Eigen::Vector2d> plan) {
+  if (plan.empty()) {
+    clearGoal();
+    return;
+  }
+  if (plan_.empty() || (plan.back() - plan_.back()).norm() > params_.planner.goal_tolerance) {
+    clearGoal();
+  }
+  plan_ = std::move(plan);
+}
+
+void LocalPlanner::followPlan(const CostMapView& map, const RobotState& state) {
+  const auto local = planLocalGoal(plan_, {state.x, state.y}, map);
+  const bool end = (*local - plan_.back()).norm() < 1e-9;
+  if (!goal_ || (*local - *goal_).norm() > (end ? 1e-9 : params_.route.local_goal_step)) {
+    goal_ = *local;
+    resetPlan();
+  }
+}
+
 void LocalPlanner::clearGoal() {
+  plan_.clear();
   goal_.reset();
   resetPlan();
   history_.clear();
@@ -72,8 +107,9 @@ void LocalPlanner::resetPlan() {
 }
 
 bool LocalPlanner::goalReached(const RobotState& state) const {
-  return goal_ &&
-         (Eigen::Vector2d(state.x, state.y) - *goal_).norm() <= params_.planner.goal_tolerance;
+  const std::optional<Eigen::Vector2d> end =
+      plan_.empty() ? goal_ : std::optional<Eigen::Vector2d>(plan_.back());
+  return end && (Eigen::Vector2d(state.x, state.y) - *end).norm() <= params_.planner.goal_tolerance;
 }
 
 bool LocalPlanner::noProgress(const Eigen::Vector2d& here) {
@@ -200,6 +236,7 @@ PlannerOutput LocalPlanner::computeVelocity(
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
   settled_this_cycle_ = 0;
   std::size_t ground_hits = 0;
+  if (!plan_.empty() && state.isFinite()) followPlan(map, state);
   PlannerOutput out =
       plan(map, map_version, state,
            dropGroundHits(obstacles, {state.x, state.y}, map, params_.velocity, &ground_hits));

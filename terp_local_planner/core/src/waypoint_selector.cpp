@@ -118,6 +118,44 @@ MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution)
   return out;
 }
 
+MaskGrid blockedCells(const MaskGrid& lethal, const Cell& robot, double inflation_radius,
+                      double resolution) {
+  MaskGrid blocked = inflateLethal(lethal, inflation_radius, resolution);
+  const int rows = static_cast<int>(lethal.rows()), cols = static_cast<int>(lethal.cols());
+  const int escape = static_cast<int>(std::ceil(inflation_radius / resolution)) + 1;
+  for (int r = std::max(0, robot.row - escape); r <= std::min(rows - 1, robot.row + escape); ++r) {
+    for (int c = std::max(0, robot.col - escape); c <= std::min(cols - 1, robot.col + escape);
+         ++c) {
+      if (std::hypot(r - robot.row, c - robot.col) * resolution <= inflation_radius + resolution) {
+        blocked(r, c) = lethal(r, c);
+      }
+    }
+  }
+  return blocked;
+}
+
+EdgeCost tiltEdgeCost(const PathTilt* tilt, int rows, int cols, const Cell& robot) {
+  if (tilt == nullptr || tilt->elevation == nullptr || tilt->elevation->rows() != rows ||
+      tilt->elevation->cols() != cols || !(tilt->roll_limit > 0) || !(tilt->pitch_limit > 0) ||
+      (tilt->observed != nullptr &&
+       (tilt->observed->rows() != rows || tilt->observed->cols() != cols))) {
+    return nullptr;
+  }
+  return [tilt, robot](const Cell& from, int dr, int dc) {
+    const CellMapping& m = tilt->mapping;
+    const Eigen::Vector2d a = m.centreOf(from), b = m.centreOf({from.row + dr, from.col + dc});
+    const Eigen::Vector2d u = b - a;
+    const auto t =
+        predictTilt(*tilt->elevation, m,
+                    {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())},
+                    tilt->wheels, tilt->observed);
+    if (!t) return 0.0;
+    const double worst = tiltRatio(*t, tilt->roll_limit, tilt->pitch_limit);
+    if (worst > 1.0 && from != robot) return std::numeric_limits<double>::infinity();
+    return tilt->weight * std::min(worst, 1.0) * std::min(worst, 1.0);
+  };
+}
+
 double explorationRadius(double mean_cost, double sensing_radius, const WaypointParams& params) {
   const double upper = std::min(params.max_radius, sensing_radius);
   const double r = mean_cost > 0 ? params.k1 + params.k2 / mean_cost : upper;
@@ -191,36 +229,8 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
     offsets.reserve(a1.size());
     for (const Cell& c : a1) offsets.push_back(progressCost(goal, c, params, resolution));
   }
-  MaskGrid blocked = inflateLethal(lethal, params.inflation_radius, resolution);
-  const int escape = static_cast<int>(std::ceil(params.inflation_radius / resolution)) + 1;
-  for (int r = std::max(0, robot.row - escape); r <= std::min(rows - 1, robot.row + escape); ++r) {
-    for (int c = std::max(0, robot.col - escape); c <= std::min(cols - 1, robot.col + escape);
-         ++c) {
-      if (std::hypot(r - robot.row, c - robot.col) * resolution <=
-          params.inflation_radius + resolution) {
-        blocked(r, c) = lethal(r, c);
-      }
-    }
-  }
-  EdgeCost edge_cost = nullptr;
-  if (tilt != nullptr && tilt->elevation != nullptr && tilt->elevation->rows() == rows &&
-      tilt->elevation->cols() == cols && tilt->roll_limit > 0 && tilt->pitch_limit > 0 &&
-      (tilt->observed == nullptr ||
-       (tilt->observed->rows() == rows && tilt->observed->cols() == cols))) {
-    edge_cost = [tilt, robot](const Cell& from, int dr, int dc) {
-      const CellMapping& m = tilt->mapping;
-      const Eigen::Vector2d a = m.centreOf(from), b = m.centreOf({from.row + dr, from.col + dc});
-      const Eigen::Vector2d u = b - a;
-      const auto t =
-          predictTilt(*tilt->elevation, m,
-                      {0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), std::atan2(u.y(), u.x())},
-                      tilt->wheels, tilt->observed);
-      if (!t) return 0.0;
-      const double worst = tiltRatio(*t, tilt->roll_limit, tilt->pitch_limit);
-      if (worst > 1.0 && from != robot) return std::numeric_limits<double>::infinity();
-      return tilt->weight * std::min(worst, 1.0) * std::min(worst, 1.0);
-    };
-  }
+  const MaskGrid blocked = blockedCells(lethal, robot, params.inflation_radius, resolution);
+  const EdgeCost edge_cost = tiltEdgeCost(tilt, rows, cols, robot);
   const DijkstraResult d = gridDijkstra(cost, blocked, robot, resolution, params.distance_weight,
                                         targets, params.tie_tolerance, edge_cost, offsets);
   result.cells_settled = d.settled;

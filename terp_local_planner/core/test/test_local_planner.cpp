@@ -378,6 +378,55 @@ TEST(PlanLocalGoal, IsTheFirstPlanPointBeyondTheMapAfterTheRobotOrTheFinalGoal) 
   EXPECT_FALSE(planLocalGoal({}, {0, 0}, map).has_value());
 }
 
+TEST(LocalPlanner, FollowsAPlanThroughAMovingWindowToItsEndOnly) {
+  // setPlan(), as the nav_core plugin and the benchmark's route setting use it: a straight plan
+  // through the lethal disc to (25, 0), the map a 20 m window that moves with the robot. The
+  // goal moves along the plan, the robot goes round the disc, and only the plan's end is
+  // reached.
+  World world;
+  std::vector<Eigen::Vector2d> plan;
+  for (int i = 0; i <= 50; ++i) plan.emplace_back(0.5 * i, 0.0);
+  LocalPlanner planner{PlannerParams{}};
+  planner.setPlan(plan);
+  VelocityParams one_period;
+  one_period.sim_time = one_period.sim_dt = 0.1;
+  RobotState state;
+  PlannerOutput out;
+  int goals = 0, arc = 0, direct = 0;
+  for (int step = 0; step < 1500; ++step) {
+    const Cell at = world.mapping.cellOf({state.x, state.y});
+    const int r0 = std::clamp(at.row - 20, 0, 40), c0 = std::clamp(at.col - 20, 0, 40);
+    const Grid cost = world.cost.block(r0, c0, 40, 40);
+    const MaskGrid lethal = world.lethal.block(r0, c0, 40, 40);
+    CostMapView view{&cost, &lethal, world.mapping};
+    view.mapping.origin = world.mapping.centreOf({r0, c0});
+    out = planner.computeVelocity(view, step, state);
+    if (out.status == PlannerStatus::kGoalReached) break;
+    ASSERT_EQ(out.status, PlannerStatus::kMoving) << out.message << " at step " << step;
+    goals += out.replanned;
+    arc += out.waypoint.status == WaypointStatus::kArc ? 1 : 0;
+    direct += out.waypoint.status == WaypointStatus::kGoal ? 1 : 0;
+    const Trajectory t = rollout(state, out.v, out.omega, one_period);
+    state = {t.poses.back().x(), t.poses.back().y(), t.poses.back().z(), out.v, out.omega};
+    const Cell cell = world.mapping.cellOf({state.x, state.y});
+    ASSERT_FALSE(world.lethal(cell.row, cell.col)) << "entered the lethal disc at step " << step;
+  }
+  EXPECT_EQ(out.status, PlannerStatus::kGoalReached);
+  EXPECT_LE((Eigen::Vector2d(state.x, state.y) - plan.back()).norm(), 1.0);
+  EXPECT_GT(goals, 1);
+  EXPECT_GT(arc, 0) << "the plan's end beyond the window: waypoints on the arc";
+  EXPECT_GT(direct, 0) << "the end inside the window: planned to directly";
+  EXPECT_EQ(planner.plan().size(), plan.size());
+  // The same plan again keeps it; a goal drops it; an empty plan clears the goal.
+  planner.setPlan(plan);
+  EXPECT_TRUE(planner.goalReached(state));
+  planner.setGoal({0.0, 0.0});
+  EXPECT_TRUE(planner.plan().empty());
+  EXPECT_FALSE(planner.goalReached(state));
+  planner.setPlan({});
+  EXPECT_EQ(planner.computeVelocity(world.view(), 1, state).status, PlannerStatus::kNoGoal);
+}
+
 TEST(PlanLocalGoal, APlanLeavingTheMapIsFollowedByArcWaypoints) {
   // As the nav_core plugin does it: each cycle, the local goal from the plan and the map's
   // bounds. The plan runs straight through the lethal disc and on beyond the map (x = 30 m):

@@ -19,7 +19,6 @@ namespace terp_local_planner {
 
 namespace {
 // A new local goal closer than this to the kept one is not a new goal (setGoal re-plans).
-constexpr double kGoalUpdateDistance = 0.5;  // [m]
 }  // namespace
 
 void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
@@ -55,7 +54,6 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
             planner_ = std::move(planner);
             obstacles_->configure(next.velocity);
             core_params_ = next;
-            local_goal_.reset();  // set again on the next cycle
             terp_common::publishInForce(pnh, next);
           });
   std::string odom_topic;
@@ -86,14 +84,11 @@ bool TerpLocalPlannerROS::setPlan(const std::vector<geometry_msgs::PoseStamped>&
   }
   std::lock_guard<std::mutex> lock(planner_mutex_);
   global_plan_ = plan;
-  local_goal_.reset();
-  if (plan.empty()) return false;
-  // move_base sends a new plan at planner_frequency: only a new goal forgets the progress
-  // history and the remembered spots, which the back-off needs.
-  const Eigen::Vector2d end(plan.back().pose.position.x, plan.back().pose.position.y);
-  if (!plan_goal_ || (end - *plan_goal_).norm() > core_params_.planner.goal_tolerance) {
+  // Each cycle hands the core the plan in the costmap's frame (LocalPlanner::setPlan): a plan to
+  // the same goal keeps the progress history and remembered spots the back-off needs.
+  if (plan.empty()) {
     planner_->clearGoal();
-    plan_goal_ = end;
+    return false;
   }
   return true;
 }
@@ -148,9 +143,8 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
     ROS_WARN_THROTTLE(2.0, "TerpLocalPlannerROS: no robot pose: stopping");
     return false;
   }
-  Eigen::AlignedBox2d bounds;
   std::string tilt_off;
-  const PlannerMap map = currentMap(bounds, tilt_off);
+  const PlannerMap map = currentMap(tilt_off);
   if (!tilt_off.empty()) {
     ROS_WARN_THROTTLE(10.0, "TerpLocalPlannerROS: the tilt checks are off: %s", tilt_off.c_str());
   }
@@ -158,13 +152,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   if (global_plan_.empty()) return false;
   const auto plan = planInCostmapFrame();
   if (!plan) return false;
-  const auto goal = planLocalGoal(*plan, {state->x, state->y}, bounds);
-  const bool final_goal = (*goal - plan->back()).norm() < 1e-9;
-  // A new local goal when it moved far enough, or when it is the plan's end (never stop short).
-  if (!local_goal_ || (*goal - *local_goal_).norm() > (final_goal ? 1e-9 : kGoalUpdateDistance)) {
-    local_goal_ = goal;
-    planner_->setGoal(*goal);
-  }
+  planner_->setPlan(*plan);
   const ros::Time now = ros::Time::now();
   const auto frames = obstacles_->frames(now);
   const std::string obstacle_problem = obstacles_->problem(now);
@@ -175,12 +163,6 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
                       obstacle_problem.c_str());
   }
   PlannerOutput out = planner_->computeVelocity(map.view(), ++map_version_, *state, frames);
-  if (out.status == PlannerStatus::kGoalReached && (*local_goal_ - plan->back()).norm() > 1e-9) {
-    // At an intermediate local goal: head for the current local goal instead of stopping.
-    local_goal_ = goal;
-    planner_->setGoal(*goal);
-    out = planner_->computeVelocity(map.view(), map_version_, *state, frames);
-  }
   if (out.replanned) plan_mapping_ = map.mapping;
   std_msgs::String status;
   status.data = std::string(toString(out.status)) + ", waypoint " + toString(out.waypoint.status) +
@@ -207,7 +189,7 @@ bool TerpLocalPlannerROS::computeVelocityCommands(geometry_msgs::Twist& cmd_vel)
   }
 }
 
-PlannerMap TerpLocalPlannerROS::currentMap(Eigen::AlignedBox2d& bounds, std::string& tilt_off) {
+PlannerMap TerpLocalPlannerROS::currentMap(std::string& tilt_off) {
   costmap_2d::Costmap2D* costmap = costmap_ros_->getCostmap();
   std::vector<std::uint8_t> values;
   int sx = 0, sy = 0;
@@ -219,9 +201,6 @@ PlannerMap TerpLocalPlannerROS::currentMap(Eigen::AlignedBox2d& bounds, std::str
     sy = static_cast<int>(costmap->getSizeInCellsY());
     ox = costmap->getOriginX(), oy = costmap->getOriginY(), res = costmap->getResolution();
     values.assign(costmap->getCharMap(), costmap->getCharMap() + static_cast<std::size_t>(sx) * sy);
-    bounds = Eigen::AlignedBox2d(
-        Eigen::Vector2d(ox, oy),
-        Eigen::Vector2d(ox + costmap->getSizeInMetersX(), oy + costmap->getSizeInMetersY()));
   }
   const terp::TerrainFrameConstPtr frame =
       terrain_layer_.empty() ? nullptr : terp_common::TerrainFrameRegistry::latest(terrain_layer_);

@@ -53,6 +53,9 @@ struct PlannerOutput {
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map);
+/// The same, the plan leaving the cells of `map` (whatever their orientation).
+std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
+                                             const Eigen::Vector2d& robot, const CostMapView& map);
 
 /// (v, omega) [m/s, rad/s] within what a robot may be commanded: v in [min(min_v, 0,
 /// -backoff_speed), max_v], |omega| <= max_omega; (0, 0) when either is not finite. Every
@@ -84,10 +87,20 @@ class LocalPlanner {
   explicit LocalPlanner(const PlannerParams& params,
                         std::unique_ptr<VelocityPolicy> policy = nullptr);
 
-  /// A new goal re-plans; the remembered spots are kept (the plugin moves its local goal along the
-  /// global plan), clearGoal() forgets them.
+  /// A new goal re-plans; the remembered spots are kept (setPlan() moves the goal along a
+  /// plan), clearGoal() forgets them. A goal drops the plan setPlan() gave.
   void setGoal(const Eigen::Vector2d& goal);
   void clearGoal();
+  /// Follows `plan` [m, the cost-map's frame]: a global plan, or a route (route.h). Each
+  /// computeVelocity() takes planLocalGoal() of it over the map it is given, and steers by it
+  /// when it lies more than local_goal_step from the goal in use, or is the plan's end; at an
+  /// intermediate goal it heads for the next one instead of stopping, and only the plan's end
+  /// is reached. A plan ending more than goal_tolerance from the last plan's end is a new goal:
+  /// the progress history and the remembered spots are forgotten (clearGoal()); a plan sent
+  /// again (move_base re-plans every second) keeps them, as the back-off needs. An empty plan
+  /// is clearGoal().
+  void setPlan(std::vector<Eigen::Vector2d> plan);
+  const std::vector<Eigen::Vector2d>& plan() const { return plan_; }
   /// `map_version` changes whenever the cost-map does; a new version re-plans when it blocks the
   /// kept path (a lethal cell on it, or the path or waypoint off the map). Reaching the
   /// waypoint (waypoint_tolerance) or a new goal re-plans too.
@@ -95,6 +108,7 @@ class LocalPlanner {
   /// within the limits (commandWithinLimits()).
   PlannerOutput computeVelocity(const CostMapView& map, long map_version, const RobotState& state,
                                 const std::vector<std::vector<Eigen::Vector2d>>& obstacles = {});
+  /// Within goal_tolerance of the goal, or of the plan's end when following a plan.
   bool goalReached(const RobotState& state) const;
   /// The current waypoint and least-cost path [m], if any.
   const std::optional<Eigen::Vector2d>& waypoint() const { return waypoint_; }
@@ -110,6 +124,8 @@ class LocalPlanner {
   /// computeVelocity() less its work count (PlannerOutput::cells_settled).
   PlannerOutput plan(const CostMapView& map, long map_version, const RobotState& state,
                      const std::vector<std::vector<Eigen::Vector2d>>& obstacles);
+  /// Moves goal_ along plan_ (setPlan()) over `map`.
+  void followPlan(const CostMapView& map, const RobotState& state);
   PlannerOutput stop(PlannerStatus status, const std::string& why);
   void resetPlan();
   /// Records `here`; true when the robot made no progress over the recovery window.
@@ -125,6 +141,7 @@ class LocalPlanner {
   PlannerParams params_;
   VelocityStage stage_;
   std::optional<Eigen::Vector2d> goal_;
+  std::vector<Eigen::Vector2d> plan_;  ///< setPlan()'s; empty: steer by goal_ alone
   std::optional<Eigen::Vector2d> waypoint_;
   std::vector<Eigen::Vector2d> path_;
   WaypointResult last_selection_;

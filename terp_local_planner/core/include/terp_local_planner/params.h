@@ -215,22 +215,53 @@ struct LocalPlannerParams {
   void validate() const { checkRanges(*this); }
 };
 
-/// Everything the planner needs; field names are unique across the three structs.
+/// The route over the ground seen so far (route.h; beyond the paper) and how the local planner
+/// follows a route or a global plan (LocalPlanner::setPlan).
+struct RouteParams {
+  double unknown_cost = 30.0;    ///< C of ground never observed, on the 0..100 scale
+  double route_period = 1.0;     ///< [s] the route is planned again at least this often
+  double route_margin = 10.0;    ///< [m] the route's map: the robot-goal box grown by this
+  double local_goal_step = 0.5;  ///< [m] the local goal moves when the plan's moved this far
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"unknown_cost", "", 0.0, 100.0,
+                 "cost of ground never observed, for the route (C is 0..100)"},
+      s.unknown_cost);
+    f(ParamField{"route_period", "s", 0.1, 60.0,
+                 "the route is planned again this often, and whenever the ground ahead on it "
+                 "turns lethal"},
+      s.route_period);
+    f(ParamField{"route_margin", "m", 0.0, 1000.0,
+                 "the route is searched in the box of the robot and the goal grown by this"},
+      s.route_margin);
+    f(ParamField{"local_goal_step", "m", 0.0, 100.0,
+                 "following a plan, the goal moves to the plan's newest local goal when that is "
+                 "this far from it (or is the plan's end)"},
+      s.local_goal_step);
+  }
+  void validate() const { checkRanges(*this); }
+};
+
+/// Everything the planner needs; field names are unique across the structs.
 struct PlannerParams {
   LocalPlannerParams planner;
   WaypointParams waypoint;
   VelocityParams velocity;
+  RouteParams route;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
     LocalPlannerParams::forEachField(s.planner, f);
     WaypointParams::forEachField(s.waypoint, f);
     VelocityParams::forEachField(s.velocity, f);
+    RouteParams::forEachField(s.route, f);
   }
   void validate() const {
     planner.validate();
     waypoint.validate();
     velocity.validate();
+    route.validate();
   }
 };
 

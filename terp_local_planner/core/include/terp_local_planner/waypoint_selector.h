@@ -73,6 +73,18 @@ struct PathTilt {
   double weight = 0;                       ///< [cost/m] at the limit
 };
 
+/// The cells a path from `robot` may not enter: the lethal cells grown by `inflation_radius` [m]
+/// (inflateLethal()), with the growth lifted within inflation_radius plus a cell of the robot,
+/// so that a robot standing next to a lethal cell can leave. The waypoint search and the route
+/// both block by it.
+MaskGrid blockedCells(const MaskGrid& lethal, const Cell& robot, double inflation_radius,
+                      double resolution);
+
+/// The edge cost of `tilt` (PathTilt) for a search from `robot` over a rows x cols grid; null
+/// (no tilt cost) when `tilt` is null, has no elevation, non-positive limits, or grids of
+/// another shape. `tilt` must outlive the returned function.
+EdgeCost tiltEdgeCost(const PathTilt* tilt, int rows, int cols, const Cell& robot);
+
 /// Chooses the waypoint. `cost` is C >= 0 (e.g. scaled 0..100), `lethal` the impassable cells
 /// (grown by inflation_radius, so paths keep the robot's footprint clear of them),
 /// `robot` the robot's cell, `goal` the goal in (fractional) cell coordinates; `tilt`, if given,

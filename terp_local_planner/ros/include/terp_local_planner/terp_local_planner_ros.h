@@ -1,9 +1,10 @@
 // TerpLocalPlannerROS: the TERP local planner core as a nav_core::BaseLocalPlanner for move_base.
 //
-// setPlan() keeps the global plan (in the costmap's global frame); each computeVelocityCommands()
-// takes as the goal g the plan's first point beyond the local costmap (planLocalGoal), so that
-// the waypoint is chosen on the exploration arc towards the plan's direction, or its final pose
-// once that lies inside, and runs the waypoint selection and the velocity stage on the newest
+// setPlan() keeps the global plan; each computeVelocityCommands() hands it to the core in the
+// costmap's global frame (LocalPlanner::setPlan, which the benchmark's route setting uses too),
+// which takes as the goal g the plan's first point beyond the map it plans on (planLocalGoal), so
+// that the waypoint is chosen on the exploration arc towards the plan's direction, or its final
+// pose once that lies inside, and runs the waypoint selection and the velocity stage on the newest
 // frame of the TERP layer named by `terrain_layer` (terp_common::TerrainFrameRegistry: its float
 // cost, lethal cells, E and observed mask, as the benchmark plans on), with the lethal cells of
 // the master grid (other layers' obstacles) added. Without a fresh frame (no such layer, or it
@@ -60,11 +61,10 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   /// The kept global plan in the costmap's frame at the latest transform (call with
   /// planner_mutex_ held), or nullopt without a transform.
   std::optional<std::vector<Eigen::Vector2d>> planInCostmapFrame() const;
-  /// The map to plan on now: the TERP layer's frame with the master grid's lethal cells, or the
-  /// master grid; `bounds` gets the master grid's extent [m] from the same consistent copy (a
-  /// rolling window moves its origin on the update thread), and `tilt_off` why the tilt checks
-  /// are off ("" when they are on).
-  PlannerMap currentMap(Eigen::AlignedBox2d& bounds, std::string& tilt_off);
+  /// The map to plan on now: the TERP layer's frame with the master grid's lethal cells (copied
+  /// consistently: a rolling window moves its origin on the update thread), or the master grid;
+  /// `tilt_off` says why the tilt checks are off ("" when they are on).
+  PlannerMap currentMap(std::string& tilt_off);
 
   tf2_ros::Buffer* tf_ = nullptr;
   costmap_2d::Costmap2DROS* costmap_ros_ = nullptr;
@@ -81,10 +81,8 @@ class TerpLocalPlannerROS : public nav_core::BaseLocalPlanner {
   std::mutex odom_mutex_;
   std::optional<nav_msgs::Odometry> odom_;
   std::vector<geometry_msgs::PoseStamped> global_plan_;  // as move_base gave it (its own frame)
-  CellMapping plan_mapping_;  // of the map the current waypoint was chosen on (markers)
-  std::optional<Eigen::Vector2d> local_goal_;
-  std::optional<Eigen::Vector2d> plan_goal_;  // the final pose of the plan the goal was set for
-  std::string terrain_layer_;                 // the TERP layer's registry name ("" = none)
+  CellMapping plan_mapping_;   // of the map the current waypoint was chosen on (markers)
+  std::string terrain_layer_;  // the TERP layer's registry name ("" = none)
   long map_version_ = 0;
   bool initialized_ = false;
 };

@@ -1,0 +1,42 @@
+// The route (beyond the paper): the least-cost path from the robot to the goal over the ground
+// seen so far (the cost-map core's TerrainMemory), which the local planner follows as it follows
+// a global plan (LocalPlanner::setPlan). The paper's planner sees a 20 m window and keeps
+// nothing: each re-plan forgets the dead end it has just left. Over the memory a dead end stays
+// lethal, and so stays out of the route.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "terp_local_planner/cost_map_view.h"
+#include "terp_local_planner/params.h"
+
+namespace terp_local_planner {
+
+struct Route {
+  bool ok = false;            ///< a route was found (to the goal, or towards it: reaches_goal)
+  bool reaches_goal = false;  ///< it ends at the goal; else at the reachable cell nearest to it
+  std::string message;        ///< why not ok, or why it stops short of the goal
+  std::vector<Eigen::Vector2d> points;  ///< [m] cell centres from the robot's cell, then the goal
+  std::vector<Cell> cells;              ///< the route's cells of the map it was planned on
+  double cost = 0;                      ///< [cost x m] its Dijkstra cost
+  std::size_t cells_settled = 0;        ///< the search's work
+};
+
+/// The route from `robot` to `goal` [m, the map's frame] over `map`: Dijkstra (gridDijkstra, the
+/// waypoint search's edge costs and blocking: blockedCells() with inflation_radius, the tilt
+/// edge cost where the map carries its elevation) on the cost where observed and unknown_cost
+/// where not (`map.observed`; null = all observed). A goal outside the map, in a blocked cell or
+/// walled off gives the route to the reachable cell nearest to it (ties: the cheaper), with
+/// reaches_goal false. Never throws for bad data: ok false with the reason.
+Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
+                const PlannerParams& params);
+
+/// Whether the part of `route` ahead of `robot` [m] (from its point nearest to the robot on)
+/// crosses a cell that `map` (any window of the same ground, e.g. a newer one) now blocks:
+/// lethal, or within inflation_radius of a lethal cell, judged as blockedCells() does from the
+/// robot's cell. Then the route is planned again.
+bool routeBlocked(const Route& route, const CostMapView& map, const Eigen::Vector2d& robot,
+                  const PlannerParams& params);
+
+}  // namespace terp_local_planner

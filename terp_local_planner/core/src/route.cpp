@@ -1,0 +1,124 @@
+#include "terp_local_planner/route.h"
+
+#include <cmath>
+#include <limits>
+
+#include "terp_local_planner/waypoint_selector.h"
+
+namespace terp_local_planner {
+
+namespace {
+
+Route failed(const std::string& why) {
+  Route r;
+  r.message = why;
+  return r;
+}
+
+}  // namespace
+
+Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
+                const PlannerParams& params) {
+  if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0) {
+    return failed("the route's map is empty");
+  }
+  const int rows = static_cast<int>(map.cost->rows()), cols = static_cast<int>(map.cost->cols());
+  if (map.lethal->rows() != rows || map.lethal->cols() != cols ||
+      (map.observed != nullptr && (map.observed->rows() != rows || map.observed->cols() != cols)) ||
+      (map.elevation != nullptr &&
+       (map.elevation->rows() != rows || map.elevation->cols() != cols))) {
+    return failed("the route's grids differ in shape");
+  }
+  if (!robot.allFinite() || !goal.allFinite()) return failed("the robot or the goal is not finite");
+  const Cell start = map.mapping.cellOf(robot);
+  if (!map.contains(start)) return failed("the robot lies outside the route's map");
+  try {
+    params.validate();
+  } catch (const ParameterError& e) {
+    return failed(e.what());
+  }
+  const double resolution = map.mapping.resolution();
+  const auto unknown = static_cast<float>(params.route.unknown_cost);
+  Grid cost(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const float v = (*map.cost)(r, c);
+      if (!std::isfinite(v) || v < 0) return failed("the route's map has a bad cost");
+      cost(r, c) = map.observed == nullptr || (*map.observed)(r, c) ? v : unknown;
+    }
+  }
+  const MaskGrid blocked =
+      blockedCells(*map.lethal, start, params.waypoint.inflation_radius, resolution);
+  PathTilt tilt;
+  tilt.elevation = map.elevation;
+  tilt.observed = map.observed;
+  tilt.mapping = map.mapping;
+  tilt.wheels = {params.velocity.wheelbase, params.velocity.track};
+  tilt.roll_limit = params.velocity.rollLimit();
+  tilt.pitch_limit = params.velocity.pitchLimit();
+  tilt.weight = params.waypoint.tilt_weight;
+  const EdgeCost edge_cost = tiltEdgeCost(map.elevation ? &tilt : nullptr, rows, cols, start);
+
+  const Cell goal_cell = map.mapping.cellOf(goal);
+  const bool goal_inside = map.contains(goal_cell);
+  const DijkstraResult d = gridDijkstra(
+      cost, blocked, start, resolution, params.waypoint.distance_weight,
+      goal_inside ? std::vector<Cell>{goal_cell} : std::vector<Cell>{}, 0.0, edge_cost);
+  Route route;
+  route.cells_settled = d.settled;
+  Cell end = goal_cell;
+  if (goal_inside && std::isfinite(d.cost(goal_cell.row, goal_cell.col))) {
+    route.reaches_goal = true;
+  } else {
+    // Exhaustive (the goal was no reachable target): the reachable cell nearest to the goal.
+    const Eigen::Vector2d g = map.mapping.cellCoordinates(goal);
+    double best_distance = std::numeric_limits<double>::infinity(), best_cost = 0;
+    end = {-1, -1};
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        if (!std::isfinite(d.cost(r, c))) continue;
+        const double distance = std::hypot(r - g.x(), c - g.y());
+        if (distance < best_distance - 1e-9 ||
+            (distance < best_distance + 1e-9 && d.cost(r, c) < best_cost)) {
+          end = {r, c};
+          best_distance = distance;
+          best_cost = d.cost(r, c);
+        }
+      }
+    }
+    route.message = !goal_inside ? "the goal lies outside the route's map"
+                    : (*map.lethal)(goal_cell.row, goal_cell.col)
+                        ? "the goal lies in a lethal cell"
+                        : "the goal cannot be reached over the ground seen";
+  }
+  route.ok = true;
+  route.cells = d.pathTo(end);
+  route.cost = d.cost(end.row, end.col);
+  for (const Cell& c : route.cells) route.points.push_back(map.mapping.centreOf(c));
+  if (route.reaches_goal) route.points.back() = goal;
+  return route;
+}
+
+bool routeBlocked(const Route& route, const CostMapView& map, const Eigen::Vector2d& robot,
+                  const PlannerParams& params) {
+  if (!route.ok || route.points.empty() || map.cost == nullptr || map.lethal == nullptr) {
+    return false;
+  }
+  const Cell start = map.mapping.cellOf(robot);
+  if (!map.contains(start)) return false;
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < route.points.size(); ++i) {
+    if ((route.points[i] - robot).squaredNorm() < (route.points[nearest] - robot).squaredNorm()) {
+      nearest = i;
+    }
+  }
+  const MaskGrid blocked =
+      blockedCells(*map.lethal, start, params.waypoint.inflation_radius, map.mapping.resolution());
+  for (std::size_t i = nearest; i < route.points.size(); ++i) {
+    const Cell c = map.mapping.cellOf(route.points[i]);
+    if (map.contains(c) && blocked(c.row, c.col)) return true;
+  }
+  return false;
+}
+
+}  // namespace terp_local_planner

@@ -1,0 +1,131 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "terp_local_planner/route.h"
+#include "terp_local_planner/waypoint_selector.h"
+
+namespace terp_local_planner {
+namespace {
+
+// A world-aligned 100 x 100 map of 0.5 m cells over x, y in [0, 50), cost 5 everywhere.
+struct Ground {
+  Grid cost = Grid::Constant(100, 100, 5.f);
+  MaskGrid lethal = MaskGrid::Constant(100, 100, false);
+  MaskGrid observed = MaskGrid::Constant(100, 100, true);
+  CellMapping mapping = CellMapping::worldAligned(0.0, 0.0, 0.5);
+  CostMapView view() const {
+    CostMapView v{&cost, &lethal, mapping};
+    v.observed = &observed;
+    return v;
+  }
+  void wall(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    for (int k = 0; k <= 400; ++k) {
+      const Cell c = mapping.cellOf(a + (b - a) * (k / 400.0));
+      lethal(c.row, c.col) = true;
+    }
+  }
+  bool crossesLethal(const Route& r) const {
+    const MaskGrid blocked = inflateLethal(lethal, 0.5, 0.5);
+    for (const Cell& c : r.cells) {
+      if (blocked(c.row, c.col)) return true;
+    }
+    return false;
+  }
+};
+
+double length(const Route& r) {
+  double l = 0;
+  for (std::size_t i = 1; i < r.points.size(); ++i) l += (r.points[i] - r.points[i - 1]).norm();
+  return l;
+}
+
+TEST(Route, GoesRoundADeadEndItHasSeen) {
+  // A U of walls open towards the robot, the goal behind its bottom: the route leaves the U
+  // aside and reaches the goal, clear of the walls and their inflation.
+  Ground g;
+  g.wall({20, 15}, {20, 35});  // the bottom of the U, across the line
+  g.wall({12, 15}, {20, 15});
+  g.wall({12, 35}, {20, 35});
+  const Eigen::Vector2d robot(5, 25), goal(30, 25);
+  const Route r = planRoute(g.view(), robot, goal, PlannerParams{});
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_TRUE(r.reaches_goal);
+  EXPECT_EQ(r.points.back(), goal);
+  EXPECT_EQ(g.mapping.cellOf(r.points.front()), g.mapping.cellOf(robot));
+  EXPECT_FALSE(g.crossesLethal(r));
+  EXPECT_GT(length(r), 30.0);  // round an arm of the U: the straight line is 25 m
+  EXPECT_GT(r.cells_settled, 0u);
+  EXPECT_FALSE(routeBlocked(r, g.view(), robot, PlannerParams{}));
+}
+
+TEST(Route, UnknownGroundCostsWhatUnknownCostSays) {
+  // Two ways round a wall across the middle: the north end of the wall is known ground, the
+  // south end is never observed but shorter. Unknown at cost 0 takes the short way; at 100 the
+  // known one.
+  Ground g;
+  g.wall({25, 10}, {25, 45});  // open to the south (y < 10) and the north (y > 45)
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) g.observed(r, c) = g.mapping.centreOf({r, c}).y() > 11.0;
+  }
+  PlannerParams p;
+  const Eigen::Vector2d robot(10, 20), goal(40, 20);
+  p.route.unknown_cost = 0.0;
+  const Route cheap = planRoute(g.view(), robot, goal, p);
+  p.route.unknown_cost = 100.0;
+  const Route dear = planRoute(g.view(), robot, goal, p);
+  ASSERT_TRUE(cheap.reaches_goal && dear.reaches_goal);
+  double south = 1e9, north = -1e9;
+  for (const auto& q : cheap.points) south = std::min(south, q.y());
+  for (const auto& q : dear.points) north = std::max(north, q.y());
+  EXPECT_LT(south, 10.0) << "round the unknown south end";
+  EXPECT_GT(north, 45.0) << "round the known north end";
+  EXPECT_LT(length(cheap), length(dear));
+}
+
+TEST(Route, AGoalItCannotReachGivesTheWayToTheNearestReachableCell) {
+  Ground g;
+  const Eigen::Vector2d robot(5, 25);
+  // The goal walled in (a ring round it): the route stops at the ring's inflated edge.
+  for (int k = 0; k < 720; ++k) {
+    const double a = k * M_PI / 360;
+    const Cell c =
+        g.mapping.cellOf(Eigen::Vector2d(35, 25) + 3.0 * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    g.lethal(c.row, c.col) = true;
+  }
+  const Route walled = planRoute(g.view(), robot, {35, 25}, PlannerParams{});
+  ASSERT_TRUE(walled.ok);
+  EXPECT_FALSE(walled.reaches_goal);
+  EXPECT_EQ(walled.message, "the goal cannot be reached over the ground seen");
+  EXPECT_NEAR((walled.points.back() - Eigen::Vector2d(35, 25)).norm(), 4.0, 0.8);
+  // A goal off the map: towards it, to the map's edge.
+  const Route off = planRoute(g.view(), robot, {80, 25}, PlannerParams{});
+  ASSERT_TRUE(off.ok);
+  EXPECT_FALSE(off.reaches_goal);
+  EXPECT_EQ(off.message, "the goal lies outside the route's map");
+  EXPECT_NEAR(off.points.back().x(), 49.75, 1e-9);
+  // Bad input: said, not thrown.
+  EXPECT_FALSE(planRoute(g.view(), {-5, 0}, {35, 25}, PlannerParams{}).ok);
+  EXPECT_FALSE(planRoute(g.view(), robot, {NAN, 0}, PlannerParams{}).ok);
+  Ground bad;
+  bad.cost(3, 3) = -1.f;
+  EXPECT_EQ(planRoute(bad.view(), robot, {35, 25}, PlannerParams{}).message,
+            "the route's map has a bad cost");
+}
+
+TEST(Route, IsBlockedWhenTheGroundAheadOnItTurnsLethalNotBehind) {
+  Ground g;
+  const Eigen::Vector2d robot(5, 25), goal(45, 25);
+  const Route r = planRoute(g.view(), robot, goal, PlannerParams{});
+  ASSERT_TRUE(r.reaches_goal);
+  Ground ahead = g;
+  ahead.wall({30, 20}, {30, 30});
+  EXPECT_TRUE(routeBlocked(r, ahead.view(), {10, 25}, PlannerParams{}));
+  Ground behind = g;
+  behind.wall({7, 20}, {7, 30});  // the robot has driven on to x = 12
+  EXPECT_FALSE(routeBlocked(r, behind.view(), {12, 25}, PlannerParams{}));
+  EXPECT_TRUE(routeBlocked(r, behind.view(), {4, 25}, PlannerParams{}));
+}
+
+}  // namespace
+}  // namespace terp_local_planner
