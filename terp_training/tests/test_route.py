@@ -109,3 +109,53 @@ def test_the_local_goal_is_where_the_plan_leaves_the_map():
     assert core.plan_local_goal(plan, (25.0, 0.0), mapping, 40, 40) == (25.0, 0.0)  # from there on
     assert core.plan_local_goal(plan[:10], (0.0, 0.0), mapping, 40, 40) == (4.5, 0.0)  # the end
     assert core.plan_local_goal(np.zeros((0, 2)), (0.0, 0.0), mapping, 40, 40) is None
+
+
+# ---- the benchmark's route setting (eval.route) --------------------------------------------------
+def _drive(method, steps: int = 40):
+    from terp_training.sim.navigation import NavigationSim, SimConfig
+
+    sim = NavigationSim(SimConfig(families=("medium",), perception="ground_truth"))
+    try:
+        step = sim.reset(np.random.default_rng(3), family="medium")
+        method.start(sim)
+        snapshots = []
+        for _ in range(steps):
+            step = sim.step(*method.act(sim, step))
+            snapshots.append(method.snapshot())
+            if sim.done:
+                break
+        return sim.task.goal, step, snapshots
+    finally:
+        sim.close()
+
+
+@pytest.mark.parametrize("key", ["dwa", "ego_graph", "terp"])
+def test_in_the_route_setting_a_method_follows_a_route_to_the_goal_over_what_it_saw(key):
+    from terp_training.eval.methods import make_method
+
+    method = make_method(key, route=True)
+    assert method.configuration()["setting"] == "route"
+    goal, step, snapshots = _drive(method)
+    follower = method.follower
+    assert follower.routes >= 4  # 4 s: planned at least once a second
+    assert follower.last["ok"] and follower.last["reaches_goal"], follower.last
+    route = snapshots[-1]["route"]
+    assert np.allclose(route[-1], goal)
+    assert np.linalg.norm(route[0] - (step.state.x, step.state.y)) < 2.0
+    window = follower.window(None, step, goal) if follower.memory is not None else None
+    if window is not None:  # the baselines' own memory holds what they saw
+        assert window["observed"].sum() > 1000
+    assert make_method(key).configuration()["setting"] == "local"
+
+
+def test_the_route_setting_is_recorded_and_refused_where_it_cannot_run():
+    from terp_training.eval.runner import Settings
+
+    assert Settings(setting="route").method_kwargs("dwa") == {"route": True}
+    assert "route" not in Settings(setting="route").method_kwargs("attn_drl")
+    assert "route" not in Settings().method_kwargs("terp")
+    with pytest.raises(ValueError, match="setting"):
+        Settings(setting="global")
+    with pytest.raises(ValueError, match="route setting"):
+        Settings(setting="route", runner="ros")

@@ -119,6 +119,7 @@ TEST(TerrainMemory, StaysBoundedOverAKilometreAndForgetsWhatLiesBeyondItsExtent)
   // Tiles of 64 cells are 32 m wide: a 100 m square touches at most ceil(100 / 32) + 1 = 5 in a
   // row, and each tile holds E and the cost (float) and one byte of flags per cell.
   EXPECT_EQ(memory.maxTiles(), 25u);
+  EXPECT_EQ(TerrainMemory(kRes, 200.0).maxTiles(), 64u);  // the default: 64 x 36 KiB = 2.4 MB
   EXPECT_EQ(memory.bytes(), memory.tiles() * 64u * 64u * 9u);
   EXPECT_FALSE(around(memory, 0.0, 0.0, 5.0).observed.any());      // the start: dropped
   EXPECT_TRUE(around(memory, 1000.0, 300.0, 5.0).observed.all());  // where the robot is

@@ -20,6 +20,7 @@ from typing import Any
 
 from terp_training.eval import figures, table
 from terp_training.eval.methods import METHODS, Terp, velocity_policy_file
+from terp_training.eval.route import SETTINGS
 from terp_training.eval.runner import (
     SCENARIOS,
     Settings,
@@ -101,6 +102,10 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                         "robot runs TERP: the nodes (ros) or the plugins in move_base "
                         "(move_base; needs navigation built); LiDAR maps, terp and "
                         "terp_no_attention only, one episode at a time")  # fmt: skip
+    p.add_argument("--setting", choices=SETTINGS, default="local",
+                   help="local: the goal only (the paper's); route: each method follows a route "
+                        "over the ground it has seen, in its own cost (move_base's; "
+                        "eval.route)")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
@@ -195,6 +200,7 @@ def main(argv: list[str] | None = None) -> int:
             split=args.split,
             laser=args.laser,
             runner=args.runner,
+            setting=args.setting,
         )
         for method in method_params:
             method_configuration(method, settings)  # a bad parameter fails here, not in a worker

@@ -37,6 +37,7 @@ from terp_training.envs.attn_drl import AttnDrlRewardParams, observation
 from terp_training.envs.dwa_rl import laser_ring
 from terp_training.eval.anchors import Oracle, StraightLine
 from terp_training.eval.base import Method, file_fingerprint, goal_of
+from terp_training.eval.route import RouteFollower
 from terp_training.export.torchscript import load_torchscript
 from terp_training.params import Params, param
 from terp_training.paths import models_dir
@@ -62,21 +63,34 @@ class Dwa(Method):
 
     key, label = "dwa", "DWA"
 
-    def __init__(self, params: dict[str, Any] | None = None) -> None:
+    def __init__(self, params: dict[str, Any] | None = None, route: bool = False) -> None:
         self.params = DwaParams.from_dict(params)
         self.stage = core.VelocityStage({"terrain_scale": 0.0, "path_scale": 0.0})
+        self.follower = RouteFollower() if route else None  # over its obstacle grid
 
     def configuration(self):
-        return {"params": asdict(self.params)}
+        return {"params": asdict(self.params), "setting": route_setting(self.follower)}
+
+    def start(self, sim):
+        if self.follower is not None:
+            self.follower.reset()
 
     def act(self, sim, step):
         frame = step.frame
         lethal = np.nan_to_num(frame.elevation, nan=0.0) > self.params.obstacle_height
         cost = np.zeros_like(frame.cost_scaled)
+        goal = goal_of(sim)
+        if self.follower is not None:
+            self.follower.remember(sim, step, cost, lethal)
+            self.follower.update(sim, step, goal)
+            goal = self.follower.local_goal(sim, step, goal)
         out = self.stage.compute(
-            step.state.planar, cost, lethal, sim.perception.mapping(step.state), goal_of(sim)
+            step.state.planar, cost, lethal, sim.perception.mapping(step.state), goal
         )
         return (out["v"], out["omega"]) if out["status"] in DRIVING else (0.0, 0.0)
+
+    def snapshot(self):
+        return route_snapshot(self.follower)
 
 
 # ---- ego-graph --------------------------------------------------------------------------------
@@ -103,8 +117,9 @@ class EgoGraph(Method):
     key, label = "ego_graph", "Ego-graph"
     default_params: ClassVar[dict[str, Any]] = {}
 
-    def __init__(self, params: dict[str, Any] | None = None) -> None:
+    def __init__(self, params: dict[str, Any] | None = None, route: bool = False) -> None:
         self.params = EgoGraphParams.from_dict({**self.default_params, **(params or {})})
+        self.follower = RouteFollower() if route else None  # over its slope cost
         p = self.params
         self.curvatures = np.linspace(-1.0, 1.0, p.arcs) * p.max_omega / p.speed
         s = np.arange(1, round(p.length / p.step) + 1) * p.step  # (m,) arc length
@@ -117,7 +132,11 @@ class EgoGraph(Method):
         self.last: dict[str, Any] = {}
 
     def configuration(self):
-        return {"params": asdict(self.params)}
+        return {"params": asdict(self.params), "setting": route_setting(self.follower)}
+
+    def start(self, sim):
+        if self.follower is not None:
+            self.follower.reset()
 
     def scores(self, step: StepResult, goal: tuple[float, float], n: int, res: float):
         """(costs (arcs,), inf off the map; arc points in the world (arcs, m, 2))."""
@@ -145,7 +164,15 @@ class EgoGraph(Method):
     def act(self, sim, step):
         p = self.params
         assert sim.perception is not None
-        cost, world = self.scores(step, goal_of(sim), sim.perception.n, sim.perception.resolution)
+        goal = goal_of(sim)
+        if self.follower is not None:
+            # Its own cost per metre, as it scores an arc: gradient_weight x |G|, on C's scale.
+            g = np.abs(np.nan_to_num(step.frame.gradient, nan=0.0))
+            slope = np.minimum(p.gradient_weight * g, 100.0)
+            self.follower.remember(sim, step, slope, np.zeros(slope.shape, bool))
+            self.follower.update(sim, step, goal)
+            goal = self.follower.local_goal(sim, step, goal)
+        cost, world = self.scores(step, goal, sim.perception.n, sim.perception.resolution)
         if not np.isfinite(cost).any():
             self.last = {}
             return 0.0, math.copysign(p.max_omega, step.alpha_goal)
@@ -154,7 +181,7 @@ class EgoGraph(Method):
         return p.speed, float(self.curvatures[best] * p.speed)
 
     def snapshot(self):
-        return dict(self.last)
+        return {**self.last, **route_snapshot(self.follower)}
 
 
 class EgoGraphPlus(EgoGraph):
@@ -191,6 +218,18 @@ class AttnDrl(Method):
         return self.scaling.action_to_command(a)
 
 
+# ---- the route setting (eval.route) ------------------------------------------------------------
+def route_setting(follower: RouteFollower | None) -> str:
+    return "local" if follower is None else "route"
+
+
+def route_snapshot(follower: RouteFollower | None) -> dict[str, Any]:
+    """The route for figures ("route": N x 2 world points), if the method follows one."""
+    if follower is None or follower.points is None:
+        return {}
+    return {"route": follower.points}
+
+
 # ---- TERP ---------------------------------------------------------------------------------------
 def velocity_policy_file(name: str | Path | None) -> str | None:
     """The DWA-RL policy file TERP's velocity stage loads: "shipped" or None ->
@@ -222,6 +261,7 @@ class Terp(Method):
         velocity_policy: str | Path | None = None,
         params: dict[str, Any] | None = None,
         laser: bool = True,
+        route: bool = False,
     ) -> None:
         self.attention = str(attention or MODELS / "attention.pt")
         if self.attention != "uniform" and not Path(self.attention).exists():
@@ -236,6 +276,9 @@ class Terp(Method):
         self.planner: core.LocalPlanner | None = None
         self.version = 0
         self.last: dict[str, Any] = {}
+        # Over its cost-map's own memory, with its tilt rule (the waypoint search's).
+        self.follower = RouteFollower(self.params, costmap_memory=True) if route else None
+        self.following = False  # the planner follows the route (else the goal itself)
 
     # The cost-map core's defaults are what TERP runs with everywhere (min_cost_span 1,
     # slope_weight 3, max_step 0.13: docs/costmap.md says how each was decided on validation
@@ -249,11 +292,14 @@ class Terp(Method):
             "planner": self.params,
             "velocity_policy": file_fingerprint(policy) if policy else "classic",
         }
-        return config | {"laser": self.laser}
+        return config | {"laser": self.laser, "setting": route_setting(self.follower)}
 
     def start(self, sim):
         self.planner = core.LocalPlanner(self.params, self.velocity_policy)
         self.planner.set_goal(goal_of(sim))
+        self.following = False
+        if self.follower is not None:
+            self.follower.reset()
         self.version = 0
         self.frames.clear()
 
@@ -264,6 +310,14 @@ class Terp(Method):
         if self.laser:
             _, points = laser_ring(sim.perception.lidar)
             self.frames.appendleft(points)
+        if self.follower is not None:
+            route = self.follower.update(sim, step, goal_of(sim), tilt=True)
+            if route is not None:
+                self.planner.set_plan(route)  # the same end: keeps its history
+                self.following = True
+            elif self.following:
+                self.planner.set_goal(goal_of(sim))
+                self.following = False
         out = self.planner.compute_velocity(
             frame.cost_scaled,
             frame.lethal,
@@ -279,7 +333,8 @@ class Terp(Method):
 
     def snapshot(self):
         keep = ("waypoint", "path", "status", "r_explore")
-        return {k: self.last[k] for k in keep if k in self.last}
+        return {**{k: self.last[k] for k in keep if k in self.last},
+                **route_snapshot(self.follower)}  # fmt: skip
 
 
 class TerpNoAttention(Terp):
@@ -287,8 +342,8 @@ class TerpNoAttention(Terp):
 
     key, label = "terp_no_attention", "TERP without attention"
 
-    def __init__(self, velocity_policy=None, params=None, laser: bool = True) -> None:
-        super().__init__("uniform", velocity_policy, params, laser)
+    def __init__(self, velocity_policy=None, params=None, laser: bool = True, route=False) -> None:
+        super().__init__("uniform", velocity_policy, params, laser, route)
 
 
 # The six methods of the paper's Table I, then the anchors (eval.anchors).
@@ -296,6 +351,10 @@ TABLE_METHODS: tuple[type[Method], ...] = (
     Dwa, EgoGraph, EgoGraphPlus, AttnDrl, TerpNoAttention, Terp
 )  # fmt: skip
 ANCHORS: tuple[type[Method], ...] = (StraightLine, Oracle)
+# The methods that follow a route in the route setting (eval.route). The end-to-end Attn-DRL
+# actor takes the final goal's distance and heading in its observation and plans nothing, and
+# the anchors are the same in both settings.
+ROUTED = ("dwa", "ego_graph", "ego_graph_plus", "terp_no_attention", "terp")
 METHODS: dict[str, type[Method]] = {m.key: m for m in (*TABLE_METHODS, *ANCHORS)}
 
 

@@ -34,7 +34,8 @@ import torch
 from tqdm import tqdm
 
 from terp_training import core
-from terp_training.eval.methods import METHODS, Method, file_fingerprint, make_method
+from terp_training.eval.methods import METHODS, ROUTED, Method, file_fingerprint, make_method
+from terp_training.eval.route import SETTINGS
 from terp_training.eval.tasks import BenchmarkEpisode, benchmark_episode
 from terp_training.protocol import EVAL_OFFSETS, SPLITS, code_fingerprint, eval_episodes
 from terp_training.sim.navigation import NavigationSim, SimConfig
@@ -73,8 +74,15 @@ class Settings:
     # "process" (this process's workers) or through ROS (ros.benchmark): "ros" (the TERP nodes)
     # or "move_base" (TERP's plugins in move_base); through ROS the maps are LiDAR maps.
     runner: str = "process"
+    # eval.route.SETTINGS: "local" (the paper's: the goal only) or "route" (move_base's: each
+    # method follows a route over the ground it has seen, in its own cost)
+    setting: str = "local"
 
     def __post_init__(self) -> None:
+        if self.setting not in SETTINGS:
+            raise ValueError(f"setting must be one of {', '.join(SETTINGS)}, not {self.setting!r}")
+        if self.setting != "local" and self.runner != "process":
+            raise ValueError(f"runner {self.runner}: the route setting runs in process only")
         if self.split not in SPLITS:
             raise ValueError(f"split must be one of {', '.join(SPLITS)}, not {self.split!r}")
         if self.perception not in ("lidar", "ground_truth"):
@@ -105,6 +113,8 @@ class Settings:
         if key in ("terp", "terp_no_attention"):
             kwargs["velocity_policy"] = self.velocity_policy
             kwargs["laser"] = self.laser
+        if key in ROUTED and self.setting == "route":
+            kwargs["route"] = True
         if key in self.method_params:
             kwargs["params"] = self.method_params[key]
         return kwargs

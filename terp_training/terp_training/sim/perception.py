@@ -73,7 +73,10 @@ class Perception:
             origin, rot = self.lidar.sensor_origin()
             self.costmap.add_sensor_cloud(points, origin, rot, state.pose)
             return self.costmap.compute(state.pose)
-        return self.costmap.compute_from_elevation(*self.ground_truth_elevation(state))
+        elevation, observed = self.ground_truth_elevation(state)
+        return self.costmap.compute_from_elevation(
+            elevation, observed, pose=state.pose, reference_z=state.z
+        )
 
     def ground_truth_elevation(self, state: HuskyState) -> tuple[np.ndarray, np.ndarray]:
         """(E [m] relative to the robot's ground height, observed mask), both n x n."""

@@ -172,7 +172,7 @@ struct AttentionParams {
 /// the paper; the route is planned over it).
 struct MemoryParams {
   /// [m] side of the square around the robot the memory keeps (tiles wholly outside it are
-  /// dropped): 200 m at 0.5 m is at most 2.6 MB; 0 = no memory
+  /// dropped): 200 m at 0.5 m is at most 64 tiles, 2.4 MB; 0 = no memory
   double memory_extent = 200.0;
 
   template <class Self, class F>

@@ -1,0 +1,115 @@
+"""The benchmark's two settings, and the route of the `route` setting.
+
+- ``local``: the paper's setting. Each method is given the final goal only, and sees the robot-
+  centred window of its cost-map.
+- ``route``: move_base's setting. move_base gives every local planner a global plan over a
+  global costmap; here each method follows a route that the same code (`core.plan_route`, the
+  planner core's `planRoute`) plans over the ground the method itself has seen, in its own
+  cost: TERP's cost-map (the cost-map core's own memory of its frames), DWA's obstacle grid,
+  the ego-graphs' slope cost. Nothing here knows which method it serves.
+
+A `RouteFollower` keeps the method's memory (a `core.TerrainMemory`, the cost-map core's class)
+unless the method's cost-map keeps one, plans the route again every `route_period` and whenever
+the ground ahead on it turns lethal (`core.route_blocked`), and gives the local goal the way a
+plan gives one (`core.plan_local_goal`: where the route leaves the method's window).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from terp_training import core
+
+SETTINGS = ("local", "route")
+
+
+class RouteFollower:
+    """The route of one method over one episode. Call `reset()` at every episode start, then
+    `remember()` (unless the cost-map keeps the memory) and `update()` every control step."""
+
+    def __init__(self, params: dict[str, Any] | None = None, costmap_memory: bool = False) -> None:
+        self.params = {**core.default_planner_params(), **(params or {})}
+        defaults = core.default_params()
+        self.resolution = float(defaults["resolution"])
+        self.memory = (
+            None
+            if costmap_memory
+            else core.TerrainMemory(self.resolution, float(defaults["memory_extent"]))
+        )
+        self.points: np.ndarray | None = None
+        self.last: dict[str, Any] = {}
+        self.planned_at = -np.inf
+        self.routes = 0
+
+    def reset(self) -> None:
+        if self.memory is not None:
+            self.memory.clear()
+        self.points = None
+        self.last = {}
+        self.planned_at = -np.inf
+        self.routes = 0
+
+    def remember(self, sim, step, cost, lethal) -> None:
+        """Writes this step's grids of the method (heading-aligned, the frame's cells) into
+        its memory, with the frame's elevation and observed mask."""
+        assert self.memory is not None, "the cost-map keeps this method's memory"
+        f = step.frame
+        self.memory.update(
+            sim.perception.mapping(step.state),
+            f.elevation,
+            f.reference_z,
+            np.asarray(cost, np.float32),
+            np.asarray(lethal, bool),
+            f.observed,
+            (step.state.x, step.state.y),
+        )
+
+    def window(self, sim, step, goal) -> dict[str, Any]:
+        """The remembered ground in the box of the robot and the goal, grown by route_margin."""
+        m = float(self.params["route_margin"])
+        x, y = step.state.x, step.state.y
+        box = (min(x, goal[0]) - m, min(y, goal[1]) - m, max(x, goal[0]) + m, max(y, goal[1]) + m)
+        if self.memory is None:
+            return sim.perception.costmap.memory_window(*box)
+        return self.memory.window(*box)
+
+    def update(self, sim, step, goal, tilt: bool = False) -> np.ndarray | None:
+        """The route's points (N x 2) [m] after planning it again when it is due or blocked;
+        None while no route could be planned (the method steers by the goal itself).
+        `tilt`: plan with the tilt edge cost over the memory's elevation (TERP's own rule)."""
+        w = self.window(sim, step, goal)
+        robot = (step.state.x, step.state.y)
+        due = step.state.t - self.planned_at >= float(self.params["route_period"]) - 1e-9
+        if not due and self.points is not None:
+            due = core.route_blocked(
+                self.points, w["cost"], w["lethal"], w["mapping"], robot, self.params
+            )
+        if due:
+            r = core.plan_route(
+                w["cost"],
+                w["lethal"],
+                w["mapping"],
+                robot,
+                goal,
+                self.params,
+                w["elevation"],
+                w["observed"],
+                tilt,
+            )
+            self.planned_at = step.state.t
+            self.routes += 1
+            self.last = {k: r[k] for k in ("ok", "reaches_goal", "message", "cost")}
+            self.points = r["points"] if r["ok"] and len(r["points"]) else None
+        return self.points
+
+    def local_goal(self, sim, step, goal) -> tuple[float, float]:
+        """Where the route leaves the method's window (the goal itself without a route)."""
+        if self.points is None:
+            return goal
+        n = sim.perception.n
+        g = core.plan_local_goal(
+            self.points, (step.state.x, step.state.y), sim.perception.mapping(step.state), n, n
+        )
+        return goal if g is None else g
