@@ -51,6 +51,9 @@ global_costmap:                   # outdoors without a static map: a larger roll
   terp_terrain:
     cloud_topic: /velodyne_points
     combination_method: max
+    mode: memory                  # the ground seen so far (the core's TerrainMemory, 200 m), not
+                                  # the newest 20 m frame: a dead end stays, the global plan
+                                  # goes round it (docs/ros.md)
     publish_debug: false
 
 TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md); these are the defaults

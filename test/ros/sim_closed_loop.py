@@ -8,8 +8,11 @@ set, the planner reporting that obstacle input for at least 90 % of its cycles, 
 90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status); where
 ~min_backoff_cycles is set (under move_base), the plugin backed off (its status "recovering",
 with backwards commands on /cmd_vel) in at least that many cycles before the episode ended as
-expected. With the bridge in lockstep, no wait of the bridge timed out (so the episode is the
-one that repeats)."""
+expected; where ~memory_costmap names an OccupancyGrid (a costmap whose TERP layer runs in
+memory mode), its last grid still holds at least ~min_remembered_cells known cells (not -1)
+farther than ~memory_beyond [m] from where the robot ended (beyond its newest frame's reach:
+ground only a memory keeps). With the bridge in lockstep, no wait of the bridge timed out (so
+the episode is the one that repeats)."""
 
 import json
 import math
@@ -21,6 +24,7 @@ import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
+from nav_msgs.msg import OccupancyGrid, Odometry
 from std_msgs.msg import String
 
 MAX_V, MAX_OMEGA = 0.65, 0.4  # the planner core's defaults [m/s, rad/s]
@@ -48,6 +52,13 @@ class SimClosedLoop(unittest.TestCase):
         statuses: list[str] = []
         if status_topic:
             rospy.Subscriber(status_topic, String, lambda m: statuses.append(m.data))
+        memory_topic = rospy.get_param("~memory_costmap", "")
+        grids: list[OccupancyGrid] = []
+        poses: list[tuple[float, float]] = []
+        if memory_topic:
+            rospy.Subscriber(memory_topic, OccupancyGrid, grids.append)
+            rospy.Subscriber("/odom", Odometry, lambda m: poses.append(
+                (m.pose.pose.position.x, m.pose.pose.position.y)))  # fmt: skip
         timeout = rospy.get_param("~timeout", 240.0)  # [s] wall time
         deadline = time.time() + timeout
         while not outcome and time.time() < deadline and not rospy.is_shutdown():
@@ -102,10 +113,29 @@ class SimClosedLoop(unittest.TestCase):
                 recovering = sum(s.startswith("recovering") for s in statuses)
                 self.assertGreaterEqual(recovering, min_backoff, f"{len(statuses)} cycles")
                 self.assertTrue(any(v < -0.05 for v, _ in cmds), "no backwards command")
+        if memory_topic:
+            self.assertTrue(grids and poses, f"no grid on {memory_topic} or no /odom")
+            self.assertGreaterEqual(
+                remembered(grids[-1], poses[-1], rospy.get_param("~memory_beyond", 16.0)),
+                rospy.get_param("~min_remembered_cells", 50),
+            )
         for v, w in cmds:
             self.assertTrue(math.isfinite(v) and math.isfinite(w))
             # Backwards only while recovering (back-off speed 0.2 m/s, below MAX_V).
             self.assertTrue(abs(v) <= MAX_V + 1e-9 and abs(w) <= MAX_OMEGA + 1e-9, (v, w))
+
+
+def remembered(grid: OccupancyGrid, robot: tuple[float, float], beyond: float) -> int:
+    """Known cells (not -1) of `grid` whose centres lie farther than `beyond` [m] from robot."""
+    info = grid.info
+    count = 0
+    for i, value in enumerate(grid.data):
+        if value == -1:
+            continue
+        x = info.origin.position.x + (i % info.width + 0.5) * info.resolution
+        y = info.origin.position.y + (i // info.width + 0.5) * info.resolution
+        count += math.hypot(x - robot[0], y - robot[1]) > beyond
+    return count
 
 
 if __name__ == "__main__":

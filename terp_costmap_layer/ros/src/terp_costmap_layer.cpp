@@ -39,9 +39,18 @@ void TerpCostmapLayer::onInitialize() {
                          method + "\"");
   }
   overwrite_ = method == "overwrite";
+  std::string mode;
+  nh.param<std::string>("mode", mode, "window");
+  if (mode != "window" && mode != "memory") {
+    throw ParameterError("parameter 'mode' must be \"window\" or \"memory\", got \"" + mode + "\"");
+  }
+  memory_mode_ = mode == "memory";
   registry_name_ = nh.getNamespace();
   terp_ = std::make_unique<TerrainCostmapROS>(
-      nh, *tf_, std::set<std::string>{"enabled", "combination_method"});
+      nh, *tf_, std::set<std::string>{"enabled", "combination_method", "mode"});
+  if (memory_mode_ && terp_->coreParams().memory.memory_extent <= 0) {
+    throw ParameterError("parameter 'mode' is \"memory\" but memory_extent is 0 (no memory)");
+  }
   current_ = true;
   default_value_ = costmap_2d::NO_INFORMATION;
   matchSize();
@@ -79,6 +88,14 @@ void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, doub
   terp_common::TerrainFrameRegistry::publish(
       registry_name_, boost::make_shared<terp::TerrainFrame>(toTerrainFrameMsg(
                           *frame, layered_costmap_->getGlobalFrameID(), terp_->lastCloudStamp())));
+  if (memory_mode_) {
+    const Eigen::AlignedBox2d written = writeMemory();
+    if (!written.isEmpty()) {
+      touch(written.min().x(), written.min().y(), min_x, min_y, max_x, max_y);
+      touch(written.max().x(), written.max().y(), min_x, min_y, max_x, max_y);
+    }
+    return;
+  }
   const WorldCostWindow w =
       resampleToWorld(frame->costmap_values, frame->elevation.geometry, frame->elevation.pose,
                       origin_x_, origin_y_, resolution_);
@@ -102,6 +119,29 @@ void TerpCostmapLayer::updateBounds(double robot_x, double robot_y, double, doub
   last_min_wx_ = origin_x_ + x0 * resolution_, last_min_wy_ = origin_y_ + y0 * resolution_;
   last_max_wx_ = origin_x_ + x1 * resolution_, last_max_wy_ = origin_y_ + y1 * resolution_;
   touchLastWindow();
+}
+
+Eigen::AlignedBox2d TerpCostmapLayer::writeMemory() {
+  // The whole grid: a rolling window brings in cells the memory may hold from before.
+  const Eigen::AlignedBox2d box(
+      Eigen::Vector2d(origin_x_, origin_y_),
+      Eigen::Vector2d(origin_x_ + getSizeInMetersX(), origin_y_ + getSizeInMetersY()));
+  const auto w = terp_->memoryWindow(box);
+  if (!w || w->rows() == 0 || w->cols() == 0) return Eigen::AlignedBox2d();
+  // The memory's cost and lethal cells in costmap_2d values, by the frames' own encoding.
+  const CostMap cost{w->cost, w->cost, w->lethal};
+  const CostGrid values = toCostmapValues(cost, w->observed, terp_->coreParams().cost);
+  const int sx = static_cast<int>(size_x_), sy = static_cast<int>(size_y_);
+  for (int y = 0; y < sy; ++y) {
+    for (int x = 0; x < sx; ++x) {
+      const Cell c = w->mapping.cellOf(Eigen::Vector2d(origin_x_ + (x + 0.5) * resolution_,
+                                                       origin_y_ + (y + 0.5) * resolution_));
+      if (c.row < 0 || c.row >= w->rows() || c.col < 0 || c.col >= w->cols()) continue;
+      costmap_[y * size_x_ + x] =
+          w->observed(c.row, c.col) ? values(c.row, c.col) : costmap_2d::NO_INFORMATION;
+    }
+  }
+  return box;
 }
 
 void TerpCostmapLayer::updateCosts(costmap_2d::Costmap2D& master, int min_i, int min_j, int max_i,

@@ -233,6 +233,12 @@ bool TerrainCostmapROS::insert(const PointMatrix& points_sensor,
   return true;
 }
 
+std::optional<MemoryWindow> TerrainCostmapROS::memoryWindow(const Eigen::AlignedBox2d& box) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (core_->memory() == nullptr) return std::nullopt;
+  return core_->memory()->window(box);
+}
+
 std::optional<TerrainFrame> TerrainCostmapROS::update(std::string& why) {
   const ros::Time last = lastCloudStamp();
   if (last.isZero()) {

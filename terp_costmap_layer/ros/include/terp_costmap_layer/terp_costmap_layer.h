@@ -9,7 +9,12 @@
 // `combination_method`. Each frame also goes, whole, to the TERP planner in the same process
 // (terp_common::TerrainFrameRegistry, under the layer's namespace, e.g.
 // /move_base/local_costmap/terp_terrain): the planner plans on its float cost and E, as the
-// benchmark does, not on the master grid's bytes. Built only where costmap_2d is found.
+// benchmark does, not on the master grid's bytes. `mode` "memory" (for a global costmap) writes
+// the core's memory of the ground seen (TerrainMemory) instead of the newest frame: each update
+// rewrites the layer's grid from the memory, so a dead end stays in the global costmap after the
+// robot has left it, and move_base's global planner plans round it; ground never seen stays
+// NO_INFORMATION. "window" (the default) writes the newest frame only and forgets the last one.
+// Built only where costmap_2d is found.
 #pragma once
 
 #include <costmap_2d/costmap_layer.h>
@@ -37,8 +42,13 @@ class TerpCostmapLayer : public costmap_2d::CostmapLayer {
   /// Writes 255 over the cells of the last frame's window (before a new frame replaces it).
   void clearLastWindow();
 
+  /// Memory mode: the memory's cells over the layer's whole grid (NO_INFORMATION where never
+  /// observed); returns the world box written [m] (empty when nothing was).
+  Eigen::AlignedBox2d writeMemory();
+
   std::unique_ptr<TerrainCostmapROS> terp_;
   bool overwrite_ = false;
+  bool memory_mode_ = false;
   std::string registry_name_;  ///< the layer's namespace: its frames' name for the planner
   // The last window written, in world coordinates [m] of the global frame, if there is one.
   double last_min_wx_ = 0, last_min_wy_ = 0, last_max_wx_ = 0, last_max_wy_ = 0;

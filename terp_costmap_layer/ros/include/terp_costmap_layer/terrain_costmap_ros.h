@@ -89,6 +89,10 @@ class TerrainCostmapROS {
   /// last one older than cloud_timeout, or no robot transform).
   std::optional<TerrainFrame> update(std::string& why);
 
+  /// The core's memory of the ground seen (TerrainMemory) over `box` [m, global_frame], or
+  /// nullopt without memory (memory_extent 0).
+  std::optional<MemoryWindow> memoryWindow(const Eigen::AlignedBox2d& box) const;
+
   const CostmapRosParams& rosParams() const { return ros_params_; }
   /// The core's parameters in force (a copy: dynamic_reconfigure may change them).
   TerrainCostmapParams coreParams() const;
