@@ -159,3 +159,25 @@ def test_the_route_setting_is_recorded_and_refused_where_it_cannot_run():
         Settings(setting="global")
     with pytest.raises(ValueError, match="route setting"):
         Settings(setting="route", runner="ros")
+
+
+def test_a_route_that_cannot_reach_the_goal_still_ends_at_it():
+    # The remembered ground walls the goal in (a ring of lethal cells round it): the route goes
+    # as near as the memory allows and then to the goal itself, so that the method does not stop
+    # at the route's end; from near, its own window decides.
+    from types import SimpleNamespace
+
+    from terp_training.eval.route import RouteFollower
+
+    follower = RouteFollower()
+    n = 40
+    mapping = core.CellMapping.heading_aligned(n, 0.5, 5.0, 0.0, 0.0)
+    centres = mapping.centres(n, n)
+    ring = np.abs(np.hypot(centres[..., 0] - 8.0, centres[..., 1]) - 2.0) < 0.4
+    zeros = np.zeros((n, n), np.float32)
+    follower.memory.update(mapping, zeros, 0.0, zeros, ring, np.ones((n, n), bool), (5.0, 0.0))
+    step = SimpleNamespace(state=SimpleNamespace(t=0.0, x=0.0, y=0.0))
+    points = follower.update(None, step, (8.0, 0.0))
+    assert follower.last["ok"] and not follower.last["reaches_goal"]
+    assert np.allclose(points[-1], (8.0, 0.0))
+    assert np.hypot(points[-2, 0] - 8.0, points[-2, 1]) > 2.0  # outside the ring before it

@@ -102,6 +102,11 @@ class RouteFollower:
             self.routes += 1
             self.last = {k: r[k] for k in ("ok", "reaches_goal", "message", "cost")}
             self.points = r["points"] if r["ok"] and len(r["points"]) else None
+            if self.points is not None and not r["reaches_goal"]:
+                # Towards the goal as far as the ground seen allows, then the goal itself: the
+                # end of a plan is where a planner stops, and the remembered ground may be wrong
+                # (a kerb seen from afar); from near, the method's own window decides.
+                self.points = np.vstack([self.points, np.asarray(goal, float)[None]])
         return self.points
 
     def local_goal(self, sim, step, goal) -> tuple[float, float]:
