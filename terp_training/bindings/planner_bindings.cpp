@@ -410,6 +410,8 @@ void bindPlanner(py::module_& m) {
             d["path"] = pointsToNumpy(self.path());
             d["r_explore"] = out.waypoint.r_explore;
             d["ground_hits"] = out.ground_hits;
+            d["work"] = out.work();
+            d["pose_point_pairs"] = out.velocity.pose_point_pairs;
             return d;
           },
           py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("map_version"),

@@ -38,31 +38,36 @@ LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<Velocity
   params_.validate();
 }
 
-std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
-                                             const Eigen::Vector2d& robot,
-                                             const Eigen::AlignedBox2d& map) {
+namespace {
+
+// planLocalGoal() with `inside(p)` saying whether p lies on the map.
+template <class Inside>
+std::optional<Eigen::Vector2d> localGoal(const std::vector<Eigen::Vector2d>& plan,
+                                         const Eigen::Vector2d& robot, Inside inside) {
   if (plan.empty()) return std::nullopt;
   std::size_t nearest = 0;
   for (std::size_t i = 1; i < plan.size(); ++i) {
     if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
   }
   for (std::size_t i = nearest; i < plan.size(); ++i) {
-    if (!map.contains(plan[i])) return plan[i];
+    if (!inside(plan[i])) return plan[i];
   }
   return plan.back();
 }
 
+}  // namespace
+
+std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
+                                             const Eigen::Vector2d& robot,
+                                             const Eigen::AlignedBox2d& map) {
+  return localGoal(plan, robot, [&](const Eigen::Vector2d& p) { return map.contains(p); });
+}
+
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot, const CostMapView& map) {
-  if (plan.empty()) return std::nullopt;
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < plan.size(); ++i) {
-    if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
-  }
-  for (std::size_t i = nearest; i < plan.size(); ++i) {
-    if (map.cost == nullptr || !map.contains(map.mapping.cellOf(plan[i]))) return plan[i];
-  }
-  return plan.back();
+  return localGoal(plan, robot, [&](const Eigen::Vector2d& p) {
+    return map.cost != nullptr && map.contains(map.mapping.cellOf(p));
+  });
 }
 
 void LocalPlanner::setGoal(const Eigen::Vector2d& goal) {

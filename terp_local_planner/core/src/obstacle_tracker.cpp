@@ -161,6 +161,7 @@ void MovingPoints::coverWithDiscs(const Eigen::Vector2d& c, double max_radius) {
   velocities = std::move(v);
   radii = std::move(r);
   path_distance.clear();  // the order is no longer sortAround()'s
+  sweep.clear();
 }
 
 void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
@@ -178,11 +179,15 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   std::vector<Eigen::Vector2d> p(n), v(n);
   std::vector<double> r(radii.empty() ? 0 : n);
   path_distance.resize(n);
+  sweep.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     p[k] = points[order[k]];
     v[k] = velocities[order[k]];
     if (!r.empty()) r[k] = radii[order[k]];
     path_distance[k] = d[order[k]];
+    const Eigen::Vector2d grow = Eigen::Vector2d::Constant(radius(order[k]));
+    sweep[k] = Eigen::AlignedBox2d(p[k].cwiseMin(p[k] + h * v[k]) - grow,
+                                   p[k].cwiseMax(p[k] + h * v[k]) + grow);
   }
   points = std::move(p);
   velocities = std::move(v);
@@ -191,26 +196,61 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   horizon = h;
 }
 
+namespace {
+
+// Smallest distance [m] between pose k of `t` and disc i moved to time (k + 1) * dt, less its
+// radius: poses-many distances.
+double discClearance(const Trajectory& t, double dt, const MovingPoints& o, std::size_t i) {
+  double near2 = kInf;
+  for (std::size_t k = 0; k < t.poses.size(); ++k) {
+    const double time = static_cast<double>(k + 1) * dt;
+    near2 = std::min(near2,
+                     (t.poses[k].head<2>() - o.points[i] - time * o.velocities[i]).squaredNorm());
+  }
+  return std::sqrt(near2) - o.radius(i);
+}
+
+}  // namespace
+
 double predictedClearance(const Trajectory& t, double dt, const MovingPoints& o,
                           std::size_t* pairs) {
+  const std::size_t n = o.points.size();
   const double duration = static_cast<double>(t.poses.size()) * dt;
-  const bool sorted = o.path_distance.size() == o.points.size() && !o.points.empty() &&
-                      duration <= o.horizon * (1.0 + 1e-9);
-  const double reach = sorted ? reachFrom(t, o.centre) : 0.0;
+  const bool sorted = o.path_distance.size() == n && o.sweep.size() == n && n > 0 &&
+                      !t.poses.empty() && duration <= o.horizon * (1.0 + 1e-9);
+  const auto count = [pairs](std::size_t work) {
+    if (pairs != nullptr) *pairs += work;
+  };
   double best = kInf;
-  for (std::size_t i = 0; i < o.points.size(); ++i) {
-    if (sorted) {
-      const double lower = o.path_distance[i] - reach;  // no pose comes closer to disc i
-      if (lower > 0 && lower >= best) break;
+  if (!sorted) {
+    for (std::size_t i = 0; i < n; ++i) {
+      count(t.poses.size());
+      best = std::min(best, discClearance(t, dt, o, i));
     }
-    if (pairs != nullptr) *pairs += t.poses.size();
-    double near2 = kInf;
-    for (std::size_t k = 0; k < t.poses.size(); ++k) {
-      const double time = static_cast<double>(k + 1) * dt;
-      near2 = std::min(near2,
-                       (t.poses[k].head<2>() - o.points[i] - time * o.velocities[i]).squaredNorm());
-    }
-    best = std::min(best, std::sqrt(near2) - o.radius(i));
+    return best;
+  }
+  // The disc whose path comes nearest the centre first: an upper bound of the result. Then
+  // only the discs whose paths come closer than that to the reach of the poses (the path order
+  // stops there), each with a lower bound of its clearance (by its path, or by the distance
+  // between the box of the poses and the box it sweeps, whichever is larger; one test each),
+  // visited in ascending bound until no farther one can come closer. Exact.
+  count(t.poses.size());
+  best = discClearance(t, dt, o, 0);
+  const double reach = reachFrom(t, o.centre);
+  Eigen::AlignedBox2d poses;
+  for (const auto& pose : t.poses) poses.extend(Eigen::Vector2d(pose.head<2>()));
+  std::vector<std::pair<double, std::size_t>> candidates;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double by_path = o.path_distance[i] - reach;  // no pose comes closer to disc i
+    if (best > 0 && by_path > 0 && by_path >= best) break;
+    count(1);
+    candidates.emplace_back(std::max(by_path, poses.exteriorDistance(o.sweep[i])), i);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  for (const auto& [bound, i] : candidates) {
+    if (best > 0 && bound > 0 && bound >= best) break;
+    count(t.poses.size());
+    best = std::min(best, discClearance(t, dt, o, i));
   }
   return best;
 }
@@ -228,6 +268,16 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
   const int oldest = std::min(p.obstacle_frames, static_cast<int>(frames.size())) - 1;
   MovingPoints moving =
       estimateMotion(frames.front().points(), frames[oldest].points(), oldest * p.frame_period, p);
+  // What does not move (walls, slopes, anything unmatched) is where the frames say it is: the
+  // frames' clearance judges it. Only the moving points are predicted.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < moving.points.size(); ++i) {
+    if (moving.velocities[i].isZero(0.0)) continue;
+    moving.points[kept] = moving.points[i];
+    moving.velocities[kept++] = moving.velocities[i];
+  }
+  moving.points.resize(kept);
+  moving.velocities.resize(kept);
   moving.coverWithDiscs(frames.front().centre(), p.obstacle_cover_radius);
   // As long as the prediction's rollouts last (rollout() of prediction_time).
   moving.sortAround(frames.front().centre(), rolloutSteps(p.prediction_time, p.sim_dt) * p.sim_dt);

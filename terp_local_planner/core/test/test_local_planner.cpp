@@ -91,14 +91,21 @@ TEST(LocalPlanner, ACyclesWorkCountsItsSearchItsRolloutsAndItsObstacleComparison
   EXPECT_EQ(first.cells_settled, first.waypoint.cells_settled);
   EXPECT_GT(first.cells_settled, 0u);
   EXPECT_EQ(first.work(), first.cells_settled + poses);
-  // The same map again: the plan is kept, no search; an obstacle ahead adds its comparisons.
-  const std::vector<std::vector<Eigen::Vector2d>> frames(10, {{4.0, 0.5}, {4.0, 0.7}});
+  // The same map again: the plan is kept, no search; an obstacle ahead moving across (0.5 m/s,
+  // frames newest first) adds the prediction's comparisons.
+  std::vector<std::vector<Eigen::Vector2d>> frames;
+  for (int k = 0; k < 10; ++k) frames.push_back({{4.0, 0.5 - 0.05 * k}, {4.0, 0.7 - 0.05 * k}});
   const PlannerOutput second = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
   ASSERT_FALSE(second.replanned);
   EXPECT_EQ(second.cells_settled, 0u);
   EXPECT_GT(second.velocity.pose_point_pairs, 0u);
   EXPECT_GT(second.velocity.rollout_poses, poses);  // the prediction's rollouts too
   EXPECT_EQ(second.work(), second.velocity.rollout_poses + second.velocity.pose_point_pairs);
+  // Standing still, it is where the frames say: only their clearance judges it, no prediction.
+  const std::vector<std::vector<Eigen::Vector2d>> still(10, {{4.0, 0.5}, {4.0, 0.7}});
+  const PlannerOutput third = planner.computeVelocity(world.view(), 1, RobotState{}, still);
+  EXPECT_EQ(third.velocity.pose_point_pairs, 0u);
+  EXPECT_EQ(third.velocity.rollout_poses, poses);
 }
 
 TEST(LocalPlanner, AGoalInALethalCellIsApproachedAndTheRobotStopsAtTheNearestReachableCell) {

@@ -388,7 +388,7 @@ TEST(MovingObstacles, SortedPointsGiveTheExactPredictedClearance) {
                        predictedClearance(t, 0.1, all, &all_pairs))
           << "trial " << trial << ", " << steps << " steps";
       EXPECT_EQ(all_pairs, static_cast<std::size_t>(n * steps));
-      EXPECT_LE(sorted_pairs, all_pairs);
+      EXPECT_LE(sorted_pairs, all_pairs + n);  // at most one box test per point besides
     }
   }
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 #include "terp_local_planner/params.h"
@@ -54,6 +55,10 @@ struct MovingPoints {
   /// Set by sortAround(): how close each disc's path over [0, horizon] s comes to `centre`
   /// [m] (to its edge), ascending, the other vectors in the same order; empty when not sorted.
   std::vector<double> path_distance;
+  /// Set by sortAround(): the box each disc sweeps over [0, horizon] s, grown by its radius
+  /// (predictedClearance() skips a disc whose box lies farther from the trajectory's box than
+  /// the best clearance so far).
+  std::vector<Eigen::AlignedBox2d> sweep;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double horizon = 0.0;  ///< [s]
 
@@ -90,10 +95,12 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
 
 /// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point
 /// moved to that time, less the point's disc radius (+inf if none). Points sorted around a centre
-/// for at least the trajectory's duration are visited nearest path first, and the search stops once
-/// no farther one can come closer (a pose lies within its distance to the centre, a point's path
-/// within its path_distance); otherwise every point is compared with every pose. `pairs`, if given,
-/// grows by the number of (pose, point) distances computed: the work done.
+/// for at least the trajectory's duration are visited nearest path first, and the search stops
+/// once no farther one can come closer (a pose lies within its distance to the centre, a point's
+/// path within its path_distance); a point whose swept box lies no nearer to the box of the
+/// trajectory's poses than the best so far is skipped after that one test. Otherwise every point
+/// is compared with every pose. The result is exact either way. `pairs`, if given, grows by the
+/// work done: the (pose, point) distances computed, and one for each box test.
 double predictedClearance(const Trajectory& t, double dt, const MovingPoints& obstacles,
                           std::size_t* pairs = nullptr);
 
