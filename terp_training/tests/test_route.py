@@ -181,3 +181,14 @@ def test_a_route_that_cannot_reach_the_goal_still_ends_at_it():
     assert follower.last["ok"] and not follower.last["reaches_goal"]
     assert np.allclose(points[-1], (8.0, 0.0))
     assert np.hypot(points[-2, 0] - 8.0, points[-2, 1]) > 2.0  # outside the ring before it
+
+
+def test_the_planner_benchmark_reports_the_routes_cost_and_the_memorys_bound():
+    from terp_training.bench.planner import route
+
+    r = route(repeats=1, maps=1)
+    assert r["route_cells_settled_median"] > 100  # a 30 m route over the window
+    assert r["route_ms_per_cycle"] == pytest.approx(r["route_ms"] / 10, abs=1e-3)
+    # A 1 km drive keeps what lies within 100 m of the robot only: a few tiles of the 64.
+    assert 0 < r["memory_bytes_after_1km"] <= r["memory_max_bytes"] / 4
+    assert r["memory_max_bytes"] == 64 * 64 * 64 * 9

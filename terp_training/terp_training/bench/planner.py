@@ -5,7 +5,9 @@ from the robot's cell to the cheapest cell of the exploration arc. MCP (what the
 uses) gets the arc cells as its ends and, like our search, stops at the first end it reaches.
 Our time includes the adaptive radius, the arc and the binding's array conversions. Also timed:
 one velocity-stage cycle (144 samples, 10 obstacle frames of 50 points) and one whole planner
-cycle (waypoint selection forced by a new map every call, plus the velocity stage). Prints JSON.
+cycle (waypoint selection forced by a new map every call, plus the velocity stage). And the
+route's cost (beyond the paper): writing a frame into the memory, one route over a memory
+window of the route setting's size, and the memory's bytes after a 1 km drive. Prints JSON.
 
     python -m terp_training.bench.planner [--repeats 50] [--maps 10] [--out out/bench_planner.json]
 """
@@ -112,7 +114,50 @@ def run(repeats: int, maps: int) -> dict[str, object]:
                 "planner_cycle_ms": round(float(np.median(cycle_times)), 4),
             }
         )
-    return {"repeats_per_map": repeats, "results": results}
+    return {"repeats_per_map": repeats, "results": results, "route": route(repeats, maps)}
+
+
+def route(repeats: int, maps: int) -> dict[str, object]:
+    """The route setting's costs, beside the cycle: the memory's update per frame (every cycle),
+    one route (planned once a second: route_period) from the robot to a goal 30 m away over the
+    window the route setting reads (the robot-goal box grown by route_margin 10 m: 50 m x 20 m
+    at 0.5 m) of a memory a 30 m drive filled, and the memory's bytes after a 1 km drive."""
+    n = 40
+    zeros = np.zeros((n, n), np.float32)  # E: flat (the route's cost is the cost-map's)
+    update_ms, route_ms, settled = [], [], []
+    for seed in range(maps):
+        cost, lethal = cost_map(n, seed=7000 + seed)
+        observed = np.ones((n, n), bool)
+        memory = core.TerrainMemory(RESOLUTION, 200.0)
+        drive = [core.CellMapping.heading_aligned(n, RESOLUTION, x, 0.0, 0.0) for x in range(31)]
+        for mapping in drive:
+            memory.update(mapping, zeros, 0.0, cost, lethal, observed, (0.0, 0.0))
+
+        def update(memory=memory, m=drive[0], e=zeros, c=cost, le=lethal, o=observed):
+            memory.update(m, e, 0.0, c, le, o, (0.0, 0.0))
+
+        w = memory.window(-10.0, -10.0, 40.0, 10.0)
+
+        def plan(w=w):
+            return core.plan_route(w["cost"], w["lethal"], w["mapping"], (0.0, 0.0), (30.0, 0.0),
+                                   {}, w["elevation"], w["observed"])  # fmt: skip
+
+        update_ms += timings_ms(update, repeats)
+        route_ms += timings_ms(plan, repeats)
+        settled.append(plan()["cells_settled"])
+    memory = core.TerrainMemory(RESOLUTION, 200.0)
+    cost, lethal = cost_map(n, seed=7000)
+    for k in range(1001):  # 1 km along x, a frame every metre
+        mapping = core.CellMapping.heading_aligned(n, RESOLUTION, float(k), 0.0, 0.0)
+        memory.update(mapping, zeros, 0.0, cost, lethal, np.ones((n, n), bool), (float(k), 0.0))
+    return {
+        "memory_update_ms": round(float(np.median(update_ms)), 4),
+        "route_ms": round(float(np.median(route_ms)), 4),
+        "route_ms_per_cycle": round(float(np.median(route_ms)) / 10.0, 4),  # 1 s / 0.1 s
+        "route_cells_settled_median": int(np.median(settled)),
+        "memory_bytes_after_1km": memory.bytes,
+        "memory_max_bytes": memory.max_tiles * 64 * 64 * 9,
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
