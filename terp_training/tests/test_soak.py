@@ -149,3 +149,23 @@ def test_the_slowest_cycles_say_when_they_came_and_how_far_into_their_episode():
         {"t_s": 30.0, "ms": 8.0, "episode": 2, "s_into_episode": 5.0},
     ]
     assert s[NODES[0]]["cpu"][0]["episode"] == 0 and len(s[NODES[0]]["cpu"]) == 2
+
+
+def test_each_soak_takes_a_free_port_and_refuses_a_taken_one(tmp_path):
+    # Two soaks on one machine, or a soak beside make test's soak_short, once shared port 11417:
+    # the second one's nodes registered under the same names and shut the first one's down.
+    import socket
+
+    from terp_training.ros import soak
+    from terp_training.ros.launching import free_port, port_in_use
+
+    a = free_port()
+    assert 1024 <= a < 65536 and not port_in_use(a)
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        s.listen(1)
+        taken = s.getsockname()[1]
+        assert port_in_use(taken)
+        if soak.shutil.which("roslaunch") is None:
+            pytest.skip("roslaunch not found: the soak stops before it looks at the port")
+        assert soak.main(["--port", str(taken), "--duration", "1", "--out", str(tmp_path)]) == 2

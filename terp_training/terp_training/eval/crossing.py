@@ -38,11 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from terp_training.eval.methods import Terp
-from terp_training.ros.launching import roslaunched
+from terp_training.ros.launching import free_port, roslaunched
 from terp_training.ros.sim_bridge import held_out_terrain
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
-
-ROS_PORT = 11431  # the master of --ros runs (roslaunch -p), apart from any other graph
 
 
 @dataclass(frozen=True)
@@ -118,7 +116,7 @@ def run_ros_episode(
 ) -> CrossingRun:
     """The same episode through ROS: sim.launch (or, with `move_base`, sim_move_base.launch: TERP's
     plugins in move_base, which lockstep paces but does not make exactly repeatable) in lockstep
-    on a master of its own (ROS_PORT); the outcome from the bridge's ~metrics. RuntimeError when
+    on a master of its own (a free port); the outcome from the bridge's ~metrics. RuntimeError when
     the episode does not end within `timeout` seconds of wall time."""
     launch = [
         "sim_move_base.launch" if move_base else "sim.launch",
@@ -130,7 +128,7 @@ def run_ros_episode(
     log_path = (
         log_dir / f"crossing_{seed}_{'on' if laser else 'off'}{'_mb' if move_base else ''}.log"
     )
-    with roslaunched(ROS_PORT, launch, log_path) as (proc, env):
+    with roslaunched(free_port(), launch, log_path) as (proc, env):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if proc.poll() is not None:

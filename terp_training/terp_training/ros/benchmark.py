@@ -10,7 +10,7 @@ with the episode's generator and without a warmup, so that they are the in-proce
 scan for scan; under move_base the robot stands for the bridge's warmup (5 s of sim time, while
 move_base makes its first plan), and those scans draw from the generator too.
 
-One episode at a time, on a master of its own (ROS_PORT): the three processes of an episode
+One episode at a time, on a master of its own (a free port): the three processes of an episode
 (bridge, cost-map, planner) share the cores already.
 """
 
@@ -24,9 +24,8 @@ from typing import Any
 
 from terp_training.eval.crossing import parse_metrics
 from terp_training.paths import models_dir
-from terp_training.ros.launching import roslaunched
+from terp_training.ros.launching import free_port, roslaunched
 
-ROS_PORT = 11433  # apart from the soak's (11417) and the crossing search's (11431)
 RUNNERS = {"ros": "sim.launch", "move_base": "sim_move_base.launch"}
 METHODS = ("terp", "terp_no_attention")  # what the ROS graph runs
 
@@ -83,7 +82,7 @@ def run_episode(
         params.write_text(yaml.safe_dump(dict(planner)))
     args = launch_args(runner, method, scenario, split, index, laser, params)
     log_path = log_dir / f"{runner}_{method}_{scenario}_{index}.log"
-    with roslaunched(ROS_PORT, args, log_path) as (proc, env):
+    with roslaunched(free_port(), args, log_path) as (proc, env):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if proc.poll() is not None:

@@ -1,6 +1,7 @@
 """A roslaunch of this package on a master of its own, as the soak and the crossing search run it.
 
-    with roslaunched(11417, ["sim.launch", "episodes:=0"], Path("out/launch.log")) as (proc, env):
+    port = free_port()
+    with roslaunched(port, ["sim.launch", "episodes:=0"], Path("out/launch.log")) as (proc, env):
         ...  # env: os.environ with ROS_MASTER_URI pointing at that master
 
 The launch runs in a session of its own (its nodes are one process group); leaving the block
@@ -11,10 +12,25 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+
+def free_port() -> int:
+    """A TCP port of localhost that nothing listens on now (the system picks it), for a master
+    of one's own: two soaks, or a soak and `make test`, on one machine never share a graph."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        return int(s.getsockname()[1])
+
+
+def port_in_use(port: int) -> bool:
+    """Whether something (another master) listens on localhost:`port`."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        return s.connect_ex(("localhost", port)) == 0
 
 
 def master_env(port: int) -> dict[str, str]:

@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from terp_training.ros.launching import master_env, roslaunched
+from terp_training.ros.launching import free_port, master_env, port_in_use, roslaunched
 
 NODES = ("/terp_costmap", "/terp_planner")
 CONTROL = "/terp_cycle_probe"  # one fixed cost-map cycle, repeated: the machine's spread
@@ -59,7 +59,6 @@ MONITORED = (*NODES, CONTROL)
 CLOCKS = ("wall", "cpu")  # ~cycle_ms, ~cycle_cpu_ms [ms]
 MEASURES = (*CLOCKS, "work")  # and ~cycle_work [elementary steps]
 TOPICS = {"wall": "cycle_ms", "cpu": "cycle_cpu_ms", "work": "cycle_work"}
-MASTER_PORT = 11417  # a master of its own, so a soak never joins another graph
 
 
 def per_clock() -> dict[str, dict[str, list[float]]]:
@@ -329,12 +328,19 @@ class Soak:
             print("terp-soak: roslaunch not found: source the catkin workspace", file=sys.stderr)
             return 2
         args.out.mkdir(parents=True, exist_ok=True)
-        os.environ["ROS_MASTER_URI"] = master_env(MASTER_PORT)["ROS_MASTER_URI"]  # rospy's
+        # A master of its own, so a soak never joins another graph: a node of the same name
+        # there would shut one of them down (two soaks, or a soak beside make test).
+        port = args.port or free_port()
+        if port_in_use(port):
+            print(f"terp-soak: port {port} is taken (another master?): pass another --port",
+                  file=sys.stderr)  # fmt: skip
+            return 2
+        os.environ["ROS_MASTER_URI"] = master_env(port)["ROS_MASTER_URI"]  # rospy's
         launch = [
             "soak.launch", f"family:={args.family}", f"obstacles:={args.obstacles}",
             f"seed:={args.seed}",
         ]  # fmt: skip
-        with roslaunched(MASTER_PORT, launch, args.out / "soak_launch.log") as (proc, _):
+        with roslaunched(port, launch, args.out / "soak_launch.log") as (proc, _):
             return self._sample(proc)
 
     @staticmethod
@@ -465,6 +471,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--family", default="medium")
     ap.add_argument("--obstacles", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--port", type=int, default=0, help="the soak's own ROS master's port (default: a free one)"
+    )
     ap.add_argument("--max-slope", type=float, default=20.0, help="[MB/h] memory growth bound")
     ap.add_argument("--max-ratio", type=float, default=5.0,
                     help="a cycle's work bound / the node's median work")  # fmt: skip
@@ -475,6 +484,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.duration <= 0 or args.sample <= 0 or args.start_window < 0:
         ap.error("--duration and --sample must be positive, --start-window not negative")
+    if not 0 <= args.port <= 65535:
+        ap.error("--port must be a TCP port (0: a free one)")
     return Soak(args).run()
 
 
