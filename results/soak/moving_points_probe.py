@@ -13,50 +13,33 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+from work_probe import cycles
 
 from terp_training import core
-from terp_training.eval.methods import Terp
-from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 
 
 def main(first: int, last: int) -> None:
     rows = []
-    for seed in range(first, last):
-        method = Terp(laser=True)
-        config = SimConfig(
-            families=("medium",),
-            perception="lidar",
-            obstacles=ObstacleParams(count=2),
-            costmap=method.costmap(),
+    for seed, method, sim, step in cycles(range(first, last)):
+        frames = list(method.frames)
+        oldest = min(9, len(frames) - 1)
+        moving = 0
+        if oldest > 0:
+            velocity = core.estimate_motion(frames[0], frames[oldest], 0.1 * oldest)
+            moving = int((np.abs(velocity).sum(axis=1) > 0).sum())
+        here = np.array([step.state.x, step.state.y])
+        gaps = [float(np.linalg.norm(p - here)) for p in sim.obstacle_positions()]
+        rows.append(
+            (
+                method.last["work"],
+                method.last["pose_point_pairs"],
+                moving,
+                len(frames[0]),
+                min(gaps, default=-1.0),
+                seed,
+                step.state.t,
+            )
         )
-        sim = NavigationSim(config)
-        try:
-            step = sim.reset(np.random.default_rng(seed), family="medium")
-            method.start(sim)
-            while not sim.done:
-                v, omega = method.act(sim, step)
-                frames = list(method.frames)
-                oldest = min(9, len(frames) - 1)
-                moving = 0
-                if oldest > 0:
-                    velocity = core.estimate_motion(frames[0], frames[oldest], 0.1 * oldest)
-                    moving = int((np.abs(velocity).sum(axis=1) > 0).sum())
-                here = np.array([step.state.x, step.state.y])
-                gaps = [float(np.linalg.norm(p - here)) for p in sim.obstacle_positions()]
-                rows.append(
-                    (
-                        method.last["work"],
-                        method.last["pose_point_pairs"],
-                        moving,
-                        len(frames[0]),
-                        min(gaps, default=-1.0),
-                        seed,
-                        step.state.t,
-                    )
-                )
-                step = sim.step(v, omega)
-        finally:
-            sim.close()
     r = np.array(rows)
     median = float(np.median(r[:, 0]))
     print(

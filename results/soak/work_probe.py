@@ -16,9 +16,10 @@ from terp_training.eval.methods import Terp
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 
 
-def main(episodes: int) -> None:
-    work, pairs = [], []
-    for seed in range(episodes):
+def cycles(seeds):
+    """Each control cycle of the soak's kind of episode, as (seed, method, sim, step) after
+    method.act() and before the command drives the step (moving_points_probe.py uses it too)."""
+    for seed in seeds:
         method = Terp(laser=True)
         config = SimConfig(
             families=("medium",),
@@ -31,13 +32,18 @@ def main(episodes: int) -> None:
             step = sim.reset(np.random.default_rng(seed), family="medium")
             method.start(sim)
             while not sim.done:
-                v, omega = method.act(sim, step)
-                work.append(method.last["work"])
-                pairs.append(method.last["pose_point_pairs"])
-                step = sim.step(v, omega)
-            print(f"seed {seed}: {sim.outcome.value}, {len(work)} cycles so far", file=sys.stderr)
+                command = method.act(sim, step)
+                yield seed, method, sim, step
+                step = sim.step(*command)
         finally:
             sim.close()
+
+
+def main(episodes: int) -> None:
+    work, pairs = [], []
+    for _, method, _, _ in cycles(range(episodes)):
+        work.append(method.last["work"])
+        pairs.append(method.last["pose_point_pairs"])
     w, p = np.array(work), np.array(pairs)
     median = float(np.median(w))
     top = np.argsort(w)[-3:]
