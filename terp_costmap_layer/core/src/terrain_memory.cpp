@@ -31,10 +31,14 @@ std::int64_t TerrainMemory::key(int tile_row, int tile_col) {
          static_cast<std::int64_t>(static_cast<std::uint32_t>(tile_col));
 }
 
-TerrainMemory::Tile& TerrainMemory::tileAt(const Cell& c, int* index) {
+std::int64_t TerrainMemory::locate(const Cell& c, int* index) {
   const int tr = floorDiv(c.row, kTileCells), tc = floorDiv(c.col, kTileCells);
   *index = (c.row - tr * kTileCells) * kTileCells + (c.col - tc * kTileCells);
-  auto [it, inserted] = tiles_.try_emplace(key(tr, tc));
+  return key(tr, tc);
+}
+
+TerrainMemory::Tile& TerrainMemory::tileAt(const Cell& c, int* index) {
+  auto [it, inserted] = tiles_.try_emplace(locate(c, index));
   if (inserted) {
     Tile& t = it->second;
     std::fill(std::begin(t.elevation), std::end(t.elevation),
@@ -46,9 +50,7 @@ TerrainMemory::Tile& TerrainMemory::tileAt(const Cell& c, int* index) {
 }
 
 const TerrainMemory::Tile* TerrainMemory::findTile(const Cell& c, int* index) const {
-  const int tr = floorDiv(c.row, kTileCells), tc = floorDiv(c.col, kTileCells);
-  *index = (c.row - tr * kTileCells) * kTileCells + (c.col - tc * kTileCells);
-  const auto it = tiles_.find(key(tr, tc));
+  const auto it = tiles_.find(locate(c, index));
   return it == tiles_.end() ? nullptr : &it->second;
 }
 

@@ -23,6 +23,24 @@ std::vector<Cell> DijkstraResult::pathTo(const Cell& target) const {
   return path;
 }
 
+Cell DijkstraResult::nearestReachable(const Eigen::Vector2d& target) const {
+  Cell nearest{-1, -1};
+  double best_distance = std::numeric_limits<double>::infinity(), best_cost = 0;
+  for (int r = 0; r < cost.rows(); ++r) {
+    for (int c = 0; c < cost.cols(); ++c) {
+      if (!std::isfinite(cost(r, c))) continue;
+      const double distance = std::hypot(target.x() - r, target.y() - c);
+      if (distance < best_distance - 1e-9 ||
+          (distance < best_distance + 1e-9 && cost(r, c) < best_cost)) {
+        nearest = {r, c};
+        best_distance = distance;
+        best_cost = cost(r, c);
+      }
+    }
+  }
+  return nearest;
+}
+
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
                             const std::vector<Cell>& targets, double tie_tolerance,

@@ -38,6 +38,15 @@ LocalPlanner::LocalPlanner(const PlannerParams& params, std::unique_ptr<Velocity
   params_.validate();
 }
 
+std::size_t nearestPlanPoint(const std::vector<Eigen::Vector2d>& plan,
+                             const Eigen::Vector2d& robot) {
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < plan.size(); ++i) {
+    if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
+  }
+  return nearest;
+}
+
 namespace {
 
 // planLocalGoal() with `inside(p)` saying whether p lies on the map.
@@ -45,11 +54,7 @@ template <class Inside>
 std::optional<Eigen::Vector2d> localGoal(const std::vector<Eigen::Vector2d>& plan,
                                          const Eigen::Vector2d& robot, Inside inside) {
   if (plan.empty()) return std::nullopt;
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < plan.size(); ++i) {
-    if ((plan[i] - robot).squaredNorm() < (plan[nearest] - robot).squaredNorm()) nearest = i;
-  }
-  for (std::size_t i = nearest; i < plan.size(); ++i) {
+  for (std::size_t i = nearestPlanPoint(plan, robot); i < plan.size(); ++i) {
     if (!inside(plan[i])) return plan[i];
   }
   return plan.back();
@@ -292,14 +297,8 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
   if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);
     const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
-    PathTilt tilt;
-    tilt.elevation = map.elevation;
-    tilt.observed = params_.velocity.tilt_observed_only ? map.observed : nullptr;
-    tilt.mapping = map.mapping;
-    tilt.wheels = {params_.velocity.wheelbase, params_.velocity.track};
-    tilt.roll_limit = params_.velocity.rollLimit();
-    tilt.pitch_limit = params_.velocity.pitchLimit();
-    tilt.weight = params_.waypoint.tilt_weight;
+    const PathTilt tilt =
+        pathTilt(map, params_.velocity.tilt_observed_only ? map.observed : nullptr, params_);
     last_selection_ = selectWaypoint(
         traps_.empty() ? *map.cost : trapped, *map.lethal, map.mapping.row_step.norm(), robot,
         map.mapping.cellCoordinates(*goal_), params_.waypoint, map.elevation ? &tilt : nullptr);

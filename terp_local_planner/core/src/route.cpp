@@ -1,8 +1,8 @@
 #include "terp_local_planner/route.h"
 
 #include <cmath>
-#include <limits>
 
+#include "terp_local_planner/local_planner.h"
 #include "terp_local_planner/waypoint_selector.h"
 
 namespace terp_local_planner {
@@ -49,14 +49,7 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
   }
   const MaskGrid blocked =
       blockedCells(*map.lethal, start, params.waypoint.inflation_radius, resolution);
-  PathTilt tilt;
-  tilt.elevation = map.elevation;
-  tilt.observed = map.observed;
-  tilt.mapping = map.mapping;
-  tilt.wheels = {params.velocity.wheelbase, params.velocity.track};
-  tilt.roll_limit = params.velocity.rollLimit();
-  tilt.pitch_limit = params.velocity.pitchLimit();
-  tilt.weight = params.waypoint.tilt_weight;
+  const PathTilt tilt = pathTilt(map, map.observed, params);
   const EdgeCost edge_cost = tiltEdgeCost(map.elevation ? &tilt : nullptr, rows, cols, start);
 
   const Cell goal_cell = map.mapping.cellOf(goal);
@@ -71,21 +64,7 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
     route.reaches_goal = true;
   } else {
     // Exhaustive (the goal was no reachable target): the reachable cell nearest to the goal.
-    const Eigen::Vector2d g = map.mapping.cellCoordinates(goal);
-    double best_distance = std::numeric_limits<double>::infinity(), best_cost = 0;
-    end = {-1, -1};
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) {
-        if (!std::isfinite(d.cost(r, c))) continue;
-        const double distance = std::hypot(r - g.x(), c - g.y());
-        if (distance < best_distance - 1e-9 ||
-            (distance < best_distance + 1e-9 && d.cost(r, c) < best_cost)) {
-          end = {r, c};
-          best_distance = distance;
-          best_cost = d.cost(r, c);
-        }
-      }
-    }
+    end = d.nearestReachable(map.mapping.cellCoordinates(goal));
     route.message = !goal_inside ? "the goal lies outside the route's map"
                     : (*map.lethal)(goal_cell.row, goal_cell.col)
                         ? "the goal lies in a lethal cell"
@@ -106,15 +85,9 @@ bool routeBlocked(const Route& route, const CostMapView& map, const Eigen::Vecto
   }
   const Cell start = map.mapping.cellOf(robot);
   if (!map.contains(start)) return false;
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < route.points.size(); ++i) {
-    if ((route.points[i] - robot).squaredNorm() < (route.points[nearest] - robot).squaredNorm()) {
-      nearest = i;
-    }
-  }
   const MaskGrid blocked =
       blockedCells(*map.lethal, start, params.waypoint.inflation_radius, map.mapping.resolution());
-  for (std::size_t i = nearest; i < route.points.size(); ++i) {
+  for (std::size_t i = nearestPlanPoint(route.points, robot); i < route.points.size(); ++i) {
     const Cell c = map.mapping.cellOf(route.points[i]);
     if (map.contains(c) && blocked(c.row, c.col)) return true;
   }

@@ -118,6 +118,18 @@ MaskGrid inflateLethal(const MaskGrid& lethal, double radius, double resolution)
   return out;
 }
 
+PathTilt pathTilt(const CostMapView& map, const MaskGrid* observed, const PlannerParams& params) {
+  PathTilt tilt;
+  tilt.elevation = map.elevation;
+  tilt.observed = observed;
+  tilt.mapping = map.mapping;
+  tilt.wheels = {params.velocity.wheelbase, params.velocity.track};
+  tilt.roll_limit = params.velocity.rollLimit();
+  tilt.pitch_limit = params.velocity.pitchLimit();
+  tilt.weight = params.waypoint.tilt_weight;
+  return tilt;
+}
+
 MaskGrid blockedCells(const MaskGrid& lethal, const Cell& robot, double inflation_radius,
                       double resolution) {
   MaskGrid blocked = inflateLethal(lethal, inflation_radius, resolution);
@@ -249,20 +261,7 @@ WaypointResult selectWaypoint(const Grid& cost, const MaskGrid& lethal, double r
   // path), where the planner stops and says why; should the cell turn out free once seen from
   // nearer, the goal is planned to again. The search was exhaustive (its target unreachable).
   if (goal_inside && lethal(goal_cell.row, goal_cell.col)) {
-    Cell nearest{-1, -1};
-    double best_distance = std::numeric_limits<double>::infinity(), best_cost = 0;
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) {
-        if (!std::isfinite(d.cost(r, c))) continue;
-        const double distance = cellsToGoal(goal, {r, c});
-        if (distance < best_distance - 1e-9 ||
-            (distance < best_distance + 1e-9 && d.cost(r, c) < best_cost)) {
-          nearest = {r, c};
-          best_distance = distance;
-          best_cost = d.cost(r, c);
-        }
-      }
-    }
+    const Cell nearest = d.nearestReachable(goal);
     if (nearest.row >= 0) {
       result.message = "the goal lies in a lethal cell";
       return finish(WaypointStatus::kNearestToGoal, nearest);

@@ -76,6 +76,8 @@ class TerrainMemory {
   };
   static constexpr std::uint8_t kObserved = 1, kLethal = 2;
   static std::int64_t key(int tile_row, int tile_col);
+  /// The key of the tile holding cell `c`, and `c`'s index within it.
+  static std::int64_t locate(const Cell& c, int* index);
   Tile& tileAt(const Cell& c, int* index);
   const Tile* findTile(const Cell& c, int* index) const;
   void dropTilesAwayFrom(const Eigen::Vector2d& robot);

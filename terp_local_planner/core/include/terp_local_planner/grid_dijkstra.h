@@ -22,6 +22,9 @@ struct DijkstraResult {
   std::size_t settled = 0;    ///< cells taken off the queue with their final cost: the work done
   /// The cells from the source to `target`, both included; empty if unreachable.
   std::vector<Cell> pathTo(const Cell& target) const;
+  /// The reachable cell nearest to `target` (fractional (row, col), anywhere), ties to the
+  /// cheaper; (-1, -1) when nothing is reachable. Exact only where the search was exhaustive.
+  Cell nearestReachable(const Eigen::Vector2d& target) const;
 };
 
 /// Runs Dijkstra from `source` over the 8-connected grid. Moving between neighbours a and b costs

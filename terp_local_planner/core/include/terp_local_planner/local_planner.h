@@ -53,6 +53,10 @@ struct PlannerOutput {
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map);
+/// The index of the plan point nearest to `robot` (the first of equals); 0 for an empty plan.
+/// planLocalGoal() and routeBlocked() look ahead of the robot from there.
+std::size_t nearestPlanPoint(const std::vector<Eigen::Vector2d>& plan,
+                             const Eigen::Vector2d& robot);
 /// The same, the plan leaving the cells of `map` (whatever their orientation).
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot, const CostMapView& map);

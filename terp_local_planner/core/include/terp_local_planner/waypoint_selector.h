@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "terp_local_planner/cost_map_view.h"
 #include "terp_local_planner/grid_dijkstra.h"
 #include "terp_local_planner/params.h"
 #include "terp_local_planner/stability.h"
@@ -72,6 +73,12 @@ struct PathTilt {
   double roll_limit = 0, pitch_limit = 0;  ///< [rad], > 0
   double weight = 0;                       ///< [cost/m] at the limit
 };
+
+/// The tilt judgement of path moves over `map` (its elevation, placed by its mapping) with the
+/// robot's wheels, limits (the velocity stage's, less tilt_margin) and tilt_weight from
+/// `params`; `observed` the cells whose E was measured (null: all). The waypoint search and the
+/// route both judge by it.
+PathTilt pathTilt(const CostMapView& map, const MaskGrid* observed, const PlannerParams& params);
 
 /// The cells a path from `robot` may not enter: the lethal cells grown by `inflation_radius` [m]
 /// (inflateLethal()), with the growth lifted within inflation_radius plus a cell of the robot,
