@@ -95,6 +95,14 @@ def test_the_laser_scan_through_its_level_frame_lands_on_the_rings_hits():
     np.testing.assert_allclose(benchmark_hits, adapters, rtol=0, atol=1e-9)
 
 
+def test_the_planners_ground_hit_filter_is_set_for_the_simulated_ring():
+    # dropGroundHits() judges a hit by the ring's height: by default the Husky's ring, the one the
+    # benchmark and the bridge's LaserScan come from. 0 would leave its hits on slopes in the
+    # frames (results/validation/probes/laser_ground_hits: 6 arrivals fewer in 80).
+    defaults = {f["name"]: f["default"] for f in core.planner_param_fields()}
+    assert defaults["ground_hit_height"] == LASER_HEIGHT
+
+
 def test_odometry_and_imu_carry_pose_and_body_twist():
     s = state()
     odom = odom_msg(s, rospy.Time(2, 0), "odom", "base_footprint")

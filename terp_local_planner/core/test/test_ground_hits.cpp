@@ -85,6 +85,7 @@ TEST(GroundHits, FramesLoseTheirGroundHitsAndThePlannerCountsThem) {
   const PlannerOutput out = planner.computeVelocity(g.view(), 1, RobotState{}, frames);
   EXPECT_EQ(out.ground_hits, 3u);
   PlannerParams keep_all;
+  keep_all.velocity.ground_hit_height = 0.0;
   LocalPlanner unfiltered(keep_all);
   unfiltered.setGoal({8.0, 0.0});
   EXPECT_EQ(unfiltered.computeVelocity(g.view(), 1, RobotState{}, frames).ground_hits, 0u);

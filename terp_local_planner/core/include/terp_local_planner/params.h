@@ -90,7 +90,7 @@ struct VelocityParams {
   double obstacle_cover_radius = 0.1;
   // Ground hits of a level laser ring (dropGroundHits(); beyond the paper). A ring 0.5 m up hits
   // slopes over ~20 deg within ~1.4 m: those points are ground the cost-map already judges.
-  double ground_hit_height = 0.0;      ///< [m] the ring above the robot's ground; 0 = keep all
+  double ground_hit_height = 0.5;      ///< [m] the ring above the robot's ground; 0 = keep all
   double ground_hit_tolerance = 0.15;  ///< [m] E this close below the ring explains a hit
   double ground_max_rise = 0.35;       ///< [m] per cell along the beam: a higher rise is a step
   // Stability along the rollouts (TiltCritic; beyond the paper, docs/planner.md). Judged only
