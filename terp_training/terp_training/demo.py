@@ -14,9 +14,11 @@ the test block's high-elevation scenario, index 0, which asks for a hazard on it
 ``--family`` / ``--index`` shows another.
 
 Writes ``drive.png`` (terrain with the trajectories and TERP's waypoints, elevation profile,
-roll/pitch, TERP's cost-map 3 s in with its plan) and ``metrics.json`` (paper Sec. V-B metrics).
+roll/pitch, TERP's cost-map 3 s in with its plan, the ground TERP's cost-map remembers at the end
+with its last route and its trajectory) and ``metrics.json`` (paper Sec. V-B metrics).
 
-    python -m terp_training.demo --out out/demo [--split test] [--family high] [--index 0]
+    python -m terp_training.demo --out out/demo [--split test] [--family high] [--index 0] \
+        [--setting local|route]
 """
 
 from __future__ import annotations
@@ -38,7 +40,8 @@ from matplotlib.colors import ListedColormap
 from tqdm import tqdm
 
 from terp_training.eval.figures import COLOURS, shade_terrain
-from terp_training.eval.methods import METHODS, Method, make_method
+from terp_training.eval.methods import METHODS, Method, Terp, make_method
+from terp_training.eval.route import SETTINGS
 from terp_training.eval.runner import SCENARIOS, Job, Settings, job_episode, make_jobs, sim_config
 from terp_training.eval.tasks import BenchmarkEpisode
 from terp_training.protocol import SPLITS
@@ -57,6 +60,8 @@ class Drive:
     trajectory: dict[str, np.ndarray]
     waypoints: list[tuple[float, float]] = field(default_factory=list)
     snapshot: dict[str, Any] | None = None
+    memory: dict[str, Any] | None = None  # the ground the cost-map remembers at the end
+    route: np.ndarray | None = None  # the last route followed (--setting route), N x 2 [m]
 
 
 def demo_job(split: str, family: str, index: int) -> Job:
@@ -94,12 +99,54 @@ def drive(settings: Settings, episode: BenchmarkEpisode, key: str) -> Drive:
                 step = sim.step(v, omega)
                 bar.update()
         wall = time.perf_counter() - started
+        memory = remembered(sim) if isinstance(method, Terp) else None
+        route = method.snapshot().get("route")
         metrics = sim.metrics() | {"method": method.label, "wall_s": round(wall, 1)}
         metrics["steps_per_s"] = round(metrics["steps"] / wall, 1)
         metrics["start"], metrics["goal"] = list(sim.task.start), list(sim.task.goal)
-        return Drive(method, metrics, sim.trajectory.arrays(), waypoints, snapshot)
+        return Drive(method, metrics, sim.trajectory.arrays(), waypoints, snapshot, memory, route)
     finally:
         sim.close()
+
+
+def remembered(sim: NavigationSim, margin: float = 4.0) -> dict[str, Any] | None:
+    """The cost-map core's memory (TerrainCostmap.memory_window) over the box of the start, the
+    goal and the trajectory grown by `margin` [m]; None where the method's cost-map has none."""
+    costmap = getattr(sim.perception, "costmap", None)
+    if costmap is None or not hasattr(costmap, "memory_window"):
+        return None
+    a = sim.trajectory.arrays()
+    xs = np.concatenate([a["x"], [sim.task.start[0], sim.task.goal[0]]])
+    ys = np.concatenate([a["y"], [sim.task.start[1], sim.task.goal[1]]])
+    return costmap.memory_window(
+        xs.min() - margin, ys.min() - margin, xs.max() + margin, ys.max() + margin
+    )
+
+
+def draw_memory(ax, drive: Drive) -> None:
+    """`drive`'s remembered ground (cost grey, lethal red, never seen light blue), its last
+    route (dashed) and its trajectory, in the world frame."""
+    w = drive.memory
+    assert w is not None
+    rows, cols = w["cost"].shape
+    c = w["mapping"].centres(rows, cols)
+    ax.pcolormesh(c[..., 0], c[..., 1], w["cost"], cmap="gray", vmin=0, vmax=100,
+                  shading="nearest")  # fmt: skip
+    for mask, colour in ((~w["observed"], "lightskyblue"), (w["lethal"], "red")):
+        shade = np.ma.masked_where(~mask, np.ones(mask.shape))
+        ax.pcolormesh(c[..., 0], c[..., 1], shade, cmap=ListedColormap([colour]),
+                      shading="nearest")  # fmt: skip
+    key = drive.method.key
+    if drive.route is not None and len(drive.route):
+        ax.plot(drive.route[:, 0], drive.route[:, 1], "--", color="lime", lw=2, label="last route")
+    a = drive.trajectory
+    ax.plot(a["x"], a["y"], color=COLOURS[key], lw=1.8, label="trajectory")
+    ax.plot(*drive.metrics["start"], "ko", ms=8)
+    ax.plot(*drive.metrics["goal"], "k*", ms=16)
+    ax.set_aspect("equal")
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set(title=f"{drive.metrics['method']}'s memory at the end (red lethal, blue never seen)",
+           xlabel="x [m]", ylabel="y [m]")  # fmt: skip
 
 
 def run(out: Path, job: Job, methods: list[str], settings: Settings) -> dict:
@@ -127,7 +174,9 @@ def _plain(x: Any) -> Any:
 
 
 def draw(path: Path, terrain: Terrain, drives: dict[str, Drive], perception: str) -> None:
-    fig, axes = plt.subplots(1, 4, figsize=(24, 5.6), constrained_layout=True)
+    remembering = [d for d in drives.values() if d.memory is not None][:1]
+    panels = 4 + len(remembering)
+    fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 5.6), constrained_layout=True)
     ax = axes[0]
     shade_terrain(ax, terrain)
     first = next(iter(drives.values())).metrics
@@ -176,6 +225,8 @@ def draw(path: Path, terrain: Terrain, drives: dict[str, Drive], perception: str
         ax.legend(loc="lower left", fontsize=8)
     ax.set(title=f"{METHODS[key].label}: cost-map C 3 s in (0..100, red lethal)",
            xlabel="x [m]", ylabel="y [m]")  # fmt: skip
+    for ax, d in zip(axes[4:], remembering, strict=True):
+        draw_memory(ax, d)
     maps = "a simulated VLP-16" if perception == "lidar" else "the true terrain"
     fig.suptitle(f"TERP in simulation: a Husky on uneven terrain, maps from {maps}")
     fig.savefig(path, dpi=80)
@@ -192,6 +243,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--methods", default="terp,dwa", help="comma-separated terp-eval methods")
     parser.add_argument("--perception", default="lidar", choices=("lidar", "ground_truth"))
     parser.add_argument("--time-limit", type=float, default=120.0, help="[s] (terp-eval's)")
+    parser.add_argument("--setting", default="local", choices=SETTINGS,
+                        help="terp-eval's: local (the goal only) or route (a route over the "
+                        "ground seen)")  # fmt: skip
     args = parser.parse_args(argv)
     if not 0 <= args.index < 1000:
         parser.error(f"--index must be in 0..999, got {args.index}")
@@ -199,7 +253,10 @@ def main(argv: list[str] | None = None) -> None:
     unknown = [m for m in methods if m not in METHODS]
     if unknown or not methods:
         parser.error(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
-    settings = Settings(perception=args.perception, time_limit=args.time_limit, split=args.split)
+    settings = Settings(
+        perception=args.perception, time_limit=args.time_limit, split=args.split,
+        setting=args.setting,
+    )  # fmt: skip
     metrics = run(args.out, demo_job(args.split, args.family, args.index), methods, settings)
     for key, m in metrics.pop("runs").items():
         print(

@@ -48,3 +48,22 @@ def test_the_demo_episode_is_terp_evals(tmp_path):
 def test_demo_refuses_unknown_methods(tmp_path):
     with pytest.raises(SystemExit):
         demo.main(["--out", str(tmp_path), "--methods", "terp,teleport"])
+
+
+def test_the_demo_draws_terps_memory_and_its_route(tmp_path):
+    """In the route setting TERP's drive keeps the ground its cost-map remembers (the start and
+    the trajectory observed) and the route it followed last, which ends at the goal."""
+    settings = Settings(perception="ground_truth", time_limit=4.0, setting="route")
+    job = demo.demo_job("validation", "medium", 0)
+    drive = demo.drive(settings, job_episode(job, settings), "terp")
+    w = drive.memory
+    assert w is not None and w["cost"].shape == w["observed"].shape
+    for x, y in ((drive.trajectory["x"][0], drive.trajectory["y"][0]),
+                 (drive.trajectory["x"][-1], drive.trajectory["y"][-1])):  # fmt: skip
+        row, col = w["mapping"].cell_of((x, y))
+        assert w["observed"][row, col], "the ground driven over is remembered"
+    assert drive.route is not None and np.allclose(drive.route[-1], drive.metrics["goal"])
+    assert demo.drive(settings, job_episode(job, settings), "dwa").memory is None
+    demo.draw(tmp_path / "drive.png", job_episode(job, settings).terrain, {"terp": drive},
+              "ground_truth")  # fmt: skip
+    assert (tmp_path / "drive.png").stat().st_size > 10_000
