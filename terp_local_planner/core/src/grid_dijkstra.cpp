@@ -41,6 +41,49 @@ Cell DijkstraResult::nearestReachable(const Eigen::Vector2d& target) const {
   return nearest;
 }
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The cost of the move from `from` by (dr, dc) to a neighbour inside the grid, +inf where the
+// move is not allowed (gridDijkstra()'s rule, which gridPathCost() walks too).
+double moveCost(const Grid& cost, const MaskGrid& lethal, const Cell& from, int dr, int dc,
+                double resolution, double distance_weight, const EdgeCost& edge_cost) {
+  const int nr = from.row + dr, nc = from.col + dc;
+  if (lethal(nr, nc)) return kInf;
+  const bool diagonal = dr != 0 && dc != 0;
+  if (diagonal && (lethal(from.row + dr, from.col) || lethal(from.row, from.col + dc))) {
+    return kInf;  // no corner cutting
+  }
+  const double extra = edge_cost ? edge_cost(from, dr, dc) : 0.0;
+  if (!(extra < kInf)) return kInf;
+  const double step = diagonal ? resolution * std::sqrt(2.0) : resolution;
+  const double here = cost(from.row, from.col);  // sums in double, not float
+  return step * (0.5 * (here + cost(nr, nc)) + distance_weight + extra);
+}
+
+}  // namespace
+
+double gridPathCost(const Grid& cost, const MaskGrid& lethal, const std::vector<Cell>& cells,
+                    double resolution, double distance_weight, const EdgeCost& edge_cost) {
+  if (lethal.rows() != cost.rows() || lethal.cols() != cost.cols()) {
+    throw std::invalid_argument("gridPathCost: cost and lethal mask differ in shape");
+  }
+  const auto inside = [&](const Cell& c) {
+    return c.row >= 0 && c.row < cost.rows() && c.col >= 0 && c.col < cost.cols();
+  };
+  if (cells.empty() || !inside(cells.front())) return kInf;
+  double total = 0;
+  for (std::size_t k = 1; k < cells.size(); ++k) {
+    const int dr = cells[k].row - cells[k - 1].row, dc = cells[k].col - cells[k - 1].col;
+    if (dr == 0 && dc == 0) continue;
+    if (std::abs(dr) > 1 || std::abs(dc) > 1 || !inside(cells[k])) return kInf;
+    total += moveCost(cost, lethal, cells[k - 1], dr, dc, resolution, distance_weight, edge_cost);
+    if (!(total < kInf)) return kInf;
+  }
+  return total;
+}
+
 DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell& source,
                             double resolution, double distance_weight,
                             const std::vector<Cell>& targets, double tie_tolerance,
@@ -65,7 +108,6 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
     throw std::invalid_argument(
         "gridDijkstra: target_offsets must be empty or one finite, non-negative value per target");
   }
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   DijkstraResult out;
   out.source = source;
   out.cost = Eigen::MatrixXd::Constant(rows, cols, kInf);
@@ -92,7 +134,6 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
   const int s = source.row * cols + source.col;
   out.cost(source.row, source.col) = 0.0;
   open.push({0.0, s});
-  const double diagonal = resolution * std::sqrt(2.0);
   while (!open.empty()) {
     const auto [d, i] = open.top();
     if (d > stop_above) break;  // no remaining target can tie the cheapest one
@@ -105,20 +146,16 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
       stop_above = best + tie_tolerance - least_offset;
     }
     const int r = i / cols, c = i % cols;
-    const double here = cost(r, c);
     for (int dr = -1; dr <= 1; ++dr) {
       for (int dc = -1; dc <= 1; ++dc) {
         const int nr = r + dr, nc = c + dc;
         if ((dr == 0 && dc == 0) || nr < 0 || nr >= rows || nc < 0 || nc >= cols) continue;
-        if (lethal(nr, nc)) continue;
-        const bool is_diagonal = dr != 0 && dc != 0;
-        if (is_diagonal && (lethal(r + dr, c) || lethal(r, c + dc))) continue;  // no corner cutting
         const int j = nr * cols + nc;
         if (settled[j]) continue;
-        const double step = is_diagonal ? diagonal : resolution;
-        const double extra = edge_cost ? edge_cost({r, c}, dr, dc) : 0.0;
-        if (!(extra < kInf)) continue;
-        const double next = d + step * (0.5 * (here + cost(nr, nc)) + distance_weight + extra);
+        const double move =
+            moveCost(cost, lethal, {r, c}, dr, dc, resolution, distance_weight, edge_cost);
+        if (!(move < kInf)) continue;
+        const double next = d + move;
         if (next < out.cost(nr, nc)) {
           out.cost(nr, nc) = next;
           out.previous[j] = i;

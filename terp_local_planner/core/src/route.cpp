@@ -1,6 +1,7 @@
 #include "terp_local_planner/route.h"
 
 #include <cmath>
+#include <limits>
 
 #include "terp_local_planner/local_planner.h"
 #include "terp_local_planner/waypoint_selector.h"
@@ -8,6 +9,8 @@
 namespace terp_local_planner {
 
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 Route failed(const std::string& why) {
   Route r;
@@ -18,7 +21,7 @@ Route failed(const std::string& why) {
 }  // namespace
 
 Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                const PlannerParams& params) {
+                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current) {
   if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0) {
     return failed("the route's map is empty");
   }
@@ -73,6 +76,25 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
   route.ok = true;
   route.cells = d.pathTo(end);
   route.cost = d.cost(end.row, end.col);
+  if (route.reaches_goal && !current.empty() && params.route.route_hysteresis > 0 &&
+      (current.back() - goal).norm() < 1e-9) {
+    // The route followed, joined from the robot by the search's own path.
+    const Cell join = map.mapping.cellOf(current[nearestPlanPoint(current, robot)]);
+    std::vector<Cell> kept = map.contains(join) ? d.pathTo(join) : std::vector<Cell>{};
+    if (!kept.empty()) {
+      for (std::size_t i = nearestPlanPoint(current, robot) + 1; i < current.size(); ++i) {
+        kept.push_back(map.mapping.cellOf(current[i]));
+      }
+      const double kept_cost =
+          gridPathCost(cost, blocked, kept, resolution, params.waypoint.distance_weight, edge_cost);
+      if (kept_cost < kInfinity &&
+          !(route.cost < (1.0 - params.route.route_hysteresis) * kept_cost)) {
+        route.cells = std::move(kept);
+        route.cost = kept_cost;
+        route.kept = true;
+      }
+    }
+  }
   for (const Cell& c : route.cells) route.points.push_back(map.mapping.centreOf(c));
   if (route.reaches_goal) route.points.back() = goal;
   return route;

@@ -127,5 +127,72 @@ TEST(Route, IsBlockedWhenTheGroundAheadOnItTurnsLethalNotBehind) {
   EXPECT_TRUE(routeBlocked(r, behind.view(), {4, 25}, PlannerParams{}));
 }
 
+TEST(Route, KeepsTheRouteFollowedUnlessTheNewOneIsCheaperByTheHysteresis) {
+  // A wall across the line with two equal ways round it, north and south. The route followed
+  // goes south; planned again, the search may take either.
+  Ground g;
+  g.wall({25, 15}, {25, 35});
+  const Eigen::Vector2d robot(10, 25), goal(40, 25);
+  auto south = [](const Route& r) {
+    double y = 1e9;
+    for (const auto& q : r.points) y = std::min(y, q.y());
+    return y < 15.0;
+  };
+  PlannerParams p;
+  Ground southern = g;  // the north dearer, to get the southern way
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) {
+      if (g.mapping.centreOf({r, c}).y() > 25.0) southern.cost(r, c) = 50.f;
+    }
+  }
+  const Route followed = planRoute(southern.view(), robot, goal, p);
+  ASSERT_TRUE(followed.reaches_goal && south(followed));
+  // Driven on a little, now north of the line: the search alone would take the northern way.
+  const Eigen::Vector2d on(12.2, 26.1);
+
+  p.route.route_hysteresis = 0.2;
+  const Route kept = planRoute(g.view(), on, goal, p, followed.points);
+  ASSERT_TRUE(kept.reaches_goal);
+  EXPECT_TRUE(kept.kept);
+  EXPECT_TRUE(south(kept));
+  EXPECT_EQ(kept.points.back(), goal);
+  EXPECT_EQ(g.mapping.cellOf(kept.points.front()), g.mapping.cellOf(on));
+  for (std::size_t i = 1; i < kept.cells.size(); ++i) {  // one connected path of cells
+    EXPECT_LE(std::abs(kept.cells[i].row - kept.cells[i - 1].row), 1);
+    EXPECT_LE(std::abs(kept.cells[i].col - kept.cells[i - 1].col), 1);
+  }
+  const Route fresh = planRoute(g.view(), on, goal, p);
+  EXPECT_FALSE(fresh.kept);
+  EXPECT_FALSE(south(fresh));
+  EXPECT_GE(kept.cost, fresh.cost);
+  EXPECT_GE(fresh.cost, 0.8 * kept.cost) << "within the hysteresis, or it would not be kept";
+
+  p.route.route_hysteresis = 0.0;  // off: the search's own route, whichever way it goes
+  const Route off = planRoute(g.view(), on, goal, p, followed.points);
+  EXPECT_FALSE(off.kept);
+  EXPECT_EQ(off.cells, fresh.cells);
+
+  p.route.route_hysteresis = 0.2;
+  Ground northern = g;  // now the south is dearer by far more than 20 %: the new way wins
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) {
+      if (g.mapping.centreOf({r, c}).y() < 25.0) northern.cost(r, c) = 50.f;
+    }
+  }
+  const Route switched = planRoute(northern.view(), on, goal, p, followed.points);
+  EXPECT_FALSE(switched.kept);
+  EXPECT_FALSE(south(switched));
+
+  Ground walled = g;  // the southern way walled off: never kept, however small the gain
+  walled.wall({25, 0}, {25, 15});
+  p.route.route_hysteresis = 0.9;
+  const Route round = planRoute(walled.view(), on, goal, p, followed.points);
+  EXPECT_FALSE(round.kept);
+  EXPECT_FALSE(walled.crossesLethal(round));
+
+  const Route elsewhere = planRoute(g.view(), on, {40, 30}, p, followed.points);
+  EXPECT_FALSE(elsewhere.kept) << "a route to another goal is not the one followed";
+}
+
 }  // namespace
 }  // namespace terp_local_planner

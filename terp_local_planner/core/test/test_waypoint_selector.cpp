@@ -80,6 +80,40 @@ TEST(GridDijkstra, SettledCountsTheSearchsWorkAndTheEarlyStopCutsIt) {
   EXPECT_LE(w.cells_settled, 1600u);
 }
 
+TEST(GridDijkstra, APathCostsWhatTheSearchSaysAndForbiddenMovesCostInfinity) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 100.f);
+  Grid cost(25, 25);
+  for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+  const MaskGrid lethal = cost.array() > 85.f;
+  const EdgeCost uphill = [](const Cell& from, int dr, int dc) { return 0.3 * (dr + 1) + dc * dc; };
+  const DijkstraResult d = gridDijkstra(cost, lethal, {12, 12}, 0.5, 1.0, {}, 0.0, uphill);
+  int checked = 0;
+  for (int r = 0; r < 25; r += 3) {
+    for (int c = 0; c < 25; c += 3) {
+      if (!std::isfinite(d.cost(r, c))) continue;
+      const std::vector<Cell> path = d.pathTo({r, c});
+      // The same additions in the same order: equal to the last bit.
+      EXPECT_EQ(gridPathCost(cost, lethal, path, 0.5, 1.0, uphill), d.cost(r, c));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40);
+  const double inf = std::numeric_limits<double>::infinity();
+  Grid flat = Grid::Constant(5, 5, 2.f);
+  MaskGrid none = MaskGrid::Constant(5, 5, false);
+  EXPECT_DOUBLE_EQ(gridPathCost(flat, none, {{0, 0}, {0, 1}, {0, 1}, {1, 2}}, 0.5, 1.0),
+                   0.5 * 3.0 + 0.5 * std::sqrt(2.0) * 3.0);
+  EXPECT_EQ(gridPathCost(flat, none, {{0, 0}, {0, 2}}, 0.5, 1.0), inf) << "not neighbours";
+  EXPECT_EQ(gridPathCost(flat, none, {{0, 0}, {0, -1}}, 0.5, 1.0), inf) << "off the grid";
+  MaskGrid corner = none;
+  corner(0, 1) = true;
+  EXPECT_EQ(gridPathCost(flat, corner, {{0, 0}, {1, 1}}, 0.5, 1.0), inf) << "a cut corner";
+  EXPECT_EQ(gridPathCost(flat, corner, {{1, 1}, {0, 1}}, 0.5, 1.0), inf) << "into lethal";
+  EXPECT_DOUBLE_EQ(gridPathCost(flat, corner, {{0, 1}, {1, 1}}, 0.5, 1.0), 1.5)
+      << "out of a lethal first cell, as the search leaves its source";
+}
+
 TEST(GridDijkstra, EarlyStopIsExactForTheCheapestTargetAndBoundsTheOthers) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(0.f, 100.f);

@@ -97,10 +97,11 @@ class RouteFollower:
                 w["elevation"],
                 w["observed"],
                 tilt,
+                current=self.points if self.last.get("reaches_goal") else None,
             )
             self.planned_at = step.state.t
             self.routes += 1
-            self.last = {k: r[k] for k in ("ok", "reaches_goal", "message", "cost")}
+            self.last = {k: r[k] for k in ("ok", "reaches_goal", "message", "cost", "kept")}
             self.points = r["points"] if r["ok"] and len(r["points"]) else None
             if self.points is not None and not r["reaches_goal"]:
                 # Towards the goal as far as the ground seen allows, then the goal itself: the

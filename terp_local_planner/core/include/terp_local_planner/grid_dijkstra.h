@@ -48,4 +48,12 @@ DijkstraResult gridDijkstra(const Grid& cost, const MaskGrid& lethal, const Cell
                             const EdgeCost& edge_cost = nullptr,
                             const std::vector<double>& target_offsets = {});
 
+/// The cost of walking `cells` (each an 8-neighbour of the one before, or the same cell) by
+/// gridDijkstra()'s moves: the same step cost, edge cost and rules (no lethal cell after the
+/// first, no cut corner). +inf where a move is not allowed, a cell lies outside the grid or two
+/// cells are not neighbours; 0 for a single cell. Throws std::invalid_argument for mismatched
+/// shapes. A path gridDijkstra() found costs what the search says it does.
+double gridPathCost(const Grid& cost, const MaskGrid& lethal, const std::vector<Cell>& cells,
+                    double resolution, double distance_weight, const EdgeCost& edge_cost = nullptr);
+
 }  // namespace terp_local_planner

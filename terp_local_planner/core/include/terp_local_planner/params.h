@@ -222,6 +222,9 @@ struct RouteParams {
   double route_period = 1.0;     ///< [s] the route is planned again at least this often
   double route_margin = 10.0;    ///< [m] the route's map: the robot-goal box grown by this
   double local_goal_step = 0.5;  ///< [m] the local goal moves when the plan's moved this far
+  /// A route planned again replaces the one followed only where it costs less than (1 - this)
+  /// times what the one followed costs over the same map (planRoute()); 0 = always replaced.
+  double route_hysteresis = 0.0;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -239,6 +242,10 @@ struct RouteParams {
                  "following a plan, the goal moves to the plan's newest local goal when that is "
                  "this far from it (or is the plan's end)"},
       s.local_goal_step);
+    f(ParamField{"route_hysteresis", "", 0.0, 0.9,
+                 "a route planned again replaces the one followed only where it costs less than "
+                 "(1 - this) times the one followed, over the same map (0 = always)"},
+      s.route_hysteresis);
   }
   void validate() const { checkRanges(*this); }
 };

@@ -21,6 +21,7 @@ struct Route {
   std::vector<Cell> cells;              ///< the route's cells of the map it was planned on
   double cost = 0;                      ///< [cost x m] its Dijkstra cost
   std::size_t cells_settled = 0;        ///< the search's work
+  bool kept = false;                    ///< the route followed was kept (planRoute()'s `current`)
 };
 
 /// The route from `robot` to `goal` [m, the map's frame] over `map`: Dijkstra (gridDijkstra, the
@@ -29,8 +30,16 @@ struct Route {
 /// where not (`map.observed`; null = all observed). A goal outside the map, in a blocked cell or
 /// walled off gives the route to the reachable cell nearest to it (ties: the cheaper), with
 /// reaches_goal false. Never throws for bad data: ok false with the reason.
+///
+/// `current`, if not empty, is the route being followed (its points [m], ending at `goal`). Two
+/// ways of near-equal cost make a route that is planned again every second swap between them,
+/// and the robot turns back and forth. So where the new route reaches the goal, `current` is
+/// kept unless the new one costs less than (1 - route_hysteresis) times the kept one: the
+/// search's path from the robot to the point of `current` nearest to it, then `current` from
+/// there, costed over this map by the same moves (gridPathCost()). A `current` that enters a
+/// blocked cell costs +inf and is never kept. The kept route has kept true and that cost.
 Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                const PlannerParams& params);
+                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current = {});
 
 /// Whether the part of `route` ahead of `robot` [m] (from its point nearest to the robot on)
 /// crosses a cell that `map` (any window of the same ground, e.g. a newer one) now blocks:
