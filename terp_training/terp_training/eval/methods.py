@@ -311,7 +311,9 @@ class Terp(Method):
             _, points = laser_ring(sim.perception.lidar)
             self.frames.appendleft(points)
         if self.follower is not None:
-            route = self.follower.update(sim, step, goal_of(sim), tilt=True)
+            route = self.follower.update(
+                sim, step, goal_of(sim), tilt=True, traps=self.planner.traps
+            )
             if route is not None:
                 self.planner.set_plan(route)  # the same end: keeps its history
                 self.following = True
