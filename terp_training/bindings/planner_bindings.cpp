@@ -382,9 +382,6 @@ void bindPlanner(py::module_& m) {
           "empty one clears the goal.")
       .def_property_readonly(
           "plan", [](const tlp::LocalPlanner& self) { return pointsToNumpy(self.plan()); })
-      .def_property_readonly(
-          "traps", [](const tlp::LocalPlanner& self) { return pointsToNumpy(self.traps()); },
-          "The spots the recovery backed off from (N x 2) [m], oldest first.")
       .def(
           "compute_velocity",
           [](tlp::LocalPlanner& self, const py::array& cost, const py::array& lethal,
@@ -433,20 +430,18 @@ void bindPlanner(py::module_& m) {
       [](const py::array& cost, const py::array& lethal, const tlp::CellMapping& mapping,
          const py::sequence& robot, const py::sequence& goal, const py::dict& params,
          const py::object& elevation, const py::object& observed, bool tilt,
-         const py::object& current, const py::object& traps) {
+         const py::object& current) {
         const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, elevation, observed);
         const auto p = paramsFromDict<tlp::PlannerParams>(params);
         const Eigen::Vector2d from = toVec2(robot, "robot"), to = toVec2(goal, "goal");
         const std::vector<Eigen::Vector2d> followed =
             current.is_none() ? std::vector<Eigen::Vector2d>{} : toPoints2d(current, "current");
-        const std::vector<Eigen::Vector2d> spots =
-            traps.is_none() ? std::vector<Eigen::Vector2d>{} : toPoints2d(traps, "traps");
         tlp::CostMapView view = map.view();
         if (!tilt) view.elevation = nullptr;  // observed still marks the unknown ground
         tlp::Route r;
         {
           py::gil_scoped_release release;
-          r = tlp::planRoute(view, from, to, p, followed, spots);
+          r = tlp::planRoute(view, from, to, p, followed);
         }
         py::dict d;
         d["ok"] = r.ok;
@@ -461,14 +456,12 @@ void bindPlanner(py::module_& m) {
       py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("robot"), py::arg("goal"),
       py::arg("params") = py::dict(), py::arg("elevation") = py::none(),
       py::arg("observed") = py::none(), py::arg("tilt") = true, py::arg("current") = py::none(),
-      py::arg("traps") = py::none(),
       "The route (planRoute) from robot to goal (x, y) [m] over a map of the ground seen, e.g. "
       "TerrainCostmap.memory_window(): cost where observed, unknown_cost where not, lethal "
       "cells grown by inflation_radius, and, with `tilt`, the tilt edge cost over the given "
       "elevation; `current` (N x 2, ending at the goal): the route followed, kept unless the new "
-      "one is cheaper by route_hysteresis; `traps` (N x 2): spots the planner backed off from, "
-      "costed as its waypoint search costs them. A dict: ok, reaches_goal, message, points "
-      "(N x 2) [m], cost, cells_settled, kept.");
+      "one is cheaper by route_hysteresis. A dict: ok, reaches_goal, message, points (N x 2) "
+      "[m], cost, cells_settled, kept.");
   m.def(
       "plan_local_goal",
       [](const py::object& plan, const py::sequence& robot, const tlp::CellMapping& mapping,

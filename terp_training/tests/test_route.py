@@ -192,19 +192,3 @@ def test_the_planner_benchmark_reports_the_routes_cost_and_the_memorys_bound():
     # A 1 km drive keeps what lies within 100 m of the robot only: a few tiles of the 64.
     assert 0 < r["memory_bytes_after_1km"] <= r["memory_max_bytes"] / 4
     assert r["memory_max_bytes"] == 64 * 64 * 64 * 9
-
-
-def test_the_route_goes_round_a_spot_the_planner_backed_off_from():
-    cm = core.TerrainCostmap({})
-    e = np.zeros((40, 40), np.float32)
-    cm.compute_from_elevation(e, np.ones((40, 40), bool), pose=(0.0, 0.0, 0.0, 0.0))
-    w = cm.memory_window(-10.0, -10.0, 10.0, 10.0)
-    args = (w["cost"], w["lethal"], w["mapping"], (-6.0, 0.0), (6.0, 0.0), {})
-    straight = core.plan_route(*args)["points"]
-    trap = np.array([[0.0, 0.0]])
-    round_ = core.plan_route(*args, traps=trap)["points"]
-    radius = core.default_planner_params()["trap_radius"]
-    assert np.linalg.norm(straight - trap, axis=1).min() < 0.5
-    assert np.linalg.norm(round_ - trap, axis=1).min() > radius
-    planner = core.LocalPlanner({})
-    assert planner.traps.shape == (0, 2)  # what TERP's route follower is given

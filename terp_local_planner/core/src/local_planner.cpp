@@ -195,21 +195,21 @@ std::optional<PlannerOutput> LocalPlanner::yieldTo(const RobotState& state,
   return out;
 }
 
-Grid costWithTraps(const Grid& cost, const CellMapping& mapping,
-                   const std::vector<Eigen::Vector2d>& traps, double trap_radius, double trap_cost) {
-  Grid out = cost;
-  for (int r = 0; r < out.rows(); ++r) {
-    for (int c = 0; c < out.cols(); ++c) {
-      const Eigen::Vector2d centre = mapping.centreOf({r, c});
-      for (const Eigen::Vector2d& trap : traps) {
-        if ((centre - trap).norm() <= trap_radius) {
-          out(r, c) += static_cast<float>(trap_cost);
+Grid LocalPlanner::costWithTraps(const CostMapView& map) const {
+  Grid cost = *map.cost;
+  const LocalPlannerParams& p = params_.planner;
+  for (int r = 0; r < cost.rows(); ++r) {
+    for (int c = 0; c < cost.cols(); ++c) {
+      const Eigen::Vector2d centre = map.mapping.centreOf({r, c});
+      for (const Eigen::Vector2d& trap : traps_) {
+        if ((centre - trap).norm() <= p.trap_radius) {
+          cost(r, c) += static_cast<float>(p.trap_cost);
           break;
         }
       }
     }
   }
-  return out;
+  return cost;
 }
 
 PlannerOutput LocalPlanner::stop(PlannerStatus status, const std::string& why) {
@@ -296,10 +296,7 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
   bool replanned = false;
   if (!planned_ || blocked || near_waypoint) {
     const Cell robot = map.mapping.cellOf(here);
-    const Grid trapped = traps_.empty() ? Grid()
-                                        : costWithTraps(*map.cost, map.mapping, traps_,
-                                                        params_.planner.trap_radius,
-                                                        params_.planner.trap_cost);
+    const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
     const PathTilt tilt =
         pathTilt(map, params_.velocity.tilt_observed_only ? map.observed : nullptr, params_);
     last_selection_ = selectWaypoint(

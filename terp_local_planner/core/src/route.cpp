@@ -21,8 +21,7 @@ Route failed(const std::string& why) {
 }  // namespace
 
 Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current,
-                const std::vector<Eigen::Vector2d>& traps) {
+                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current) {
   if (map.cost == nullptr || map.lethal == nullptr || map.cost->size() == 0) {
     return failed("the route's map is empty");
   }
@@ -50,10 +49,6 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
       if (!std::isfinite(v) || v < 0) return failed("the route's map has a bad cost");
       cost(r, c) = map.observed == nullptr || (*map.observed)(r, c) ? v : unknown;
     }
-  }
-  if (!traps.empty()) {
-    cost = costWithTraps(cost, map.mapping, traps, params.planner.trap_radius,
-                         params.planner.trap_cost);
   }
   const MaskGrid blocked =
       blockedCells(*map.lethal, start, params.waypoint.inflation_radius, resolution);

@@ -194,32 +194,5 @@ TEST(Route, KeepsTheRouteFollowedUnlessTheNewOneIsCheaperByTheHysteresis) {
   EXPECT_FALSE(elsewhere.kept) << "a route to another goal is not the one followed";
 }
 
-TEST(Route, GoesRoundASpotThePlannerBackedOffFrom) {
-  // Open ground: the route runs straight. A spot the planner backed off from lies on it; the
-  // route then keeps trap_radius clear of it, and a map with no way round still gets a route.
-  Ground g;
-  const Eigen::Vector2d robot(5, 25), goal(45, 25), trap(25, 25);
-  PlannerParams p;
-  auto nearest = [&](const Route& r) {
-    double d = 1e9;
-    for (const auto& q : r.points) d = std::min(d, (q - trap).norm());
-    return d;
-  };
-  const Route straight = planRoute(g.view(), robot, goal, p);
-  ASSERT_TRUE(straight.reaches_goal);
-  EXPECT_LT(nearest(straight), 0.5);
-  const Route round = planRoute(g.view(), robot, goal, p, {}, {trap});
-  ASSERT_TRUE(round.reaches_goal);
-  EXPECT_GT(nearest(round), p.planner.trap_radius);
-  EXPECT_GT(round.cost, straight.cost);
-
-  Ground corridor = g;  // walls leave only a 3 m corridor through the trap
-  corridor.wall({0, 23}, {50, 23});
-  corridor.wall({0, 27}, {50, 27});
-  const Route through = planRoute(corridor.view(), robot, goal, p, {}, {trap});
-  EXPECT_TRUE(through.reaches_goal) << "a trap costs more; it does not wall the way off";
-  EXPECT_LT(nearest(through), p.planner.trap_radius);
-}
-
 }  // namespace
 }  // namespace terp_local_planner

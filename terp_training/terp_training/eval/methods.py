@@ -311,9 +311,7 @@ class Terp(Method):
             _, points = laser_ring(sim.perception.lidar)
             self.frames.appendleft(points)
         if self.follower is not None:
-            route = self.follower.update(
-                sim, step, goal_of(sim), tilt=True, traps=self.planner.traps
-            )
+            route = self.follower.update(sim, step, goal_of(sim), tilt=True)
             if route is not None:
                 self.planner.set_plan(route)  # the same end: keeps its history
                 self.following = True

@@ -75,14 +75,10 @@ class RouteFollower:
             return sim.perception.costmap.memory_window(*box)
         return self.memory.window(*box)
 
-    def update(
-        self, sim, step, goal, tilt: bool = False, traps: np.ndarray | None = None
-    ) -> np.ndarray | None:
+    def update(self, sim, step, goal, tilt: bool = False) -> np.ndarray | None:
         """The route's points (N x 2) [m] after planning it again when it is due or blocked;
         None while no route could be planned (the method steers by the goal itself).
-        `tilt`: plan with the tilt edge cost over the memory's elevation (TERP's own rule);
-        `traps`: the spots the method's planner backed off from (TERP's recovery), costed as
-        its own waypoint search costs them."""
+        `tilt`: plan with the tilt edge cost over the memory's elevation (TERP's own rule)."""
         w = self.window(sim, step, goal)
         robot = (step.state.x, step.state.y)
         due = step.state.t - self.planned_at >= float(self.params["route_period"]) - 1e-9
@@ -102,7 +98,6 @@ class RouteFollower:
                 w["observed"],
                 tilt,
                 current=self.points if self.last.get("reaches_goal") else None,
-                traps=traps if traps is not None and len(traps) else None,
             )
             self.planned_at = step.state.t
             self.routes += 1

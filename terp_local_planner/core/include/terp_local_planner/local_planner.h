@@ -53,11 +53,6 @@ struct PlannerOutput {
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
                                              const Eigen::AlignedBox2d& map);
-/// `cost` with `trap_cost` added to every cell whose centre (placed by `mapping`) lies within
-/// `trap_radius` [m] of one of `traps` (once, however many): the recovery's remembered spots,
-/// for the waypoint search and the route alike.
-Grid costWithTraps(const Grid& cost, const CellMapping& mapping,
-                   const std::vector<Eigen::Vector2d>& traps, double trap_radius, double trap_cost);
 /// The index of the plan point nearest to `robot` (the first of equals); 0 for an empty plan.
 /// planLocalGoal() and routeBlocked() look ahead of the robot from there.
 std::size_t nearestPlanPoint(const std::vector<Eigen::Vector2d>& plan,
@@ -144,6 +139,8 @@ class LocalPlanner {
   /// The yielding command (see the class comment), or nullopt: no obstacle predicted within
   /// yield_clearance, or no reverse arc that keeps more clearance than standing.
   std::optional<PlannerOutput> yieldTo(const RobotState& state, const CriticContext& context);
+  /// `cost` with trap_cost added within trap_radius of each remembered spot.
+  Grid costWithTraps(const CostMapView& map) const;
 
   PlannerParams params_;
   VelocityStage stage_;

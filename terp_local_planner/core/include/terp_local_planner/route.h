@@ -38,14 +38,8 @@ struct Route {
 /// search's path from the robot to the point of `current` nearest to it, then `current` from
 /// there, costed over this map by the same moves (gridPathCost()). A `current` that enters a
 /// blocked cell costs +inf and is never kept. The kept route has kept true and that cost.
-///
-/// `traps` are the spots the local planner backed off from (LocalPlanner::traps()): where the
-/// robot could not get on, whatever the map says. The route's cost is raised by trap_cost within
-/// trap_radius of each (costWithTraps(), as for the waypoint search), so the next route goes
-/// round where a way round exists.
 Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
-                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current = {},
-                const std::vector<Eigen::Vector2d>& traps = {});
+                const PlannerParams& params, const std::vector<Eigen::Vector2d>& current = {});
 
 /// Whether the part of `route` ahead of `robot` [m] (from its point nearest to the robot on)
 /// crosses a cell that `map` (any window of the same ground, e.g. a newer one) now blocks:
