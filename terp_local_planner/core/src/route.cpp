@@ -1,7 +1,6 @@
 #include "terp_local_planner/route.h"
 
 #include <cmath>
-#include <limits>
 
 #include "terp_local_planner/local_planner.h"
 #include "terp_local_planner/waypoint_selector.h"
@@ -9,8 +8,6 @@
 namespace terp_local_planner {
 
 namespace {
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 Route failed(const std::string& why) {
   Route r;
@@ -79,15 +76,16 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
   if (route.reaches_goal && !current.empty() && params.route.route_hysteresis > 0 &&
       (current.back() - goal).norm() < 1e-9) {
     // The route followed, joined from the robot by the search's own path.
-    const Cell join = map.mapping.cellOf(current[nearestPlanPoint(current, robot)]);
+    const std::size_t nearest = nearestPlanPoint(current, robot);
+    const Cell join = map.mapping.cellOf(current[nearest]);
     std::vector<Cell> kept = map.contains(join) ? d.pathTo(join) : std::vector<Cell>{};
     if (!kept.empty()) {
-      for (std::size_t i = nearestPlanPoint(current, robot) + 1; i < current.size(); ++i) {
+      for (std::size_t i = nearest + 1; i < current.size(); ++i) {
         kept.push_back(map.mapping.cellOf(current[i]));
       }
       const double kept_cost =
           gridPathCost(cost, blocked, kept, resolution, params.waypoint.distance_weight, edge_cost);
-      if (kept_cost < kInfinity &&
+      if (std::isfinite(kept_cost) &&
           !(route.cost < (1.0 - params.route.route_hysteresis) * kept_cost)) {
         route.cells = std::move(kept);
         route.cost = kept_cost;
