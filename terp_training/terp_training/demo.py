@@ -111,14 +111,11 @@ def drive(settings: Settings, episode: BenchmarkEpisode, key: str) -> Drive:
 
 def remembered(sim: NavigationSim, margin: float = 4.0) -> dict[str, Any] | None:
     """The cost-map core's memory (TerrainCostmap.memory_window) over the box of the start, the
-    goal and the trajectory grown by `margin` [m]; None where the method's cost-map has none."""
-    costmap = getattr(sim.perception, "costmap", None)
-    if costmap is None or not hasattr(costmap, "memory_window"):
-        return None
+    goal and the trajectory grown by `margin` [m]; None where the cost-map keeps none."""
     a = sim.trajectory.arrays()
     xs = np.concatenate([a["x"], [sim.task.start[0], sim.task.goal[0]]])
     ys = np.concatenate([a["y"], [sim.task.start[1], sim.task.goal[1]]])
-    return costmap.memory_window(
+    return sim.perception.costmap.memory_window(
         xs.min() - margin, ys.min() - margin, xs.max() + margin, ys.max() + margin
     )
 

@@ -41,6 +41,14 @@ void expectConnected(const std::vector<Cell>& path, const MaskGrid& lethal) {
   }
 }
 
+// A rows x rows grid of costs drawn uniformly from [0, 100) by `rng`.
+Grid randomCost(int rows, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0.f, 100.f);
+  Grid cost(rows, rows);
+  for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+  return cost;
+}
+
 TEST(GridDijkstra, SmallCaseByHand) {
   // . 2 .      costs, with the centre cell lethal (L) and the source S at (1, 0);
   // S L .      resolution 1 m, distance_weight 1: an edge costs step * (mean C + 1).
@@ -82,9 +90,7 @@ TEST(GridDijkstra, SettledCountsTheSearchsWorkAndTheEarlyStopCutsIt) {
 
 TEST(GridDijkstra, APathCostsWhatTheSearchSaysAndForbiddenMovesCostInfinity) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(0.f, 100.f);
-  Grid cost(25, 25);
-  for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+  const Grid cost = randomCost(25, rng);
   const MaskGrid lethal = cost.array() > 85.f;
   const EdgeCost uphill = [](const Cell& from, int dr, int dc) { return 0.3 * (dr + 1) + dc * dc; };
   const DijkstraResult d = gridDijkstra(cost, lethal, {12, 12}, 0.5, 1.0, {}, 0.0, uphill);
@@ -116,9 +122,7 @@ TEST(GridDijkstra, APathCostsWhatTheSearchSaysAndForbiddenMovesCostInfinity) {
 
 TEST(GridDijkstra, EarlyStopIsExactForTheCheapestTargetAndBoundsTheOthers) {
   std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(0.f, 100.f);
-  Grid cost(30, 30);
-  for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+  const Grid cost = randomCost(30, rng);
   const MaskGrid lethal = cost.array() > 90.f;
   const Cell source{15, 15};
   const DijkstraResult full = gridDijkstra(cost, lethal, source, 0.5, 1.0);
@@ -153,12 +157,10 @@ TEST(GridDijkstra, WithTargetOffsetsTheBestScoringTargetAndItsTiesAreExact) {
   // scores within tie_tolerance of the best, whatever the offsets, and settle fewer cells than
   // the full search when the offsets are small beside the costs.
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(0.f, 100.f);
   std::uniform_real_distribution<double> small(0.0, 5.0), large(0.0, 500.0);
   int fewer = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    Grid cost(30, 30);
-    for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+    const Grid cost = randomCost(30, rng);
     const MaskGrid lethal = cost.array() > 92.f;
     const Cell source{15, 15};
     const DijkstraResult full = gridDijkstra(cost, lethal, source, 0.5, 1.0);
@@ -311,10 +313,8 @@ TEST(WaypointSelector, WithAProgressWeightTheEarlyStopPicksWhatTheFullSearchPick
   // Random maps without lethal cells (so the search's blocked mask is all free, as below): the
   // waypoint, its path cost and its ties are what the full search's costs give.
   std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(0.f, 100.f);
   for (int trial = 0; trial < 30; ++trial) {
-    Grid cost(kN, kN);
-    for (int i = 0; i < cost.size(); ++i) cost.data()[i] = u(rng);
+    const Grid cost = randomCost(kN, rng);
     const MaskGrid lethal = MaskGrid::Constant(kN, kN, false);
     WaypointParams p;  // the defaults: progress_weight > 0, adaptive radius
     p.progress_weight = trial % 3 == 0 ? 5.0 : 20.0 * (trial % 3);
