@@ -196,6 +196,15 @@ void MovingPoints::sortAround(const Eigen::Vector2d& c, double h) {
   horizon = h;
 }
 
+void MovingPoints::keepNearest(std::size_t n) {
+  if (points.size() <= n) return;
+  points.resize(n);
+  velocities.resize(n);
+  if (!radii.empty()) radii.resize(n);
+  if (!path_distance.empty()) path_distance.resize(n);
+  if (!sweep.empty()) sweep.resize(n);
+}
+
 namespace {
 
 // Smallest distance [m] between pose k of `t` and disc i moved to time (k + 1) * dt, less its
@@ -281,6 +290,8 @@ MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const Velo
   moving.coverWithDiscs(frames.front().centre(), p.obstacle_cover_radius);
   // As long as the prediction's rollouts last (rollout() of prediction_time).
   moving.sortAround(frames.front().centre(), rolloutSteps(p.prediction_time, p.sim_dt) * p.sim_dt);
+  if (p.max_predicted_discs > 0)
+    moving.keepNearest(static_cast<std::size_t>(p.max_predicted_discs));
   return moving;
 }
 

@@ -108,6 +108,39 @@ TEST(LocalPlanner, ACyclesWorkCountsItsSearchItsRolloutsAndItsObstacleComparison
   EXPECT_EQ(third.velocity.rollout_poses, poses);
 }
 
+TEST(LocalPlanner, ACrowdOfMovingPointsCostsNoMoreThanTheDiscCapAllows) {
+  // A ring of 30 single points 2.5 m around the standing robot (separate obstacles, 0.52 m
+  // apart), all walking outwards at 0.5 m/s: every disc's lower bound lies below every
+  // clearance, so the prediction's search compares each rollout with all of them. With the cap
+  // it compares each rollout with at most max_predicted_discs discs, one box test each besides.
+  std::vector<std::vector<Eigen::Vector2d>> frames;
+  for (int k = 0; k < 10; ++k) {  // newest first, 0.1 s apart
+    std::vector<Eigen::Vector2d> frame;
+    for (int i = 0; i < 30; ++i) {
+      const double a = 2 * M_PI * i / 30.0;
+      frame.push_back((2.5 - 0.05 * k) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    frames.push_back(frame);
+  }
+  World world;
+  const auto pairs = [&](int cap) {
+    PlannerParams params;
+    params.velocity.max_predicted_discs = cap;
+    LocalPlanner planner{params};
+    planner.setGoal({20.0, 0.0});
+    const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
+    const VelocityParams& vp = params.velocity;
+    const std::size_t rollouts = out.velocity.trajectories.size();
+    const std::size_t poses = static_cast<std::size_t>(rolloutSteps(vp.prediction_time, vp.sim_dt));
+    return std::make_pair(out.velocity.pose_point_pairs, rollouts * (poses + 1));
+  };
+  const auto [capped, per_disc] = pairs(16);
+  EXPECT_GT(capped, 0u);
+  EXPECT_LE(capped, 16 * per_disc);
+  const std::size_t all = pairs(0).first;
+  EXPECT_GT(all, 16 * per_disc) << "without the cap the crowd costs more than the cap allows";
+}
+
 TEST(LocalPlanner, AGoalInALethalCellIsApproachedAndTheRobotStopsAtTheNearestReachableCell) {
   World world;  // the goal (10, 0.3) is the lethal disc's centre, 3 m inside it
   LocalPlanner planner{PlannerParams{}};

@@ -410,6 +410,31 @@ Trajectory arc(const Eigen::Vector2d& start, double yaw, double v, double omega,
 
 }  // namespace
 
+TEST(MovingObstacles, TheTrackerKeepsTheDiscsWhosePathsComeNearest) {
+  // 30 single points 1 m apart on a line 1-30 m ahead, all walking left: with a cap of 8 the
+  // tracker keeps the 8 whose paths come nearest the robot, in that order.
+  std::vector<std::vector<Eigen::Vector2d>> raw;
+  for (int k = 0; k < 10; ++k) {
+    std::vector<Eigen::Vector2d> frame;
+    for (int i = 0; i < 30; ++i) frame.emplace_back(30.0 - i, -0.05 * k);
+    raw.push_back(frame);
+  }
+  const auto frames = makeObstacleFrames(raw, Eigen::Vector2d::Zero());
+  VelocityParams p;
+  p.max_predicted_discs = 0;
+  const MovingPoints all = trackObstacles(frames, p);
+  ASSERT_EQ(all.points.size(), 30u);
+  p.max_predicted_discs = 8;
+  const MovingPoints kept = trackObstacles(frames, p);
+  ASSERT_EQ(kept.points.size(), 8u);
+  ASSERT_EQ(kept.path_distance.size(), 8u);
+  ASSERT_EQ(kept.sweep.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(kept.points[i], all.points[i]);
+    EXPECT_NEAR(kept.points[i].x(), 1.0 + static_cast<double>(i), 1e-9);
+  }
+}
+
 TEST(MovingObstacles, DiscsCoverThePointsWithinTheirRadius) {
   // Random points of three velocities (one held still): every point lies in a disc of its own
   // velocity, no disc is wider than the cover radius, and the predicted clearance to the discs

@@ -76,6 +76,9 @@ struct MovingPoints {
   /// predictedClearance() can stop early on trajectories no longer than `horizon`; its result
   /// stays exact.
   void sortAround(const Eigen::Vector2d& centre, double horizon);
+
+  /// Keeps the first `n` discs (after sortAround(): those whose paths come nearest the centre).
+  void keepNearest(std::size_t n);
 };
 
 /// The newest frame's points, each with the velocity of its obstacle: both frames are split
@@ -90,7 +93,8 @@ MovingPoints estimateMotion(const std::vector<Eigen::Vector2d>& newest,
 /// The newest of `frames` (newest first) moving as estimateMotion() finds between it and the
 /// oldest of the first obstacle_frames frames, frame_period apart, covered by discs of
 /// obstacle_cover_radius (MovingPoints::coverWithDiscs) and sorted around the frames' centre
-/// for prediction_time (MovingPoints::sortAround). Empty without frames.
+/// for prediction_time (MovingPoints::sortAround), at most max_predicted_discs of them
+/// (MovingPoints::keepNearest). Empty without frames.
 MovingPoints trackObstacles(const std::vector<ObstacleFrame>& frames, const VelocityParams& params);
 
 /// Smallest distance [m] between pose k of `t` (at time (k + 1) * dt [s]) and every point

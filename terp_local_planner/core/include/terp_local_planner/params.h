@@ -88,6 +88,10 @@ struct VelocityParams {
   /// obstacle's points (MovingPoints::coverWithDiscs()): its work grows with the discs, not with
   /// the laser's hits; the clearance is underestimated by at most this. 0 = every point.
   double obstacle_cover_radius = 0.1;
+  /// The prediction follows at most this many discs, those whose paths come nearest the robot
+  /// (MovingPoints::keepNearest()): a cycle's prediction work is at most rollouts x poses x this
+  /// however cluttered the scene. The frames' clearance still judges every point. 0 = all.
+  int max_predicted_discs = 8;
   // Ground hits of a level laser ring (dropGroundHits(); beyond the paper). A ring 0.5 m up hits
   // slopes over ~20 deg within ~1.4 m: those points are ground the cost-map already judges.
   double ground_hit_height = 0.5;      ///< [m] the ring above the robot's ground; 0 = keep all
@@ -142,6 +146,10 @@ struct VelocityParams {
                  "obstacle points (fewer comparisons; clearance at most this short); 0 = every "
                  "point"},
       s.obstacle_cover_radius);
+    f(ParamField{"max_predicted_discs", "", 0, 10000,
+                 "the prediction follows at most this many discs, nearest path first (bounds "
+                 "its work per cycle; the newest frame still judges every point); 0 = all"},
+      s.max_predicted_discs);
     f(ParamField{"ground_hit_height", "m", 0.0, 5.0,
                  "the laser ring's height above the robot's ground (the Husky's and the "
                  "simulation's: 0.5 m): obstacle points where the ground rises to it without a "
