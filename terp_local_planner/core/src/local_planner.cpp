@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <tuple>
+#include <vector>
 
 #include "terp_local_planner/ground_hits.h"
 
@@ -154,8 +155,24 @@ std::optional<PlannerOutput> LocalPlanner::backOff(const RobotState& state,
   return out;
 }
 
+namespace {
+
+// Whether every pose of `t` lies on a cell the cost-map's sensors observed (true without the
+// observed mask: then every cell counts as observed).
+bool onObservedGround(const Trajectory& t, const CostMapView& map) {
+  if (map.observed == nullptr) return true;
+  for (const auto& pose : t.poses) {
+    const Cell c = map.mapping.cellOf(pose.head<2>());
+    if (!map.contains(c) || (*map.observed)(c.row, c.col) == 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::optional<PlannerOutput> LocalPlanner::yieldTo(const RobotState& state,
-                                                   const CriticContext& context) {
+                                                   const CriticContext& context,
+                                                   PlannerStatus cornered) {
   const LocalPlannerParams& p = params_.planner;
   const VelocityParams& vp = params_.velocity;
   if (!(p.yield_clearance > 0) || context.obstacles.empty()) return std::nullopt;
@@ -163,35 +180,55 @@ std::optional<PlannerOutput> LocalPlanner::yieldTo(const RobotState& state,
   if (moving.points.empty()) return std::nullopt;
   VelocityParams ahead = vp;
   ahead.sim_time = vp.prediction_time;
-  const double standing = predictedClearance(rollout(state, 0.0, 0.0, ahead), vp.sim_dt, moving);
-  if (standing >= p.yield_clearance) return std::nullopt;
+  const auto clearanceOf = [&](double v, double omega) {
+    const Trajectory t = rollout(state, v, omega, ahead);
+    yield_poses_ += t.poses.size();
+    return predictedClearance(t, vp.sim_dt, moving, &yield_pairs_);
+  };
+  const double standing = clearanceOf(0.0, 0.0);
+  if (standing >= p.yield_clearance) return std::nullopt;  // its path misses the robot
   // The terrain decides where the robot may go; the obstacles' newest frame would rule out
   // every rollout here (that is why nothing was feasible), so only the prediction judges them.
   CriticContext terrain = context;
   terrain.obstacles.clear();
+  // Backwards at backoff_speed and forwards at max_v, the way it went last period first: while
+  // that way still beats standing it is kept (switching every period, the robot went nowhere).
+  std::vector<double> ways = {-p.backoff_speed, vp.max_v};
+  if (last_yield_ > 0) std::swap(ways[0], ways[1]);
   double best_clearance = standing;
-  std::optional<double> best_omega;
-  for (const double share : {0.0, -0.5, 0.5, -1.0, 1.0}) {
-    const double omega = share * vp.max_omega;
-    if (!stage_.score(state, terrain, -p.backoff_speed, omega).feasible) continue;
-    const double clearance =
-        predictedClearance(rollout(state, -p.backoff_speed, omega, ahead), vp.sim_dt, moving);
-    if (clearance > best_clearance) {
-      best_clearance = clearance;
-      best_omega = omega;
+  std::optional<std::pair<double, double>> best;
+  for (const double v : ways) {
+    if (best && last_yield_ != 0) break;
+    for (const double share : {0.0, -0.5, 0.5, -1.0, 1.0}) {
+      const double omega = share * vp.max_omega;
+      if (!stage_.score(state, terrain, v, omega).feasible) continue;
+      if (!onObservedGround(rollout(state, v, omega, vp), context.map)) continue;
+      const double clearance = clearanceOf(v, omega);
+      if (clearance > best_clearance) {
+        best_clearance = clearance;
+        best = std::make_pair(v, omega);
+      }
     }
   }
-  if (!best_omega) return std::nullopt;
-  PlannerOutput out;
-  out.status = PlannerStatus::kRecovering;
   std::ostringstream why;
   why.precision(2);
   why << std::fixed << "yielding: an obstacle is predicted " << standing
-      << " m from the standing robot; backing away (" << best_clearance << " m)";
-  out.message = why.str();
-  out.v = -p.backoff_speed;
-  out.omega = *best_omega;
+      << " m from the standing robot; ";
+  PlannerOutput out;
   out.waypoint = last_selection_;
+  if (!best) {
+    why << "no way out (backwards or forwards, on observed traversable ground) keeps it "
+           "farther: stopped";
+    out.status = cornered;
+    out.message = why.str();
+    return out;
+  }
+  yielded_ = best->first < 0 ? -1 : 1;
+  why << (best->first < 0 ? "backing" : "driving") << " out of its way (" << best_clearance
+      << " m)";
+  out.status = PlannerStatus::kRecovering;
+  out.message = why.str();
+  std::tie(out.v, out.omega) = *best;
   return out;
 }
 
@@ -245,6 +282,9 @@ PlannerOutput LocalPlanner::computeVelocity(
     const CostMapView& map, long map_version, const RobotState& state,
     const std::vector<std::vector<Eigen::Vector2d>>& obstacles) {
   settled_this_cycle_ = 0;
+  yield_poses_ = yield_pairs_ = 0;
+  last_yield_ = yielded_;
+  yielded_ = 0;
   std::size_t ground_hits = 0;
   if (!plan_.empty() && state.isFinite()) followPlan(map, state);
   PlannerOutput out =
@@ -252,6 +292,8 @@ PlannerOutput LocalPlanner::computeVelocity(
            dropGroundHits(obstacles, {state.x, state.y}, map, params_.velocity, &ground_hits));
   std::tie(out.v, out.omega) = commandWithinLimits(out.v, out.omega, params_);
   out.cells_settled = settled_this_cycle_;
+  out.velocity.rollout_poses += yield_poses_;  // yielding's predictions count too
+  out.velocity.pose_point_pairs += yield_pairs_;
   out.ground_hits = ground_hits;
   return out;
 }
@@ -312,7 +354,7 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
         return stop(PlannerStatus::kInvalidInput, last_selection_.message);
       }
       // An obstacle beside the robot can close every way out in the cost-map too.
-      if (auto yielding = yieldTo(state, context)) {
+      if (auto yielding = yieldTo(state, context, PlannerStatus::kNoSafeWaypoint)) {
         yielding->replanned = true;
         return *yielding;
       }
@@ -333,7 +375,7 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
     return stop(PlannerStatus::kNoSafeWaypoint, why.str());
   }
   if (!waypoint_) {
-    if (auto yielding = yieldTo(state, context)) return *yielding;
+    if (auto yielding = yieldTo(state, context, PlannerStatus::kNoSafeWaypoint)) return *yielding;
     return stop(PlannerStatus::kNoSafeWaypoint, last_selection_.message);
   }
 
@@ -352,7 +394,7 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
       out.omega = out.velocity.omega;
       break;
     case VelocityStatus::kNoFeasibleSample:
-      if (auto yielding = yieldTo(state, context)) {
+      if (auto yielding = yieldTo(state, context, PlannerStatus::kNoFeasibleSample)) {
         yielding->replanned = replanned;
         yielding->velocity = std::move(out.velocity);
         return *yielding;

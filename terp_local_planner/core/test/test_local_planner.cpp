@@ -112,7 +112,8 @@ TEST(LocalPlanner, ACrowdOfMovingPointsCostsNoMoreThanTheDiscCapAllows) {
   // A ring of 30 single points 2.5 m around the standing robot (separate obstacles, 0.52 m
   // apart), all walking outwards at 0.5 m/s: every disc's lower bound lies below every
   // clearance, so the prediction's search compares each rollout with all of them. With the cap
-  // it compares each rollout with at most max_predicted_discs discs, one box test each besides.
+  // it compares each rollout with at most max_predicted_discs discs, one box test each besides
+  // (the window's rollouts and yielding's alike).
   std::vector<std::vector<Eigen::Vector2d>> frames;
   for (int k = 0; k < 10; ++k) {  // newest first, 0.1 s apart
     std::vector<Eigen::Vector2d> frame;
@@ -130,7 +131,8 @@ TEST(LocalPlanner, ACrowdOfMovingPointsCostsNoMoreThanTheDiscCapAllows) {
     planner.setGoal({20.0, 0.0});
     const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
     const VelocityParams& vp = params.velocity;
-    const std::size_t rollouts = out.velocity.trajectories.size();
+    // The window's rollouts, and yielding's: the choice and at most 10 ways out.
+    const std::size_t rollouts = out.velocity.trajectories.size() + 11;
     const std::size_t poses = static_cast<std::size_t>(rolloutSteps(vp.prediction_time, vp.sim_dt));
     return std::make_pair(out.velocity.pose_point_pairs, rollouts * (poses + 1));
   };
@@ -359,6 +361,135 @@ TEST(LocalPlanner, YieldsToAnObstacleThatWouldWalkIntoTheStandingRobot) {
       predictedClearance(rollout({}, out.v, out.omega, ahead), vp.sim_dt, moving);
   EXPECT_LT(standing, vp.robot_radius) << "standing, it would be hit";
   EXPECT_GT(backing, standing);
+}
+
+// Frames (newest first, 0.1 s apart) of a 0.2 m obstacle now at `at`, walking at `velocity`.
+std::vector<std::vector<Eigen::Vector2d>> walkingFrames(const Eigen::Vector2d& at,
+                                                        const Eigen::Vector2d& velocity) {
+  std::vector<std::vector<Eigen::Vector2d>> frames;
+  for (int age = 0; age < 10; ++age) {
+    const Eigen::Vector2d c = at - 0.1 * age * velocity;
+    frames.push_back({c + Eigen::Vector2d(0, -0.1), c, c + Eigen::Vector2d(0, 0.1)});
+  }
+  return frames;
+}
+
+// The predicted clearance [m] of the obstacle in `frames` to the robot at the origin driving
+// (v, omega), over the prediction's horizon.
+double predictedFromOrigin(const LocalPlanner& planner,
+                           const std::vector<std::vector<Eigen::Vector2d>>& frames, double v,
+                           double omega) {
+  const VelocityParams& vp = planner.params().velocity;
+  VelocityParams ahead = vp;
+  ahead.sim_time = vp.prediction_time;
+  const MovingPoints moving =
+      trackObstacles(makeObstacleFrames(frames, Eigen::Vector2d::Zero()), vp);
+  return predictedClearance(rollout({}, v, omega, ahead), vp.sim_dt, moving);
+}
+
+TEST(LocalPlanner, GetsOutOfTheWayOfAnObstacleFromTheFrontTheSideAndBehind) {
+  struct Case {
+    const char* from;
+    Eigen::Vector2d at, velocity;
+    bool forwards;  // the way out: forwards (else backwards)
+  };
+  const std::vector<Case> cases = {
+      {"the front", {0.5, 0.0}, {-0.4, 0.0}, false},
+      {"the side", {0.3, 0.5}, {0.0, -0.4}, false},
+      {"behind", {-0.5, 0.0}, {0.4, 0.0}, true},
+  };
+  World world;
+  for (const Case& c : cases) {
+    LocalPlanner planner{PlannerParams{}};
+    planner.setGoal({20.0, 0.0});
+    const auto frames = walkingFrames(c.at, c.velocity);
+    const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
+    EXPECT_EQ(out.velocity.status, VelocityStatus::kNoFeasibleSample) << c.from;
+    ASSERT_EQ(out.status, PlannerStatus::kRecovering) << c.from << ": " << out.message;
+    EXPECT_NE(out.message.find("out of its way"), std::string::npos) << out.message;
+    EXPECT_EQ(out.v > 0, c.forwards) << c.from << ": v " << out.v;
+    const double standing = predictedFromOrigin(planner, frames, 0.0, 0.0);
+    EXPECT_LT(standing, planner.params().planner.yield_clearance) << c.from;
+    EXPECT_GT(predictedFromOrigin(planner, frames, out.v, out.omega), standing) << c.from;
+  }
+}
+
+TEST(LocalPlanner, KeepsTheWayOutItTookWhileThatStillBeatsStanding) {
+  // Alone, an obstacle crossing just behind the robot makes it drive out forwards. Having just
+  // backed out of the way of one from the front, it keeps backing (turning) while that keeps it
+  // clearer than standing: switching each period, it went nowhere.
+  World world;
+  const auto behind = walkingFrames({-0.1, 0.6}, {0.0, -0.4});
+  LocalPlanner fresh{PlannerParams{}};
+  fresh.setGoal({20.0, 0.0});
+  const PlannerOutput alone = fresh.computeVelocity(world.view(), 1, RobotState{}, behind);
+  ASSERT_EQ(alone.status, PlannerStatus::kRecovering) << alone.message;
+  ASSERT_GT(alone.v, 0.0) << alone.message;
+  LocalPlanner backing{PlannerParams{}};
+  backing.setGoal({20.0, 0.0});
+  const PlannerOutput first = backing.computeVelocity(world.view(), 1, RobotState{},
+                                                      walkingFrames({0.5, 0.0}, {-0.4, 0.0}));
+  ASSERT_LT(first.v, 0.0) << first.message;
+  const PlannerOutput next = backing.computeVelocity(world.view(), 1, RobotState{}, behind);
+  ASSERT_EQ(next.status, PlannerStatus::kRecovering) << next.message;
+  EXPECT_LT(next.v, 0.0) << next.message;
+  EXPECT_GT(predictedFromOrigin(backing, behind, next.v, next.omega),
+            predictedFromOrigin(backing, behind, 0.0, 0.0));
+}
+
+TEST(LocalPlanner, NeverReversesOntoGroundItHasNotSeen) {
+  // The obstacle from the front, the ground behind the robot never observed: it does not back
+  // into it (it turns out of the way forwards, or stops).
+  World world;
+  MaskGrid observed = MaskGrid::Constant(80, 80, true);
+  for (int r = 0; r < 80; ++r) {
+    for (int c = 0; c < 80; ++c) observed(r, c) = world.mapping.centreOf({r, c}).x() > -0.25;
+  }
+  CostMapView view = world.view();
+  view.observed = &observed;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const PlannerOutput out =
+      planner.computeVelocity(view, 1, RobotState{}, walkingFrames({0.5, 0.0}, {-0.4, 0.0}));
+  EXPECT_GE(out.v, 0.0) << out.message;
+  // Seen, the same ground is where it backs out.
+  LocalPlanner seen{PlannerParams{}};
+  seen.setGoal({20.0, 0.0});
+  EXPECT_LT(
+      seen.computeVelocity(world.view(), 1, RobotState{}, walkingFrames({0.5, 0.0}, {-0.4, 0.0})).v,
+      0.0);
+}
+
+TEST(LocalPlanner, WithNoWayOutItStopsAndSaysSo) {
+  // Lethal ground right behind and just ahead, across the map; the obstacle from the side.
+  World world;
+  for (const double x : {-0.5, 0.9}) {
+    for (int r = 0; r < 80; ++r) world.lethal(r, world.mapping.cellOf({x, 0.0}).col) = true;
+  }
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const PlannerOutput out =
+      planner.computeVelocity(world.view(), 1, RobotState{}, walkingFrames({0.3, 0.5}, {0, -0.4}));
+  EXPECT_EQ(out.status, PlannerStatus::kNoSafeWaypoint) << out.message;  // the lethal ahead
+  EXPECT_EQ(out.v, 0.0);
+  EXPECT_EQ(out.omega, 0.0);
+  EXPECT_NE(out.message.find("no way out"), std::string::npos) << out.message;
+  EXPECT_GT(out.velocity.pose_point_pairs, 0u) << "the ways out it judged count as work";
+}
+
+TEST(LocalPlanner, StandsWhereTheObstaclesPathMissesTheRobot) {
+  // Walking across 1.5 m ahead, it never comes within yield_clearance of the standing robot:
+  // nothing is feasible (the goal lies behind the lethal column just ahead), and it stands.
+  World world;
+  for (int r = 0; r < 80; ++r) world.lethal(r, world.mapping.cellOf({0.7, 0.0}).col) = true;
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({20.0, 0.0});
+  const auto frames = walkingFrames({2.2, 1.0}, {0.0, -0.4});
+  ASSERT_GE(predictedFromOrigin(planner, frames, 0.0, 0.0),
+            planner.params().planner.yield_clearance);
+  const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
+  EXPECT_NE(out.status, PlannerStatus::kRecovering) << out.message;
+  EXPECT_EQ(out.v, 0.0) << out.message;
 }
 
 TEST(LocalPlanner, YieldsWhenTheObstacleAlsoClosesEveryWayOutInTheCostMap) {

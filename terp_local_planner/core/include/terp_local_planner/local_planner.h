@@ -81,10 +81,13 @@ std::pair<double, double> commandWithinLimits(double v, double omega, const Plan
 /// Yielding (beyond the paper): when no sample is feasible or no waypoint is reachable (an
 /// obstacle beside the robot closes the cost-map round it too), and the obstacle frames show an
 /// obstacle that, moving as they show, comes within yield_clearance of the standing robot within
-/// prediction_time, the robot backs away instead of standing in its way: of the reverse arcs at
-/// backoff_speed (omega -max_omega, -max_omega / 2, 0, max_omega / 2, max_omega) whose rollouts
-/// stay on traversable terrain, the one that keeps the largest predicted clearance, if that is
-/// larger than standing's. Re-judged every control period; the status is kRecovering.
+/// prediction_time, the robot moves out of its way instead of standing there. The way out: of
+/// the arcs backwards at backoff_speed and forwards at max_v (omega 0, -max_omega / 2,
+/// max_omega / 2, -max_omega, max_omega) whose rollouts stay on traversable terrain (the
+/// velocity stage's critics, the obstacles left to the prediction) and on observed ground, the
+/// one that keeps the largest predicted clearance, if that is larger than standing's; the way
+/// (backwards or forwards) of the last period is kept while it still is. Status kRecovering.
+/// With no way out it stops and says so (the message). Re-judged every control period.
 class LocalPlanner {
  public:
   /// Throws ParameterError for invalid params. A null policy means ClassicDwaPolicy.
@@ -136,9 +139,11 @@ class LocalPlanner {
   bool noProgress(const Eigen::Vector2d& here);
   /// The back-off command while it lasts and is feasible; nullopt when it ends.
   std::optional<PlannerOutput> backOff(const RobotState& state, const CriticContext& context);
-  /// The yielding command (see the class comment), or nullopt: no obstacle predicted within
-  /// yield_clearance, or no reverse arc that keeps more clearance than standing.
-  std::optional<PlannerOutput> yieldTo(const RobotState& state, const CriticContext& context);
+  /// The yielding command (see the class comment); a stop with status `cornered` that says so
+  /// when no way out keeps more clearance than standing; nullopt when no obstacle is predicted
+  /// within yield_clearance of the standing robot.
+  std::optional<PlannerOutput> yieldTo(const RobotState& state, const CriticContext& context,
+                                       PlannerStatus cornered);
   /// `cost` with trap_cost added within trap_radius of each remembered spot.
   Grid costWithTraps(const CostMapView& map) const;
 
@@ -150,6 +155,10 @@ class LocalPlanner {
   std::vector<Eigen::Vector2d> path_;
   WaypointResult last_selection_;
   std::size_t settled_this_cycle_ = 0;  ///< cells_settled of the cycle in progress
+  std::size_t yield_poses_ = 0;         ///< yieldTo()'s prediction rollout poses this cycle ...
+  std::size_t yield_pairs_ = 0;         ///< ... and its (pose, disc) comparisons
+  int yielded_ = 0;                     ///< this cycle's yielding: -1 backwards, 1 forwards, 0 none
+  int last_yield_ = 0;                  ///< the last cycle's
   long checked_version_ = 0;
   bool planned_ = false;
   std::deque<Eigen::Vector2d> history_;  ///< the robot's positions, one per cycle, newest last

@@ -188,14 +188,14 @@ struct LocalPlannerParams {
   double waypoint_tolerance = 0.5;  ///< [m] re-plan when this close to the waypoint (authors)
   double recovery_window = 5.0;     ///< [s] recover when the robot moved less than ...
   double recovery_progress = 0.3;   ///< [m] ... this far within recovery_window; 0 = never
-  double backoff_speed = 0.2;       ///< [m/s] backing off, straight back
+  double backoff_speed = 0.2;       ///< [m/s] backing off (straight back) and yielding backwards
   // 1.2 m and 100: more hazard arrivals than 0.6 m and 50 on validation episodes
   // (results/validation/probes/issue22/README.md).
   double backoff_distance = 1.2;  ///< [m] how far to back off
   double trap_radius = 1.5;       ///< [m] around a spot recovered from, the path's cost ...
   double trap_cost = 100.0;       ///< [cost] ... is raised by this (C is 0..100)
   int max_traps = 5;              ///< the spots remembered (the oldest is forgotten)
-  double yield_clearance = 1.0;   ///< [m] an obstacle predicted this close: back away; 0 = never
+  double yield_clearance = 1.0;   ///< [m] an obstacle predicted this close: get out of its way
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -208,7 +208,8 @@ struct LocalPlannerParams {
     f(ParamField{"recovery_progress", "m", 0.0, 100.0,
                  "the progress within recovery_window that is not stuck (0 = never recover)"},
       s.recovery_progress);
-    f(ParamField{"backoff_speed", "m/s", 0.01, 5.0, "speed backing off"}, s.backoff_speed);
+    f(ParamField{"backoff_speed", "m/s", 0.01, 5.0, "speed backing off, and yielding backwards"},
+      s.backoff_speed);
     f(ParamField{"backoff_distance", "m", 0.0, 10.0, "distance backed off"}, s.backoff_distance);
     f(ParamField{"trap_radius", "m", 0.0, 100.0, "radius of the cost raised at a spot left"},
       s.trap_radius);
@@ -217,7 +218,8 @@ struct LocalPlannerParams {
     f(ParamField{"max_traps", "", 0, 1000, "spots left that are remembered"}, s.max_traps);
     f(ParamField{"yield_clearance", "m", 0.0, 10.0,
                  "no sample feasible and a moving obstacle predicted this close to the standing "
-                 "robot: back away from it (0 = never)"},
+                 "robot: move out of its way (backwards at backoff_speed, forwards at max_v), "
+                 "or stop and say so where no way out is free (0 = never)"},
       s.yield_clearance);
   }
   void validate() const { checkRanges(*this); }
