@@ -131,7 +131,7 @@ TEST(LocalPlanner, ACrowdOfMovingPointsCostsNoMoreThanTheDiscCapAllows) {
     planner.setGoal({20.0, 0.0});
     const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
     const VelocityParams& vp = params.velocity;
-    // The window's rollouts, and yielding's: the choice and at most 10 ways out.
+    // The window's rollouts, and yielding's: standing and at most 10 ways out.
     const std::size_t rollouts = out.velocity.trajectories.size() + 11;
     const std::size_t poses = static_cast<std::size_t>(rolloutSteps(vp.prediction_time, vp.sim_dt));
     return std::make_pair(out.velocity.pose_point_pairs, rollouts * (poses + 1));
