@@ -5,7 +5,8 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 pybind11_add_module(_terp_core
   bindings/module.cpp
   bindings/costmap_bindings.cpp
-  bindings/planner_bindings.cpp)
+  bindings/planner_bindings.cpp
+  bindings/sim_bindings.cpp)
 target_link_libraries(_terp_core PRIVATE terp_costmap_core terp_planner_core)
 # The ROS side's parameter structs are ROS-free headers: the module lists them too.
 target_include_directories(_terp_core PRIVATE

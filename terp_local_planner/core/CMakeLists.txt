@@ -15,6 +15,7 @@ add_library(terp_planner_core
   src/critics/obstacle_critic.cpp
   src/critics/tilt_critic.cpp
   src/stability.cpp
+  src/kinematic_husky.cpp
   src/trajectory_scorer.cpp
   src/dwa_rl_observation.cpp
   src/velocity_policy.cpp
@@ -33,7 +34,7 @@ if(TERP_BUILD_TESTS)
   add_executable(test_planner_core test/test_waypoint_selector.cpp test/test_velocity_stage.cpp
     test/test_local_planner.cpp test/test_obstacle_frame_buffer.cpp
     test/test_stability.cpp test/test_planner_map.cpp test/test_ground_hits.cpp
-    test/test_route.cpp)
+    test/test_route.cpp test/test_kinematic_husky.cpp)
   target_link_libraries(test_planner_core PRIVATE terp_planner_core terp_torchscript GTest::gtest
     GTest::gtest_main)
   target_include_directories(test_planner_core PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

@@ -8,6 +8,7 @@
 namespace terp_bindings {
 void bindCostmap(pybind11::module_& m);
 void bindPlanner(pybind11::module_& m);
+void bindSim(pybind11::module_& m);
 }  // namespace terp_bindings
 
 PYBIND11_MODULE(_terp_core, m) {
@@ -19,4 +20,5 @@ PYBIND11_MODULE(_terp_core, m) {
                                                             PyExc_RuntimeError);
   terp_bindings::bindCostmap(m);
   terp_bindings::bindPlanner(m);
+  terp_bindings::bindSim(m);
 }

@@ -18,11 +18,24 @@ from terp_training.train.heldout import HeldOutEpisode, reset_held_out
 ENV_IDS = ["TerpAttnDRL-v0", "TerpDwaRL-v0"]
 
 
+@pytest.mark.parametrize("physics", ["pybullet", "kinematic"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
-def test_check_env(env_id):
-    env = gym.make(env_id).unwrapped
+def test_check_env(env_id, physics):
+    env = gym.make(env_id, sim={"physics": physics}).unwrapped
     check_env(env, skip_render_check=True)
     env.close()
+
+
+def test_attn_drl_observation_does_not_read_the_costmaps_memory():
+    """The env keeps no memory of the ground seen (the planner's, not the actor's): the
+    observations are those of an env that keeps one."""
+    actions = [np.array([0.6, 0.3 * math.sin(k / 3)], np.float32) for k in range(30)]
+    plain = TerpAttnDrlEnv(sim={"physics": "kinematic"})
+    assert plain.config.costmap["memory_extent"] == 0.0
+    remembering = TerpAttnDrlEnv(
+        sim={"physics": "kinematic", "costmap": {**plain.config.costmap, "memory_extent": 200.0}}
+    )
+    assert_same(rollout(plain, 5, actions), rollout(remembering, 5, actions))
 
 
 def rollout(env, seed: int, actions) -> list:

@@ -9,7 +9,7 @@ import pytest
 
 from terp_training.sim.lidar import LidarParams, Vlp16
 from terp_training.sim.metrics import Trajectory, episode_metrics
-from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.navigation import PHYSICS, NavigationSim, SimConfig
 from terp_training.sim.perception import Perception
 from terp_training.sim.task import Outcome, OutcomeDetector, Task, TaskParams, sample_task
 from terp_training.sim.terrain import (
@@ -41,9 +41,9 @@ def drive(sim: NavigationSim, policy, max_steps: int = 600):
     return step
 
 
-def drive_straight(terrain: Terrain) -> NavigationSim:
+def drive_straight(terrain: Terrain, physics: str = "pybullet") -> NavigationSim:
     """Drives at 0.5 m/s along +x from (-2, 0) towards (10, 0) until the episode ends."""
-    sim = NavigationSim(SimConfig(), perceive=False)
+    sim = NavigationSim(SimConfig(physics=physics), perceive=False)
     sim.reset(np.random.default_rng(0), terrain=terrain, task=Task((-2.0, 0.0), 0.0, (10.0, 0.0)))
     drive(sim, lambda s: (0.5, 0.0), 300)
     return sim
@@ -383,30 +383,81 @@ def test_ground_truth_map_agrees_with_the_lidar_map():
     sim.close()
 
 
-def test_driving_up_a_steep_slope_ends_in_a_stability_failure():
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_driving_up_a_steep_slope_ends_in_a_stability_failure(physics):
     # A 34 deg incline entered through a smooth (hyperbolic) transition ~2 m long, so the
     # bumper does not hit the foot of the slope.
     slope = math.tan(math.radians(34))
-    sim = drive_straight(flat_with(lambda x: slope * (np.hypot(x - 2.0, 1.0) + (x - 2.0)) / 2))
+    ramp = flat_with(lambda x: slope * (np.hypot(x - 2.0, 1.0) + (x - 2.0)) / 2)
+    sim = drive_straight(ramp, physics)
     assert sim.outcome is Outcome.UNSTABLE, sim.cause
     assert "pitch" in sim.cause
     assert sim.metrics()["max_abs_pitch_deg"] > 30
 
 
-def test_driving_into_a_curb_is_a_collision():
-    sim = drive_straight(flat_with(lambda x: np.where(x > 2.0, 0.25, 0.0)))
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_driving_into_a_curb_is_a_collision(physics):
+    sim = drive_straight(flat_with(lambda x: np.where(x > 2.0, 0.25, 0.0)), physics)
     assert sim.outcome is Outcome.COLLISION, sim.cause
     assert "terrain" in sim.cause
 
 
-def test_driving_on_flat_ground_reaches_the_goal():
-    sim = NavigationSim(SimConfig(families=("flat",)), perceive=False)
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_driving_on_flat_ground_reaches_the_goal(physics):
+    sim = NavigationSim(SimConfig(families=("flat",), physics=physics), perceive=False)
     sim.reset(np.random.default_rng(0), task=Task((-6.0, -2.0), 0.3, (6.0, 3.0)))
     drive(sim, go_to_goal)
     assert sim.outcome is Outcome.SUCCESS, sim.cause
     m = sim.metrics()
     assert m["normalized_length"] == pytest.approx(1.0, abs=0.1)
     assert m["ceg_m"] < 0.1 and m["max_abs_pitch_deg"] < 5
+
+
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_driving_into_a_standing_cylinder_is_a_collision_with_it(physics):
+    from terp_training.sim.navigation import ObstacleParams
+
+    standing = ObstacleParams(count=1, min_speed=0.0, max_speed=0.0, sweep=0.5)
+    config = SimConfig(families=("flat",), physics=physics, obstacles=standing)
+    sim = NavigationSim(config, perceive=False)
+    try:
+        sim.reset(np.random.default_rng(0), task=Task((-6.0, 0.0), 0.0, (6.0, 0.0)))
+        x_cylinder = float(sim.obstacle_positions()[0, 0])
+        drive(sim, lambda s: (0.5, 0.0), 300)
+        assert sim.outcome is Outcome.COLLISION, sim.cause
+        assert "obstacle 0" in sim.cause
+        # The bumper (0.50 m ahead of the centre) met the cylinder's face (0.30 m before it).
+        assert sim.last.state.x == pytest.approx(x_cylinder - 0.8, abs=0.1)
+    finally:
+        sim.close()
+
+
+def test_the_kinematic_world_stands_where_the_physics_settles():
+    """Both worlds stand the Husky on a 15 deg side slope at rest: the kinematic one by its
+    wheel contacts, pybullet after settling. Its pose and tilt agree within what the wheels'
+    rounded contact (not a point under the axle) allows."""
+    slope = math.tan(math.radians(15))
+    hill = flat_with(lambda x: slope * x)
+    states = {}
+    for physics in PHYSICS:
+        sim = NavigationSim(SimConfig(families=("flat",), physics=physics), perceive=False)
+        try:
+            states[physics] = sim.reset(
+                np.random.default_rng(0), terrain=hill, task=Task((0.0, 0.0), math.pi / 2, (0, 8))
+            ).state
+        finally:
+            sim.close()
+    bullet, kinematic = states["pybullet"], states["kinematic"]
+    assert kinematic.roll == pytest.approx(-math.radians(15), abs=1e-6)  # right side up: < 0
+    assert kinematic.pitch == pytest.approx(0.0, abs=1e-6)
+    assert math.degrees(abs(bullet.roll - kinematic.roll)) < 1.0
+    assert math.degrees(abs(bullet.pitch - kinematic.pitch)) < 1.0
+    assert bullet.z == pytest.approx(kinematic.z, abs=0.03)
+
+
+def test_an_unknown_physics_is_an_error():
+    with pytest.raises(ValueError, match="physics must be one of"):
+        SimConfig(physics="mujoco")
 
 
 def test_metrics_report_how_close_the_moving_obstacles_came():

@@ -79,15 +79,19 @@ def test_tilt_of_a_plane_is_pitch_along_the_fall_line_and_roll_across_it():
     assert side.max_tilt_deg == pytest.approx(20.0, abs=0.01)  # roll
     assert up.max_slope_deg == pytest.approx(20.0, abs=0.01)
     assert up.max_step_m == pytest.approx(RES * math.tan(math.radians(20.0)))
-    assert up.max_protrusion_m == pytest.approx(0.0, abs=1e-9)  # a plane touches no chassis
+    # The core stands the robot on float32 heights: a few of their roundings, no more.
+    float_heights = 4 * float(np.finfo(np.float32).eps) * float(np.abs(t.heights).max())
+    assert up.max_protrusion_m == pytest.approx(0.0, abs=float_heights)  # touches no chassis
     assert up.drivable and side.drivable
     diagonal = line_stats(t, (-3.0, -3.0), (3.0, 3.0))
     pitch = math.degrees(math.atan(math.tan(math.radians(20.0)) * math.cos(math.pi / 4)))
     assert diagonal.max_tilt_deg == pytest.approx(pitch, abs=0.01)  # pitch, roll equal here
     assert up.kind == "clear" and up.clear
     # 35 deg: beyond the 30 deg limit by more than the 3 deg margin, nothing under the chassis.
-    steep = line_stats(plane(35.0), (-5.0, 0.0), (5.0, 0.0))
-    assert steep.max_protrusion_m == pytest.approx(0.0, abs=1e-9) and steep.hazard
+    steep_plane = plane(35.0)
+    steep = line_stats(steep_plane, (-5.0, 0.0), (5.0, 0.0))
+    float_heights = 4 * float(np.finfo(np.float32).eps) * float(np.abs(steep_plane.heights).max())
+    assert steep.max_protrusion_m == pytest.approx(0.0, abs=float_heights) and steep.hazard
     # Within 3 deg of the limit either side: marginal, asked for by no task.
     over, under = (line_stats(plane(a), (-5.0, 0.0), (5.0, 0.0)) for a in (32.0, 28.0))
     assert (over.kind, over.drivable) == ("marginal", False)

@@ -15,6 +15,7 @@ Reward (paper Eq. 8-10 with the authors' weights, docs/sources.md), per control 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,10 +42,11 @@ class AttnDrlRewardParams(Params):
 
     def action_to_command(self, action) -> tuple[float, float]:
         """(a0, a1) in [-1, 1]^2 (clipped) -> (v [m/s], omega [rad/s]) (authors' scaling)."""
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-        if not np.all(np.isfinite(a)):
+        a0, a1 = np.asarray(action, dtype=np.float64).reshape(2).tolist()
+        a0, a1 = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)  # NaN stays NaN
+        if not (math.isfinite(a0) and math.isfinite(a1)):
             raise ValueError(f"action must be finite, got {action}")
-        return float((a[0] + 1.0) / 2.0 * self.max_v), float(a[1] * self.max_omega)
+        return (a0 + 1.0) / 2.0 * self.max_v, a1 * self.max_omega
 
     def command_to_action(self, v, omega) -> np.ndarray:
         """(v [m/s], omega [rad/s]) -> (a0, a1), float32 (the inverse of
@@ -70,8 +72,10 @@ def observation(step: StepResult) -> dict[str, np.ndarray]:
     }
 
 
-# Training episodes are shorter than evaluation ones (authors: at most 200-250 steps).
-DEFAULT_CONFIG = SimConfig(task=TaskParams(time_limit=60.0))
+# Training episodes are shorter than evaluation ones (authors: at most 200-250 steps). The
+# observation reads the current frame alone, never the cost-map's memory of the ground seen
+# (which only the planner reads): no memory is kept (a third of a fast-world step's cost).
+DEFAULT_CONFIG = SimConfig(task=TaskParams(time_limit=60.0), costmap={"memory_extent": 0.0})
 
 
 class TerpAttnDrlEnv(SimEnv):

@@ -19,12 +19,15 @@ from typing import Any
 import numpy as np
 
 from terp_training.params import Params, param
+from terp_training.sim.kinematic import KinematicWorld
 from terp_training.sim.lidar import LidarParams
 from terp_training.sim.metrics import Trajectory, episode_metrics, goal_angle, wrap_angle
 from terp_training.sim.perception import Perception
 from terp_training.sim.task import Outcome, OutcomeDetector, Task, TaskParams, sample_task
 from terp_training.sim.terrain import FAMILIES, Terrain, TerrainParams
 from terp_training.sim.world import HuskyParams, HuskyState, HuskyWorld
+
+PHYSICS = ("pybullet", "kinematic")
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,7 @@ class SimConfig:
 
     families: tuple[str, ...] = ("low", "medium", "high", "curb")  # sampled per episode
     perception: str = "ground_truth"  # "lidar" or "ground_truth"
+    physics: str = "pybullet"  # "pybullet" (evaluation) or "kinematic" (the fast world)
     terrain: TerrainParams = field(default_factory=TerrainParams)
     husky: HuskyParams = field(default_factory=HuskyParams)
     lidar: LidarParams = field(default_factory=LidarParams)
@@ -56,6 +60,8 @@ class SimConfig:
         if not families or bad:
             raise ValueError(f"families must be a non-empty subset of {FAMILIES}, got {families}")
         object.__setattr__(self, "families", families)
+        if self.physics not in PHYSICS:
+            raise ValueError(f"physics must be one of {PHYSICS}, got {self.physics!r}")
 
 
 @dataclass
@@ -89,7 +95,11 @@ class NavigationSim:
 
     def __init__(self, config: SimConfig | None = None, perceive: bool = True) -> None:
         self.config = config or SimConfig()
-        self.world = HuskyWorld(self.config.husky)
+        self.world: HuskyWorld | KinematicWorld = (
+            KinematicWorld(self.config.husky)
+            if self.config.physics == "kinematic"
+            else HuskyWorld(self.config.husky)
+        )
         self.perception = (
             Perception(self.world, self.config.perception, self.config.costmap, self.config.lidar)
             if perceive
@@ -196,9 +206,8 @@ class NavigationSim:
     def _contact_names(self) -> list[str]:
         """What counts as a collision now: the terrain under or against the chassis (a wheel on
         the ground is no collision), and any part of the robot on an obstacle."""
-        contacts = self.world.contacts()
-        names = ["terrain"] if (self.world.terrain_body, -1) in contacts else []
-        touched = {body for body, _ in contacts}
+        terrain, touched = self.world.collisions()
+        names = ["terrain"] if terrain else []
         names += [f"obstacle {i}" for i, o in enumerate(self.obstacles) if o.body in touched]
         return names
 

@@ -79,21 +79,11 @@ class Perception:
         )
 
     def ground_truth_elevation(self, state: HuskyState) -> tuple[np.ndarray, np.ndarray]:
-        """(E [m] relative to the robot's ground height, observed mask), both n x n."""
+        """(E [m] relative to the robot's ground height, float32; observed mask), both n x n:
+        each cell the highest of `subsamples` x `subsamples` bilinear samples of the true terrain
+        (the core's TerrainSampler); a cell with a sample off the terrain is unobserved."""
         terrain: Terrain | None = self.world.terrain
         assert terrain is not None, "world.reset() first"
-        k = self.subsamples
-        fine = core.CellMapping.heading_aligned(
-            self.n * k, self.resolution / k, state.x, state.y, state.yaw
+        return terrain.sampler().max_elevation(
+            self.n, self.resolution, self.subsamples, state.x, state.y, state.yaw, state.z
         )
-        # Fine cell (k r + a, k c + b) lies inside coarse cell (r, c) when the fine grid is
-        # centred like the coarse one: shift by the centre offset of the two grids.
-        centres = fine.centres(self.n * k, self.n * k)
-        coarse = self.mapping(state)
-        shift = np.subtract(coarse.centre_of(0, 0), centres[:k, :k].mean(axis=(0, 1)))
-        heights = terrain.height_at(centres[..., 0] + shift[0], centres[..., 1] + shift[1])
-        blocks = heights.reshape(self.n, k, self.n, k)
-        observed = np.all(np.isfinite(blocks), axis=(1, 3))
-        elevation = blocks.max(axis=(1, 3))  # NaN where any sample is off the terrain
-        elevation = np.where(observed, elevation - state.z, 0.0).astype(np.float32)
-        return elevation, observed

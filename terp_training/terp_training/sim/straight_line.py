@@ -124,40 +124,37 @@ def footprint_along(
 ) -> tuple[float, float]:
     """(largest |roll| or |pitch| [deg], largest protrusion [m]) of a Husky standing on the line,
     heading along it, every `spacing` metres (both ends included). Its wheels stand on the
-    heights under their four contacts; the tilt is that of the plane through them, the
-    protrusion the most the ground under the chassis box rises above that plane."""
+    heights under their four contacts; the tilt is that of the plane through them (the larger of
+    its slope angles along and across the line), the protrusion the most the ground under the
+    chassis box rises above that plane. The stances are the C++ core's (`restOnGround`, through
+    `terrain.stances`): the tilt critic and the kinematic simulator stand the robot the same way."""
     p = params or LineParams()
     a = np.asarray(start, dtype=float)
     d = np.asarray(goal, dtype=float) - a
     length = float(np.hypot(*d))
     u = d / length if length > 0 else np.array([1.0, 0.0])
-    left = np.array([-u[1], u[0]])
     s = np.linspace(0.0, length, max(2, math.ceil(length / p.spacing) + 1))
     centres = a + s[:, None] * u  # (poses, 2)
-
-    def z(ahead, lateral) -> np.ndarray:  # heights at robot-frame offsets, (poses, offsets)
-        ahead, lateral = np.atleast_1d(ahead), np.atleast_1d(lateral)
-        q = centres[:, None, :] + ahead[None, :, None] * u + lateral[None, :, None] * left
-        return terrain.height_at(q[..., 0], q[..., 1])
-
-    half_base, half_track = p.wheelbase / 2, p.track / 2
-    wheels = z(
-        np.array([half_base, half_base, -half_base, -half_base]),
-        np.array([half_track, -half_track, half_track, -half_track]),
-    )  # front left, front right, back left, back right
-    fl, fr, bl, br = wheels.T
-    along = ((fl + fr) - (bl + br)) / (2 * p.wheelbase)  # dz/dx of the wheel plane
-    across = ((fl + bl) - (fr + br)) / (2 * p.track)  # dz/dy
-    mean = wheels.mean(axis=1)
+    poses = np.column_stack([centres, np.full(len(s), math.atan2(u[1], u[0]))])
+    stance = terrain.stances(poses, body_geometry(p))
+    along, across, protrusion = stance[:, 1], stance[:, 2], stance[:, 5]
     tilt = np.degrees(np.arctan(np.fmax(np.abs(along), np.abs(across))))
-    gx, gy = np.meshgrid(
-        np.linspace(-p.chassis_length / 2, p.chassis_length / 2, 11),
-        np.linspace(-p.chassis_width / 2, p.chassis_width / 2, 5),
-    )
-    ground = z(gx.ravel(), gy.ravel())
-    plane = mean[:, None] + along[:, None] * gx.ravel() + across[:, None] * gy.ravel()
-    protrusion = ground - plane
     # NaN (part of the robot off the terrain) is ignored where the rest is known.
     worst_tilt = float(np.nanmax(tilt)) if np.isfinite(tilt).any() else math.nan
     worst_rise = float(np.nanmax(protrusion)) if np.isfinite(protrusion).any() else math.nan
     return worst_tilt, max(worst_rise, 0.0)
+
+
+def body_geometry(params: LineParams) -> dict[str, float | bool]:
+    """The Husky's contacts and chassis box of `params`, as the core's KinematicHusky takes them:
+    point contacts under the axles and the least-squares plane through them (wheel_radius 0, not
+    rigid), as the tilt critic stands the robot."""
+    return {
+        "wheel_radius": 0.0,
+        "rigid": False,
+        "wheelbase": params.wheelbase,
+        "track": params.track,
+        "chassis_length": params.chassis_length,
+        "chassis_width": params.chassis_width,
+        "clearance": params.clearance,
+    }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -107,7 +108,7 @@ class OutcomeDetector:
         self.terrain = terrain
         self.goal = goal
         self.params = params
-        self._history: list[tuple[float, float, float]] = []  # (t, x, y)
+        self._history: deque[tuple[float, float, float]] = deque()  # (t, x, y)
 
     def update(self, state: HuskyState, chassis_contacts: list[str]) -> tuple[Outcome, str]:
         """`chassis_contacts`: names of what the chassis touches this step ("terrain",
@@ -130,11 +131,17 @@ class OutcomeDetector:
         # Keep the newest sample at least stuck_time old, and everything after it.
         self._history.append((state.t, state.x, state.y))
         while len(self._history) > 1 and self._history[1][0] <= state.t - p.stuck_time + 1e-9:
-            self._history.pop(0)
+            self._history.popleft()
         t0, x0, y0 = self._history[0]
         if state.t - t0 >= p.stuck_time - 1e-9:
-            moved = max(math.dist((x0, y0), (x, y)) for _, x, y in self._history)
-            if moved < p.stuck_distance:
+            # Stuck when every sample lies within stuck_distance of the oldest; the newest are
+            # the likeliest to lie beyond it, so they are looked at first.
+            far = any(
+                math.dist((x0, y0), (x, y)) >= p.stuck_distance
+                for _, x, y in reversed(self._history)
+            )
+            if not far:
+                moved = max(math.dist((x0, y0), (x, y)) for _, x, y in self._history)
                 return Outcome.STUCK, f"moved {moved:.2f} m in {p.stuck_time:.0f} s"
         if state.t >= p.time_limit:
             return Outcome.TIMEOUT, f"{state.t:.0f} s >= {p.time_limit:.0f} s"

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from terp_training import core
 from terp_training.params import Params, param
 
 FAMILIES = ("low", "medium", "high", "curb", "flat")
@@ -119,6 +120,8 @@ class Terrain:
     def contains(self, x, y, margin: float = 0.0):
         """True where (x, y) [m] lies at least `margin` [m] inside the sampled area."""
         x_min, x_max, y_min, y_max = self.extent
+        if isinstance(x, float) and isinstance(y, float):  # one point: no arrays (the sims' path)
+            return x_min + margin <= x <= x_max - margin and y_min + margin <= y <= y_max - margin
         x, y = np.asarray(x), np.asarray(y)
         return (
             (x >= x_min + margin)
@@ -149,6 +152,29 @@ class Terrain:
             + h[i0 + 1, j0 + 1] * fu * fw
         )
         return np.where(inside, z, np.nan)
+
+    def sampler(self) -> core.TerrainSampler:
+        """The core's sampler of these heights (`height_at` in C++, and the max-z grids of
+        the ground-truth perception); built once."""
+        if "sampler" not in self._derived:
+            self._derived["sampler"] = core.TerrainSampler(
+                self.heights, self.origin[0], self.origin[1], self.resolution
+            )
+        return self._derived["sampler"]
+
+    def stances(self, poses, body: dict[str, float | bool] | None = None) -> np.ndarray:
+        """How a Husky stands at each pose (x, y, yaw) [m, m, rad] of (N, 3) `poses`: the core's
+        restOnGround, (N, 6) = z [m], slope ahead and to the left [m/m], roll and pitch [rad],
+        protrusion of the ground under the chassis box above the wheel plane [m]; NaN where a
+        wheel stands off the terrain. `body`: KinematicHusky geometry overrides (wheelbase,
+        track, chassis_length, chassis_width, clearance, wheel_radius, rigid; by default the
+        kinematic world's Husky: a rigid body on wheels of its radius)."""
+        key = ("stances", tuple(sorted((body or {}).items())))
+        if key not in self._derived:
+            self._derived[key] = core.KinematicHusky(
+                self.heights, self.origin[0], self.origin[1], self.resolution, dict(body or {})
+            )
+        return self._derived[key].stances(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
 
     def sample_axes(self) -> tuple[np.ndarray, np.ndarray]:
         """World x [m] of every column and y [m] of every row of the samples."""

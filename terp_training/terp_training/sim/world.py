@@ -62,6 +62,14 @@ class HuskyParams(Params):
     lateral_friction_scale: float = param(
         0.3, "", 0.05, 1.0, "wheel friction along the axle / along the rolling direction"
     )
+    slip_gain: float = param(
+        1.0,
+        "m/s",
+        0.0,
+        10.0,
+        "kinematic world: side slip per unit of |tan roll| beyond the "
+        "axle friction (friction x lateral_friction_scale); fitted to pybullet, training block",
+    )
     physics_hz: float = param(240.0, "Hz", 60.0, 2000.0, "physics step rate")
     control_hz: float = param(10.0, "Hz", 1.0, 100.0, "command rate")
     spawn_height: float = param(0.05, "m", 0.0, 1.0, "drop height above the ground at reset")
@@ -129,6 +137,46 @@ with _quiet_fds():  # pybullet prints its build time to stdout on import
     from pybullet_utils import bullet_client
 
 
+class RayScene:
+    """What the LiDAR's rays see: the terrain as Bullet triangulates it and the obstacles'
+    cylinders, cast by the core's HeightfieldScene (tests/test_lidar.py compares it with
+    pybullet's ray test). Both worlds keep one."""
+
+    def __init__(self, terrain: Terrain) -> None:
+        self._scene = core.HeightfieldScene(
+            terrain.heights, terrain.origin[0], terrain.origin[1], terrain.resolution
+        )
+        self._cylinders: dict[int, tuple[float, float, float, float, float]] = {}
+        self._changed = True
+
+    def set_cylinder(
+        self, key: int, x: float, y: float, bottom: float, top: float, radius: float
+    ) -> None:
+        """Adds or moves cylinder `key` (axis at (x, y), from `bottom` to `top`) [m]."""
+        self._cylinders[key] = (x, y, bottom, top, radius)
+        self._changed = True
+
+    def clear(self) -> None:
+        """Removes every cylinder."""
+        self._cylinders = {}
+        self._changed = True
+
+    def cylinder(self, key: int) -> tuple[float, float, float, float, float]:
+        """(x, y, bottom, top, radius) [m] of cylinder `key`."""
+        return self._cylinders[key]
+
+    def cast(
+        self, origin: np.ndarray, directions: np.ndarray, max_range: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(hit: bool (N,), ranges [m] (N,), max_range where nothing was hit) of rays from
+        `origin` along unit `directions` (N, 3)."""
+        if self._changed:
+            self._scene.set_cylinders(np.array(list(self._cylinders.values())).reshape(-1, 5))
+            self._changed = False
+        ranges, hit = self._scene.cast(origin, directions, max_range)
+        return hit >= 0, ranges
+
+
 class HuskyWorld:
     """A Husky on a terrain, with optional kinematic obstacles; advanced one control step at a time.
 
@@ -144,11 +192,7 @@ class HuskyWorld:
         self.robot: int | None = None
         self.terrain_body: int | None = None
         self.terrain: Terrain | None = None
-        # What the LiDAR's rays see (cast_rays): the terrain as Bullet triangulates it and the
-        # obstacles' cylinders, body id -> (x, y, z_bottom, z_top, radius).
-        self._scene: core.HeightfieldScene | None = None
-        self._cylinders: dict[int, tuple[float, float, float, float, float]] = {}
-        self._cylinders_changed = False
+        self._scene: RayScene | None = None  # what cast_rays sees; cylinders keyed by body id
         self._wheels: list[int] = []
         self._inertial_offset = np.zeros(3)
         self._t = 0.0
@@ -169,11 +213,7 @@ class HuskyWorld:
         p.setPhysicsEngineParameter(enableConeFriction=0)  # box friction: see the module docstring
         self.terrain = terrain
         self.terrain_body = self._build_terrain(terrain)
-        self._scene = core.HeightfieldScene(
-            terrain.heights, terrain.origin[0], terrain.origin[1], terrain.resolution
-        )
-        self._cylinders = {}
-        self._cylinders_changed = True
+        self._scene = RayScene(terrain)
         if not math.isfinite(float(terrain.height_at(x, y))):
             raise ValueError(f"start ({x:.2f}, {y:.2f}) m lies outside the terrain")
         # Drop from above the highest ground under the footprint so no wheel starts buried.
@@ -234,8 +274,8 @@ class HuskyWorld:
         shape = p.createCollisionShape(pybullet.GEOM_CYLINDER, radius=radius, height=height)
         z = float(self.terrain.height_at(x, y)) + height / 2
         body = p.createMultiBody(0, shape, -1, [x, y, z])
-        self._cylinders[body] = (x, y, z - height / 2, z + height / 2, radius)
-        self._cylinders_changed = True
+        assert self._scene is not None
+        self._scene.set_cylinder(body, x, y, z - height / 2, z + height / 2, radius)
         return body
 
     def move_obstacle(self, body: int, x: float, y: float) -> None:
@@ -248,10 +288,10 @@ class HuskyWorld:
         new_ground = float(self.terrain.height_at(x, y))
         z = ground_then - old_ground + new_ground
         p.resetBasePositionAndOrientation(body, [x, y, z], orn)
-        _, _, bottom, top, radius = self._cylinders[body]
+        assert self._scene is not None
+        _, _, bottom, top, radius = self._scene.cylinder(body)
         half = (top - bottom) / 2
-        self._cylinders[body] = (x, y, z - half, z + half, radius)
-        self._cylinders_changed = True
+        self._scene.set_cylinder(body, x, y, z - half, z + half, radius)
 
     def cast_rays(
         self, origin: np.ndarray, directions: np.ndarray, max_range: float
@@ -264,11 +304,7 @@ class HuskyWorld:
         HeightfieldScene at a fraction of the cost. The robot is not in this scene: no ring of
         the VLP-16 on its mount reaches the body (docs/simulation.md)."""
         assert self._scene is not None, "reset() first"
-        if self._cylinders_changed:
-            self._scene.set_cylinders(np.array(list(self._cylinders.values())).reshape(-1, 5))
-            self._cylinders_changed = False
-        ranges, hit = self._scene.cast(origin, directions, max_range)
-        return hit >= 0, ranges
+        return self._scene.cast(origin, directions, max_range)
 
     # ---- driving -----------------------------------------------------------------------------
     def command(self, v: float, omega: float) -> tuple[float, float]:
@@ -346,6 +382,13 @@ class HuskyWorld:
             omega=float(ang[2]),
             up_z=float(rot[2, 2]),
         )
+
+    def collisions(self) -> tuple[bool, set[int]]:
+        """(whether the terrain touches the chassis, the obstacle bodies touching any part of
+        the robot): what the outcome rules count as a collision (a wheel on the ground is
+        none)."""
+        contacts = self.contacts()
+        return (self.terrain_body, -1) in contacts, {body for body, _ in contacts}
 
     def contacts(self) -> set[tuple[int, int]]:
         """(other body, robot link) of every contact now; link -1 is the chassis (the merged

@@ -55,4 +55,48 @@ std::optional<Tilt> predictTilt(const Grid& elevation, const CellMapping& mappin
                                 const Eigen::Vector3d& pose, const WheelContacts& wheels,
                                 const MaskGrid* observed = nullptr);
 
+/// The Husky's body as the ground meets it: its wheel contacts, and the chassis box between them
+/// (husky.urdf's collision box; the front and rear bumpers lie inside it).
+struct BodyGeometry {
+  WheelContacts wheels;
+  double chassis_length = 1.0074;  ///< [m] bumper to bumper
+  double chassis_width = 0.5709;   ///< [m] side to side
+  double clearance = 0.136;        ///< [m] the box's bottom above the plane of the wheels
+  int samples_along = 11;          ///< ground samples under the box, bumper to bumper (>= 2)
+  int samples_across = 5;          ///< ... and side to side (>= 2)
+  /// [m] 0: each wheel touches the ground at the point under its axle (the tilt critic's and the
+  /// line statistics' model). > 0: a wheel of this radius rests on the highest ground its rim
+  /// reaches along its rolling direction (a kerb lifts it before the axle is over it).
+  double wheel_radius = 0;
+  int rim_samples = 9;  ///< samples of the rim front to back when wheel_radius > 0 (>= 2)
+  /// false: the least-squares plane through the four contacts (the tilt critic's and the line
+  /// statistics' model). true: a rigid body without suspension, as the Husky is: it rests on the
+  /// higher diagonal pair of contacts and on the one of the other two that tilts it less, the
+  /// fourth wheel hanging (over a drop the body stays level on three wheels).
+  bool rigid = false;
+};
+
+/// How a rigid body with four wheels stands on the ground at a pose: the least-squares plane
+/// z = z + slope_ahead x + slope_left y (robot frame) through its four contact heights, and the
+/// most the ground under its chassis box rises above that plane.
+struct Stance {
+  double z = 0;            ///< [m] the plane's height under the robot's centre (base_footprint)
+  double slope_ahead = 0;  ///< dz/dx of the plane, x forward [m/m]
+  double slope_left = 0;   ///< dz/dy of the plane, y left [m/m]
+  Tilt tilt;               ///< the plane's roll and pitch (predictTilt()'s)
+  /// [m] the highest ground under the box above the plane (may be negative: all of it below);
+  /// above `clearance` the ground touches the chassis.
+  double protrusion = 0;
+  /// The box's samples that lie on the grid (the others are not judged); 0: protrusion unknown.
+  int protrusion_samples = 0;
+};
+
+/// The stance of `body` at `pose` (x, y, yaw) [m, m, rad] on the ground of `elevation`: its
+/// contacts' heights are groundHeight()'s (with a wheel radius, the highest the rim reaches), the
+/// box is sampled on a samples_along x samples_across lattice from edge to edge. nullopt when
+/// the ground under an axle lies off the grid. Throws std::invalid_argument for fewer than 2
+/// samples along, across or on the rim, or a negative wheel radius.
+std::optional<Stance> restOnGround(const Grid& elevation, const CellMapping& mapping,
+                                   const Eigen::Vector3d& pose, const BodyGeometry& body);
+
 }  // namespace terp_local_planner
