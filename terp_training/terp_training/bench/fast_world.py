@@ -271,6 +271,59 @@ def slip(count: int, workers: int, progress: bool) -> dict[str, Any]:
     }
 
 
+CLASSES = ("arrival", "tip-over", "chassis contact", "stuck", "timeout", "off the map")
+
+
+def figure(result: dict[str, Any], path: Path) -> None:
+    """The agreement at a glance: the tilt errors' distributions, and pybullet's outcome
+    against the kinematic world's, replayed and in closed loop."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = result["rows"]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.4))
+    bins = np.linspace(0, 10, 51)
+    for key, label in (("roll_error_deg", "|roll error|"), ("pitch_error_deg", "|pitch error|")):
+        errors = np.concatenate([r[key] for r in rows])
+        axes[0].hist(np.clip(errors, 0, 10), bins, histtype="step", label=label, density=True)
+    axes[0].set_yscale("log")
+    axes[0].set_xlabel("error at the same control step [deg] (last bin: 10 and above)")
+    axes[0].set_title(f"same commands, {len(rows)} trajectories")
+    axes[0].legend()
+    for ax, key, title in (
+        (axes[1], "kinematic_replay", "same commands (open loop)"),
+        (axes[2], "kinematic_closed_loop", "same law (closed loop)"),
+    ):
+        cols = [*CLASSES, "replay ended"] if key == "kinematic_replay" else list(CLASSES)
+        counts = np.zeros((len(CLASSES), len(cols)), int)
+        for r in rows:
+            counts[CLASSES.index(r["pybullet"]), cols.index(r[key])] += 1
+        used_rows = [i for i in range(len(CLASSES)) if counts[i].any()]
+        used_cols = [j for j in range(len(cols)) if counts[:, j].any()]
+        m = counts[np.ix_(used_rows, used_cols)]
+        ax.imshow(m, cmap="Blues")
+        for (i, j), v in np.ndenumerate(m):
+            ax.text(
+                j,
+                i,
+                str(v),
+                ha="center",
+                va="center",
+                color="black" if v < m.max() / 2 else "white",
+            )
+        ax.set_xticks(range(len(used_cols)), [cols[j] for j in used_cols], rotation=30)
+        ax.set_yticks(range(len(used_rows)), [CLASSES[i] for i in used_rows])
+        ax.set_xlabel("kinematic world")
+        ax.set_ylabel("pybullet")
+        same = int(np.trace(counts[:, : len(CLASSES)]))
+        ax.set_title(f"{title}: same outcome {same} / {len(rows)}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def env_speed(physics: str, steps: int, seed: int) -> float:
     """Control steps per second of TerpAttnDrlEnv on `physics` with random actions."""
     from terp_training.envs.attn_drl import TerpAttnDrlEnv
@@ -322,6 +375,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.what == "agreement":
         result = agreement(args.trajectories, args.workers, not args.no_progress)
         print(json.dumps(result["summary"], indent=2))
+        figure(result, args.out / "agreement.png")
     elif args.what == "slip":
         result = slip(args.trajectories, args.workers, not args.no_progress)
         print(json.dumps(result, indent=2))
