@@ -1,16 +1,17 @@
 """The fast world against pybullet: how far its episodes agree, and how much faster it runs.
 
-``agreement``: trajectories on the validation block's agreement episodes (`AGREEMENT_OFFSET`,
-the benchmark's own tasks: hazard lines at even indices, clear ones at odd, four families in
-turn). Each is driven in pybullet by a go-to-goal law with a seeded weave (speed and weave
-drawn per trajectory), and its commands are recorded; the kinematic world then replays the same
-commands, open loop. Compared: |roll| and |pitch| errors at every control step both episodes
-are still running (pooled medians), the planar gap between the two robots, and the outcome
-class of each episode (arrival, tip-over, chassis contact, stuck, timeout, off the map); where
-the recording runs out before the replay has ended, the law drives on for at most `GRACE_S`
-(an end a few steps later is the same end). The same law driven in closed loop on the
-kinematic world is reported beside it (its own states steer it, as a policy's would in
-training).
+``agreement``: trajectories on the validation block's agreement episodes
+(`AGREEMENT_OFFSET`, the benchmark's own tasks: hazard lines at even indices, clear ones at
+odd, four families in turn). Each is driven in pybullet by a go-to-goal law with a seeded
+weave (speed and weave drawn per trajectory), and its commands are recorded; the kinematic
+world then replays the same commands, open loop. Compared: |roll| and |pitch| errors at every
+control step both episodes are still running (pooled medians), the planar gap between the two
+robots, and the outcome class of each episode (arrival, tip-over, chassis contact, stuck,
+timeout, off the map); where the recording runs out before the replay has ended, the law drives
+on for at most `GRACE_S` (an end a few steps later is the same end). The same law driven in
+closed loop on the kinematic world is reported beside it (its own states steer it, as a
+policy's would in training). agreement.json keeps the summary and each trajectory,
+agreement_steps.npz the errors at every control step, agreement.png draws them.
 
 ``slip``: the side-slip gain of the kinematic world (`HuskyParams.slip_gain`), fitted to
 pybullet's Husky on training-block episodes (high and medium ground, the same law): the
@@ -18,8 +19,9 @@ least-squares c in v_downhill = c max(0, |tan roll| - mu) over the control steps
 friction along their axles.
 
 ``speed``: control steps per second of the Attn-DRL env (ground-truth observation, reward,
-outcome rules; random actions) on each world, interleaved rounds in one process on one thread,
-medians reported. A benchmark, not a test: this machine is shared.
+outcome rules, episode resets; seeded random actions drawn beforehand) on each world,
+interleaved rounds in one process on one thread, medians reported. A benchmark, not a test:
+this machine is shared.
 
     python -m terp_training.bench.fast_world agreement --out results/training/fast_world
     python -m terp_training.bench.fast_world slip --out results/training/fast_world
@@ -207,7 +209,20 @@ def agreement(count: int, workers: int, progress: bool) -> dict[str, Any]:
             )
         ),
     }
-    return {"summary": summary, "rows": rows}
+    steps = {  # every control step both ran, for the figure (agreement_steps.npz)
+        "trajectory": np.concatenate([np.full(len(r["gap_m"]), r["index"]) for r in rows]),
+        "roll_error_deg": roll,
+        "pitch_error_deg": pitch,
+        "gap_m": gap,
+    }
+    for r in rows:  # the JSON keeps each trajectory's statistics
+        for key in ("roll_error_deg", "pitch_error_deg", "gap_m"):
+            values = np.asarray(r.pop(key))
+            r[key] = {
+                "median": float(np.median(values)) if len(values) else 0.0,
+                "max": float(values.max()) if len(values) else 0.0,
+            }
+    return {"summary": summary, "rows": rows, "steps": steps}
 
 
 SLIP_SEED = 7_000  # training-block terrain seeds of the slip fit
@@ -286,7 +301,7 @@ def figure(result: dict[str, Any], path: Path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.4))
     bins = np.linspace(0, 10, 51)
     for key, label in (("roll_error_deg", "|roll error|"), ("pitch_error_deg", "|pitch error|")):
-        errors = np.concatenate([r[key] for r in rows])
+        errors = np.asarray(result["steps"][key])
         axes[0].hist(np.clip(errors, 0, 10), bins, histtype="step", label=label, density=True)
     axes[0].set_yscale("log")
     axes[0].set_xlabel("error at the same control step [deg] (last bin: 10 and above)")
@@ -329,11 +344,12 @@ def env_speed(physics: str, steps: int, seed: int) -> float:
     from terp_training.envs.attn_drl import TerpAttnDrlEnv
 
     env = TerpAttnDrlEnv(sim={"physics": physics})
-    env.action_space.seed(seed)
+    # Drawn before the clock starts: gymnasium's Box.sample() alone costs ~50 us.
+    actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (steps, 2)).astype(np.float32)
     env.reset(seed=seed)
     t0 = time.perf_counter()
     for k in range(steps):
-        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        _, _, terminated, truncated, _ = env.step(actions[k])
         if terminated or truncated:
             env.reset(seed=seed + k + 1)
     elapsed = time.perf_counter() - t0
@@ -376,6 +392,12 @@ def main(argv: list[str] | None = None) -> None:
         result = agreement(args.trajectories, args.workers, not args.no_progress)
         print(json.dumps(result["summary"], indent=2))
         figure(result, args.out / "agreement.png")
+        steps = result.pop("steps")
+        np.savez_compressed(
+            args.out / "agreement_steps.npz",
+            trajectory=steps["trajectory"].astype(np.int16),
+            **{k: np.asarray(v, np.float32) for k, v in steps.items() if k != "trajectory"},
+        )
     elif args.what == "slip":
         result = slip(args.trajectories, args.workers, not args.no_progress)
         print(json.dumps(result, indent=2))
