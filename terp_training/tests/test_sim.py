@@ -179,6 +179,23 @@ def test_outcome_detector_causes():
 
 
 # ---- metrics -----------------------------------------------------------------------------------
+def test_angles_of_floats_are_those_of_arrays_bit_for_bit():
+    from terp_training.sim.metrics import goal_angle, wrap_angle
+
+    rng = np.random.default_rng(0)
+    x, y, gx, gy = rng.uniform(-20, 20, (4, 2000))
+    yaw = rng.uniform(-7, 7, 2000)
+    arrays = goal_angle(x, y, yaw, (gx, gy))
+    floats = [
+        goal_angle(*map(float, v), (float(a), float(b)))
+        for *v, a, b in zip(x, y, yaw, gx, gy, strict=True)
+    ]
+    assert all(isinstance(f, float) for f in floats)
+    np.testing.assert_array_equal(floats, arrays)
+    np.testing.assert_array_equal([wrap_angle(float(a)) for a in yaw], wrap_angle(yaw))
+    assert -math.pi < min(floats) and max(floats) <= math.pi
+
+
 def test_metrics_of_a_hand_made_trajectory():
     # Up a 1 m bump and down again along x, then turn towards the goal at (4, 3).
     tr = Trajectory(goal=(4.0, 3.0))

@@ -23,12 +23,18 @@ import numpy as np
 
 
 def wrap_angle(a):
-    """Angle(s) [rad] wrapped to (-pi, pi]."""
+    """Angle(s) [rad] wrapped to (-pi, pi]. A float gives a float (the same value as through
+    numpy, bit for bit: tested), anything else an array."""
+    if isinstance(a, float):
+        return -((-a + math.pi) % (2 * math.pi) - math.pi)
     return -((-np.asarray(a) + math.pi) % (2 * math.pi) - math.pi)
 
 
 def goal_angle(x, y, yaw, goal: tuple[float, float]):
-    """alpha_goal [rad]: from the heading `yaw` to the direction of `goal`, wrapped."""
+    """alpha_goal [rad]: from the heading `yaw` to the direction of `goal`, wrapped (floats in,
+    a float out; arrays broadcast)."""
+    if isinstance(x, float) and isinstance(y, float) and isinstance(yaw, float):
+        return wrap_angle(math.atan2(goal[1] - y, goal[0] - x) - yaw)
     return wrap_angle(np.arctan2(goal[1] - np.asarray(y), goal[0] - np.asarray(x)) - yaw)
 
 
