@@ -5,7 +5,8 @@ behind a result.
 - validation: [2**31, 2**31 + 40 000), every sweep, ablation, model selection and probe: the
   held-out evaluations during training (offset 0), the model cards (500, 600), terp-eval's
   validation episodes (20 000, the seeds every benchmark before this protocol used) and the
-  crossing-obstacle episodes through ROS (30 000: eval.crossing --held-out, sim.launch held_out);
+  crossing-obstacle episodes through ROS (30 000: eval.crossing --held-out, sim.launch held_out)
+  and the fast world's agreement with pybullet (35 000: bench.fast_world);
 - test: [2**31 + 40 000, 2**31 + 60 000), terp-eval's test episodes (40 000): Table I only, run
   once after the last change to what it measures.
 
