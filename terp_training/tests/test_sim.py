@@ -472,9 +472,28 @@ def test_the_kinematic_world_stands_where_the_physics_settles():
     assert bullet.z == pytest.approx(kinematic.z, abs=0.03)
 
 
-def test_an_unknown_physics_is_an_error():
+def test_an_unknown_physics_or_task_draw_is_an_error():
     with pytest.raises(ValueError, match="physics must be one of"):
         SimConfig(physics="mujoco")
+    with pytest.raises(ValueError, match="tasks must be one of"):
+        SimConfig(tasks="hard")
+
+
+def test_benchmark_task_draws_give_hazard_and_clear_lines_only():
+    from terp_training.sim.straight_line import line_stats
+
+    sim = NavigationSim(SimConfig(physics="kinematic", tasks="benchmark"), perceive=False)
+    terrain = Terrain.generate("medium", 3)
+    kinds, wanted = [], []
+    for seed in range(16):
+        sim.reset(np.random.default_rng(seed), terrain=terrain)
+        kinds.append(line_stats(terrain, sim.task.start, sim.task.goal).kind)
+        # The episode's first draw decides which kind it asks for, at even odds.
+        wanted.append("hazard" if np.random.default_rng(seed).random() < 0.5 else "clear")
+    assert kinds == wanted
+    assert set(kinds) == {"hazard", "clear"}
+    sim.reset(np.random.default_rng(0))  # a drawn terrain too
+    assert line_stats(sim.terrain, sim.task.start, sim.task.goal).kind != "marginal"
 
 
 def test_metrics_report_how_close_the_moving_obstacles_came():

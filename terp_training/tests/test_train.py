@@ -126,6 +126,7 @@ def test_shipped_configs_load(name, algo):
         ({"algo": {"pi_arch": [64, -1]}}, "pi_arch"),
         ({"run": {"algo": "sac"}}, "run.algo"),
         ({"model": {}}, "model"),
+        ({"eval": {"physics": "mujoco"}}, "eval.physics"),
     ],
 )
 def test_bad_config_is_an_error_naming_the_key(data, message):

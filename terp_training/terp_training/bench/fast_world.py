@@ -387,6 +387,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.trajectories < 1 or args.workers < 1 or args.rounds < 1:
         parser.error("--trajectories, --workers and --rounds must be >= 1")
     args.out.mkdir(parents=True, exist_ok=True)
+    code = code_fingerprint()  # the code this process runs, before anyone edits it
     started = time.time()
     if args.what == "agreement":
         result = agreement(args.trajectories, args.workers, not args.no_progress)
@@ -405,7 +406,7 @@ def main(argv: list[str] | None = None) -> None:
         result = speed(args.rounds, {"pybullet": 300, "kinematic": 6000})
         print(json.dumps({k: v for k, v in result.items() if k != "steps_per_s"}, indent=2))
     result["wall_s"] = round(time.time() - started, 1)
-    result["code"] = code_fingerprint()
+    result["code"] = code
     path = args.out / f"{args.what}.json"
     path.write_text(json.dumps(result, indent=1) + "\n")
     print(f"wrote {path}")

@@ -72,13 +72,14 @@ def _metadata(run: RunDir, which: str, what: str, model) -> dict[str, Any]:
 def _evaluate(
     config, families, per_family: int, time_limit: float | None, policies: dict[str, Any]
 ) -> dict[str, list]:
-    """Every policy through the same held-out episodes; `time_limit` [s] replaces the
-    training episodes' limit (None: keep it)."""
+    """Every policy through the same held-out episodes, in pybullet (the evaluation's world,
+    whatever the run trained on); `time_limit` [s] replaces the training episodes' limit (None:
+    keep it)."""
     episodes = held_out_episodes(families, per_family, CARD_SEED_OFFSET)
     if time_limit is not None:
         sim = {**config.env.sim, "task.time_limit": time_limit}
         config = dataclasses.replace(config, env=dataclasses.replace(config.env, sim=sim))
-    env = make_single_env(config, families=tuple(families))
+    env = make_single_env(config, families=tuple(families), physics="pybullet")
     results: dict[str, list] = {}
     try:
         for name, policy in policies.items():

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from terp_training.eval.tasks import NoTask, benchmark_task
 from terp_training.params import Params, param
 from terp_training.sim.kinematic import KinematicWorld
 from terp_training.sim.lidar import LidarParams
@@ -28,6 +29,7 @@ from terp_training.sim.terrain import FAMILIES, Terrain, TerrainParams
 from terp_training.sim.world import HuskyParams, HuskyState, HuskyWorld
 
 PHYSICS = ("pybullet", "kinematic")
+TASK_DRAWS = ("uniform", "benchmark")
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,10 @@ class SimConfig:
     families: tuple[str, ...] = ("low", "medium", "high", "curb")  # sampled per episode
     perception: str = "ground_truth"  # "lidar" or "ground_truth"
     physics: str = "pybullet"  # "pybullet" (evaluation) or "kinematic" (the fast world)
+    # How an episode's task is drawn when none is given: "uniform" (sample_task: any start and
+    # goal on stable ground) or "benchmark" (a hazard line or a clear one, half and half, drawn
+    # as the benchmark draws them: eval.tasks.benchmark_task, the oracle solving every hazard).
+    tasks: str = "uniform"
     terrain: TerrainParams = field(default_factory=TerrainParams)
     husky: HuskyParams = field(default_factory=HuskyParams)
     lidar: LidarParams = field(default_factory=LidarParams)
@@ -62,6 +68,8 @@ class SimConfig:
         object.__setattr__(self, "families", families)
         if self.physics not in PHYSICS:
             raise ValueError(f"physics must be one of {PHYSICS}, got {self.physics!r}")
+        if self.tasks not in TASK_DRAWS:
+            raise ValueError(f"tasks must be one of {TASK_DRAWS}, got {self.tasks!r}")
 
 
 @dataclass
@@ -138,11 +146,15 @@ class NavigationSim:
         task: Task | None = None,
     ) -> StepResult:
         """A new episode. The terrain is `terrain`, or a fresh one of `family` (default: drawn
-        from the config's families); the task is `task` or sampled on it. All draws use `rng`."""
+        from the config's families); the task is `task`, or drawn on it as `config.tasks`
+        says. All draws use `rng`."""
         self._rng = rng
+        given = terrain
         if terrain is None:
             family = family or self.config.families[int(rng.integers(len(self.config.families)))]
             terrain = Terrain.generate(family, int(rng.integers(2**31)), self.config.terrain)
+        if task is None and self.config.tasks == "benchmark":
+            terrain, task = self._benchmark_task(rng, terrain, redraw=given is None)
         self.terrain = terrain
         self.task = task or sample_task(terrain, rng, self.config.task)
         state = self.world.reset(terrain, *self.task.start, self.task.start_yaw)
@@ -153,6 +165,22 @@ class NavigationSim:
         self.trajectory = Trajectory(self.task.goal)
         self._detector = OutcomeDetector(terrain, self.task.goal, self.config.task)
         return self._observe(state, (0.0, 0.0))
+
+    def _benchmark_task(
+        self, rng: np.random.Generator, terrain: Terrain, redraw: bool
+    ) -> tuple[Terrain, Task]:
+        """A hazard task or a clear one (even odds) on `terrain`, the benchmark's way; a drawn
+        terrain without one is drawn again (at most 20 times), a given one is an error."""
+        hazard = bool(rng.random() < 0.5)
+        for _ in range(20):
+            try:
+                return terrain, benchmark_task(terrain, rng, hazard, self.config.task).task
+            except NoTask:
+                if not redraw:
+                    raise
+                family = terrain.family
+                terrain = Terrain.generate(family, int(rng.integers(2**31)), self.config.terrain)
+        raise RuntimeError(f"no {terrain.family} terrain with a benchmark task in 20 draws")
 
     def step(self, v: float, omega: float) -> StepResult:
         """Applies (v, omega) [m/s, rad/s] for one control period."""

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from terp_training.params import Params, param
-from terp_training.sim.navigation import families_arg
+from terp_training.sim.navigation import PHYSICS, families_arg
 
 ALGORITHMS = ("attn-drl", "dwa-rl")
 PPO_POLICIES = ("mlp", "row_scorer")
@@ -150,10 +150,15 @@ class EvalParams(Params):
     episodes_per_family: int = param(2, "", 1, 1000, "held-out episodes per family")
     families: tuple[str, ...] = param(("low", "medium"), "", None, None, "evaluated families")
     seed_offset: int = param(0, "", 0, 2**30, "first held-out seed = 2**31 + this")
+    physics: str = param(
+        "pybullet", "", None, None, "the evaluation's world, whatever training runs on"
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
         object.__setattr__(self, "families", families_arg(self.families))
+        if self.physics not in PHYSICS:
+            raise ValueError(f"eval.physics must be one of {PHYSICS}, got {self.physics!r}")
 
 
 ALGO_PARAMS: dict[str, type[Params]] = {"attn-drl": DdpgParams, "dwa-rl": PpoParams}

@@ -31,19 +31,28 @@ class ScaledReward(gym.Wrapper):
         return obs, reward * self.scale, terminated, truncated, info
 
 
-def sim_config(config: TrainConfig, families: tuple[str, ...] | None = None) -> SimConfig:
+def sim_config(
+    config: TrainConfig, families: tuple[str, ...] | None = None, physics: str | None = None
+) -> SimConfig:
     """The SimConfig the config's env runs: the env's defaults with [env.sim] and the
-    families (`families` overrides the config's)."""
+    families (`families` overrides the config's, `physics` [env.sim]'s)."""
     defaults = {"attn-drl": ATTN_DEFAULTS, "dwa-rl": DWA_DEFAULTS}[config.run.algo]
-    return make_config(defaults, {**config.env.sim, "families": families or config.env.families})
+    overrides = {**config.env.sim, "families": families or config.env.families}
+    if physics is not None:
+        overrides["physics"] = physics
+    return make_config(defaults, overrides)
 
 
 def make_single_env(
-    config: TrainConfig, families: tuple[str, ...] | None = None, teacher: bool | None = None
+    config: TrainConfig,
+    families: tuple[str, ...] | None = None,
+    teacher: bool | None = None,
+    physics: str | None = None,
 ) -> gym.Env:
-    """One env of the config's algorithm (unscaled reward); `families` overrides the config's.
-    `teacher` (dwa-rl): give ``info["teacher"]``; None: when the run imitates it."""
-    env, sim = config.env, sim_config(config, families)
+    """One env of the config's algorithm (unscaled reward); `families` overrides the config's,
+    `physics` its world. `teacher` (dwa-rl): give ``info["teacher"]``; None: when the run
+    imitates it."""
+    env, sim = config.env, sim_config(config, families, physics)
     if config.run.algo == "attn-drl":
         return TerpAttnDrlEnv(config=sim, reward=env.reward)
     if teacher is None:

@@ -269,7 +269,9 @@ class RunCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         if self.eval_env is None:
-            self.eval_env = make_single_env(self.config, families=self.config.eval.families)
+            self.eval_env = make_single_env(
+                self.config, families=self.config.eval.families, physics=self.config.eval.physics
+            )
         step = int(self.model.num_timesteps)
 
         def policy(obs, info):
