@@ -496,6 +496,30 @@ def test_benchmark_task_draws_give_hazard_and_clear_lines_only():
     assert line_stats(sim.terrain, sim.task.start, sim.task.goal).kind != "marginal"
 
 
+def test_metrics_say_how_long_the_robot_was_told_to_stand_when_it_was_hit():
+    from terp_training.sim.navigation import ObstacleParams
+
+    walker = ObstacleParams(count=1, min_speed=0.5, max_speed=0.5)
+    config = SimConfig(
+        families=("flat",), physics="kinematic", task=TaskParams(goal_tolerance=0.2),
+        obstacles=walker,
+    )  # fmt: skip
+    sim = NavigationSim(config, perceive=False)
+    # The cylinder crosses the line 0.3-0.85 m ahead of a robot whose bumper reaches 0.5 m.
+    sim.reset(np.random.default_rng(0), task=Task((-6.0, 0.0), 0.0, (-5.0, 0.0)))
+    for _ in range(5):
+        sim.step(0.1, 0.0)  # a creep of 5 cm first: the standing starts after it
+    while not sim.done:
+        sim.step(0.0, 0.0)
+    assert sim.outcome is Outcome.COLLISION and "obstacle 0" in sim.cause, sim.cause
+    m = sim.metrics()
+    assert (m["final_v_cmd"], m["final_omega_cmd"]) == (0.0, 0.0)
+    assert m["standing_s"] == pytest.approx(m["duration_s"] - 0.5, abs=1e-6)
+    sim.reset(np.random.default_rng(0), task=Task((-6.0, 0.0), 0.0, (-5.0, 0.0)))
+    sim.step(0.2, 0.1)
+    assert sim.metrics()["standing_s"] == 0.0 and sim.metrics()["final_v_cmd"] == 0.2
+
+
 def test_metrics_report_how_close_the_moving_obstacles_came():
     from terp_training.sim.navigation import ObstacleParams
 

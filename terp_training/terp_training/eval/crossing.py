@@ -10,7 +10,10 @@ when TERP with the laser arrives and without it collides with an obstacle.
     python -m terp_training.eval.crossing --move-base --held-out 30000 --obstacles 1 --repeat 2
 
 prints one line per seed and run and stops at the first seed that meets the rule (--all goes on
-to the end). Without --ros the episode runs in this process with the planner core the nodes run,
+to the end), then a tally per setting: arrivals, obstacle collisions, and of those the ones where
+the robot had been told to stand (v = omega = 0) when the obstacle reached it.
+
+Without --ros the episode runs in this process with the planner core the nodes run,
 on the VLP-16 cost-map core's frames (eval.methods.Terp with laser=True: the DWA-RL env's ring,
 180 beams, 8 m, 0.5 m above base_footprint, one frame per control step). With --ros it runs
 through ROS as a robot would: ``roslaunch terp sim.launch lockstep:=true`` (the bridge, the
@@ -52,19 +55,26 @@ class CrossingRun:
     time_s: float
     lockstep_timeouts: int = 0  # through ROS: > 0, the run may not repeat
     obstacle_gap_m: float = float("nan")  # the closest approach of an obstacle's surface
+    standing_s: float = float("nan")  # how long it had been told (0, 0) when the episode ended
 
     @classmethod
     def from_metrics(cls, seed: int, laser: bool, m: dict) -> CrossingRun:
         """The run from an episode's metrics (NavigationSim.metrics(), or the bridge's ~metrics,
         whose JSON carries a non-finite number as null)."""
-        gap = m.get("obstacle_gap_m")
+        gap, standing = m.get("obstacle_gap_m"), m.get("standing_s")
         return cls(seed, laser, m["outcome"], m["cause"], float(m["duration_s"]),
                    int(m.get("lockstep_timeouts", 0)),
-                   float("nan") if gap is None else float(gap))  # fmt: skip
+                   float("nan") if gap is None else float(gap),
+                   float("nan") if standing is None else float(standing))  # fmt: skip
 
     @property
     def hit_obstacle(self) -> bool:
         return self.outcome == "collision" and "obstacle" in self.cause
+
+    @property
+    def hit_standing(self) -> bool:
+        """An obstacle walked into it while it was told to stand (v = omega = 0)."""
+        return self.hit_obstacle and self.standing_s > 0
 
 
 def run_episode(
@@ -167,6 +177,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         run = run_episode
     settings = {"both": (True, False), "on": (True,), "off": (False,)}[args.laser]
+    tally: list[CrossingRun] = []
     for seed in range(first, last + 1):
         held_out = args.held_out + seed if args.held_out >= 0 else -1
         runs = {laser: [run(seed, args.family, args.obstacles, laser, held_out)
@@ -175,6 +186,7 @@ def main(argv: list[str] | None = None) -> None:
             print(
                 f"seed {seed:3d} laser {'on ' if r.laser else 'off'}: {r.outcome} "
                 f"({r.cause}) {r.time_s:.1f} s, obstacle within {r.obstacle_gap_m:.2f} m"
+                + (f", told to stand for {r.standing_s:.1f} s" if r.hit_standing else "")
                 + (
                     f" [{r.lockstep_timeouts} lockstep waits timed out]"
                     if r.lockstep_timeouts
@@ -182,6 +194,7 @@ def main(argv: list[str] | None = None) -> None:
                 ),
                 flush=True,
             )
+            tally.append(r)
         # Every run with the laser arrives, every run without it is hit by an obstacle.
         if (
             len(settings) == 2
@@ -190,8 +203,17 @@ def main(argv: list[str] | None = None) -> None:
         ):
             print(f"seed {seed} meets the rule")
             if not args.all:
-                return
-    print("end of the range")
+                break
+    else:
+        print("end of the range")
+    for laser in settings:
+        mine = [r for r in tally if r.laser == laser]
+        print(
+            f"laser {'on ' if laser else 'off'}: {len(mine)} runs, "
+            f"{sum(r.outcome == 'success' for r in mine)} arrivals, "
+            f"{sum(r.hit_obstacle for r in mine)} obstacle collisions, "
+            f"{sum(r.hit_standing for r in mine)} of them while told to stand"
+        )
 
 
 if __name__ == "__main__":

@@ -122,6 +122,9 @@ class NavigationSim:
         self._detector: OutcomeDetector | None = None
         # [m] the episode's closest approach so far of the robot's centre to an obstacle's surface
         self.obstacle_gap = math.inf
+        # [s] when the commands last became (0, 0) (None: the last one was not): how long the
+        # robot had been told to stand when the episode ended.
+        self._standing_since: float | None = None
 
     @property
     def outcome(self) -> Outcome:
@@ -160,6 +163,7 @@ class NavigationSim:
         state = self.world.reset(terrain, *self.task.start, self.task.start_yaw)
         self.obstacles = self._place_obstacles(rng)
         self.obstacle_gap = math.inf
+        self._standing_since = None
         if self.perception is not None:
             self.perception.reset()
         self.trajectory = Trajectory(self.task.goal)
@@ -196,6 +200,10 @@ class NavigationSim:
     def _observe(self, state: HuskyState, command: tuple[float, float]) -> StepResult:
         assert self.task is not None and self.trajectory is not None and self._detector
         self.trajectory.record(state)
+        if command != (0.0, 0.0) or len(self.trajectory) == 1:
+            self._standing_since = None
+        elif self._standing_since is None:  # told to stand from the start of this period
+            self._standing_since = state.t - 1.0 / self.config.husky.control_hz
         if self.obstacles:
             gaps = np.hypot(*(self.obstacle_positions() - (state.x, state.y)).T)
             self.obstacle_gap = min(
@@ -251,6 +259,11 @@ class NavigationSim:
         )
         if self.obstacles:  # how close the moving obstacles came (the robot's centre to a surface)
             m["obstacle_gap_m"] = self.obstacle_gap
+        if self.last is not None:  # what the robot was told when the episode ended
+            m["final_v_cmd"], m["final_omega_cmd"] = self.last.command
+            m["standing_s"] = (
+                0.0 if self._standing_since is None else self.last.state.t - self._standing_since
+            )
         return m
 
     # ---- moving obstacles -----------------------------------------------------------------------
