@@ -112,7 +112,13 @@ def initial_rank_logits(policy) -> torch.Tensor:
 
 # ---- config --------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    "name,algo", [("attn_drl", "attn-drl"), ("attn_drl_fast", "attn-drl"), ("dwa_rl", "dwa-rl")]
+    "name,algo",
+    [
+        ("attn_drl", "attn-drl"),
+        ("attn_drl_fast", "attn-drl"),
+        ("dwa_rl", "dwa-rl"),
+        ("dwa_rl_terrain", "dwa-rl"),
+    ],
 )
 def test_shipped_configs_load(name, algo):
     config = TrainConfig.load(CONFIGS / f"{name}.toml", algo)

@@ -297,6 +297,17 @@ def dwa_rl_card_policies(scripted, with_teacher: bool) -> dict[str, Any]:
     return policies
 
 
+def _dwa_world(config) -> str:
+    """What the run's episodes were: obstacles, ground, world (the card's words)."""
+    sim = sim_config(config)
+    ground = "flat ground" if sim.families == ("flat",) else f"{', '.join(sim.families)} ground"
+    world = "the fast kinematic world" if sim.physics == "kinematic" else "pybullet"
+    return (
+        f"{sim.obstacles.count} moving obstacles crossing the start-goal line on {ground}, "
+        f"trained on {world} (the card's episodes: pybullet)"
+    )
+
+
 def export_dwa_rl(
     run: RunDir, out: Path, which: str, per_family: int, time_limit: float | None = None
 ) -> dict[str, Any]:
@@ -330,7 +341,7 @@ def export_dwa_rl(
             "Masked PPO (sb3-contrib's MaskablePPO: rollouts sample the feasible rows only, "
             f"{_dwa_network(config.algo)}{_dwa_training(config.algo)}) on `TerpDwaRL-v0`: the C++ "
             "velocity stage's sorted 144 x 10 x 5 dynamic-window observation, Discrete(144) "
-            "actions, 4 moving obstacles crossing the start-goal line on flat ground. The "
+            f"actions, {_dwa_world(config)}. The "
             "classic DWA row is the same core's minimum-cost choice on the same episodes. "
             f"{DEPLOYED_RULE} decides as the planner does (the best feasible row)."
         ],
