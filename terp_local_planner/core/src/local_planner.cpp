@@ -389,6 +389,15 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
   switch (out.velocity.status) {
     case VelocityStatus::kOk:
     case VelocityStatus::kPolicyFallback:  // moving on the classic choice; message says why
+      // Turning in place, the robot stands in an obstacle's way as much as standing does.
+      if (std::abs(out.velocity.v) < params_.planner.yield_speed) {
+        auto yielding = yieldTo(state, context, PlannerStatus::kMoving);
+        if (yielding && yielding->status == PlannerStatus::kRecovering) {
+          yielding->replanned = replanned;
+          yielding->velocity = std::move(out.velocity);
+          return *yielding;
+        }
+      }
       out.status = PlannerStatus::kMoving;
       out.v = out.velocity.v;
       out.omega = out.velocity.omega;

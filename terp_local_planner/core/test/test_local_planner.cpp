@@ -414,6 +414,35 @@ TEST(LocalPlanner, GetsOutOfTheWayOfAnObstacleFromTheFrontTheSideAndBehind) {
   }
 }
 
+TEST(LocalPlanner, TurningInPlaceInAnObstaclesWayIsStandingInIt) {
+  // The goal lies behind the robot: the window turns it in place. A cylinder walks at it from
+  // the left, 1.3 m away, too far for the window to rule anything out yet.
+  World world;
+  const auto frames = walkingFrames({0.0, 1.3}, {0.0, -0.4});
+  LocalPlanner alone{PlannerParams{}};
+  alone.setGoal({-20.0, 0.5});
+  const PlannerOutput turning = alone.computeVelocity(world.view(), 1, RobotState{});
+  ASSERT_EQ(turning.status, PlannerStatus::kMoving) << turning.message;
+  ASSERT_LT(std::abs(turning.v), PlannerParams{}.planner.yield_speed) << "the test needs a turn";
+  LocalPlanner planner{PlannerParams{}};
+  planner.setGoal({-20.0, 0.5});
+  const PlannerOutput out = planner.computeVelocity(world.view(), 1, RobotState{}, frames);
+  EXPECT_NE(out.velocity.status, VelocityStatus::kNoFeasibleSample) << "the window had a way";
+  ASSERT_EQ(out.status, PlannerStatus::kRecovering) << out.message;
+  EXPECT_NE(out.message.find("out of its way"), std::string::npos) << out.message;
+  EXPECT_GE(std::abs(out.v), PlannerParams{}.planner.backoff_speed);
+  EXPECT_GT(predictedFromOrigin(planner, frames, out.v, out.omega),
+            predictedFromOrigin(planner, frames, 0.0, 0.0));
+  // With yield_speed 0 it turns as before, into the cylinder's path.
+  PlannerParams only_cornered;
+  only_cornered.planner.yield_speed = 0.0;
+  LocalPlanner old{only_cornered};
+  old.setGoal({-20.0, 0.5});
+  const PlannerOutput before = old.computeVelocity(world.view(), 1, RobotState{}, frames);
+  EXPECT_EQ(before.status, PlannerStatus::kMoving) << before.message;
+  EXPECT_LT(std::abs(before.v), PlannerParams{}.planner.yield_speed);
+}
+
 TEST(LocalPlanner, KeepsTheWayOutItTookWhileThatStillBeatsStanding) {
   // Alone, an obstacle crossing just behind the robot makes it drive out forwards. Having just
   // backed out of the way of one from the front, it keeps backing (turning) while that keeps it

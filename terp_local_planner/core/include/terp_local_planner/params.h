@@ -196,6 +196,9 @@ struct LocalPlannerParams {
   double trap_cost = 100.0;       ///< [cost] ... is raised by this (C is 0..100)
   int max_traps = 5;              ///< the spots remembered (the oldest is forgotten)
   double yield_clearance = 1.0;   ///< [m] an obstacle predicted this close: get out of its way
+  /// [m/s] a command slower than this (turning in place) stands in an obstacle's way as
+  /// standing does: it yields too, where a way out is free
+  double yield_speed = 0.05;
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -221,6 +224,10 @@ struct LocalPlannerParams {
                  "robot: move out of its way (backwards at backoff_speed, forwards at max_v), "
                  "or stop and say so where no way out is free (0 = never)"},
       s.yield_clearance);
+    f(ParamField{"yield_speed", "m/s", 0.0, 1.0,
+                 "the velocity stage's command slower than this (turning in place) yields as "
+                 "standing does, where a way out is free (0 = only when nothing is feasible)"},
+      s.yield_speed);
   }
   void validate() const { checkRanges(*this); }
 };
