@@ -22,7 +22,7 @@ import numpy as np
 
 from terp_training import core
 from terp_training.sim.terrain import Terrain
-from terp_training.sim.world import HuskyParams, HuskyState, RayScene
+from terp_training.sim.world import HuskyParams, HuskyState, RayScene, clipped_command
 
 
 class KinematicWorld:
@@ -103,13 +103,7 @@ class KinematicWorld:
     # ---- driving -----------------------------------------------------------------------------
     def command(self, v: float, omega: float) -> tuple[float, float]:
         """Sets (v, omega) [m/s, rad/s] for the next step, clipped; returns what was applied."""
-        if not (math.isfinite(v) and math.isfinite(omega)):
-            raise ValueError(f"command must be finite, got v={v}, omega={omega}")
-        p = self.params
-        self._command = (
-            min(max(float(v), -p.max_v), p.max_v),
-            min(max(float(omega), -p.max_omega), p.max_omega),
-        )
+        self._command = clipped_command(self.params, v, omega)
         return self._command
 
     def step(self) -> HuskyState:

@@ -137,6 +137,17 @@ with _quiet_fds():  # pybullet prints its build time to stdout on import
     from pybullet_utils import bullet_client
 
 
+def clipped_command(params: HuskyParams, v: float, omega: float) -> tuple[float, float]:
+    """(v, omega) [m/s, rad/s] within the Husky's limits; ValueError if either is not finite.
+    What both worlds apply."""
+    if not (math.isfinite(v) and math.isfinite(omega)):
+        raise ValueError(f"command must be finite, got v={v}, omega={omega}")
+    return (
+        min(max(float(v), -params.max_v), params.max_v),
+        min(max(float(omega), -params.max_omega), params.max_omega),
+    )
+
+
 class RayScene:
     """What the LiDAR's rays see: the terrain as Bullet triangulates it and the obstacles'
     cylinders, cast by the core's HeightfieldScene (tests/test_lidar.py compares it with
@@ -309,12 +320,7 @@ class HuskyWorld:
     # ---- driving -----------------------------------------------------------------------------
     def command(self, v: float, omega: float) -> tuple[float, float]:
         """Sets the wheel targets for (v, omega) [m/s, rad/s], clipped; returns what was applied."""
-        if not (math.isfinite(v) and math.isfinite(omega)):
-            raise ValueError(f"command must be finite, got v={v}, omega={omega}")
-        pr = self.params
-        v = float(np.clip(v, -pr.max_v, pr.max_v))
-        omega = float(np.clip(omega, -pr.max_omega, pr.max_omega))
-        self._command = (v, omega)
+        self._command = clipped_command(self.params, v, omega)
         self._set_wheels(self._feed_forward(omega))
         return self._command
 
