@@ -20,14 +20,16 @@ double distanceToBox(const Eigen::Vector2d& p, double hx, double hy) {
   return std::hypot(dx, dy);
 }
 
-/// The height at sample coordinates (u, w) [samples] inside the grid, bilinear.
+/// The height at sample coordinates (u, w) [samples] inside the grid, bilinear between the four
+/// samples around it (the last row and column read the cell before them, at fraction 1).
 inline double bilinear(const TerrainSampler::Heights& h, double u, double w) {
-  const auto cols = h.cols(), rows = h.rows();
-  const Eigen::Index j = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), cols - 2);
-  const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(w), rows - 2);
+  const Eigen::Index j = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), h.cols() - 2);
+  const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(w), h.rows() - 2);
   const double fu = u - j, fw = w - i;
-  return h(i, j) * (1 - fu) * (1 - fw) + h(i, j + 1) * fu * (1 - fw) + h(i + 1, j) * (1 - fu) * fw +
-         h(i + 1, j + 1) * fu * fw;
+  const double* p = h.data() + i * h.cols() + j;
+  const double near = p[0] + fu * (p[1] - p[0]);
+  const double far = p[h.cols()] + fu * (p[h.cols() + 1] - p[h.cols()]);
+  return near + fw * (far - near);
 }
 
 }  // namespace
@@ -205,9 +207,6 @@ TerrainSampler::Elevation TerrainSampler::maxElevation(int n, double resolution,
     const double u = u0 + i * ui + j * uj, w = w0 + i * wi + j * wj;
     return u >= 0 && u <= u_max && w >= 0 && w <= w_max;
   };
-  const double* h = heights_.data();
-  const Eigen::Index stride = heights_.cols();
-  const Eigen::Index last_col = heights_.cols() - 2, last_row = heights_.rows() - 2;
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       // The terrain is convex: a cell whose corner sub-samples lie on it lies on it whole.
@@ -220,15 +219,7 @@ TerrainSampler::Elevation TerrainSampler::maxElevation(int n, double resolution,
       for (int i = i0; i <= i1; ++i) {
         double u = u0 + i * ui + j0 * uj, w = w0 + i * wi + j0 * wj;
         for (int j = j0; j <= j1; ++j, u += uj, w += wj) {
-          // Bilinear between the four samples around (u, w); the last row and column read the
-          // cell before them (fraction 1).
-          const Eigen::Index jj = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), last_col);
-          const Eigen::Index ii = std::min<Eigen::Index>(static_cast<Eigen::Index>(w), last_row);
-          const double fu = u - jj, fw = w - ii;
-          const double* p = h + ii * stride + jj;
-          const double near = p[0] + fu * (p[1] - p[0]);
-          const double far = p[stride] + fu * (p[stride + 1] - p[stride]);
-          highest = std::max(highest, near + fw * (far - near));
+          highest = std::max(highest, bilinear(heights_, u, w));
         }
       }
       out.elevation(r, c) = static_cast<float>(highest - reference_z);

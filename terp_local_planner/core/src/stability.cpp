@@ -70,6 +70,18 @@ Contact contactAt(const Grid& elevation, const CellMapping& mapping, const Eigen
   return {Contact::kKnown, h};
 }
 
+/// The least-squares plane through contact heights z[front, rear][left, right] at (+-L/2, +-W/2)
+/// (for four points on a rectangle, the mean differences), its height at the centre and its tilt.
+Stance planeThrough(const double z[2][2], const WheelContacts& w) {
+  Stance s;
+  s.slope_ahead = ((z[0][0] + z[0][1]) - (z[1][0] + z[1][1])) / (2 * w.wheelbase);
+  s.slope_left = ((z[0][0] + z[1][0]) - (z[0][1] + z[1][1])) / (2 * w.track);
+  s.z = (z[0][0] + z[0][1] + z[1][0] + z[1][1]) / 4;
+  s.tilt.pitch = -std::atan(s.slope_ahead);
+  s.tilt.roll = std::atan(s.slope_left / std::sqrt(1 + s.slope_ahead * s.slope_ahead));
+  return s;
+}
+
 }  // namespace
 
 std::optional<double> groundHeight(const Grid& elevation, const CellMapping& mapping,
@@ -105,30 +117,8 @@ std::optional<Tilt> predictTilt(const Grid& elevation, const CellMapping& mappin
   // One contact unknown: the plane through the other three (its neighbours along the two sides
   // of the rectangle, less the opposite corner).
   if (unknown == 1) z[uf][ul] = z[1 - uf][ul] + z[uf][1 - ul] - z[1 - uf][1 - ul];
-  // Four points at (+-L/2, +-W/2): the least-squares slopes are the mean differences.
-  const double a = ((z[0][0] + z[0][1]) - (z[1][0] + z[1][1])) / (2 * wheels.wheelbase);
-  const double b = ((z[0][0] + z[1][0]) - (z[0][1] + z[1][1])) / (2 * wheels.track);
-  Tilt t;
-  t.pitch = -std::atan(a);
-  t.roll = std::atan(b / std::sqrt(1 + a * a));
-  return t;
+  return planeThrough(z, wheels).tilt;
 }
-
-namespace {
-
-/// The least-squares plane through contact heights z[front, rear][left, right] at (+-L/2, +-W/2)
-/// (for four points on a rectangle, the mean differences), its height at the centre and its tilt.
-Stance planeThrough(const double z[2][2], const WheelContacts& w) {
-  Stance s;
-  s.slope_ahead = ((z[0][0] + z[0][1]) - (z[1][0] + z[1][1])) / (2 * w.wheelbase);
-  s.slope_left = ((z[0][0] + z[1][0]) - (z[0][1] + z[1][1])) / (2 * w.track);
-  s.z = (z[0][0] + z[0][1] + z[1][0] + z[1][1]) / 4;
-  s.tilt.pitch = -std::atan(s.slope_ahead);
-  s.tilt.roll = std::atan(s.slope_left / std::sqrt(1 + s.slope_ahead * s.slope_ahead));
-  return s;
-}
-
-}  // namespace
 
 std::optional<Stance> restOnGround(const Grid& elevation, const CellMapping& mapping,
                                    const Eigen::Vector3d& pose, const BodyGeometry& body) {
