@@ -4,8 +4,10 @@
 obstacles, cast_rays), so `NavigationSim(SimConfig(physics="kinematic"))` and both envs run on
 it unchanged. The robot is the C++ core's `KinematicHusky` (kinematic_husky.h): it drives
 exactly as commanded and stands on the terrain by the four wheel contacts and the chassis box
-of `restOnGround`, the stance model the tilt critic and the benchmark's line statistics use. It
-has no dynamics: no slip on steep ground, no bounce, no tipping past the plane of its wheels.
+of `restOnGround`, the stance model the tilt critic and the benchmark's line statistics use (for
+the simulator as a rigid body on wheels of the Husky's radius), and slides sideways where a
+slope's roll exceeds its axle friction (`HuskyParams.slip_gain`). It has no dynamics: no
+momentum, no bounce, no tipping past the plane of its wheels.
 How far its episodes agree with pybullet's is measured (docs/simulation.md, "The fast
 world"); pybullet stays the evaluation simulator.
 
