@@ -8,6 +8,7 @@ add_library(terp_costmap_core
   src/cost_map.cpp
   src/terrain_costmap.cpp
   src/terrain_memory.cpp
+  src/motion_tracker.cpp
   src/scan_simulator.cpp)
 target_include_directories(terp_costmap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -23,6 +24,7 @@ if(TERP_BUILD_TESTS)
     test/test_terrain_features.cpp
     test/test_elevation_mapper.cpp
     test/test_clearing.cpp
+    test/test_moving_obstacles.cpp
     test/test_column_window.cpp
     test/test_scan_simulator.cpp
     test/test_cost_map.cpp

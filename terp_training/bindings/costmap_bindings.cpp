@@ -23,6 +23,10 @@ py::dict statsToDict(const InsertStats& s) {
   d["voxels_updated"] = s.voxels_updated;
   d["clearing_rays"] = s.clearing_rays;
   d["voxels_cleared"] = s.voxels_cleared;
+  d["motion_clusters"] = s.motion_clusters;
+  d["moving_tracks"] = s.moving_tracks;
+  d["columns_forgotten"] = s.columns_forgotten;
+  d["leaves_forgotten"] = s.leaves_forgotten;
   d["leaves_read"] = s.leaves_read;
   d["filter_ms"] = s.filter_ms;
   d["insert_ms"] = s.insert_ms;
@@ -345,7 +349,7 @@ void bindCostmap(py::module_& m) {
       .def(
           "add_cloud",
           [](TerrainCostmap& self, const py::array& points, const py::sequence& pose,
-             const py::object& sensor) {
+             const py::object& sensor, std::optional<double> stamp) {
             const PointMatrix p = toPoints(points);
             const RobotPose robot = toPose(pose);
             std::optional<Eigen::Vector3d> origin;
@@ -358,17 +362,20 @@ void bindCostmap(py::module_& m) {
             InsertStats stats;
             {
               py::gil_scoped_release release;
-              stats = self.addCloud(p, robot, origin);
+              stats = self.addCloud(p, robot, origin, stamp);
             }
             return statsToDict(stats);
           },
           py::arg("points"), py::arg("pose"), py::arg("sensor") = py::none(),
+          py::arg("stamp") = py::none(),
           "Inserts N x 3 world-frame points observed at pose (x, y, z, yaw), seen from `sensor` "
-          "(x, y, z) [m, world] if given, which enables clearing; returns counts.")
+          "(x, y, z) [m, world] if given, which enables clearing, taken at `stamp` [s] if given, "
+          "which (with the sensor) enables motion tracking; returns counts.")
       .def(
           "add_sensor_cloud",
           [](TerrainCostmap& self, const py::array& points, const py::array& sensor_position,
-             const py::array& sensor_rotation, const py::sequence& pose) {
+             const py::array& sensor_rotation, const py::sequence& pose,
+             std::optional<double> stamp) {
             const PointMatrix p = toPoints(points);
             const Eigen::Isometry3d sensor =
                 toIsometry(sensor_position, sensor_rotation, "sensor pose");
@@ -376,16 +383,17 @@ void bindCostmap(py::module_& m) {
             InsertStats stats;
             {
               py::gil_scoped_release release;
-              stats = self.addSensorCloud(p, sensor, robot);
+              stats = self.addSensorCloud(p, sensor, robot, stamp);
             }
             return statsToDict(stats);
           },
           py::arg("points"), py::arg("sensor_position"), py::arg("sensor_rotation"),
-          py::arg("pose"),
+          py::arg("pose"), py::arg("stamp") = py::none(),
           "Inserts N x 3 points in the sensor's frame (rounded to float32, as a PointCloud2 "
           "carries them) from a sensor at `sensor_position` (3,) [m, world] with "
           "`sensor_rotation` (3, 3), the robot at pose (x, y, z, yaw): what the ROS cost-map "
-          "node does with a cloud and its tf. Clearing rays start at the sensor; returns counts.")
+          "node does with a cloud and its tf. Clearing rays start at the sensor; `stamp` [s], when "
+          "the cloud was taken, enables motion tracking; returns counts.")
       .def(
           "compute",
           [](TerrainCostmap& self, const py::sequence& pose) {

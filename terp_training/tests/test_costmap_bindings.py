@@ -187,6 +187,45 @@ def test_cloud_to_cost_map_marks_a_wall_lethal_and_counts_bad_points():
     assert set(frame.timings) >= {"filter_ms", "insert_ms", "attention_ms", "total_ms"}
 
 
+def test_a_stamp_lets_the_map_forget_where_a_walking_cylinder_was():
+    # A cylinder (0.3 m, 1 m high) walks across 5 m ahead at 0.5 m/s; the clouds come at 10 Hz.
+    # With their stamps its trail leaves the map; without them its lowest voxels stay, steps.
+    xs = np.arange(400) * 0.1 - 20.0
+    gx, gy = np.meshgrid(xs, xs)
+    pose = (0.0, 0.0, 0.0, 0.0)
+
+    def run(stamped):
+        costmap = core.TerrainCostmap()
+        moving = 0
+        for k in range(60):
+            cy = -3.0 + 0.05 * k
+            heights = np.where(np.hypot(gx - 5.0, gy - cy) < 0.3, 1.0, 0.0).astype(np.float32)
+            pts = core.simulate_scan(
+                heights,
+                -20.0,
+                -20.0,
+                0.1,
+                (0.0, 0.0, 0.6, 0.0),
+                azimuth_samples=900,
+                max_range=12.0,
+            )
+            stats = costmap.add_cloud(
+                pts, pose, sensor=(0.0, 0.0, 0.6), stamp=0.1 * k if stamped else None
+            )
+            moving = max(moving, stats["moving_tracks"])
+        frame = costmap.compute(pose)
+        # Cells of the cylinder's rows 2-3 m behind it (now at y = -0.05), beyond the 1.5 m the
+        # step rule marks around any obstacle.
+        behind = [N // 2 + 6, N // 2 + 5]  # y = -3.0 and -2.5 m
+        rows = [N // 2 - 9, N // 2 - 10, N // 2 - 11]
+        return moving, frame.lethal[np.ix_(rows, behind)].sum()
+
+    moving, trail = run(stamped=True)
+    assert moving == 1 and trail == 0
+    moving, trail = run(stamped=False)
+    assert moving == 0 and trail > 0
+
+
 def test_a_sensor_frame_cloud_is_placed_by_the_sensor_pose_in_double():
     # A scan in the sensor's frame, from a sensor turned 90 deg about z at (3, -2, 0.6): the
     # same frame as the world-frame cloud rounded once, clearing from the sensor included.

@@ -25,14 +25,22 @@ double nowMs() {
 constexpr float kNone = -std::numeric_limits<float>::infinity();  // no point in the cell
 
 // E and the observed mask from the highest point per cell (kNone where there is none), then
-// the nearest-neighbour fill; the timings from `start_ms`.
+// the nearest-neighbour fill from the observed cells that hold no moving obstacle (map.moving,
+// set before); the timings from `start_ms`.
 void finishMap(ElevationMap& map, const Grid& top, double start_ms) {
   const int n = map.geometry.size;
   map.observed = top.array() > kNone;
   map.elevation = map.observed.select(top, Grid::Zero(n, n));
   const double fill_start = nowMs();
   map.extract_ms = fill_start - start_ms;
-  nearestNeighbourFill(map.elevation, map.observed);
+  if (map.moving.any()) {
+    const MaskGrid sources = map.observed.array() && !map.moving.array();
+    const Grid measured = map.elevation;
+    nearestNeighbourFill(map.elevation, sources);
+    map.elevation = map.observed.select(measured, map.elevation);
+  } else {
+    nearestNeighbourFill(map.elevation, map.observed);
+  }
   map.fill_ms = nowMs() - fill_start;
 }
 
@@ -77,7 +85,8 @@ ElevationMapper::ElevationMapper(const ElevationMapParams& params)
       tree_(std::make_unique<ElevationOcTree>(params_.octree_resolution)),
       window_(std::make_unique<ColumnWindow>(params_.windowColumns())),
       resolution_factor_(1.0 / params_.octree_resolution),
-      filter_(static_cast<float>(params_.voxel_leaf_size)) {}
+      filter_(static_cast<float>(params_.voxel_leaf_size)),
+      tracker_(params_) {}
 
 ElevationMapper::~ElevationMapper() = default;
 
@@ -87,10 +96,14 @@ int ElevationMapper::keyOf(double coordinate) const {
 
 InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                          const RobotPose& pose,
-                                         const std::optional<Eigen::Vector3d>& sensor_origin) {
+                                         const std::optional<Eigen::Vector3d>& sensor_origin,
+                                         std::optional<double> stamp) {
   requireRepresentable(pose);
   if (sensor_origin && !sensor_origin->allFinite()) {
     throw std::invalid_argument("ElevationMapper: the sensor origin is not finite");
+  }
+  if (stamp && !std::isfinite(*stamp)) {
+    throw std::invalid_argument("ElevationMapper: the cloud's stamp is not finite");
   }
   const double start = nowMs();
   InsertStats stats;
@@ -124,27 +137,38 @@ InsertStats ElevationMapper::insertCloud(const Eigen::Ref<const PointMatrix>& po
     }
     kept_.emplace_back(x, y, z);
   }
-  return insertKept(stats, pose, start, sensor_origin);
+  return insertKept(stats, pose, start, sensor_origin, stamp);
 }
 
 InsertStats ElevationMapper::insertCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
                                          const RobotPose& pose,
-                                         const std::optional<Eigen::Vector3d>& sensor_origin) {
+                                         const std::optional<Eigen::Vector3d>& sensor_origin,
+                                         std::optional<double> stamp) {
   // One filtering path: view the PCL points (x, y, z, padding) as an N x 3 strided matrix.
   using Stride = Eigen::Stride<Eigen::Dynamic, 1>;
   const Eigen::Index stride = sizeof(pcl::PointXYZ) / sizeof(float);
   Eigen::Map<const PointMatrix, 0, Stride> view(
       cloud_world.empty() ? nullptr : &cloud_world.points[0].x,
       static_cast<Eigen::Index>(cloud_world.size()), 3, Stride(stride, 1));
-  return insertCloud(view, pose, sensor_origin);
+  return insertCloud(view, pose, sensor_origin, stamp);
 }
 
 InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose, double start_ms,
-                                        const std::optional<Eigen::Vector3d>& sensor_origin) {
+                                        const std::optional<Eigen::Vector3d>& sensor_origin,
+                                        std::optional<double> stamp) {
   const std::vector<Eigen::Vector3f>& centroids = filter_.filter(kept_);
   stats.after_voxel_filter = centroids.size();
   const double insert_start = nowMs();
   stats.filter_ms = insert_start - start_ms;
+
+  const bool clearing = sensor_origin && params_.clearing_rays > 0;
+  double clear_start = nowMs();
+  if (clearing) castRays(centroids, pose, *sensor_origin, stats);
+  stats.clear_ms = nowMs() - clear_start;
+  forgotten_.clear();
+  if (clearing && stamp && params_.motion_min_travel > 0) {
+    followMotion(centroids, pose, *stamp, stats);
+  }
 
   // One occupancy update per voxel and scan (as OctoMap's own insertPointCloud does), carrying
   // the highest centroid that fell into the voxel, in key order (x, y, z).
@@ -195,15 +219,84 @@ InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose
       window.at(key[0], key[1]).add(key[2], node.max_z);
     }
   });
-  const double clear_start = nowMs();
-  if (sensor_origin && params_.clearing_rays > 0) {
-    clearAlongRays(centroids, pose, *sensor_origin, stats);
-  }
-  stats.clear_ms = nowMs() - clear_start;
+  clear_start = nowMs();
+  if (clearing) clearContradicted(pose, stats);
+  stats.clear_ms += nowMs() - clear_start;
   tree_->deleteFartherThan(pose.x, pose.y, params_.keep_radius,
                            [&](double x, double y) { window.markDirty(keyOf(x), keyOf(y)); });
   stats.insert_ms = nowMs() - insert_start - stats.clear_ms;
   return stats;
+}
+
+std::int64_t ElevationMapper::columnId(const ColumnKey& c) {
+  return (std::int64_t(c.kx) << 32) ^ std::int64_t(std::uint32_t(c.ky));
+}
+
+void ElevationMapper::followMotion(const std::vector<Eigen::Vector3f>& centroids,
+                                   const RobotPose& pose, double stamp, InsertStats& stats) {
+  const std::vector<BandCluster> clusters =
+      bandClusters(centroids, params_, [this](double v) { return keyOf(v); });
+  stats.motion_clusters = clusters.size();
+  tracker_.update(clusters, stamp);
+  stats.leaves_read += followWith(pose);  // summaries up to date, and the columns in the window
+  const double window = params_.motion_trail_time;
+  for (auto it = contradicted_.begin(); it != contradicted_.end();) {
+    it = (stamp - it->second > window || it->second > stamp) ? contradicted_.erase(it)
+                                                             : std::next(it);
+  }
+  // A column is contradicted where this cloud's rays pass below its top by more than the band's
+  // lowest height: what stood in the band there has gone. Static terrain is not (a ray below its
+  // top would have hit it), but for rays grazing far-off slopes by a voxel or so.
+  const double tol = std::max(params_.clearing_tolerance, params_.motion_band_min);
+  const auto note = [&](const ColumnKey& c) {
+    if (!window_->contains(c.kx, c.ky)) return false;
+    const ColumnSummary& summary = window_->at(c.kx, c.ky);
+    const int i = floor_.index(keyCentre(c.kx), keyCentre(c.ky));
+    if (i >= 0 && !summary.empty() &&
+        summary.top > floor_.through[static_cast<std::size_t>(i)] + tol) {
+      contradicted_[columnId(c)] = stamp;
+    }
+    return contradicted_.count(columnId(c)) > 0;
+  };
+  // Every track's columns are noted from its first cloud on: by the time it has travelled far
+  // enough to move, clearing may have taken the tops of the first columns it left.
+  for (std::size_t i = 0; i < tracker_.tracks().size(); ++i) {
+    const MotionTrack& track = tracker_.tracks()[i];
+    if (track.last_stamp != stamp) continue;
+    std::size_t evidence = 0;
+    for (const ColumnKey& c : tracker_.leftBy(i)) evidence += note(c);
+    for (const ColumnKey& c : track.footprint) evidence += note(c);
+    if (!track.moving) continue;
+    if (!track.confirmed && evidence >= kMinEvidence) tracker_.confirm(i);
+    if (tracker_.tracks()[i].confirmed) forgetColumns(tracker_.release(i), pose, stats);
+  }
+  stats.moving_tracks = tracker_.confirmedTracks();
+}
+
+void ElevationMapper::forgetColumns(const std::vector<ColumnKey>& columns, const RobotPose& pose,
+                                    InsertStats& stats) {
+  const double h = tree_->getResolution() / 4.0;
+  const double ground = pose.z - params_.robot_frame_height;
+  const double z_lo = ground + params_.min_relative_z, z_hi = ground + params_.max_relative_z;
+  std::vector<octomap::OcTreeKey> doomed;
+  for (const ColumnKey& column : columns) {
+    if (column.kx < 0 || column.ky < 0 || column.kx > 0xFFFF || column.ky > 0xFFFF) continue;
+    // Only where this cloud's rays passed: a column in a shadow (a wall behind the obstacle)
+    // may merely be out of sight.
+    if (contradicted_.count(columnId(column)) == 0) continue;  // rays never showed it gone
+    doomed.clear();
+    tree_->forEachOccupiedLeaf(keyCentre(column.kx) - h, keyCentre(column.kx) + h,
+                               keyCentre(column.ky) - h, keyCentre(column.ky) + h, z_lo, z_hi,
+                               [&](double x, double y, double z, double, const auto&) {
+                                 doomed.emplace_back(keyOf(x), keyOf(y), keyOf(z));
+                               });
+    if (doomed.empty()) continue;
+    for (const octomap::OcTreeKey& key : doomed) tree_->deleteVoxel(key);
+    if (window_->contains(column.kx, column.ky)) window_->markDirty(column.kx, column.ky);
+    stats.leaves_forgotten += doomed.size();
+    ++stats.columns_forgotten;
+    forgotten_.emplace_back(keyCentre(column.kx), keyCentre(column.ky));
+  }
 }
 
 std::size_t ElevationMapper::readColumns(int kx_lo, int kx_hi, int ky_lo, int ky_hi) const {
@@ -264,23 +357,31 @@ std::optional<float> ElevationMapper::columnTopInBand(int kx, int ky, double z_l
   return top;
 }
 
-void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoints,
-                                     const RobotPose& pose, const Eigen::Vector3d& origin,
-                                     InsertStats& stats) {
+int ElevationMapper::RayFloor::index(double x, double y) const {
+  const int ix = static_cast<int>(std::floor((x - x0) / res));
+  const int iy = static_cast<int>(std::floor((y - y0) / res));
+  return (ix < 0 || iy < 0 || ix >= side || iy >= side) ? -1 : iy * side + ix;
+}
+
+void ElevationMapper::castRays(const std::vector<Eigen::Vector3f>& endpoints, const RobotPose& pose,
+                               const Eigen::Vector3d& origin, InsertStats& stats) {
   // The lowest height at which a ray of this cloud crossed each OctoMap column (res x res [m])
   // of the square the grid reaches into, each ray counting with its highest point inside the
   // column (so a voxel's top above it is above the ray wherever in the column it lies).
   const double res = tree_->getResolution();
   const double reach = geometry().halfDiagonal();
-  const int side = static_cast<int>(std::ceil(2.0 * reach / res)) + 1;
-  const double x0 = pose.x - reach, y0 = pose.y - reach;
-  std::vector<float>& floor = clear_floor_;
+  RayFloor& rays_floor = floor_;
+  rays_floor.res = res;
+  rays_floor.side = static_cast<int>(std::ceil(2.0 * reach / res)) + 1;
+  rays_floor.x0 = pose.x - reach;
+  rays_floor.y0 = pose.y - reach;
+  const int side = rays_floor.side;
+  const double x0 = rays_floor.x0, y0 = rays_floor.y0;
+  std::vector<float>& floor = rays_floor.height;
   floor.assign(static_cast<std::size_t>(side) * side, std::numeric_limits<float>::infinity());
-  const auto column = [&](double x, double y) -> int {
-    const int ix = static_cast<int>(std::floor((x - x0) / res));
-    const int iy = static_cast<int>(std::floor((y - y0) / res));
-    return (ix < 0 || iy < 0 || ix >= side || iy >= side) ? -1 : iy * side + ix;
-  };
+  std::vector<float>& through = rays_floor.through;
+  through.assign(floor.size(), std::numeric_limits<float>::infinity());
+  const auto column = [&](double x, double y) { return rays_floor.index(x, y); };
   std::vector<std::size_t>& inside = clear_inside_;  // endpoints inside the grid's reach
   inside.clear();
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
@@ -302,13 +403,15 @@ void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoin
     double tx = ux != 0 ? ((sx > 0 ? ix + 1 - gx : gx - ix) / std::abs(ux)) : inf;
     double ty = uy != 0 ? ((sy > 0 ? iy + 1 - gy : gy - iy) / std::abs(uy)) : inf;
     const double dtx = ux != 0 ? 1.0 / std::abs(ux) : inf, dty = uy != 0 ? 1.0 / std::abs(uy) : inf;
+    const double t_cut = 1.0 - 1.5 * res / length;  // 1.5 columns short of the end
     double t_in = 0;
     while (t_in < 1.0) {
       const double t_out = std::min({tx, ty, 1.0});
       if (ix >= 0 && iy >= 0 && ix < side && iy < side) {
-        float& f = floor[static_cast<std::size_t>(iy) * side + ix];
-        const double highest = origin.z() + dz * (dz > 0 ? t_out : t_in);
-        f = std::min(f, static_cast<float>(highest));
+        const std::size_t i = static_cast<std::size_t>(iy) * side + ix;
+        const float highest = static_cast<float>(origin.z() + dz * (dz > 0 ? t_out : t_in));
+        floor[i] = std::min(floor[i], highest);
+        if (t_out <= t_cut) through[i] = std::min(through[i], highest);
       }
       t_in = t_out;
       if (tx < ty) {
@@ -320,9 +423,16 @@ void ElevationMapper::clearAlongRays(const std::vector<Eigen::Vector3f>& endpoin
       }
     }
   }
+}
+
+void ElevationMapper::clearContradicted(const RobotPose& pose, InsertStats& stats) {
   // Every occupied voxel whose top lies more than clearing_tolerance above a ray that crossed
   // its column is contradicted: on terrain, a thing reaching that high would have stopped it.
   // Only columns whose summary reaches that high can hold one; their voxels are read.
+  const double res = tree_->getResolution();
+  const double reach = geometry().halfDiagonal();
+  const std::vector<float>& floor = floor_.height;
+  const auto column = [&](double x, double y) { return floor_.index(x, y); };
   std::vector<octomap::OcTreeKey> missed;
   std::vector<std::pair<octomap::OcTreeKey, float>> lowered;
   const double tol = params_.clearing_tolerance;
@@ -376,15 +486,30 @@ ElevationMap ElevationMapper::emptyMap(const RobotPose& pose) const {
   map.geometry = geometry();
   map.pose = pose;
   map.reference_z = pose.z - params_.robot_frame_height;
+  const int n = map.geometry.size;
+  map.moving = MaskGrid::Constant(n, n, false);
+  const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
+  for (const MotionTrack& track : tracker_.tracks()) {
+    if (!track.confirmed || track.last_stamp != tracker_.lastStamp()) continue;
+    for (const ColumnKey& column : track.footprint) {
+      const auto [row, col] = cellOfColumn(map, cos_yaw, sin_yaw, column.kx, column.ky);
+      if (map.geometry.contains(row, col)) map.moving(row, col) = true;
+    }
+  }
   return map;
 }
 
 void ElevationMapper::depositColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx,
                                     int ky, float value, Grid& top) const {
-  const double dx = keyCentre(kx) - map.pose.x, dy = keyCentre(ky) - map.pose.y;
-  const int row = map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy);
-  const int col = map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy);
+  const auto [row, col] = cellOfColumn(map, cos_yaw, sin_yaw, kx, ky);
   if (map.geometry.contains(row, col) && value > top(row, col)) top(row, col) = value;
+}
+
+std::pair<int, int> ElevationMapper::cellOfColumn(const ElevationMap& map, double cos_yaw,
+                                                  double sin_yaw, int kx, int ky) const {
+  const double dx = keyCentre(kx) - map.pose.x, dy = keyCentre(ky) - map.pose.y;
+  return {map.geometry.forwardToRow(cos_yaw * dx + sin_yaw * dy),
+          map.geometry.leftToCol(-sin_yaw * dx + cos_yaw * dy)};
 }
 
 ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
@@ -479,6 +604,9 @@ ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
 }
 
 void ElevationMapper::clear() {
+  tracker_.clear();
+  contradicted_.clear();
+  forgotten_.clear();
   tree_->clear();
   window_->clear();
 }

@@ -126,6 +126,32 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
     if (forgetRecurs(root, 0.0, 0.0, size, x, y, radius, on_delete)) clear();
   }
 
+  /// Deletes the voxel of `key` if the tree holds it as a leaf of full depth, and every inner
+  /// node left without children on the way up (the root too, as in deleteFartherThan()).
+  /// Returns whether it was there.
+  bool deleteVoxel(const octomap::OcTreeKey& key) {
+    if (root == nullptr) return false;
+    ElevationOcTreeNode* path[32];
+    unsigned child_of[32];
+    ElevationOcTreeNode* node = root;
+    const int depth = static_cast<int>(tree_depth);
+    for (int d = 0; d < depth; ++d) {
+      const unsigned i = octomap::computeChildIdx(key, depth - 1 - d);
+      if (!nodeHasChildren(node) || !nodeChildExists(node, i)) return false;
+      path[d] = node;
+      child_of[d] = i;
+      node = getNodeChild(node, i);
+    }
+    if (nodeHasChildren(node)) return false;
+    for (int d = depth - 1; d >= 0; --d) {
+      getNodeChild(path[d], child_of[d])->releaseChildArray();
+      deleteNodeChild(path[d], child_of[d]);
+      if (nodeHasChildren(path[d])) break;
+    }
+    if (!nodeHasChildren(root)) clear();
+    return true;
+  }
+
  private:
   struct Box {
     double x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;

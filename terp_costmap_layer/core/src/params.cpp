@@ -20,6 +20,9 @@ namespace {
 void ElevationMapParams::validate() const {
   checkRanges(*this);
   if (grid_size % 2 != 0) fail("grid_size", grid_size, "must be even (robot at cell n/2, n/2)");
+  if (motion_band_max <= motion_band_min) {
+    fail("motion_band_max", motion_band_max, "must exceed motion_band_min");
+  }
   if (octree_resolution > resolution) {
     fail("octree_resolution", octree_resolution, "must not exceed resolution");
   }

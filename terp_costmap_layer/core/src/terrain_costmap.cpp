@@ -47,31 +47,39 @@ TerrainCostmap::TerrainCostmap(const TerrainCostmapParams& params,
 
 InsertStats TerrainCostmap::addCloud(const Eigen::Ref<const PointMatrix>& points_world,
                                      const RobotPose& pose,
-                                     const std::optional<Eigen::Vector3d>& sensor_origin) {
-  return recordInsert(mapper_.insertCloud(points_world, pose, sensor_origin));
+                                     const std::optional<Eigen::Vector3d>& sensor_origin,
+                                     std::optional<double> stamp) {
+  return recordInsert(mapper_.insertCloud(points_world, pose, sensor_origin, stamp));
 }
 
 InsertStats TerrainCostmap::addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world,
                                      const RobotPose& pose,
-                                     const std::optional<Eigen::Vector3d>& sensor_origin) {
-  return recordInsert(mapper_.insertCloud(cloud_world, pose, sensor_origin));
+                                     const std::optional<Eigen::Vector3d>& sensor_origin,
+                                     std::optional<double> stamp) {
+  return recordInsert(mapper_.insertCloud(cloud_world, pose, sensor_origin, stamp));
 }
 
 InsertStats TerrainCostmap::addSensorCloud(const Eigen::Ref<const PointMatrix>& points_sensor,
                                            const Eigen::Isometry3d& sensor_to_world,
-                                           const RobotPose& pose) {
+                                           const RobotPose& pose, std::optional<double> stamp) {
   return addCloud(sensorToWorld(points_sensor, sensor_to_world), pose,
-                  Eigen::Vector3d(sensor_to_world.translation()));
+                  Eigen::Vector3d(sensor_to_world.translation()), stamp);
 }
 
 InsertStats TerrainCostmap::recordInsert(const InsertStats& stats) {
   pending_.filter_ms += stats.filter_ms;
   pending_.insert_ms += stats.insert_ms;
   pending_.clear_ms += stats.clear_ms;
+  const std::vector<Eigen::Vector2d>& gone = mapper_.forgottenColumns();
+  pending_forgotten_.insert(pending_forgotten_.end(), gone.begin(), gone.end());
   return stats;
 }
 
 TerrainFrame TerrainCostmap::compute(const RobotPose& pose) {
+  // Before the frame is written into it: where a moving obstacle stood, and the two cells around
+  // that the step rule marks lethal beside a step (stepCells()).
+  if (memory_) memory_->forget(pending_forgotten_, 2);
+  pending_forgotten_.clear();
   TerrainFrame frame = computeFromElevation(mapper_.extract(pose));
   frame.timings.filter_ms = pending_.filter_ms;
   frame.timings.insert_ms = pending_.insert_ms;

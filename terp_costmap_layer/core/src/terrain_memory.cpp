@@ -67,6 +67,22 @@ std::size_t TerrainMemory::maxTiles() const {
   return side * side;
 }
 
+void TerrainMemory::forget(const std::vector<Eigen::Vector2d>& points, int reach) {
+  for (const Eigen::Vector2d& p : points) {
+    const Cell centre = cellOf(p);
+    for (int dr = -reach; dr <= reach; ++dr) {
+      for (int dc = -reach; dc <= reach; ++dc) {
+        int i = 0;
+        const auto it = tiles_.find(locate({centre.row + dr, centre.col + dc}, &i));
+        if (it == tiles_.end()) continue;
+        it->second.elevation[i] = std::numeric_limits<float>::quiet_NaN();  // as a fresh tile's
+        it->second.cost[i] = 0.0f;
+        it->second.flags[i] = 0;
+      }
+    }
+  }
+}
+
 void TerrainMemory::update(const CellMapping& frame, const Grid& elevation, double reference_z,
                            const Grid& cost, const MaskGrid& lethal, const MaskGrid& observed,
                            const Eigen::Vector2d& robot) {

@@ -32,7 +32,15 @@ TEST(Params, FieldNamesAreUniqueAcrossComponents) {
   for (const auto& f : paramFields<TerrainCostmapParams>()) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate parameter name " << f.name;
   }
-  EXPECT_EQ(names.size(), 22u);  // memory_extent joined them
+  EXPECT_EQ(names.size(), 29u);  // memory_extent, then the seven motion_* fields joined them
+}
+
+TEST(Params, TheMotionBandMustHaveAHeight) {
+  ElevationMapParams p;
+  p.motion_band_max = p.motion_band_min;
+  EXPECT_THROW(p.validate(), ParameterError);
+  p.motion_band_max = p.motion_band_min + 0.1;
+  EXPECT_NO_THROW(p.validate());
 }
 
 TEST(Params, ApplySetsValuesByName) {

@@ -216,7 +216,7 @@ bool TerrainCostmapROS::insert(const PointMatrix& points_sensor,
   InsertStats stats;
   try {
     stats = core_->addSensorCloud(points_sensor, tf2::transformToEigen(sensor),
-                                  poseFromTransform(robot.transform));
+                                  poseFromTransform(robot.transform), stamp.toSec());
   } catch (const std::invalid_argument& e) {  // a pose the map cannot hold: not finite, too far
     ++counters_.bad_pose;
     ROS_WARN_THROTTLE(2.0, "terp costmap: dropped a cloud (%zu so far): %s", counters_.bad_pose,

@@ -71,7 +71,7 @@ class Perception:
             points = self.lidar.scan(rng, frame="sensor").astype(np.float32)
             self.last_scan_points = len(points)
             origin, rot = self.lidar.sensor_origin()
-            self.costmap.add_sensor_cloud(points, origin, rot, state.pose)
+            self.costmap.add_sensor_cloud(points, origin, rot, state.pose, stamp=state.t)
             return self.costmap.compute(state.pose)
         elevation, observed = self.ground_truth_elevation(state)
         return self.costmap.compute_from_elevation(

@@ -32,6 +32,15 @@ struct ElevationMapParams {
   double robot_frame_height = 0.0;  ///< [m] height of the pose frame above the ground below it
   int clearing_rays = 10000;        ///< most rays per cloud that clear what they pass; 0 = off
   double clearing_tolerance = 0.1;  ///< [m] a ray clears a voxel it passes this far below its top
+  // What moves is not terrain (motion_tracker.h): clusters of the cloud's obstacle band, tracked
+  // from cloud to cloud; where one has moved on, the columns it left are forgotten.
+  double motion_band_min = 0.3;     ///< [m] lowest band point above the local ground
+  double motion_band_max = 2.5;     ///< [m] highest band point above the local ground
+  double motion_cluster_gap = 0.4;  ///< [m] band points closer than this share a cluster
+  double motion_max_size = 1.5;     ///< [m] larger clusters (their box's diagonal) are static
+  double motion_min_travel = 0.4;   ///< [m] a track that moved this far moves; 0 = off
+  double motion_max_speed = 3.0;    ///< [m/s] fastest thing followed from cloud to cloud
+  double motion_trail_time = 3.0;   ///< [s] how far back a track's footprints are kept
 
   template <class Self, class F>
   static void forEachField(Self& s, F&& f) {
@@ -61,6 +70,30 @@ struct ElevationMapParams {
     f(ParamField{"clearing_tolerance", "m", 0.0, 2.0,
                  "a ray clears a voxel only where it passes this far below the voxel's top"},
       s.clearing_tolerance);
+    f(ParamField{"motion_band_min", "m", 0.0, 10.0,
+                 "lowest height above the local ground (the cloud's lowest point within one "
+                 "grid cell around) of the points whose clusters are tracked for motion"},
+      s.motion_band_min);
+    f(ParamField{"motion_band_max", "m", 0.0, 100.0,
+                 "highest height above the local ground of the points tracked for motion"},
+      s.motion_band_max);
+    f(ParamField{"motion_cluster_gap", "m", 0.05, 5.0,
+                 "band points horizontally closer than this belong to one cluster"},
+      s.motion_cluster_gap);
+    f(ParamField{"motion_max_size", "m", 0.1, 50.0,
+                 "clusters whose bounding box has a longer diagonal are static (walls, slopes)"},
+      s.motion_max_size);
+    f(ParamField{"motion_min_travel", "m", 0.0, 50.0,
+                 "a track whose centroid travelled this far within motion_trail_time moves, and "
+                 "the columns it left are forgotten (0 = no motion tracking)"},
+      s.motion_min_travel);
+    f(ParamField{"motion_max_speed", "m/s", 0.1, 50.0,
+                 "fastest obstacle a track follows from one cloud to the next"},
+      s.motion_max_speed);
+    f(ParamField{"motion_trail_time", "s", 0.1, 60.0,
+                 "how long a track keeps the footprints it left (and the window its travel is "
+                 "measured over)"},
+      s.motion_trail_time);
   }
   /// Throws ParameterError naming the first invalid field.
   void validate() const;

@@ -61,14 +61,20 @@ class TerrainCostmap {
   /// `sensor_origin` [m, world] if given (which enables clearing: ElevationMapper). Returns the
   /// filter statistics; timings of the filter, insert and clear stages go into the next frame's
   /// timings.
+  /// `stamp` [s], when the cloud was taken, enables motion tracking (ElevationMapper): the
+  /// columns a moving obstacle left are forgotten by the mapper, and by the memory at the next
+  /// compute().
   InsertStats addCloud(const Eigen::Ref<const PointMatrix>& points_world, const RobotPose& pose,
-                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
+                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt,
+                       std::optional<double> stamp = std::nullopt);
   InsertStats addCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud_world, const RobotPose& pose,
-                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt);
+                       const std::optional<Eigen::Vector3d>& sensor_origin = std::nullopt,
+                       std::optional<double> stamp = std::nullopt);
   /// A cloud in the sensor's frame whose pose in the world is `sensor_to_world`, observed with
   /// the robot at `pose`: sensorToWorld, then addCloud with clearing from the sensor's origin.
   InsertStats addSensorCloud(const Eigen::Ref<const PointMatrix>& points_sensor,
-                             const Eigen::Isometry3d& sensor_to_world, const RobotPose& pose);
+                             const Eigen::Isometry3d& sensor_to_world, const RobotPose& pose,
+                             std::optional<double> stamp = std::nullopt);
 
   /// Computes a frame at `pose` from everything inserted so far, and writes it into the memory.
   TerrainFrame compute(const RobotPose& pose);
@@ -85,6 +91,7 @@ class TerrainCostmap {
   /// Forgets the OctoMap and the memory.
   void clear() {
     mapper_.clear();
+    pending_forgotten_.clear();
     if (memory_) memory_->clear();
   }
 
@@ -96,6 +103,7 @@ class TerrainCostmap {
   std::unique_ptr<AttentionModel> attention_;
   std::unique_ptr<TerrainMemory> memory_;
   StageTimings pending_;  ///< insert-side timings since the last compute()
+  std::vector<Eigen::Vector2d> pending_forgotten_;  ///< columns forgotten since then
 };
 
 }  // namespace terp_costmap_layer

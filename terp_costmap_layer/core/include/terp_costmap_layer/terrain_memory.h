@@ -51,6 +51,10 @@ class TerrainMemory {
   void update(const CellMapping& frame_mapping, const Grid& elevation, double reference_z,
               const Grid& cost, const MaskGrid& lethal, const MaskGrid& observed,
               const Eigen::Vector2d& robot);
+  /// Forgets the cells within `reach` cells (a square) of those containing `points` [m, world
+  /// x, y]: they read as never observed. For where a moving obstacle stood
+  /// (ElevationMapper::forgottenColumns()) and the cells its presence made lethal around it.
+  void forget(const std::vector<Eigen::Vector2d>& points, int reach = 0);
   /// Forgets everything (as ElevationMapper::clear() does).
   void clear() { tiles_.clear(); }
 
