@@ -8,7 +8,7 @@ import json
 import math
 import subprocess
 import sys
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -35,7 +35,10 @@ from terp_training.eval.runner import (
     make_jobs,
     run_benchmark,
     run_job,
+    sim_config,
 )
+from terp_training.eval.scenarios import PAPER_SCENARIOS, scenario_family, scenario_obstacles
+from terp_training.eval.tasks import benchmark_episode
 from terp_training.sim.metrics import cumulative_elevation_gradient
 from terp_training.sim.navigation import NavigationSim, SimConfig
 from terp_training.sim.task import Outcome
@@ -488,3 +491,58 @@ def test_the_ros_runners_settings_and_launch_arguments():
         launch_args("ros", "dwa", "low", "validation", 0, False)
     with pytest.raises(ValueError, match="runner must be"):
         launch_args("process", "terp", "low", "validation", 0, False)
+
+
+# ---- the moving-obstacle scenario ---------------------------------------------------------------
+def test_the_crossing_scenario_is_medium_terrain_with_two_cylinders_on_seeds_of_its_own():
+    assert scenario_family("crossing") == "medium" and scenario_obstacles("crossing") == 2
+    assert scenario_family("curb") == "curb" and scenario_obstacles("curb") == 0
+    with pytest.raises(ValueError, match="unknown scenario 'flat'"):
+        scenario_family("flat")
+    # Its seeds follow the paper's four (family k = 4), which keep theirs.
+    jobs = make_jobs(["dwa"], ["crossing"], 3)
+    assert [j.seed for j in jobs] == [2**31 + 24_000 + i for i in range(3)]
+    assert [j.seed for j in make_jobs(["dwa"], ["curb"], 1)] == [2**31 + 23_000]
+    config = sim_config(Settings(), "crossing", make_method("dwa"))
+    assert config.families == ("medium",) and config.obstacles.count == 2
+    assert sim_config(Settings(), "medium", make_method("dwa")).obstacles.count == 0
+    # terp-eval runs the paper's four unless told otherwise.
+    assert cli.parse(["--out", "x"]).scenarios == list(PAPER_SCENARIOS)
+    assert cli.parse(["--out", "x", "--scenarios", "all"]).scenarios[-1] == "crossing"
+    with pytest.raises(SystemExit):
+        cli.parse(["--out", "x", "--scenarios", "crossing", "--runner", "ros"])
+
+
+def test_a_collision_with_a_moving_obstacle_is_a_failure_of_its_own():
+    rows = [
+        {"method": "dwa", "scenario": "crossing", "success": False, "outcome": o, "cause": c,
+         "ceg_m": 0.0, "normalized_length": 0.5, "heading_deviation_rad": 0.0}
+        for o, c in [("collision", "obstacle 1"), ("collision", "chassis touched terrain"),
+                     ("stuck", "moved 0.2 m in 10 s")]
+    ]  # fmt: skip
+    g = table.summarize(rows)[("dwa", "crossing")]
+    assert g["failures"] == {"obstacle collision": 1, "collision": 1, "stuck": 1}
+
+
+def test_the_true_terrain_map_holds_the_moving_obstacles():
+    config = sim_config(Settings(perception="ground_truth"), "crossing", make_method("dwa"))
+    assert config.obstacles.in_true_maps
+    sim = NavigationSim(replace(config, physics="kinematic"))
+    try:
+        episode = benchmark_episode("crossing", make_jobs(["dwa"], ["crossing"], 1)[0].seed, 1)
+        sim.reset(episode.rng, terrain=episode.terrain, task=episode.task.task)
+        state = sim.world.state()
+        assert sim.perception is not None
+        bare, _ = sim.perception.ground_truth_elevation(state)
+        body = sim.world.add_obstacle(state.x + 3.0, state.y, 0.3, 1.0)
+        with_one, _ = sim.perception.ground_truth_elevation(state)
+        changed = np.argwhere(with_one != bare)
+        assert 1 <= len(changed) <= 9, "a 0.6 m cylinder covers a few 0.5 m cells"
+        assert (with_one - bare).max() > 0.5, "its top above the ground there"
+        sim.world.move_obstacle(body, state.x - 3.0, state.y)
+        moved, _ = sim.perception.ground_truth_elevation(state)
+        assert not np.array_equal(moved, with_one)
+        sim.perception.obstacles_in_maps = False  # the DWA-RL env's: only the laser shows them
+        assert np.array_equal(sim.perception.ground_truth_elevation(state)[0], bare)
+    finally:
+        sim.close()

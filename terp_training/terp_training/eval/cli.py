@@ -21,8 +21,8 @@ from typing import Any
 from terp_training.eval import figures, table
 from terp_training.eval.methods import METHODS, Terp, velocity_policy_file
 from terp_training.eval.route import SETTINGS
+from terp_training.eval.scenarios import PAPER_SCENARIOS, SCENARIOS, scenario_obstacles
 from terp_training.eval.runner import (
-    SCENARIOS,
     Settings,
     make_jobs,
     method_configuration,
@@ -36,6 +36,8 @@ QUICK = {"episodes": 1, "perception": "ground_truth", "time_limit": 8.0}
 
 
 def _list(text: str, known, what: str) -> list[str]:
+    if text == "paper" and what == "scenarios":
+        return list(PAPER_SCENARIOS)
     items = list(known) if text == "all" else [x.strip() for x in text.split(",") if x.strip()]
     bad = [x for x in items if x not in known]
     if bad or not items:
@@ -68,9 +70,11 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--out", type=Path, required=True, help="results folder")
     p.add_argument("--methods", default="all", type=lambda t: _list(t, METHODS, "methods"),
                    help=f"comma-separated, or all ({', '.join(METHODS)})")  # fmt: skip
-    p.add_argument("--scenarios", default="all",
+    p.add_argument("--scenarios", default="paper",
                    type=lambda t: _list(t, SCENARIOS, "scenarios"),
-                   help=f"comma-separated, or all ({', '.join(SCENARIOS)})")  # fmt: skip
+                   help=f"comma-separated; paper (the default: {', '.join(PAPER_SCENARIOS)}, "
+                        f"Table I's) or all ({', '.join(SCENARIOS)}; crossing: medium terrain "
+                        "with two cylinders walking across the line, in process only)")  # fmt: skip
     p.add_argument("--episodes", type=int, help="per method and scenario (default 50)")
     p.add_argument("--workers", type=int, default=2, help="local worker processes")
     p.add_argument("--perception", choices=("lidar", "ground_truth"),
@@ -118,6 +122,10 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
             setattr(args, key, value)
     if args.episodes < 1 or args.workers < 1:
         p.error("--episodes and --workers must be >= 1")
+    moving = [s for s in args.scenarios if scenario_obstacles(s) > 0]
+    if moving and args.runner != "process":
+        p.error(f"--runner {args.runner}: the bridge runs no moving obstacles in benchmark "
+                f"episodes; {', '.join(moving)} run in process only")  # fmt: skip
     try:
         velocity_policy_file(args.velocity_policy)
     except FileNotFoundError as error:

@@ -36,13 +36,13 @@ from tqdm import tqdm
 from terp_training import core
 from terp_training.eval.methods import METHODS, ROUTED, Method, file_fingerprint, make_method
 from terp_training.eval.route import SETTINGS
+from terp_training.eval.scenarios import SCENARIOS, scenario_family, scenario_obstacles
 from terp_training.eval.tasks import BenchmarkEpisode, benchmark_episode
 from terp_training.protocol import EVAL_OFFSETS, SPLITS, code_fingerprint, eval_episodes
-from terp_training.sim.navigation import NavigationSim, SimConfig
+from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
 from terp_training.sim.task import TaskParams
 from terp_training.sim.terrain import TerrainParams
 
-SCENARIOS = ("low", "medium", "high", "curb")
 EVAL_SEED_OFFSET = EVAL_OFFSETS["validation"]  # the seeds of every benchmark before the split
 TRAJECTORY_EPISODES = 2  # per method and scenario, the first episodes keep their trajectory
 TRAJECTORY_STRIDE = 5  # keep every 5th pose (0.5 s at 10 Hz)
@@ -184,11 +184,13 @@ def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
     """The simulation of `method`'s episodes in `scenario` (SimConfig rejects unknown ones)."""
     terrain, task = _terrain_and_task(settings)
     return SimConfig(
-        families=(scenario,),
+        families=(scenario_family(scenario),),
         perception=settings.perception,
         costmap={**method.costmap(), **settings.costmap},
         terrain=terrain,
         task=task,
+        # The cylinders in every method's maps, ground-truth ones included (the LiDAR's hold them).
+        obstacles=ObstacleParams(count=scenario_obstacles(scenario), in_true_maps=True),
     )
 
 

@@ -27,9 +27,16 @@ from typing import Any
 import numpy as np
 
 from terp_training.eval.methods import METHODS
+from terp_training.eval.scenarios import PAPER_SCENARIOS
 from terp_training.stats import mcnemar
 
-SCENARIO_LABELS = {"low": "Low", "medium": "Medium", "high": "High", "curb": "City curb"}
+SCENARIO_LABELS = {
+    "low": "Low",
+    "medium": "Medium",
+    "high": "High",
+    "curb": "City curb",
+    "crossing": "Medium, crossing cylinders",
+}
 
 # Paper Table I (Weerakoon et al., ICRA 2022): method -> metric -> low, medium, high, curb.
 PAPER = {
@@ -47,12 +54,19 @@ PAPER = {
     "terp": {"success": (82, 85, 73, 62), "ceg": (0.61, 1.22, 2.09, 0.008),
              "length": (1.39, 1.21, 1.24, 1.55), "heading": (74.46, 53.98, 89.11, 161.91)},
 }  # fmt: skip
-PAPER_SCENARIOS = ("low", "medium", "high", "curb")
 SUBSETS = {
     "all": "all tasks",
     "hazard": "hazard on the straight line",
     "clear": "clear straight line",
 }
+
+
+def failure_kind(row: dict[str, Any]) -> str:
+    """A failed episode's outcome; a collision with a moving obstacle is one of its own."""
+    outcome = str(row["outcome"])
+    if outcome == "collision" and "obstacle" in str(row.get("cause", "")):
+        return "obstacle collision"
+    return outcome
 
 
 def subset(rows: list[dict[str, Any]], name: str) -> list[dict[str, Any]]:
@@ -71,7 +85,9 @@ def subset(rows: list[dict[str, Any]], name: str) -> list[dict[str, Any]]:
 
 def _paper(method: str, metric: str, scenario: str) -> str:
     values = PAPER.get(method)
-    return "-" if values is None else str(values[metric][PAPER_SCENARIOS.index(scenario)])
+    if values is None or scenario not in PAPER_SCENARIOS:
+        return "-"
+    return str(values[metric][PAPER_SCENARIOS.index(scenario)])
 
 
 METRICS = (
@@ -129,7 +145,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, Any
     out = {}
     for key, group in groups.items():
         ok = [r for r in group if r["success"]]
-        failures = Counter(str(r["outcome"]) for r in group if not r["success"])
+        failures = Counter(failure_kind(r) for r in group if not r["success"])
         out[key] = {
             "episodes": len(group),
             "success": wilson(len(ok), len(group)),

@@ -25,6 +25,7 @@ import numpy as np
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
+from terp_training.eval.scenarios import scenario_family
 from terp_training.params import Params, param
 from terp_training.sim.straight_line import LineParams, LineStats, line_stats
 from terp_training.sim.task import Task, TaskParams, sample_task
@@ -186,8 +187,9 @@ def benchmark_episode(
     variant), so every method and every run gets the same episode."""
     hazard = wants_hazard(index)
     draws = unsolvable = 0
+    family = scenario_family(scenario)
     for variant in range(MAX_VARIANTS):
-        terrain = Terrain.generate(scenario, seed, terrain_params, variant)
+        terrain = Terrain.generate(family, seed, terrain_params, variant)
         rng = np.random.default_rng(seed if variant == 0 else [seed, variant])
         try:
             found = benchmark_task(terrain, rng, hazard, task_params)

@@ -86,6 +86,10 @@ class KinematicWorld:
         self._discs_changed = True
         return body
 
+    def obstacle_cylinders(self) -> list[tuple[float, float, float, float, float]]:
+        """(x, y, bottom, top, radius) [m] of every obstacle, where it stands now."""
+        return self._scene.cylinders() if self._scene is not None else []
+
     def move_obstacle(self, body: int, x: float, y: float) -> None:
         """Moves obstacle `body` to (x, y) [m], keeping its height above the ground."""
         assert self.terrain is not None and self._scene is not None

@@ -40,6 +40,11 @@ class ObstacleParams(Params):
     min_speed: float = param(0.2, "m/s", 0.0, 3.0, "slowest obstacle")
     max_speed: float = param(0.5, "m/s", 0.0, 3.0, "fastest obstacle")
     sweep: float = param(4.0, "m", 0.5, 50.0, "each walks +- this across the line")
+    in_true_maps: bool = param(
+        False, "", None, None,
+        "ground-truth maps hold the cylinders too (as the LiDAR's do); off, only the laser's "
+        "frames show them, as the DWA-RL policy was trained",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -109,7 +114,13 @@ class NavigationSim:
             else HuskyWorld(self.config.husky)
         )
         self.perception = (
-            Perception(self.world, self.config.perception, self.config.costmap, self.config.lidar)
+            Perception(
+                self.world,
+                self.config.perception,
+                self.config.costmap,
+                self.config.lidar,
+                obstacles_in_maps=self.config.obstacles.in_true_maps,
+            )
             if perceive
             else None
         )

@@ -36,6 +36,7 @@ class Perception:
         costmap_params: dict[str, Any] | None = None,
         lidar_params: LidarParams | None = None,
         subsamples: int = 3,
+        obstacles_in_maps: bool = False,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"perception mode must be one of {MODES}, got {mode!r}")
@@ -43,6 +44,7 @@ class Perception:
             raise ValueError(f"subsamples must be >= 1, got {subsamples}")
         self.world = world
         self.mode = mode
+        self.obstacles_in_maps = obstacles_in_maps  # ground truth only: the LiDAR sees them anyway
         self.costmap_params = dict(costmap_params or {})
         self.costmap = core.TerrainCostmap(self.costmap_params)
         self.lidar = Vlp16(world, lidar_params)
@@ -81,9 +83,20 @@ class Perception:
     def ground_truth_elevation(self, state: HuskyState) -> tuple[np.ndarray, np.ndarray]:
         """(E [m] relative to the robot's ground height, float32; observed mask), both n x n:
         each cell the highest of `subsamples` x `subsamples` bilinear samples of the true terrain
-        (the core's TerrainSampler); a cell with a sample off the terrain is unobserved."""
+        (the core's TerrainSampler); a cell with a sample off the terrain is unobserved. With
+        `obstacles_in_maps`, the moving obstacles stand in it too, as a LiDAR would see them: a
+        cell whose centre lies within a cylinder's radius plus half a cell takes its top."""
         terrain: Terrain | None = self.world.terrain
         assert terrain is not None, "world.reset() first"
-        return terrain.sampler().max_elevation(
+        elevation, observed = terrain.sampler().max_elevation(
             self.n, self.resolution, self.subsamples, state.x, state.y, state.yaw, state.z
         )
+        cylinders = self.world.obstacle_cylinders() if self.obstacles_in_maps else []
+        if cylinders:
+            centres = self.mapping(state).centres(self.n, self.n)
+            for x, y, _, top, radius in cylinders:
+                inside = np.hypot(centres[..., 0] - x, centres[..., 1] - y) <= (
+                    radius + 0.5 * self.resolution
+                )
+                elevation[inside] = np.maximum(elevation[inside], top - state.z)
+        return elevation, observed

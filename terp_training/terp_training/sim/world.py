@@ -176,6 +176,10 @@ class RayScene:
         """(x, y, bottom, top, radius) [m] of cylinder `key`."""
         return self._cylinders[key]
 
+    def cylinders(self) -> list[tuple[float, float, float, float, float]]:
+        """(x, y, bottom, top, radius) [m] of every cylinder."""
+        return list(self._cylinders.values())
+
     def cast(
         self, origin: np.ndarray, directions: np.ndarray, max_range: float
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -288,6 +292,10 @@ class HuskyWorld:
         assert self._scene is not None
         self._scene.set_cylinder(body, x, y, z - height / 2, z + height / 2, radius)
         return body
+
+    def obstacle_cylinders(self) -> list[tuple[float, float, float, float, float]]:
+        """(x, y, bottom, top, radius) [m] of every obstacle, where it stands now."""
+        return self._scene.cylinders() if self._scene is not None else []
 
     def move_obstacle(self, body: int, x: float, y: float) -> None:
         """Teleports a kinematic obstacle to (x, y) [m], keeping its height above the ground."""
