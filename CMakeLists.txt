@@ -79,6 +79,7 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_closed_loop.test)
   add_rostest(test/ros/sim_obstacles.test)
   add_rostest(test/ros/sim_obstacles_blind.test)
+  add_rostest(test/ros/sim_obstacles_yield.test)
   add_rostest(test/ros/sim_hazard_task.test)
   # The soak (make soak: an hour) for 2 minutes: nodes and control alive, cycles reported, an
   # episode ended, and its bounds held (--check: memory slope, deadline, work per cycle). On flat

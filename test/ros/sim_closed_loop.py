@@ -3,7 +3,8 @@
 expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
 a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
 set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
-~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where
+~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where ~min_yield_reports is set, the
+planner node's diagnostics said "yielding" (out of a moving obstacle's way) that many times; where
 ~tilt_checks is "on", the planner planned on a terrain frame (E: its tilt checks on) in at least
 90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status); where
 ~min_backoff_cycles is set (under move_base), the plugin backed off (its status "recovering",
@@ -42,10 +43,13 @@ class SimClosedLoop(unittest.TestCase):
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cmds.append((m.linear.x, m.angular.z)))
         obstacle_input: list[str] = []  # the planner node's diagnostics values, cycle by cycle
         tilt_checks: list[str] = []
+        summaries: list[str] = []  # the planner node's status, each diagnostics period
         rospy.Subscriber("/diagnostics", DiagnosticArray, lambda m: (obstacle_input.extend(
             kv.value for st in m.status for kv in st.values if kv.key == "obstacle input"
         ), tilt_checks.extend(
             kv.value for st in m.status for kv in st.values if kv.key == "tilt checks"
+        ), summaries.extend(
+            st.message for st in m.status if "terp_planner" in st.hardware_id
         )))  # fmt: skip
         # Under move_base: the plugin's per-cycle status, to see where its waypoints came from.
         status_topic = rospy.get_param("~status_topic", "")
@@ -90,6 +94,12 @@ class SimClosedLoop(unittest.TestCase):
             self.assertGreaterEqual(
                 share, 0.9, f"{len(obstacle_input)} seen: {set(obstacle_input)}"
             )
+        # Where set, the planner got out of a moving obstacle's way (its status "yielding") in
+        # at least this many diagnostics reports (one a second) before it arrived.
+        min_yield = rospy.get_param("~min_yield_reports", 0)
+        if min_yield:
+            yielded = [s for s in summaries if "yielding" in s]
+            self.assertGreaterEqual(len(yielded), min_yield, f"{len(summaries)} reports")
         if rospy.get_param("~tilt_checks", "") == "on" and not status_topic:
             on = tilt_checks.count("on") / max(len(tilt_checks), 1)
             self.assertGreaterEqual(on, 0.9, f"{len(tilt_checks)} seen: {set(tilt_checks)}")
