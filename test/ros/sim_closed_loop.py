@@ -3,8 +3,9 @@
 expected (~expected_outcome: its prefix, default "success"; "" takes any outcome; ~expected_cause:
 a part of the cause), with the velocity stage the launch asked for and, where ~obstacle_input is
 set, the planner reporting that obstacle input for at least 90 % of its cycles, and where
-~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where ~min_yield_reports is set, the
-planner node's diagnostics said "yielding" (out of a moving obstacle's way) that many times; where
+~max_obstacle_gap is set, a moving obstacle that came at least that close [m]; where
+~min_yield_reports is set, the planner node's diagnostics said "yielding" (out of a moving
+obstacle's way) that many times; where
 ~tilt_checks is "on", the planner planned on a terrain frame (E: its tilt checks on) in at least
 90 % of its cycles (the node's diagnostics, or under move_base the plugin's ~status); where
 ~min_backoff_cycles is set (under move_base), the plugin backed off (its status "recovering",
