@@ -21,7 +21,6 @@ from typing import Any
 from terp_training.eval import figures, table
 from terp_training.eval.methods import METHODS, Terp, velocity_policy_file
 from terp_training.eval.route import SETTINGS
-from terp_training.eval.scenarios import PAPER_SCENARIOS, SCENARIOS, scenario_obstacles
 from terp_training.eval.runner import (
     Settings,
     make_jobs,
@@ -29,6 +28,7 @@ from terp_training.eval.runner import (
     run_benchmark,
     sim_config,
 )
+from terp_training.eval.scenarios import PAPER_SCENARIOS, SCENARIOS, scenario_obstacles
 from terp_training.protocol import SPLITS
 from terp_training.sim.navigation import NavigationSim
 
