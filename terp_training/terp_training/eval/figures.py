@@ -22,6 +22,7 @@ from terp_training import core
 from terp_training.eval import table
 from terp_training.eval.methods import METHODS, Terp
 from terp_training.eval.runner import Results
+from terp_training.eval.scenarios import scenario_family
 from terp_training.eval.table import SCENARIO_LABELS
 from terp_training.eval.tasks import benchmark_episode
 from terp_training.sim.navigation import NavigationSim
@@ -101,7 +102,10 @@ def trajectories(rows: list[dict[str, Any]], path: Path, index: int = 0) -> Path
     for ax, scenario in zip(axes[0], scenarios, strict=True):
         group = [r for r in chosen if r["scenario"] == scenario]
         terrain = Terrain.generate(
-            scenario, group[0]["seed"], TerrainParams(), group[0]["line"]["variant"]
+            scenario_family(scenario),
+            group[0]["seed"],
+            TerrainParams(),
+            group[0]["line"]["variant"],
         )
         shade_terrain(ax, terrain)
         for key in METHODS:
