@@ -548,3 +548,62 @@ def test_metrics_report_how_close_the_moving_obstacles_came():
         assert "obstacle_gap_m" not in clear.metrics()  # no obstacles: no such metric
     finally:
         clear.close()
+
+
+def _walk_past_a_wall(physics: str, tracking: bool) -> tuple[list[list[bool]], list, int]:
+    """The Husky drives towards a wall (1 m high, x = 8-8.3 m) on flat ground while a cylinder
+    (0.3 m, 1 m high) walks across in front of it at x = 5.5 m, 0.5 m/s; each frame from the
+    simulated VLP-16 through the cost-map core, stamped with the clock. Returns, per frame from
+    the second on, whether each cell of the wall was lethal; the trail cells found lethal (the
+    cells the cylinder's edge left more than a second ago, beyond the 1.5 m the step rule marks
+    around any obstacle, from 2 s on); and how many trail cells were looked at."""
+    heights = np.zeros((400, 400))
+    xs = np.arange(400) * 0.1 - 20.0
+    heights[np.ix_(np.abs(xs) < 3.0, (xs >= 8.0) & (xs < 8.3))] = 1.0
+    terrain = Terrain(heights, 0.1, (-20.0, -20.0))
+    costmap = {} if tracking else {"motion_min_travel": 0.0}
+    config = SimConfig(families=("flat",), perception="lidar", physics=physics, costmap=costmap)
+    sim = NavigationSim(config)
+    wall: list[list[bool]] = []
+    trail_lethal: list[tuple[int, float, float]] = []
+    trail = 0
+    try:
+        sim.reset(np.random.default_rng(0), terrain=terrain, task=Task((0, 0), 0, (12, 0)))
+        body = sim.world.add_obstacle(5.5, -4.0, 0.3, 1.0)
+        for k in range(1, 90):
+            cylinder_y = -4.0 + 0.05 * k
+            sim.world.move_obstacle(body, 5.5, cylinder_y)
+            step = sim.step(0.25, 0.0)
+            frame, mapping = step.frame, sim.perception.mapping(step.state)
+            n = frame.lethal.shape[0]
+
+            def lethal(x, y, frame=frame, mapping=mapping, n=n):
+                r, c = mapping.cell_of((x, y))
+                return 0 <= r < n and 0 <= c < n and bool(frame.lethal[r, c])
+
+            if k >= 10:
+                wall.append([lethal(x, y) for x in (7.75, 8.15) for y in np.arange(-2.5, 2.6, 0.5)])
+            if k >= 20:
+                for y in np.arange(-3.5, cylinder_y - 0.3 - 1.5 - 0.25, 0.5):
+                    for x in (5.0, 5.5, 6.0):
+                        trail += 1
+                        if lethal(x, y):
+                            trail_lethal.append((k, x, y))
+    finally:
+        sim.close()
+    return wall, trail_lethal, trail
+
+
+@pytest.mark.parametrize("physics", PHYSICS)
+def test_a_wall_stays_lethal_while_a_cylinder_walks_past_and_its_trail_leaves(physics):
+    wall, trail_lethal, trail = _walk_past_a_wall(physics, tracking=True)
+    kept_wall, kept_trail, _ = _walk_past_a_wall(physics, tracking=False)
+    assert trail > 100
+    assert not trail_lethal, f"{len(trail_lethal)} of {trail}, first {trail_lethal[:3]}"
+    assert len(kept_trail) > trail // 10, "without tracking the trail stays: the test can fail"
+    # The wall is lethal wherever it is without tracking (its face, seen by a moving robot, is
+    # not lethal in every cell of every frame, with or without).
+    lost = [(k, i) for k, (a, b) in enumerate(zip(wall, kept_wall, strict=True))
+            for i, (on, off) in enumerate(zip(a, b, strict=True)) if off and not on]  # fmt: skip
+    assert sum(map(sum, kept_wall)) > 5 * len(kept_wall)
+    assert not lost, f"wall cells (frame, cell) lethal only without tracking: {lost[:5]}"
