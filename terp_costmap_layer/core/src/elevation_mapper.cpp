@@ -228,10 +228,6 @@ InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose
   return stats;
 }
 
-std::int64_t ElevationMapper::columnId(const ColumnKey& c) {
-  return (std::int64_t(c.kx) << 32) ^ std::int64_t(std::uint32_t(c.ky));
-}
-
 void ElevationMapper::followMotion(const std::vector<Eigen::Vector3f>& centroids,
                                    const RobotPose& pose, double stamp, InsertStats& stats) {
   const std::vector<BandCluster> clusters =
@@ -254,9 +250,9 @@ void ElevationMapper::followMotion(const std::vector<Eigen::Vector3f>& centroids
     const int i = floor_.index(keyCentre(c.kx), keyCentre(c.ky));
     if (i >= 0 && !summary.empty() &&
         summary.top > floor_.through[static_cast<std::size_t>(i)] + tol) {
-      contradicted_[columnId(c)] = stamp;
+      contradicted_[c.id()] = stamp;
     }
-    return contradicted_.count(columnId(c)) > 0;
+    return contradicted_.count(c.id()) > 0;
   };
   // Every track's columns are noted from its first cloud on: by the time it has travelled far
   // enough to move, clearing may have taken the tops of the first columns it left.
@@ -281,9 +277,9 @@ void ElevationMapper::forgetColumns(const std::vector<ColumnKey>& columns, const
   std::vector<octomap::OcTreeKey> doomed;
   for (const ColumnKey& column : columns) {
     if (column.kx < 0 || column.ky < 0 || column.kx > 0xFFFF || column.ky > 0xFFFF) continue;
-    // Only where this cloud's rays passed: a column in a shadow (a wall behind the obstacle)
-    // may merely be out of sight.
-    if (contradicted_.count(columnId(column)) == 0) continue;  // rays never showed it gone
+    // Only where rays showed it gone within motion_trail_time (contradicted_): a column in a
+    // shadow (a wall behind the obstacle) may merely be out of sight.
+    if (contradicted_.count(column.id()) == 0) continue;
     doomed.clear();
     tree_->forEachOccupiedLeaf(keyCentre(column.kx) - h, keyCentre(column.kx) + h,
                                keyCentre(column.ky) - h, keyCentre(column.ky) + h, z_lo, z_hi,

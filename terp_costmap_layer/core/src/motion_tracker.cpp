@@ -12,10 +12,6 @@ namespace terp_costmap_layer {
 
 namespace {
 
-std::int64_t cellKey(std::int64_t ix, std::int64_t iy) {
-  return (ix << 32) ^ (iy & 0xFFFFFFFF);
-}
-
 // Union-find over point indices, with path halving.
 struct DisjointSets {
   explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
@@ -46,7 +42,7 @@ std::vector<BandCluster> bandClusters(const std::vector<Eigen::Vector3f>& points
   lowest.reserve(points.size());
   const auto cellOf = [res](double v) { return static_cast<std::int64_t>(std::floor(v / res)); };
   for (const Eigen::Vector3f& p : points) {
-    const std::int64_t k = cellKey(cellOf(p.x()), cellOf(p.y()));
+    const std::int64_t k = packedKey(cellOf(p.x()), cellOf(p.y()));
     const auto it = lowest.find(k);
     if (it == lowest.end()) {
       lowest.emplace(k, p.z());
@@ -61,7 +57,7 @@ std::vector<BandCluster> bandClusters(const std::vector<Eigen::Vector3f>& points
     float ground = std::numeric_limits<float>::infinity();
     for (std::int64_t dy = -1; dy <= 1; ++dy) {
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        const auto it = lowest.find(cellKey(cx + dx, cy + dy));
+        const auto it = lowest.find(packedKey(cx + dx, cy + dy));
         if (it != lowest.end()) ground = std::min(ground, it->second);
       }
     }
@@ -77,14 +73,14 @@ std::vector<BandCluster> bandClusters(const std::vector<Eigen::Vector3f>& points
   std::unordered_map<std::int64_t, std::vector<std::size_t>> buckets;
   buckets.reserve(band.size());
   for (std::size_t i = 0; i < band.size(); ++i) {
-    buckets[cellKey(hashOf(band[i].x()), hashOf(band[i].y()))].push_back(i);
+    buckets[packedKey(hashOf(band[i].x()), hashOf(band[i].y()))].push_back(i);
   }
   DisjointSets sets(band.size());
   for (std::size_t i = 0; i < band.size(); ++i) {
     const std::int64_t hx = hashOf(band[i].x()), hy = hashOf(band[i].y());
     for (std::int64_t dy = -1; dy <= 1; ++dy) {
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        const auto it = buckets.find(cellKey(hx + dx, hy + dy));
+        const auto it = buckets.find(packedKey(hx + dx, hy + dy));
         if (it == buckets.end()) continue;
         for (const std::size_t j : it->second) {
           if (j > i && (band[i] - band[j]).squaredNorm() < gap2) sets.join(i, j);

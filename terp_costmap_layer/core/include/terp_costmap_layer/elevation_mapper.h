@@ -183,7 +183,6 @@ class ElevationMapper {
   // motion_trail_time (contradicted_), within the mapper's height band around `pose`.
   void forgetColumns(const std::vector<ColumnKey>& columns, const RobotPose& pose,
                      InsertStats& stats);
-  static std::int64_t columnId(const ColumnKey& c);
   // The lowest height at which this cloud's clearing rays crossed each OctoMap column of the
   // square the grid reaches into (+inf where none did): floor_.
   void castRays(const std::vector<Eigen::Vector3f>& endpoints, const RobotPose& pose,
@@ -240,7 +239,8 @@ class ElevationMapper {
   std::vector<std::size_t> clear_inside_;
   MotionTracker tracker_;
   std::vector<Eigen::Vector2d> forgotten_;
-  std::unordered_map<std::int64_t, double> contradicted_;  ///< column -> when rays last did
+  std::unordered_map<std::int64_t, double>
+      contradicted_;  ///< ColumnKey::id() -> when rays last did
 };
 
 }  // namespace terp_costmap_layer

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <vector>
@@ -16,9 +17,15 @@
 
 namespace terp_costmap_layer {
 
+/// Two integer cell coordinates packed into one hash key.
+inline std::int64_t packedKey(std::int64_t a, std::int64_t b) {
+  return (a << 32) ^ (b & 0xFFFFFFFF);
+}
+
 /// An OctoMap column: the keys of its x and y (OctoMap's coordToKey formula).
 struct ColumnKey {
   int kx = 0, ky = 0;
+  std::int64_t id() const { return packedKey(kx, ky); }
   bool operator==(const ColumnKey& o) const { return kx == o.kx && ky == o.ky; }
   bool operator<(const ColumnKey& o) const { return kx < o.kx || (kx == o.kx && ky < o.ky); }
 };
