@@ -479,17 +479,18 @@ def test_shipped_models_reproduce_their_golden_pairs(golden_atol, cell_moved):
     """Each shipped file reproduces its golden output within the tolerance its export derived
     from the network's float32 sums (terp_training.export.tolerance), and that tolerance is
     tight enough to see a weight nudged by 1e-3 and one input cell moved."""
-    stem = MODELS / "attention"
-    attention, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
-    e_n = load_grid(f"{stem}.golden_input.txt").astype(np.float32)
-    expected = load_grid(f"{stem}.golden_output.txt")
-    assert atol == pytest.approx(module_atol(attention, expected, e_n.size), rel=1e-6)
-    a = _attention(attention, e_n)
-    np.testing.assert_allclose(a, expected, rtol=0, atol=atol)
-    assert a.std() / a.mean() > 0.1  # a real mask, not a constant
-    nudged = _nudged(MODELS / "attention.pt", "branch.conv.weight")
-    assert np.abs(_attention(nudged, e_n) - expected).max() > atol
-    assert np.abs(_attention(attention, cell_moved(e_n)) - expected).max() > atol
+    for name in ("attention", "attention_tilt"):  # the DDPG branch, the tilt-supervised one
+        stem = MODELS / name
+        attention, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)
+        e_n = load_grid(f"{stem}.golden_input.txt").astype(np.float32)
+        expected = load_grid(f"{stem}.golden_output.txt")
+        assert atol == pytest.approx(module_atol(attention, expected, e_n.size), rel=1e-6)
+        a = _attention(attention, e_n)
+        np.testing.assert_allclose(a, expected, rtol=0, atol=atol)
+        assert a.std() / a.mean() > 0.1  # a real mask, not a constant
+        nudged = _nudged(MODELS / f"{name}.pt", "branch.conv.weight")
+        assert np.abs(_attention(nudged, e_n) - expected).max() > atol
+        assert np.abs(_attention(attention, cell_moved(e_n)) - expected).max() > atol
 
     stem = MODELS / "attn_drl_actor"
     actor, atol = load_torchscript(f"{stem}.pt"), golden_atol(stem)

@@ -63,6 +63,7 @@ PYTHON_SECTIONS = [
     "terp_training.envs.attn_drl:AttnDrlRewardParams",
     "terp_training.envs.dwa_rl:DwaRlRewardParams",
     "terp_training.envs.dwa_rl:DwaRlTeacherParams",
+    "terp_training.train.tilt_attention:TiltAttentionParams",
     "terp_training.ros.sim_bridge:BridgeParams",
 ]
 

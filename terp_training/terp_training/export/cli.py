@@ -2,6 +2,7 @@
 
     terp-export attn-drl --run runs/attn_drl --out models [--which final] [--episodes 10]
     terp-export dwa-rl   --run runs/dwa_rl   --out models [--which final] [--episodes 20]
+    terp-export tilt-attention --run runs/tilt_attention [--out models] [--name attention_tilt]
 
 attn-drl writes ``attention.pt`` (E_N -> A, the cost-map plugin's default model) and
 ``attn_drl_actor.pt`` (the end-to-end actor), dwa-rl writes ``dwa_rl_policy.pt``
@@ -35,6 +36,7 @@ from terp_training.export.card import (
     summaries,
     write_card,
 )
+from terp_training.export.tilt_attention import export_tilt_attention
 from terp_training.export.tolerance import module_atol
 from terp_training.export.torchscript import (
     export_attention_mask,
@@ -49,6 +51,7 @@ from terp_training.train.demo_ddpg import heading_demonstrator
 from terp_training.train.envs import make_single_env, sim_config
 from terp_training.train.heldout import held_out_episodes, reset_held_out, run_episode
 from terp_training.train.run import RunDir
+from terp_training.train.tilt_attention import TiltRunError
 
 ATTN_FAMILIES = ("low", "medium", "high", "curb")
 # Held-out seeds of the card: offset 500 keeps them apart from the in-training evaluations.
@@ -362,8 +365,11 @@ def export_dwa_rl(
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["tilt-attention"]:
+        return export_tilt_main(argv[1:])
     parser = argparse.ArgumentParser(prog="terp-export", description=__doc__.split("\n\n")[0])
-    parser.add_argument("algo", choices=("attn-drl", "dwa-rl"))
+    parser.add_argument("algo", choices=("attn-drl", "dwa-rl", "tilt-attention"))
     parser.add_argument("--run", type=Path, required=True, help="the run folder")
     parser.add_argument(
         "--out", type=Path, default=models_dir(), help="output folder (default: the models/)"
@@ -399,6 +405,24 @@ def main(argv: list[str] | None = None) -> int:
         print(f"terp-export: {error}", file=sys.stderr)
         return 2
     print(json.dumps(report.get("summary", report["files"]), indent=2))
+    return 0
+
+
+def export_tilt_main(argv: list[str]) -> int:
+    """``terp-export tilt-attention``: the tilt-supervised attention and its card."""
+    parser = argparse.ArgumentParser(prog="terp-export tilt-attention")
+    parser.add_argument("--run", type=Path, required=True, help="the run folder")
+    parser.add_argument(
+        "--out", type=Path, default=models_dir(), help="output folder (default: the models/)"
+    )
+    parser.add_argument("--name", default="attention_tilt", help="file stem (default: %(default)s)")
+    args = parser.parse_args(argv)
+    try:
+        report = export_tilt_attention(args.run, args.out, args.name)
+    except TiltRunError as error:
+        print(f"terp-export: {error}", file=sys.stderr)
+        return 2
+    print(json.dumps(report["summary"], indent=2))
     return 0
 
 

@@ -3,9 +3,12 @@
     terp-train attn-drl --config configs/attn_drl.toml [--run runs/attn_drl]
     terp-train dwa-rl   --config configs/dwa_rl.toml   [--run runs/dwa_rl]
     terp-train attn-drl --run runs/attn_drl --resume [--total-steps N]
+    terp-train tilt-attention [--config tilt_attention] [--run runs/tilt_attention]
 
 A run folder holds one run; starting into a folder that has one is refused. Ctrl-C saves a
 checkpoint and exits; ``--resume`` continues from the last checkpoint (see train.run).
+``tilt-attention`` trains the attention branch alone on the tilt model's labels
+(train.tilt_attention; minutes, rerun rather than resumed).
 Exit status: 0 finished, 3 stopped before total_steps (resume to continue), 2 bad input.
 """
 
@@ -16,13 +19,17 @@ import sys
 from pathlib import Path
 
 from terp_training.paths import resolve_config
+from terp_training.train import tilt_attention
 from terp_training.train.config import ALGORITHMS, ConfigError, TrainConfig
 from terp_training.train.run import RunDir, RunError, train
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["tilt-attention"]:
+        return tilt_attention.main(argv[1:])
     parser = argparse.ArgumentParser(prog="terp-train", description=__doc__.split("\n\n")[0])
-    parser.add_argument("algo", choices=ALGORITHMS)
+    parser.add_argument("algo", choices=(*ALGORITHMS, "tilt-attention"))
     parser.add_argument(
         "--config",
         type=resolve_config,

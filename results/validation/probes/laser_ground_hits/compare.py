@@ -22,7 +22,7 @@ SCENARIOS = ("low", "medium", "high", "curb")
 
 def load(folder: str) -> dict[str, dict]:
     rows = [json.loads(line) for line in (Path(folder) / "episodes.jsonl").read_text().splitlines()]
-    return {r["key"]: r for r in rows}
+    return {r["key"].split("/", 1)[1]: r for r in rows}  # the task, whichever method
 
 
 def row(name: str, runs: dict[str, dict]) -> str:
