@@ -33,6 +33,7 @@ from terp_training.eval.runner import (
     Results,
     Settings,
     make_jobs,
+    method_configuration,
     run_benchmark,
     run_job,
     sim_config,
@@ -123,6 +124,19 @@ def test_terp_runs_the_shipped_dwa_rl_policy_unless_told_classic(tmp_path):
     assert "velocity_policy" not in Settings().method_kwargs("dwa")
     with pytest.raises(SystemExit):
         cli.main(["--out", str(tmp_path), "--velocity-policy", str(tmp_path / "none.pt")])
+
+
+def test_another_mask_for_terp_leaves_terp_without_attention_uniform():
+    # `terp-eval --costmap attention_model=FILE` evaluates TERP with FILE; the ablation beside
+    # it must still be the uniform mask, or it would compare FILE with itself.
+    mask = str(Path(__file__).resolve().parents[2] / "models" / "attention_tilt.pt")
+    settings = Settings(costmap={"attention_model": mask, "min_cost_span": 2.0})
+    terp = sim_config(settings, "low", make_method("terp")).costmap
+    uniform = sim_config(settings, "low", make_method("terp_no_attention")).costmap
+    assert terp["attention_model"] == mask and uniform["attention_model"] == "uniform"
+    assert terp["min_cost_span"] == uniform["min_cost_span"] == 2.0  # other settings: both
+    recorded = method_configuration("terp_no_attention", settings)["costmap"]
+    assert recorded["attention_model"] == "uniform"
 
 
 def test_terp_with_the_laser_feeds_its_obstacle_frames_to_the_planner():

@@ -21,6 +21,16 @@ class Method(ABC):
         """Cost-map core settings this method's episodes run with (default: uniform mask)."""
         return {}
 
+    def fixed_costmap(self) -> dict[str, Any]:
+        """The settings that make the method what it is: an evaluation's own cost-map settings
+        (`terp-eval --costmap`) do not override them (TERP without attention stays uniform when
+        TERP is given another mask)."""
+        return {}
+
+    def costmap_under(self, settings: dict[str, Any]) -> dict[str, Any]:
+        """The method's cost-map settings under an evaluation's `settings`."""
+        return {**self.costmap(), **settings, **self.fixed_costmap()}
+
     def configuration(self) -> dict[str, Any]:
         """What besides the code decides this method's episodes: its parameters and its model
         files (by content). A results folder records it, so a resumed run cannot mix two."""

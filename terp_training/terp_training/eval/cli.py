@@ -85,7 +85,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                    "classic (the classic DWA choice) or a DWA-RL TorchScript file")  # fmt: skip
     p.add_argument("--costmap", action="append", default=[], metavar="KEY=VALUE",
                    type=_setting, help="a cost-map core setting for every method (repeatable), "
-                   "e.g. min_cost_span=1.0")  # fmt: skip
+                   "e.g. min_cost_span=1.0; attention_model=FILE gives TERP that mask (TERP "
+                   "without attention stays uniform)")  # fmt: skip
     p.add_argument("--param", action="append", default=[], metavar="METHOD.KEY=VALUE",
                    type=_method_setting, help="a parameter of one method (repeatable), e.g. "
                    "dwa.obstacle_height=0.25 (docs/parameters.md)")  # fmt: skip

@@ -345,6 +345,9 @@ class TerpNoAttention(Terp):
     def __init__(self, velocity_policy=None, params=None, laser: bool = True, route=False) -> None:
         super().__init__("uniform", velocity_policy, params, laser, route)
 
+    def fixed_costmap(self):
+        return {"attention_model": "uniform"}
+
 
 # The six methods of the paper's Table I, then the anchors (eval.anchors).
 TABLE_METHODS: tuple[type[Method], ...] = (

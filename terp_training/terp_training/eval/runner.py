@@ -125,7 +125,7 @@ def method_configuration(key: str, settings: Settings) -> dict[str, Any]:
     parameter in force (the core's defaults under the method's and the settings' own; model
     files by content) and Method.configuration()."""
     method = make_method(key, **settings.method_kwargs(key))
-    costmap = {**core.default_params(), **method.costmap(), **settings.costmap}
+    costmap = {**core.default_params(), **method.costmap_under(settings.costmap)}
     model = costmap.get("attention_model", "uniform")
     if model != "uniform":
         costmap["attention_model"] = file_fingerprint(model)
@@ -186,7 +186,7 @@ def sim_config(settings: Settings, scenario: str, method: Method) -> SimConfig:
     return SimConfig(
         families=(scenario_family(scenario),),
         perception=settings.perception,
-        costmap={**method.costmap(), **settings.costmap},
+        costmap=method.costmap_under(settings.costmap),
         terrain=terrain,
         task=task,
         # The cylinders in every method's maps, ground-truth ones included (the LiDAR's hold them).
