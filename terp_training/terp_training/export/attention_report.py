@@ -107,6 +107,20 @@ def medians(stats: list[dict[str, Any]]) -> dict[str, float]:
     return {k: float(np.median([s[k] for s in stats])) for k in keys}
 
 
+def map_panel(fig, ax, grid: np.ndarray, cmap: str, title: str | None = None) -> None:
+    """One robot-centred grid as an image with its colour bar and the robot marked. The grid
+    convention (grid.h): row 0 at the top is the farthest ahead, so the image shows the robot at
+    cell (n/2, n/2) facing up, its left on the left."""
+    image = ax.imshow(grid, cmap=cmap)
+    centre = grid.shape[0] // 2
+    ax.plot([centre], [centre], "w^", ms=6)
+    fig.colorbar(image, ax=ax, fraction=0.046)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
 def draw(path: Path, stats, frames, picks: list[int]) -> Path:
     """Rows: chosen maps; columns: E_N, initial A, trained A, C uniform, C trained."""
     columns = [
@@ -122,20 +136,11 @@ def draw(path: Path, stats, frames, picks: list[int]) -> Path:
         f = frames[i]
         for c, (title, get, cmap) in enumerate(columns):
             ax = axes[r, c]
-            # The grid convention (grid.h): row 0 at the top is the farthest ahead, so the
-            # image shows the robot at cell (n/2, n/2) facing up, its left on the left.
-            image = ax.imshow(np.asarray(get(f)), cmap=cmap)
+            map_panel(fig, ax, np.asarray(get(f)), cmap, title if r == 0 else None)
             if "lethal" in title:
                 key = "uniform" if "uniform" in title else "trained"
                 lethal = np.ma.masked_where(~f[key].lethal, np.ones_like(f[key].cost_scaled))
                 ax.imshow(lethal, cmap=ListedColormap(["red"]), alpha=0.8, vmin=0, vmax=1)
-            centre = f["uniform"].normalized_elevation.shape[0] // 2
-            ax.plot([centre], [centre], "w^", ms=6)
-            fig.colorbar(image, ax=ax, fraction=0.046)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if r == 0:
-                ax.set_title(title, fontsize=9)
         s = stats[i]
         axes[r, 0].set_ylabel(f"{s['family']} (step {s['step']})", fontsize=9)
     fig.suptitle("Where the trained attention looks (robot at the centre, facing up)")

@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from terp_training import core
+from terp_training.export.attention_report import map_panel
 from terp_training.export.torchscript import export_attention_mask, load_torchscript
 from terp_training.train.tilt_attention import (
     Maps,
@@ -79,15 +80,7 @@ def draw(path: Path, maps: Maps, masks: dict[str, np.ndarray], picks: list[int])
     axes = np.atleast_2d(axes)
     for r, i in enumerate(picks):
         for c, (title, grids, cmap) in enumerate(columns):
-            ax = axes[r, c]
-            image = ax.imshow(grids[i], cmap=cmap)  # grid.h: ahead is up, left is left
-            centre = grids.shape[1] // 2
-            ax.plot([centre], [centre], "w^", ms=6)
-            fig.colorbar(image, ax=ax, fraction=0.046)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if r == 0:
-                ax.set_title(title, fontsize=9)
+            map_panel(fig, axes[r, c], grids[i], cmap, title if r == 0 else None)
         axes[r, 0].set_ylabel(maps.families[i], fontsize=9)
     fig.suptitle("Where each attention looks (robot at the centre, facing up)")
     fig.tight_layout()
