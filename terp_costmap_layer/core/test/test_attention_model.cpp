@@ -62,6 +62,11 @@ TEST(TorchScriptAttention, ShippedModelMatchesItsGoldenPair) {
   expectGoldenPair(std::string(TERP_MODELS_DIR) + "/attention");
 }
 
+TEST(TorchScriptAttention, ShippedTiltSupervisedModelMatchesItsGoldenPair) {
+  REQUIRE_TORCH();
+  expectGoldenPair(std::string(TERP_MODELS_DIR) + "/attention_tilt");
+}
+
 TEST(TorchScriptAttention, MissingFileErrorNamesFileAndShapes) {
   REQUIRE_TORCH();
   const std::string msg = loadError("/nonexistent/model.pt");
