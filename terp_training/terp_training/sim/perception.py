@@ -24,6 +24,8 @@ from terp_training.sim.terrain import Terrain
 from terp_training.sim.world import HuskyState, HuskyWorld
 
 MODES = ("lidar", "ground_truth")
+# Bilinear samples per cell side of the ground-truth grid (its highest is the cell's E).
+GROUND_TRUTH_SUBSAMPLES = 3
 
 
 class Perception:
@@ -35,7 +37,7 @@ class Perception:
         mode: str = "ground_truth",
         costmap_params: dict[str, Any] | None = None,
         lidar_params: LidarParams | None = None,
-        subsamples: int = 3,
+        subsamples: int = GROUND_TRUTH_SUBSAMPLES,
         obstacles_in_maps: bool = False,
     ) -> None:
         if mode not in MODES:

@@ -39,6 +39,7 @@ from terp_training import core
 from terp_training.models.attention import AttentionMask, MapAttentionBranch
 from terp_training.params import Params, param
 from terp_training.paths import resolve_config
+from terp_training.sim.perception import GROUND_TRUTH_SUBSAMPLES
 from terp_training.sim.straight_line import LineParams, body_geometry
 from terp_training.sim.task import TaskParams, sample_task
 from terp_training.sim.terrain import Terrain
@@ -140,8 +141,9 @@ def draw_maps(count: int, params: TiltAttentionParams, seed: int, progress: bool
             z = terrain.stances(np.array([[point[0], point[1], yaw]]), body)[0, 0]
             if math.isfinite(z):
                 break
+        # The ground-truth perception's grid, referenced to the stance's height.
         elevation, observed = terrain.sampler().max_elevation(
-            n, resolution, 3, point[0], point[1], yaw, z
+            n, resolution, GROUND_TRUTH_SUBSAMPLES, point[0], point[1], yaw, z
         )
         frame = costmap.compute_from_elevation(
             elevation, observed, pose=(point[0], point[1], z, yaw), reference_z=z
