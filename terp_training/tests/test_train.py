@@ -28,7 +28,13 @@ from terp_training.gridio import load_grid
 from terp_training.models.dwa_rl import policy_logits
 from terp_training.train import cli
 from terp_training.train.config import ConfigError, TrainConfig
-from terp_training.train.heldout import HELD_OUT_BASE, held_out_episodes
+from terp_training.train.envs import make_single_env
+from terp_training.train.heldout import (
+    HELD_OUT_BASE,
+    HeldOutEpisode,
+    held_out_episodes,
+    reset_held_out,
+)
 from terp_training.train.run import RunDir, RunError, train
 from terp_training.train.teacher_ppo import LabelledRolloutBuffer, TeacherLabels, TeacherPPO
 
@@ -156,6 +162,19 @@ def test_held_out_seeds_lie_outside_the_training_range():
     episodes = held_out_episodes(("low", "medium"), 3, offset=7)
     assert [e.seed - HELD_OUT_BASE for e in episodes] == [7, 8, 9, 1007, 1008, 1009]
     assert all(e.seed >= 2**31 for e in episodes)
+
+
+def test_a_held_out_terrain_without_a_benchmark_task_is_redrawn_as_the_benchmark_does():
+    # With tasks drawn as the benchmark draws them, this high terrain has no solvable hazard
+    # line: the card of the fast-world run stopped there. Its variants are the redraws.
+    config = TrainConfig.load(CONFIGS / "attn_drl_fast.toml", "attn-drl")
+    env = make_single_env(config, physics="kinematic")
+    try:
+        reset_held_out(env, HeldOutEpisode("high", 2147486151))
+        terrain = env.unwrapped.sim.terrain
+        assert terrain.seed == 2147486151 and terrain.variant >= 1  # 4 on this machine
+    finally:
+        env.close()
 
 
 # ---- Attn-DRL ------------------------------------------------------------------------------------

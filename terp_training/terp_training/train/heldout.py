@@ -14,6 +14,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from terp_training.eval.tasks import MAX_VARIANTS, NoTask
 from terp_training.sim.terrain import Terrain
 
 HELD_OUT_BASE = 2**31
@@ -43,9 +44,19 @@ def held_out_episodes(
 
 
 def reset_held_out(env: gym.Env, episode: HeldOutEpisode) -> tuple[Any, dict[str, Any]]:
-    """Resets a TERP env to a held-out episode: its terrain, then the task from its seed."""
-    terrain = Terrain.generate(episode.family, episode.seed, env.unwrapped.config.terrain)
-    return env.reset(seed=episode.seed, options={"terrain": terrain})
+    """Resets a TERP env to a held-out episode: its terrain, then the task from its seed. An env
+    that draws its tasks as the benchmark does (`tasks = "benchmark"`) may find no task of the
+    kind it drew on that terrain; the terrain is then redrawn as the benchmark redraws it
+    (`Terrain.generate` variants 1, 2, ..., at most MAX_VARIANTS)."""
+    params = env.unwrapped.config.terrain
+    for variant in range(MAX_VARIANTS - 1):
+        terrain = Terrain.generate(episode.family, episode.seed, params, variant)
+        try:
+            return env.reset(seed=episode.seed, options={"terrain": terrain})
+        except NoTask:
+            continue
+    last = Terrain.generate(episode.family, episode.seed, params, MAX_VARIANTS - 1)
+    return env.reset(seed=episode.seed, options={"terrain": last})  # NoTask says why
 
 
 def run_episode(env: gym.Env, episode: HeldOutEpisode, policy: Policy) -> dict[str, Any]:
