@@ -19,6 +19,7 @@ import torch
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from terp_training import core
+from terp_training.export import attention_report
 from terp_training.export.cli import export_attn_drl, export_dwa_rl
 from terp_training.export.cli import main as export_main
 from terp_training.export.tolerance import module_atol
@@ -28,7 +29,7 @@ from terp_training.gridio import load_grid
 from terp_training.models.dwa_rl import policy_logits
 from terp_training.train import cli
 from terp_training.train.config import ConfigError, TrainConfig
-from terp_training.train.envs import make_single_env
+from terp_training.train.envs import make_single_env, sim_config
 from terp_training.train.heldout import (
     HELD_OUT_BASE,
     HeldOutEpisode,
@@ -175,6 +176,11 @@ def test_a_held_out_terrain_without_a_benchmark_task_is_redrawn_as_the_benchmark
         assert terrain.seed == 2147486151 and terrain.variant >= 1  # 4 on this machine
     finally:
         env.close()
+    # The card's attention maps reset the sim itself, on the same redraws.
+    maps = attention_report.collect_elevations(
+        sim_config(config), [HeldOutEpisode("high", 2147486248)], every=10, limit=11
+    )
+    assert len(maps) == 2 and maps[0]["family"] == "high"
 
 
 # ---- Attn-DRL ------------------------------------------------------------------------------------

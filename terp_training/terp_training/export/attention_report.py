@@ -28,8 +28,7 @@ from matplotlib.colors import ListedColormap
 
 from terp_training import core
 from terp_training.sim.navigation import NavigationSim, SimConfig
-from terp_training.sim.terrain import Terrain
-from terp_training.train.heldout import HeldOutEpisode
+from terp_training.train.heldout import HeldOutEpisode, on_held_out_terrain
 
 
 def collect_elevations(
@@ -40,8 +39,13 @@ def collect_elevations(
     maps = []
     try:
         for episode in episodes:
-            terrain = Terrain.generate(episode.family, episode.seed, config.terrain)
-            step = sim.reset(np.random.default_rng(episode.seed), terrain=terrain)
+            step = on_held_out_terrain(
+                lambda terrain, e=episode: sim.reset(
+                    np.random.default_rng(e.seed), terrain=terrain
+                ),
+                episode,
+                config.terrain,
+            )
             k = 0
             while not sim.done and k < limit:
                 if k % every == 0:

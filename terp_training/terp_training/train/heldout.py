@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +18,8 @@ from terp_training.eval.tasks import MAX_VARIANTS, NoTask
 from terp_training.sim.terrain import Terrain
 
 HELD_OUT_BASE = 2**31
+
+T = TypeVar("T")
 
 # act(observation, info) -> action
 Policy = Callable[[Any, dict[str, Any]], Any]
@@ -43,20 +45,28 @@ def held_out_episodes(
     ]
 
 
-def reset_held_out(env: gym.Env, episode: HeldOutEpisode) -> tuple[Any, dict[str, Any]]:
-    """Resets a TERP env to a held-out episode: its terrain, then the task from its seed. An env
-    that draws its tasks as the benchmark does (`tasks = "benchmark"`) may find no task of the
-    kind it drew on that terrain; the terrain is then redrawn as the benchmark redraws it
-    (`Terrain.generate` variants 1, 2, ..., at most MAX_VARIANTS)."""
-    params = env.unwrapped.config.terrain
-    for variant in range(MAX_VARIANTS - 1):
+def on_held_out_terrain(reset: Callable[[Terrain], T], episode: HeldOutEpisode, params) -> T:
+    """reset(terrain) on the episode's terrain (`params`: TerrainParams). A sim or env that
+    draws its tasks as the benchmark does (`tasks = "benchmark"`) may find no task of the kind
+    it drew there; the terrain is then redrawn as the benchmark redraws it (`Terrain.generate`
+    variants 1, 2, ..., at most MAX_VARIANTS; the last NoTask says why none had one)."""
+    for variant in range(MAX_VARIANTS):
         terrain = Terrain.generate(episode.family, episode.seed, params, variant)
         try:
-            return env.reset(seed=episode.seed, options={"terrain": terrain})
+            return reset(terrain)
         except NoTask:
-            continue
-    last = Terrain.generate(episode.family, episode.seed, params, MAX_VARIANTS - 1)
-    return env.reset(seed=episode.seed, options={"terrain": last})  # NoTask says why
+            if variant == MAX_VARIANTS - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def reset_held_out(env: gym.Env, episode: HeldOutEpisode) -> tuple[Any, dict[str, Any]]:
+    """Resets a TERP env to a held-out episode: its terrain, then the task from its seed."""
+    return on_held_out_terrain(
+        lambda terrain: env.reset(seed=episode.seed, options={"terrain": terrain}),
+        episode,
+        env.unwrapped.config.terrain,
+    )
 
 
 def run_episode(env: gym.Env, episode: HeldOutEpisode, policy: Policy) -> dict[str, Any]:
