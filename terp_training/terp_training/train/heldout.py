@@ -50,14 +50,12 @@ def on_held_out_terrain(reset: Callable[[Terrain], T], episode: HeldOutEpisode, 
     draws its tasks as the benchmark does (`tasks = "benchmark"`) may find no task of the kind
     it drew there; the terrain is then redrawn as the benchmark redraws it (`Terrain.generate`
     variants 1, 2, ..., at most MAX_VARIANTS; the last NoTask says why none had one)."""
-    for variant in range(MAX_VARIANTS):
-        terrain = Terrain.generate(episode.family, episode.seed, params, variant)
+    for variant in range(MAX_VARIANTS - 1):
         try:
-            return reset(terrain)
+            return reset(Terrain.generate(episode.family, episode.seed, params, variant))
         except NoTask:
-            if variant == MAX_VARIANTS - 1:
-                raise
-    raise AssertionError("unreachable")
+            continue
+    return reset(Terrain.generate(episode.family, episode.seed, params, MAX_VARIANTS - 1))
 
 
 def reset_held_out(env: gym.Env, episode: HeldOutEpisode) -> tuple[Any, dict[str, Any]]:

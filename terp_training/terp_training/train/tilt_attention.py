@@ -211,7 +211,7 @@ def load_params(path: Path) -> TiltAttentionParams:
 def train(params: TiltAttentionParams, run: Path, progress: bool = True) -> dict[str, Any]:
     """Draws the maps, trains the branch and writes the run folder: config.json, branch.pt (the
     weights), log.csv (losses per epoch) and summary.json (wall time, held-out scores). A run
-    takes ~1.5 min on one core; it is not resumed but rerun (the same seed, the same weights)."""
+    takes ~3 min on one core; it is not resumed but rerun (the same seed, the same weights)."""
     if (run / "summary.json").exists():
         raise TiltRunError(f"{run} already holds a run; choose another folder")
     run.mkdir(parents=True, exist_ok=True)
