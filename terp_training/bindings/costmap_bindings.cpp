@@ -259,6 +259,11 @@ void bindCostmap(py::module_& m) {
           "E [m], NN-filled")
       .def_property_readonly(
           "observed", [](const TerrainFrame& f) { return toNumpy<bool>(f.elevation.observed); })
+      .def_property_readonly(
+          "column_span",
+          [](const TerrainFrame& f) { return toNumpy<float>(f.elevation.column_span); },
+          "[m] per cell, the largest height span of one OctoMap column in it (0 x 0 for a map "
+          "handed in from E onwards)")
       .def_property_readonly("reference_z",
                              [](const TerrainFrame& f) { return f.elevation.reference_z; })
       .def_property_readonly(

@@ -397,6 +397,12 @@ def test_ground_truth_map_agrees_with_the_lidar_map():
     assert seen.mean() > 0.3
     diff = np.abs(lidar.elevation - truth.elevation)[seen]
     assert np.median(diff) < 0.05 and np.percentile(diff, 90) < 0.15
+    # Column spans (the face rule, max_face) come from the OctoMap's columns: the LiDAR map has
+    # them where it measured, the ground-truth map, handed in from E onwards, none.
+    span = lidar.column_span
+    assert span.shape == seen.shape and (span >= 0).all() and (span[~seen] == 0).all()
+    assert (span[seen] > 0).any()
+    assert truth.column_span.size == 0
     sim.close()
 
 

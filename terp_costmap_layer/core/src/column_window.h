@@ -11,16 +11,18 @@
 
 namespace terp_costmap_layer {
 
-/// The occupied voxels of one OctoMap column (res x res, all heights): their highest point and
-/// the range of their z keys. Empty when kz_lo > kz_hi.
+/// The occupied voxels of one OctoMap column (res x res, all heights): their highest and lowest
+/// point and the range of their z keys. Empty when kz_lo > kz_hi.
 struct ColumnSummary {
   float top = -std::numeric_limits<float>::infinity();
+  float bottom = std::numeric_limits<float>::infinity();
   std::uint16_t kz_lo = 0xFFFF;
   std::uint16_t kz_hi = 0;
 
   bool empty() const { return kz_lo > kz_hi; }
-  void add(std::uint16_t kz, float max_z) {
+  void add(std::uint16_t kz, float max_z, float min_z) {
     if (max_z > top) top = max_z;
+    if (min_z < bottom) bottom = min_z;
     if (kz < kz_lo) kz_lo = kz;
     if (kz > kz_hi) kz_hi = kz;
   }

@@ -24,12 +24,14 @@ double nowMs() {
 
 constexpr float kNone = -std::numeric_limits<float>::infinity();  // no point in the cell
 
-// E and the observed mask from the highest point per cell (kNone where there is none), then
+// E and the observed mask from the highest point per cell (kNone where there is none) and the
+// column spans, then
 // the nearest-neighbour fill from the observed cells that hold no moving obstacle (map.moving,
 // set before); the timings from `start_ms`.
-void finishMap(ElevationMap& map, const Grid& top, double start_ms) {
+void finishMap(ElevationMap& map, const Grid& top, Grid span, double start_ms) {
   const int n = map.geometry.size;
   map.observed = top.array() > kNone;
+  map.column_span = std::move(span);
   map.elevation = map.observed.select(top, Grid::Zero(n, n));
   const double fill_start = nowMs();
   map.extract_ms = fill_start - start_ms;
@@ -188,7 +190,7 @@ InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose
       lo[a] = std::min<unsigned>(lo[a], key[a]);
       hi[a] = std::max<unsigned>(hi[a], key[a]);
     }
-    keyed.push_back(KeyedVoxelHit{0, VoxelHit{key, p.z()}});
+    keyed.push_back(KeyedVoxelHit{0, VoxelHit{key, p.z(), p.z()}});
   }
   int bits[3] = {0, 0, 0};
   for (int a = 0; a < 3 && !keyed.empty(); ++a) bits[a] = bitWidth(hi[a] - lo[a]);
@@ -201,6 +203,7 @@ InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose
   for (std::size_t i = 0; i < keyed.size(); ++i) {
     if (i > 0 && keyed[i].key == keyed[i - 1].key) {
       hits_.back().z = std::max(hits_.back().z, keyed[i].hit.z);
+      hits_.back().z_min = std::min(hits_.back().z_min, keyed[i].hit.z_min);
     } else {
       hits_.push_back(keyed[i].hit);
     }
@@ -211,12 +214,12 @@ InsertStats ElevationMapper::insertKept(InsertStats stats, const RobotPose& pose
   ColumnWindow& window = *window_;
   const ElevationOcTree& tree = *tree_;
   tree_->hitSorted(hits_, [&](const octomap::OcTreeKey& key, bool was_occupied, float old_max_z,
-                              const ElevationOcTreeNode& node) {
+                              float old_min_z, const ElevationOcTreeNode& node) {
     if (!window.contains(key[0], key[1])) return;
-    if (was_occupied && node.max_z < old_max_z) {
-      window.markDirty(key[0], key[1]);  // its old top may have been the column's
+    if (was_occupied && (node.max_z < old_max_z || node.min_z > old_min_z)) {
+      window.markDirty(key[0], key[1]);  // its old top or bottom may have been the column's
     } else if (tree.isNodeOccupied(node)) {
-      window.at(key[0], key[1]).add(key[2], node.max_z);
+      window.at(key[0], key[1]).add(key[2], node.max_z, node.min_z);
     }
   });
   clear_start = nowMs();
@@ -313,7 +316,7 @@ std::size_t ElevationMapper::readColumns(int kx_lo, int kx_hi, int ky_lo, int ky
         if (size < 1.5 * res) {
           const int kx = keyOf(x), ky = keyOf(y);
           if (kx >= kx_lo && kx <= kx_hi && ky >= ky_lo && ky <= ky_hi) {
-            window.at(kx, ky).add(keyOf(z), node.max_z);
+            window.at(kx, ky).add(keyOf(z), node.max_z, node.min_z);
           }
           return;
         }
@@ -323,8 +326,9 @@ std::size_t ElevationMapper::readColumns(int kx_lo, int kx_hi, int ky_lo, int ky
         const int cx = keyOf(x), cy = keyOf(y), cz = keyOf(z);
         for (int ky = std::max(ky_lo, cy - half); ky <= std::min(ky_hi, cy + half - 1); ++ky) {
           for (int kx = std::max(kx_lo, cx - half); kx <= std::min(kx_hi, cx + half - 1); ++kx) {
-            window.at(kx, ky).add(static_cast<std::uint16_t>(cz - half), node.max_z);
-            window.at(kx, ky).add(static_cast<std::uint16_t>(cz + half - 1), node.max_z);
+            window.at(kx, ky).add(static_cast<std::uint16_t>(cz - half), node.max_z, node.min_z);
+            window.at(kx, ky).add(static_cast<std::uint16_t>(cz + half - 1), node.max_z,
+                                  node.min_z);
           }
         }
       });
@@ -340,17 +344,23 @@ std::size_t ElevationMapper::followWith(const RobotPose& pose) const {
   return leaves;
 }
 
-std::optional<float> ElevationMapper::columnTopInBand(int kx, int ky, double z_lo, double z_hi,
-                                                      std::size_t& leaves) const {
+std::optional<std::pair<float, float>> ElevationMapper::columnInBand(int kx, int ky, double z_lo,
+                                                                     double z_hi,
+                                                                     std::size_t& leaves) const {
   const double q = tree_->getResolution() / 4.0;
-  std::optional<float> top;
+  std::optional<std::pair<float, float>> heights;  // (top, bottom)
   tree_->forEachOccupiedLeaf(keyCentre(kx) - q, keyCentre(kx) + q, keyCentre(ky) - q,
                              keyCentre(ky) + q, z_lo, z_hi,
                              [&](double, double, double, double, const ElevationOcTreeNode& node) {
                                ++leaves;
-                               if (!top || node.max_z > *top) top = node.max_z;
+                               if (!heights) {
+                                 heights.emplace(node.max_z, node.min_z);
+                               } else {
+                                 heights->first = std::max(heights->first, node.max_z);
+                                 heights->second = std::min(heights->second, node.min_z);
+                               }
                              });
-  return top;
+  return heights;
 }
 
 int ElevationMapper::RayFloor::index(double x, double y) const {
@@ -496,9 +506,12 @@ ElevationMap ElevationMapper::emptyMap(const RobotPose& pose) const {
 }
 
 void ElevationMapper::depositColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx,
-                                    int ky, float value, Grid& top) const {
+                                    int ky, float value, float column_span, Grid& top,
+                                    Grid& span) const {
   const auto [row, col] = cellOfColumn(map, cos_yaw, sin_yaw, kx, ky);
-  if (map.geometry.contains(row, col) && value > top(row, col)) top(row, col) = value;
+  if (!map.geometry.contains(row, col)) return;
+  top(row, col) = std::max(top(row, col), value);
+  span(row, col) = std::max(span(row, col), column_span);
 }
 
 std::pair<int, int> ElevationMapper::cellOfColumn(const ElevationMap& map, double cos_yaw,
@@ -514,7 +527,7 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   const int n = map.geometry.size;
   map.leaves_visited += followWith(pose);
 
-  Grid top = Grid::Constant(n, n, kNone);
+  Grid top = Grid::Constant(n, n, kNone), span = Grid::Zero(n, n);
   const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
   const double res = tree_->getResolution(), h = res / 2.0;
   const double reach = map.geometry.halfDiagonal();
@@ -525,8 +538,9 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
   // cells ahead: a cell more is to spare).
   const double half_side = (n / 2 + 1) * map.geometry.resolution;
   const int ky_lo = keyOf(pose.y - reach - h), ky_hi = keyOf(pose.y + reach + h);
-  const auto add = [&](int kx, int ky, float z) {
-    depositColumn(map, cos_yaw, sin_yaw, kx, ky, static_cast<float>(z - map.reference_z), top);
+  const auto add = [&](int kx, int ky, float z_top, float z_bottom) {
+    depositColumn(map, cos_yaw, sin_yaw, kx, ky, static_cast<float>(z_top - map.reference_z),
+                  z_top - z_bottom, top, span);
   };
   for (int ky = ky_lo; ky <= ky_hi; ++ky) {
     const double dy = keyCentre(ky) - pose.y;
@@ -550,14 +564,13 @@ ElevationMap ElevationMapper::extract(const RobotPose& pose) const {
       if (c.empty()) return;
       // Every occupied voxel of the column meets the band when its lowest and highest do.
       if (keyCentre(c.kz_lo) + h >= z_lo && keyCentre(c.kz_hi) - h <= z_hi) {
-        add(kx, ky, c.top);
-      } else if (const std::optional<float> z =
-                     columnTopInBand(kx, ky, z_lo, z_hi, map.leaves_visited)) {
-        add(kx, ky, *z);
+        add(kx, ky, c.top, c.bottom);
+      } else if (const auto z = columnInBand(kx, ky, z_lo, z_hi, map.leaves_visited)) {
+        add(kx, ky, z->first, z->second);
       }
     });
   }
-  finishMap(map, top, start);
+  finishMap(map, top, std::move(span), start);
   return map;
 }
 
@@ -567,11 +580,16 @@ ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
   const double res = tree_->getResolution();
   const int n = map.geometry.size;
 
-  Grid top = Grid::Constant(n, n, kNone);
-  // Each column at its key's centre, as extract() places it.
-  const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
-  const auto deposit = [&](double x, double y, float z) {
-    depositColumn(map, cos_yaw, sin_yaw, keyOf(x), keyOf(y), z, top);
+  // The highest and lowest point of every column within the grid's reach (world heights), from
+  // its leaves; then each column at its key's centre, as extract() places it.
+  std::unordered_map<std::uint32_t, std::pair<float, float>> columns;
+  const auto gather = [&](double x, double y, const ElevationOcTreeNode& node) {
+    const std::uint32_t id = (std::uint32_t(keyOf(x)) << 16) | std::uint32_t(keyOf(y));
+    const auto [it, fresh] = columns.try_emplace(id, node.max_z, node.min_z);
+    if (!fresh) {
+      it->second.first = std::max(it->second.first, node.max_z);
+      it->second.second = std::min(it->second.second, node.min_z);
+    }
   };
   const double reach = map.geometry.halfDiagonal();
   tree_->forEachOccupiedLeaf(
@@ -579,23 +597,29 @@ ElevationMap ElevationMapper::extractReference(const RobotPose& pose) const {
       map.reference_z + params_.min_relative_z, map.reference_z + params_.max_relative_z,
       [&](double x, double y, double, double size, const ElevationOcTreeNode& node) {
         ++map.leaves_visited;
-        const float z = static_cast<float>(node.max_z - map.reference_z);
         if (size < 1.5 * res) {
-          deposit(x, y, z);
+          gather(x, y, node);
           return;
         }
-        // A leaf larger than a voxel (a pruned tree; this mapper never prunes): deposit its
-        // voxel columns, only those within the grid's reach, so the work stays bounded.
+        // A leaf larger than a voxel (a pruned tree; this mapper never prunes): its voxel
+        // columns, only those within the grid's reach, so the work stays bounded.
         ++map.merged_leaves;
         const double x_lo = std::max(x - size / 2.0, pose.x - reach);
         const double x_hi = std::min(x + size / 2.0, pose.x + reach);
         const double y_lo = std::max(y - size / 2.0, pose.y - reach);
         const double y_hi = std::min(y + size / 2.0, pose.y + reach);
         for (double cx = x_lo + res / 2.0; cx < x_hi; cx += res) {
-          for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res) deposit(cx, cy, z);
+          for (double cy = y_lo + res / 2.0; cy < y_hi; cy += res) gather(cx, cy, node);
         }
       });
-  finishMap(map, top, start);
+  Grid top = Grid::Constant(n, n, kNone), span = Grid::Zero(n, n);
+  const double cos_yaw = std::cos(pose.yaw), sin_yaw = std::sin(pose.yaw);
+  for (const auto& [id, heights] : columns) {
+    const auto [z_top, z_bottom] = heights;
+    depositColumn(map, cos_yaw, sin_yaw, static_cast<int>(id >> 16), static_cast<int>(id & 0xFFFFu),
+                  static_cast<float>(z_top - map.reference_z), z_top - z_bottom, top, span);
+  }
+  finishMap(map, top, std::move(span), start);
   return map;
 }
 

@@ -1,4 +1,5 @@
-// The mapper's OctoMap: an occupancy tree whose voxels also keep their highest point, with the
+// The mapper's OctoMap: an occupancy tree whose voxels also keep their highest and lowest point,
+// with the
 // batched update, the boxed leaf walk and the forgetting the mapper needs. Private to the core.
 #pragma once
 
@@ -13,17 +14,19 @@
 
 namespace terp_costmap_layer {
 
-/// An occupancy voxel that remembers the highest point inserted into it [m].
+/// An occupancy voxel that remembers the highest and the lowest point inserted into it [m].
 class ElevationOcTreeNode : public octomap::OcTreeNode {
  public:
   float max_z = -std::numeric_limits<float>::infinity();
+  float min_z = std::numeric_limits<float>::infinity();
 
   void copyData(const ElevationOcTreeNode& from) {
     OcTreeNode::copyData(from);
     max_z = from.max_z;
+    min_z = from.min_z;
   }
   bool operator==(const ElevationOcTreeNode& rhs) const {
-    return OcTreeNode::operator==(rhs) && max_z == rhs.max_z;
+    return OcTreeNode::operator==(rhs) && max_z == rhs.max_z && min_z == rhs.min_z;
   }
   /// Frees the (empty) child pointer array, as OctoMap's node destructor requires.
   void releaseChildArray() {
@@ -32,10 +35,11 @@ class ElevationOcTreeNode : public octomap::OcTreeNode {
   }
 };
 
-/// One occupancy hit of a cloud: the voxel and the highest point that fell into it [m].
+/// One occupancy hit of a cloud: the voxel and the highest and lowest point that fell into it [m].
 struct VoxelHit {
   octomap::OcTreeKey key;
   float z;
+  float z_min;
 };
 
 /// A hit with a sort key (the mapper's packed x, y, z key).
@@ -45,7 +49,7 @@ struct KeyedVoxelHit {
 };
 
 /// OctoMap occupancy tree of ElevationOcTreeNode. Always updated lazily (never pruned), so every
-/// leaf is one voxel of `resolution` and keeps its own max_z.
+/// leaf is one voxel of `resolution` and keeps its own max_z and min_z.
 class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode> {
  public:
   explicit ElevationOcTree(double resolution) : OccupancyOcTreeBase(resolution) {}
@@ -55,8 +59,9 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
   /// One lazy occupancy hit per voxel of `hits`, which must be sorted by key (x, then y, then z)
   /// and unique: the same tree as updateNode(key, true, true) per hit, but each descent starts
   /// where the previous key's path branches off instead of at the root. A voxel that was free
-  /// (or new) before its hit takes the hit's z as its highest point, any other the higher of the
-  /// two. Calls on_leaf(key, was_occupied, old_max_z, node) after each update.
+  /// (or new) before its hit takes the hit's z and z_min as its highest and lowest point, any
+  /// other the higher and the lower of the two. Calls on_leaf(key, was_occupied, old_max_z,
+  /// old_min_z, node) after each update.
   template <class OnLeaf>
   void hitSorted(const std::vector<VoxelHit>& hits, const OnLeaf& on_leaf) {
     if (hits.empty()) return;
@@ -94,10 +99,12 @@ class ElevationOcTree : public octomap::OccupancyOcTreeBase<ElevationOcTreeNode>
       }
       ElevationOcTreeNode* leaf = path[tree_depth];
       const bool was_occupied = isNodeOccupied(leaf);
-      const float old_max_z = leaf->max_z;
+      const float old_max_z = leaf->max_z, old_min_z = leaf->min_z;
       if (leaf->getLogOdds() < clamping_thres_max) updateNodeLogOdds(leaf, hit);
-      leaf->max_z = leaf->getLogOdds() <= hit ? h.z : std::max(leaf->max_z, h.z);
-      on_leaf(h.key, was_occupied, old_max_z, *leaf);
+      const bool afresh = leaf->getLogOdds() <= hit;
+      leaf->max_z = afresh ? h.z : std::max(leaf->max_z, h.z);
+      leaf->min_z = afresh ? h.z_min : std::min(leaf->min_z, h.z_min);
+      on_leaf(h.key, was_occupied, old_max_z, old_min_z, *leaf);
       previous = &h.key;
     }
   }

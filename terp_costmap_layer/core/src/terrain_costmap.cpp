@@ -95,6 +95,11 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
     throw std::invalid_argument("TerrainCostmap: elevation map is not " + std::to_string(n) +
                                 " x " + std::to_string(n));
   }
+  const Grid& span = elevation.column_span;
+  if (span.size() != 0 && (span.rows() != n || span.cols() != n)) {
+    throw std::invalid_argument("TerrainCostmap: column spans are not " + std::to_string(n) +
+                                " x " + std::to_string(n) + " (nor empty)");
+  }
   TerrainFrame frame;
   frame.timings.extract_ms = elevation.extract_ms;
   frame.timings.fill_ms = elevation.fill_ms;
@@ -117,6 +122,12 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
   if (params_.cost.max_step > 0) {
     frame.cost.lethal = frame.cost.lethal.array() ||
                         stepCells(e, frame.elevation.observed, params_.cost.max_step).array();
+  }
+  if (params_.cost.max_face > 0) {
+    frame.cost.lethal = frame.cost.lethal.array() ||
+                        faceCells(frame.elevation.column_span, frame.gradient,
+                                  params_.elevation.octree_resolution, params_.cost.max_face)
+                            .array();
   }
   if (params_.cost.unobserved_max_cost < 100.0) {
     const MaskGrid& observed = frame.elevation.observed;

@@ -170,6 +170,18 @@ MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_s
   return out;
 }
 
+MaskGrid faceCells(const Grid& column_span, const Grid& gradient, double column_size,
+                   double max_face) {
+  MaskGrid out = MaskGrid::Zero(gradient.rows(), gradient.cols());
+  if (!(max_face > 0) || column_span.size() == 0) return out;
+  if (column_span.rows() != gradient.rows() || column_span.cols() != gradient.cols()) {
+    throw std::invalid_argument("faceCells: column spans and gradient differ in shape");
+  }
+  const float slope_reach = static_cast<float>(std::sqrt(2.0) * column_size);
+  out = column_span.array() > static_cast<float>(max_face) + slope_reach * gradient.array();
+  return out;
+}
+
 Eigen::VectorXf headingGradientVector(const Grid& gradient) {
   const int n = static_cast<int>(gradient.rows());
   const int centre = n / 2;

@@ -42,6 +42,9 @@ void expectSameMap(const ElevationMapper& mapper, const RobotPose& pose, int ste
   ASSERT_TRUE((fast.elevation.array() == walk.elevation.array()).all())
       << "step " << step << ": max difference "
       << (fast.elevation - walk.elevation).cwiseAbs().maxCoeff();
+  ASSERT_TRUE((fast.column_span.array() == walk.column_span.array()).all())
+      << "step " << step << ": max difference "
+      << (fast.column_span - walk.column_span).cwiseAbs().maxCoeff();
   EXPECT_EQ(fast.merged_leaves, 0u);
   EXPECT_LE(fast.columns_read, static_cast<std::size_t>(mapper.params().windowColumns()) *
                                    mapper.params().windowColumns());

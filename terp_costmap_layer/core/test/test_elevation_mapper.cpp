@@ -126,6 +126,36 @@ TEST(ElevationMapper, ObservationsPersistWhileTheRobotMoves) {
   EXPECT_TRUE(map.observed(g.forwardToRow(-9.0), col));
 }
 
+TEST(ElevationMapper, ColumnSpanIsTheHeightOfAFaceInsideOneColumn) {
+  // Flat ground at z = 0 and, 3 m ahead and 3 m to the right,
+  // a wall face inside one 5 cm column (x 3.00-3.05): points
+  // every 0.05 m from 0.02 m down to -0.43 m, as a ditch's far wall returns them. The cell holding
+  // it keeps its highest point (E 0.02, level) and the span of the column (0.45 m); the others a
+  // span of 0, one point per column.
+  PointMatrix cloud = scene();
+  std::vector<Eigen::Vector3f> wall;
+  for (int k = 0; k < 10; ++k) wall.emplace_back(3.02f, -2.98f, 0.02f - 0.05f * k);
+  PointMatrix all(cloud.rows() + static_cast<Eigen::Index>(wall.size()), 3);
+  all.topRows(cloud.rows()) = cloud;
+  for (std::size_t i = 0; i < wall.size(); ++i) all.row(cloud.rows() + i) = wall[i];
+  ElevationMapParams p = testParams();
+  p.voxel_leaf_size = 0.01;  // one point per leaf: the voxel filter keeps them all
+  ElevationMapper mapper(p);
+  mapper.insertCloud(all, RobotPose{});
+  const ElevationMap map = mapper.extract(RobotPose{});
+  const GridGeometry& g = map.geometry;
+  const int row = g.forwardToRow(3.02), col = g.leftToCol(-2.98);
+  ASSERT_EQ(map.column_span.rows(), g.size);
+  EXPECT_NEAR(map.column_span(row, col), 0.45f, 1e-5);
+  EXPECT_NEAR(map.elevation(row, col), 0.02f, 1e-6);
+  EXPECT_EQ((map.column_span.array() > 0).count(), 1);
+  const ElevationMap walk = mapper.extractReference(RobotPose{});
+  EXPECT_TRUE((walk.column_span.array() == map.column_span.array()).all());
+  // The face's lower half again: its voxels were occupied and keep their highest and lowest.
+  mapper.insertCloud(all.bottomRows(5), RobotPose{});
+  EXPECT_NEAR(mapper.extract(RobotPose{}).column_span(row, col), 0.45f, 1e-5);
+}
+
 TEST(ElevationMapper, ElevationIsRelativeToTheGroundBelowTheRobot) {
   ElevationMapParams p = testParams();
   p.robot_frame_height = 0.3;  // pose frame 0.3 m above the ground

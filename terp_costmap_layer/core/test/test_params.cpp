@@ -32,7 +32,7 @@ TEST(Params, FieldNamesAreUniqueAcrossComponents) {
   for (const auto& f : paramFields<TerrainCostmapParams>()) {
     EXPECT_TRUE(names.insert(f.name).second) << "duplicate parameter name " << f.name;
   }
-  EXPECT_EQ(names.size(), 29u);  // memory_extent, then the seven motion_* fields joined them
+  EXPECT_EQ(names.size(), 30u);  // memory_extent, the seven motion_* fields, max_face joined them
 }
 
 TEST(Params, TheMotionBandMustHaveAHeight) {

@@ -121,6 +121,56 @@ TEST(TerrainCostmap, AKerbIsLethalAtAnyScaling) {
   EXPECT_FALSE(TerrainCostmap(wide).computeFromElevation(e).cost.lethal(kerb, centre));
 }
 
+TEST(TerrainCostmap, ADitchWhoseFloorNoRayReachesIsLethalByItsFarWall) {
+  // Level ground with a ditch 0.5 m deep across the robot's way, its floor from 3.0 to 4.15 m
+  // ahead of where the robot stops, between vertical walls; the robot drives up from 3 m
+  // farther back, a scan every metre. From 0.6 m up no VLP-16 ring ever reaches the floor: the
+  // near ground stops the lowest rings, the ones that clear the near rim meet the far wall, each
+  // scan a little lower down it. The far wall's cell is measured at the rim's height and the
+  // floor's cells are filled from the rims, so the cells' highest points show level ground
+  // (max_face 0: nothing lethal). The far wall's column spans the face: with the default
+  // max_face its cell is lethal, across the whole width ahead.
+  const HeightField terrain = [](double x, double) { return (x > 3.0 && x < 4.15) ? -0.5 : 0.0; };
+  TerrainCostmapParams p;
+  ASSERT_GT(p.cost.max_face, 0.0);
+  ASSERT_GT(p.cost.max_step, 0.0);
+  TerrainCostmap with_faces(p);
+  p.cost.max_face = 0.0;
+  TerrainCostmap without(p);
+  ScanPattern pattern;
+  pattern.azimuth_samples = 900;
+  for (const double x : {-3.0, -2.0, -1.0, 0.0}) {
+    const PointMatrix scan = simulateScan(terrain, RobotPose{x, 0, 0.6, 0}, pattern);
+    const Eigen::Vector3d origin(x, 0, 0.6);
+    with_faces.addCloud(scan, RobotPose{x, 0, 0, 0}, origin);
+    without.addCloud(scan, RobotPose{x, 0, 0, 0}, origin);
+  }
+  const RobotPose pose{0, 0, 0, 0};
+  const TerrainFrame f = with_faces.compute(pose), blind = without.compute(pose);
+  const GridGeometry& g = f.elevation.geometry;
+  const int wall = g.forwardToRow(4.15), col = g.leftToCol(0.0);
+  EXPECT_FALSE(f.elevation.observed(g.forwardToRow(3.5), col)) << "no point on the floor";
+  EXPECT_TRUE(f.elevation.observed(wall, col));
+  EXPECT_NEAR(f.elevation.elevation(wall, col), 0.0, 0.06) << "the rim's height";
+  // Straight ahead the wall's hits reach 0.21 m down (ring -11 deg from 3 m) and 0.03 m down
+  // (-9 deg from 3 m, -5 deg from 6 m).
+  EXPECT_NEAR(f.elevation.column_span(wall, col), 0.18, 0.01);
+  for (int c = g.leftToCol(1.5); c <= g.leftToCol(-1.5); ++c) {
+    EXPECT_FALSE(blind.cost.lethal(wall, c)) << "column " << c;
+    EXPECT_TRUE(f.cost.lethal(wall, c)) << "column " << c;
+  }
+  // Level ground stays free: before the ditch, beyond it, behind the robot; and nothing nearer
+  // than the far wall turns lethal.
+  for (const double ahead : {-3.0, 1.5, 6.0}) {
+    EXPECT_FALSE(f.cost.lethal(g.forwardToRow(ahead), col)) << ahead << " m ahead";
+  }
+  for (int r = wall + 1; r < g.size; ++r) {
+    for (int c = g.leftToCol(4.0); c <= g.leftToCol(-4.0); ++c) {
+      EXPECT_FALSE(f.cost.lethal(r, c)) << "cell " << r << ", " << c;
+    }
+  }
+}
+
 TEST(TerrainCostmap, UnobservedCellsCappedBelowCMaxAreNeverLethal) {
   // Observed flat ground ahead; behind the robot a 3 m crest, observed, and the ground behind it
   // unobserved and filled with the crest's height, as a LiDAR map fills an occluded valley.

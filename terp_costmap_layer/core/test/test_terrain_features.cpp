@@ -69,6 +69,24 @@ TEST(StepCells, ARockOnASlopeIsFoundAndUnseenCellsAreNotJudged) {
   EXPECT_THROW(stepCells(e, MaskGrid::Constant(3, 3, true), 0.2), std::invalid_argument);
 }
 
+TEST(FaceCells, ASpanAboveTheFaceHeightAndTheSlopesShareIsAFace) {
+  // One cell per case: 0.2 m columns, max_face 0.15. On level ground (G 0) a 0.16 m span is a
+  // face and a 0.14 m one is not; on a slope of G 0.5 the column's diagonal explains
+  // sqrt(2) 0.2 0.5 = 0.141 m more, so 0.28 m is not a face there and 0.30 m is.
+  Grid span(1, 4), gradient(1, 4);
+  span << 0.16f, 0.14f, 0.28f, 0.30f;
+  gradient << 0.0f, 0.0f, 0.5f, 0.5f;
+  const MaskGrid faces = faceCells(span, gradient, 0.2, 0.15);
+  EXPECT_TRUE(faces(0, 0));
+  EXPECT_FALSE(faces(0, 1));
+  EXPECT_FALSE(faces(0, 2));
+  EXPECT_TRUE(faces(0, 3));
+  EXPECT_FALSE(faceCells(span, gradient, 0.2, 0.0).any()) << "max_face 0 is off";
+  EXPECT_FALSE(faceCells(Grid(), gradient, 0.2, 0.15).any()) << "no columns, no faces";
+  EXPECT_EQ(faceCells(Grid(), gradient, 0.2, 0.15).rows(), 1);
+  EXPECT_THROW(faceCells(Grid::Zero(2, 4), gradient, 0.2, 0.15), std::invalid_argument);
+}
+
 TEST(ElevationGradient, PlaneHasConstantMagnitudeEverywhere) {
   const int n = 12;
   const double res = 0.5;

@@ -54,6 +54,12 @@ struct ElevationMap {
       0;              ///< [m] world height of the ground below the robot: pose.z - frame height
   Grid elevation;     ///< E [m]: max height per cell minus reference_z, NN-filled
   MaskGrid observed;  ///< true where at least one occupied voxel fell in the cell
+  /// [m] per cell, the largest height span (highest minus lowest point) of one OctoMap column
+  /// (octree_resolution square) among those in the cell; 0 where none was observed. A face
+  /// inside the cell, such as a ditch's far wall, which the cell's highest point hides
+  /// (faceCells(), terrain_features.h). Empty (0 x 0) for a map made elsewhere without columns,
+  /// such as the simulator's ground-truth maps.
+  Grid column_span;
   /// Cells a moving obstacle covers now (a column of a moving track's newest footprint,
   /// motion_tracker.h): kept as observed, but no source of the fill, so that the ground around
   /// a moving obstacle is not filled with its height.
@@ -193,11 +199,11 @@ class ElevationMapper {
   // A map at `pose` with nothing in it yet (geometry, pose, reference height, the cells moving
   // obstacles cover); refuses a pose requireRepresentable() refuses.
   ElevationMap emptyMap(const RobotPose& pose) const;
-  // Raises top(cell) to `value` for the cell of `map` (turned by yaw's cos and sin) that column
-  // (kx, ky)'s centre falls in, if the grid has it: the placement extract() and
-  // extractReference() must share to agree.
+  // Raises top(cell) to `value` and span(cell) to `column_span` for the cell of `map` (turned by
+  // yaw's cos and sin) that column (kx, ky)'s centre falls in, if the grid has it: the placement
+  // extract() and extractReference() must share to agree.
   void depositColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx, int ky,
-                     float value, Grid& top) const;
+                     float value, float column_span, Grid& top, Grid& span) const;
   // The (row, col) of `map` column (kx, ky)'s centre falls in (maybe outside the grid).
   std::pair<int, int> cellOfColumn(const ElevationMap& map, double cos_yaw, double sin_yaw, int kx,
                                    int ky) const;
@@ -205,10 +211,10 @@ class ElevationMapper {
   std::size_t followWith(const RobotPose& pose) const;
   // Adds the occupied voxels of the key rectangle to the window; returns the leaves read.
   std::size_t readColumns(int kx_lo, int kx_hi, int ky_lo, int ky_hi) const;
-  // The highest point of column (kx, ky)'s occupied voxels that meet [z_lo, z_hi], if any,
-  // read from the tree.
-  std::optional<float> columnTopInBand(int kx, int ky, double z_lo, double z_hi,
-                                       std::size_t& leaves) const;
+  // The highest and the lowest point of column (kx, ky)'s occupied voxels that meet
+  // [z_lo, z_hi], if any, read from the tree.
+  std::optional<std::pair<float, float>> columnInBand(int kx, int ky, double z_lo, double z_hi,
+                                                      std::size_t& leaves) const;
   // OctoMap's key of a coordinate (OcTreeBaseImpl::coordToKey's formula, unchecked, any int),
   // and the centre of the voxel of a key (keyToCoord's formula, for any int: the window may
   // reach beyond the keys OctoMap has).

@@ -140,6 +140,7 @@ struct CostParams {
   double min_cost_span = 1.0;      ///< [m, weighted] floor of max(C) - min(C); 0 = authors
   double slope_weight = 3.0;       ///< [m] cost of G = 1 (45 deg) in metres of E_N; 0 = authors
   double max_step = 0.13;          ///< [m] steps higher than this are lethal (stepCells); 0 = off
+  double max_face = 0.15;          ///< [m] faces inside a column higher are lethal; 0 = off
   double unobserved_max_cost = 100.0;    ///< scaled-cost cap of unobserved cells; 100 = authors
   std::string unknown_cells = "filled";  ///< "filled" or "no_information"
   std::string cost_form = "shifted";     ///< "shifted" or "authors"
@@ -161,6 +162,11 @@ struct CostParams {
                  "cells on a step (a kerb, wall, rock or ditch edge) higher than this are lethal "
                  "whatever the scaling, e.g. the chassis clearance (0 = off, as the authors)"},
       s.max_step);
+    f(ParamField{"max_face", "m", 0.0, 10.0,
+                 "cells holding an OctoMap column whose points span more than this in height, "
+                 "beyond what the cell's slope explains, are lethal: a face inside the cell, "
+                 "such as a ditch's far wall, which its highest point hides (0 = off)"},
+      s.max_face);
     f(ParamField{"unobserved_max_cost", "", 0.0, 100.0,
                  "caps the scaled cost of cells no point fell into (their E is filled from the "
                  "nearest observed cell, behind a crest the crest's height); at or below c_max "
@@ -172,12 +178,12 @@ struct CostParams {
                  "\"shifted\": (E_N - min E_N) * A / mean|A|; \"authors\": E_N * A"},
       s.cost_form);
   }
-  /// The paper's scaling, without this project's additions: min_cost_span, slope_weight and
-  /// max_step 0 (the shifted cost form, the rest as the defaults). The tests of Eq. 11-12 and
-  /// their golden files use it.
+  /// The paper's scaling, without this project's additions: min_cost_span, slope_weight,
+  /// max_step and max_face 0 (the shifted cost form, the rest as the defaults). The tests of Eq.
+  /// 11-12 and their golden files use it.
   static CostParams paper() {
     CostParams p;
-    p.min_cost_span = p.slope_weight = p.max_step = 0.0;
+    p.min_cost_span = p.slope_weight = p.max_step = p.max_face = 0.0;
     return p;
   }
   void validate() const;

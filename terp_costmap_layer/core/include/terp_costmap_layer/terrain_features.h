@@ -36,6 +36,17 @@ Grid elevationGradient(const Grid& elevation, double resolution);
 /// marks nothing. Throws std::invalid_argument if the shapes differ.
 MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step);
 
+/// Cells holding a face: an OctoMap column inside the cell whose points span more than
+/// `max_face` [m] in height beyond what the cell's slope explains across the column, i.e.
+/// column_span > max_face + sqrt(2) column_size G (the column's diagonal on a plane of gradient
+/// G). `column_span` is ElevationMap::column_span, `gradient` G of the same grid, `column_size`
+/// the OctoMap voxel edge [m]. A ditch seen from afar is one: its floor gets no point, its far
+/// wall's highest point is the rim, and the cells' highest points (stepCells()) see level ground.
+/// max_face <= 0 or an empty `column_span` marks nothing. Throws std::invalid_argument if the
+/// shapes differ.
+MaskGrid faceCells(const Grid& column_span, const Grid& gradient, double column_size,
+                   double max_face);
+
 /// The heading gradient vector h (paper Eq. 4): the n/2 cells of G straight ahead of the robot,
 /// nearest first, i.e. G(n/2 - 1, n/2), G(n/2 - 2, n/2), ..., G(0, n/2).
 Eigen::VectorXf headingGradientVector(const Grid& gradient);
