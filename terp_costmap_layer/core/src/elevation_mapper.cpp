@@ -24,10 +24,9 @@ double nowMs() {
 
 constexpr float kNone = -std::numeric_limits<float>::infinity();  // no point in the cell
 
-// E and the observed mask from the highest point per cell (kNone where there is none) and the
-// column spans, then
-// the nearest-neighbour fill from the observed cells that hold no moving obstacle (map.moving,
-// set before); the timings from `start_ms`.
+// E and the observed mask from the highest point per cell (kNone where there is none), the
+// column spans, then the nearest-neighbour fill from the observed cells that hold no moving
+// obstacle (map.moving, set before); the timings from `start_ms`.
 void finishMap(ElevationMap& map, const Grid& top, Grid span, double start_ms) {
   const int n = map.geometry.size;
   map.observed = top.array() > kNone;

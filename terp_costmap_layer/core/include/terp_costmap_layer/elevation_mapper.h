@@ -93,14 +93,15 @@ inline std::size_t extractionWork(const ElevationMap& map) {
 /// in key order, each descent starting where the previous one branched off) and deletes the map
 /// farther than keep_radius from the robot, which bounds memory.
 /// A window of windowColumns() x windowColumns() OctoMap columns around the robot keeps, per
-/// column, the highest point and the z-key range of its occupied voxels, updated as voxels are
-/// hit, and re-read from the tree where a voxel was freed, lowered or forgotten and where the
-/// window moves on (a row or column of slots per octree_resolution travelled). extract() reads
-/// those summaries instead of walking the tree; the result is the tree walk's
+/// column, the highest and lowest point and the z-key range of its occupied voxels, updated as
+/// voxels are hit, and re-read from the tree where a voxel was freed, lowered or forgotten and
+/// where the window moves on (a row or column of slots per octree_resolution travelled). extract()
+/// reads those summaries instead of walking the tree; the result is the tree walk's
 /// (extractReference()), which the gtests check on random sequences.
-/// Every voxel also keeps the highest point that fell into it, so heights are not quantised to
-/// the voxel size: E(cell) is the highest point of the occupied voxels whose centres fall in the
-/// cell. A voxel that was free before a hit starts its highest point afresh.
+/// Every voxel also keeps the highest and the lowest point that fell into it, so heights are not
+/// quantised to the voxel size: E(cell) is the highest point of the occupied voxels whose centres
+/// fall in the cell, ElevationMap::column_span the largest height span of one of their columns.
+/// A voxel that was free before a hit starts its highest and lowest point afresh.
 ///
 /// Clearing (when the cloud comes with its sensor origin and clearing_rays > 0): rays from the
 /// origin to up to clearing_rays of the filtered points inside the grid's reach (evenly spread
