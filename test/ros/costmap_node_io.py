@@ -98,16 +98,18 @@ class CostmapNodeIO(unittest.TestCase):
     def test_dynamic_reconfigure_changes_the_core_and_rejects_bad_values(self):
         client = dynamic_reconfigure.client.Client("/terp_costmap", timeout=20.0)
         self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 100)
-        # With the paper's scaling (no slope term, no step rule) the box top scales to 100, which
-        # is no longer > c_max: the highest traversable value.
-        paper = {"c_max": 100.0, "max_step": 0.0, "slope_weight": 0.0}
+        # With the paper's scaling (no slope term, no step or face rule) the box top scales to
+        # 100, which is no longer > c_max: the highest traversable value.
+        paper = {"c_max": 100.0, "max_step": 0.0, "max_face": 0.0, "slope_weight": 0.0}
         config = client.update_configuration(paper)
         self.assertEqual(config["c_max"], 100.0)
         self.assertEqual(self.cell(self.newest_grid_after(time.time()), 3.3, 0.0), 99)
         config = client.update_configuration({"unknown_cells": "bogus"})
         self.assertEqual(config["unknown_cells"], "filled", "an invalid value must be refused")
         self.assertEqual(config["c_max"], 100.0)
-        client.update_configuration({"c_max": 80.0, "max_step": 0.13, "slope_weight": 3.0})
+        client.update_configuration(
+            {"c_max": 80.0, "max_step": 0.13, "max_face": 0.15, "slope_weight": 3.0}
+        )
 
     def test_bad_start_up_parameters_stop_the_node_with_the_reason(self):
         for arg, expected in [
