@@ -281,8 +281,8 @@ class Terp(Method):
         self.following = False  # the planner follows the route (else the goal itself)
 
     # The cost-map core's defaults are what TERP runs with everywhere (min_cost_span 1,
-    # slope_weight 3, max_step 0.13: docs/costmap.md says how each was decided on validation
-    # runs); only the attention model is the method's own.
+    # slope_weight 3, max_step 0.13, max_face 0.15: docs/costmap.md says how each was decided on
+    # validation runs); only the attention model is the method's own.
     def costmap(self):
         return {"attention_model": self.attention}
 
