@@ -1,6 +1,6 @@
 // The mapper's OctoMap: an occupancy tree whose voxels also keep their highest and lowest point,
-// with the
-// batched update, the boxed leaf walk and the forgetting the mapper needs. Private to the core.
+// with the batched update, the boxed leaf walk and the forgetting the mapper needs. Private to the
+// core.
 #pragma once
 
 #include <octomap/OcTreeNode.h>
