@@ -465,17 +465,20 @@ void bindPlanner(py::module_& m) {
   m.def(
       "plan_local_goal",
       [](const py::object& plan, const py::sequence& robot, const tlp::CellMapping& mapping,
-         int rows, int cols) -> py::object {
+         int rows, int cols, double lookahead) -> py::object {
         const Grid cells = Grid::Zero(std::max(rows, 0), std::max(cols, 0));
         tlp::CostMapView view;
         view.cost = &cells;
         view.mapping = mapping;
-        const auto g = tlp::planLocalGoal(toPoints2d(plan, "plan"), toVec2(robot, "robot"), view);
+        const auto g =
+            tlp::planLocalGoal(toPoints2d(plan, "plan"), toVec2(robot, "robot"), view, lookahead);
         return g ? py::object(py::make_tuple(g->x(), g->y())) : py::object(py::none());
       },
       py::arg("plan"), py::arg("robot"), py::arg("mapping"), py::arg("rows"), py::arg("cols"),
+      py::arg("lookahead") = 0.0,
       "The goal (x, y) a plan gives a planner whose map is rows x cols cells placed by mapping "
-      "(planLocalGoal): its first point beyond the map from the point nearest the robot on, or "
+      "(planLocalGoal): its first point beyond the map, or `lookahead` [m] along it (> 0), from "
+      "the point nearest the robot on, or "
       "its end; None for an empty plan.");
   m.def(
       "route_blocked",

@@ -192,3 +192,36 @@ def test_the_planner_benchmark_reports_the_routes_cost_and_the_memorys_bound():
     # A 1 km drive keeps what lies within 100 m of the robot only: a few tiles of the 64.
     assert 0 < r["memory_bytes_after_1km"] <= r["memory_max_bytes"] / 4
     assert r["memory_max_bytes"] == 64 * 64 * 64 * 9
+
+
+def test_the_route_stays_in_the_operating_area():
+    # A wall across the line, 5 m long; the ground round its ends was never seen (unknown, which
+    # the route admits at unknown_cost). Without bounds the route goes round an end; where the
+    # terrain ends 0.5 m beyond the wall's ends it may not (the episode would end off the map):
+    # every point before the goal lies within the terrain less the map margin.
+    from types import SimpleNamespace
+
+    from terp_training.eval.route import RouteFollower, operating_area
+
+    n = 40
+    mapping = core.CellMapping.heading_aligned(n, 0.5, 5.0, 0.0, 0.0)
+    centres = mapping.centres(n, n)
+    wall = (np.abs(centres[..., 0] - 5.0) < 0.3) & (np.abs(centres[..., 1]) < 2.5)
+    seen = np.abs(centres[..., 1]) < 2.5
+    zeros = np.zeros((n, n), np.float32)
+    step = SimpleNamespace(state=SimpleNamespace(t=0.0, x=0.0, y=0.0))
+    sim = SimpleNamespace(
+        terrain=SimpleNamespace(extent=(-2.0, 12.0, -3.0, 3.0)),
+        config=SimpleNamespace(task=SimpleNamespace(map_margin=0.5)),
+    )
+    assert operating_area(sim) == (-1.5, -2.5, 11.5, 2.5)
+    assert operating_area(None) is None
+    ends = {}
+    for name, world in (("unbounded", None), ("terrain", sim)):
+        follower = RouteFollower()
+        follower.memory.update(mapping, zeros, 0.0, zeros, wall, seen, (5.0, 0.0))
+        points = follower.update(world, step, (10.0, 0.0))
+        assert follower.last["ok"], follower.last
+        ends[name] = (np.abs(points[:-1, 1]).max(), follower.last["reaches_goal"])
+    assert ends["unbounded"][0] > 2.5 and ends["unbounded"][1]  # round an end, over the unknown
+    assert ends["terrain"][0] <= 2.5 and not ends["terrain"][1]

@@ -53,10 +53,14 @@ namespace {
 // planLocalGoal() with `inside(p)` saying whether p lies on the map.
 template <class Inside>
 std::optional<Eigen::Vector2d> localGoal(const std::vector<Eigen::Vector2d>& plan,
-                                         const Eigen::Vector2d& robot, Inside inside) {
+                                         const Eigen::Vector2d& robot, double lookahead,
+                                         Inside inside) {
   if (plan.empty()) return std::nullopt;
-  for (std::size_t i = nearestPlanPoint(plan, robot); i < plan.size(); ++i) {
-    if (!inside(plan[i])) return plan[i];
+  const std::size_t first = nearestPlanPoint(plan, robot);
+  double along = 0;  // [m] along the plan from its point nearest the robot
+  for (std::size_t i = first; i < plan.size(); ++i) {
+    if (i > first) along += (plan[i] - plan[i - 1]).norm();
+    if (!inside(plan[i]) || (lookahead > 0 && along >= lookahead)) return plan[i];
   }
   return plan.back();
 }
@@ -65,13 +69,15 @@ std::optional<Eigen::Vector2d> localGoal(const std::vector<Eigen::Vector2d>& pla
 
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
-                                             const Eigen::AlignedBox2d& map) {
-  return localGoal(plan, robot, [&](const Eigen::Vector2d& p) { return map.contains(p); });
+                                             const Eigen::AlignedBox2d& map, double lookahead) {
+  return localGoal(plan, robot, lookahead,
+                   [&](const Eigen::Vector2d& p) { return map.contains(p); });
 }
 
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
-                                             const Eigen::Vector2d& robot, const CostMapView& map) {
-  return localGoal(plan, robot, [&](const Eigen::Vector2d& p) {
+                                             const Eigen::Vector2d& robot, const CostMapView& map,
+                                             double lookahead) {
+  return localGoal(plan, robot, lookahead, [&](const Eigen::Vector2d& p) {
     return map.cost != nullptr && map.contains(map.mapping.cellOf(p));
   });
 }
@@ -94,12 +100,23 @@ void LocalPlanner::setPlan(std::vector<Eigen::Vector2d> plan) {
 }
 
 void LocalPlanner::followPlan(const CostMapView& map, const RobotState& state) {
-  const auto local = planLocalGoal(plan_, {state.x, state.y}, map);
+  const auto local = planLocalGoal(plan_, {state.x, state.y}, map, params_.route.plan_lookahead);
   const bool end = (*local - plan_.back()).norm() < 1e-9;
   if (!goal_ || (*local - *goal_).norm() > (end ? 1e-9 : params_.route.local_goal_step)) {
     goal_ = *local;
     resetPlan();
   }
+}
+
+Eigen::Vector2d LocalPlanner::steeringGoal(const CostMapView& map, const Cell& robot) const {
+  const Eigen::Vector2d goal = map.mapping.cellCoordinates(*goal_);
+  const bool end = plan_.empty() || (*goal_ - plan_.back()).norm() < 1e-9;
+  if (end || !map.contains(map.mapping.cellOf(*goal_))) return goal;
+  const Eigen::Vector2d from(robot.row, robot.col);
+  const Eigen::Vector2d towards = goal - from;
+  if (!(towards.norm() > 1e-9)) return goal;
+  const double beyond = static_cast<double>(map.cost->rows() + map.cost->cols());  // [cells]
+  return from + towards.normalized() * beyond;
 }
 
 void LocalPlanner::clearGoal() {
@@ -341,9 +358,9 @@ PlannerOutput LocalPlanner::plan(const CostMapView& map, long map_version, const
     const Grid trapped = traps_.empty() ? Grid() : costWithTraps(map);
     const PathTilt tilt =
         pathTilt(map, params_.velocity.tilt_observed_only ? map.observed : nullptr, params_);
-    last_selection_ = selectWaypoint(
-        traps_.empty() ? *map.cost : trapped, *map.lethal, map.mapping.row_step.norm(), robot,
-        map.mapping.cellCoordinates(*goal_), params_.waypoint, map.elevation ? &tilt : nullptr);
+    last_selection_ = selectWaypoint(traps_.empty() ? *map.cost : trapped, *map.lethal,
+                                     map.mapping.row_step.norm(), robot, steeringGoal(map, robot),
+                                     params_.waypoint, map.elevation ? &tilt : nullptr);
     settled_this_cycle_ = last_selection_.cells_settled;
     planned_ = true;
     replanned = true;

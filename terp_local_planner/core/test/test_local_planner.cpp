@@ -578,6 +578,58 @@ TEST(PlanLocalGoal, IsTheFirstPlanPointBeyondTheMapAfterTheRobotOrTheFinalGoal) 
   EXPECT_FALSE(planLocalGoal({}, {0, 0}, map).has_value());
 }
 
+TEST(PlanLocalGoal, ALookaheadTakesThePointThatFarAlongThePlanBeforeTheMapsEdge) {
+  const Eigen::AlignedBox2d map(Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5));
+  // Round a hazard inside the map: 2 m back, 3 m up, then on to x = 9 beyond the map.
+  const std::vector<Eigen::Vector2d> plan = {{0, 0},  {-1, 0}, {-2, 0}, {-2, 1}, {-2, 2},
+                                             {-2, 3}, {0, 3},  {3, 3},  {6, 3},  {9, 3}};
+  EXPECT_EQ(*planLocalGoal(plan, {0, 0}, map), Eigen::Vector2d(6, 3)) << "0: the map's edge";
+  // 4 m along the plan from its nearest point: (-2, 2), though (6, 3) is nearer the goal's way.
+  EXPECT_EQ(*planLocalGoal(plan, {0.1, 0}, map, 4.0), Eigen::Vector2d(-2, 2));
+  // Measured from the nearest point on, not from the plan's start.
+  EXPECT_EQ(*planLocalGoal(plan, {-2.1, 1.1}, map, 4.0), Eigen::Vector2d(0, 3));
+  // The map's edge comes first: the edge.
+  EXPECT_EQ(*planLocalGoal(plan, {0, 0}, map, 50.0), Eigen::Vector2d(6, 3));
+  // A plan shorter than the lookahead, inside the map: its end.
+  EXPECT_EQ(*planLocalGoal({{0, 0}, {1, 0}}, {0, 0}, map, 4.0), Eigen::Vector2d(1, 0));
+}
+
+TEST(PlanLocalGoal, WithALookaheadTheRobotKeepsToAPlanThatBendsInsideTheWindow) {
+  // Open ground; the plan (a route that knows what the window does not, e.g. a dead end ahead)
+  // goes 8 m up first, then across and out of the map at x = 30. With the goal at the map's edge
+  // (lookahead 0) the robot heads straight for the exit; with a lookahead it drives up the plan.
+  const Grid cost = Grid::Constant(80, 80, 10.f);
+  const MaskGrid lethal = MaskGrid::Constant(80, 80, false);
+  const CostMapView map{&cost, &lethal, CellMapping::worldAligned(-10.0, -20.0, 0.5)};
+  std::vector<Eigen::Vector2d> plan;
+  for (int i = 0; i <= 16; ++i) plan.emplace_back(0.0, 0.5 * i);  // up to y = 8
+  for (int i = 1; i <= 60; ++i) plan.emplace_back(0.5 * i, 8.0);  // then across to x = 30
+  const auto drive = [&](double lookahead) {
+    PlannerParams p;
+    p.route.plan_lookahead = lookahead;
+    LocalPlanner planner{p};
+    planner.setPlan(plan);
+    VelocityParams one_period;
+    one_period.sim_time = one_period.sim_dt = 0.1;
+    RobotState state{0.0, 0.0, M_PI / 2, 0.0, 0.0};  // facing up the plan
+    for (int step = 0; step < 100; ++step) {         // 10 s
+      const PlannerOutput out = planner.computeVelocity(map, 1, state);
+      EXPECT_EQ(out.status, PlannerStatus::kMoving) << out.message << " at step " << step;
+      // The point 4 m along lies inside the map: it gives the arc its direction (Eq. 13-15).
+      EXPECT_TRUE(out.waypoint.status == WaypointStatus::kArc ||
+                  out.waypoint.status == WaypointStatus::kWidenedArc)
+          << toString(out.waypoint.status) << " at step " << step;
+      const Trajectory t = rollout(state, out.v, out.omega, one_period);
+      state = {t.poses.back().x(), t.poses.back().y(), t.poses.back().z(), out.v, out.omega};
+    }
+    return Eigen::Vector2d(state.x, state.y);
+  };
+  const Eigen::Vector2d along = drive(4.0), edge = drive(0.0);
+  EXPECT_GT(along.y(), 4.0) << "up the plan";
+  EXPECT_LT(std::abs(along.x()), 1.0) << "on the plan";
+  EXPECT_GT(edge.x(), 3.0) << "lookahead 0: towards where the plan leaves the map";
+}
+
 TEST(LocalPlanner, FollowsAPlanThroughAMovingWindowToItsEndOnly) {
   // setPlan(), as the nav_core plugin and the benchmark's route setting use it: a straight plan
   // through the lethal disc to (25, 0), the map a 20 m window that moves with the robot. The

@@ -10,8 +10,10 @@
 
 A `RouteFollower` keeps the method's memory (a `core.TerrainMemory`, the cost-map core's class)
 unless the method's cost-map keeps one, plans the route again every `route_period` and whenever
-the ground ahead on it turns lethal (`core.route_blocked`), and gives the local goal the way a
-plan gives one (`core.plan_local_goal`: where the route leaves the method's window).
+the ground ahead on it turns lethal (`core.route_blocked`), within the operating area (the
+terrain less the task's map margin), and gives the local goal the way a plan gives one
+(`core.plan_local_goal`: plan_lookahead along the route, or where it leaves the method's window
+if sooner).
 """
 
 from __future__ import annotations
@@ -67,10 +69,19 @@ class RouteFollower:
         )
 
     def window(self, sim, step, goal) -> dict[str, Any]:
-        """The remembered ground in the box of the robot and the goal, grown by route_margin."""
+        """The remembered ground in the box of the robot and the goal, grown by route_margin,
+        within the operating area (`operating_area()`)."""
         m = float(self.params["route_margin"])
         x, y = step.state.x, step.state.y
-        box = (min(x, goal[0]) - m, min(y, goal[1]) - m, max(x, goal[0]) + m, max(y, goal[1]) + m)
+        box = [min(x, goal[0]) - m, min(y, goal[1]) - m, max(x, goal[0]) + m, max(y, goal[1]) + m]
+        area = operating_area(sim)
+        if area is not None:
+            box = [
+                max(box[0], area[0]),
+                max(box[1], area[1]),
+                min(box[2], area[2]),
+                min(box[3], area[3]),
+            ]
         if self.memory is None:
             return sim.perception.costmap.memory_window(*box)
         return self.memory.window(*box)
@@ -111,11 +122,29 @@ class RouteFollower:
         return self.points
 
     def local_goal(self, sim, step, goal) -> tuple[float, float]:
-        """Where the route leaves the method's window (the goal itself without a route)."""
+        """Where the route leaves the method's window, or `plan_lookahead` along it if that
+        comes first (the goal itself without a route): what TERP's planner takes of it."""
         if self.points is None:
             return goal
         n = sim.perception.n
         g = core.plan_local_goal(
-            self.points, (step.state.x, step.state.y), sim.perception.mapping(step.state), n, n
+            self.points,
+            (step.state.x, step.state.y),
+            sim.perception.mapping(step.state),
+            n,
+            n,
+            float(self.params["plan_lookahead"]),
         )
         return goal if g is None else g
+
+
+def operating_area(sim) -> tuple[float, float, float, float] | None:
+    """(x_min, y_min, x_max, y_max) [m] where a route may run: the terrain less the task's map
+    margin (beyond it the episode ends off the map), as a global costmap's bounds give it on a
+    robot. None without a simulator (no bounds)."""
+    terrain = getattr(sim, "terrain", None)
+    if terrain is None:
+        return None
+    x0, x1, y0, y1 = terrain.extent
+    edge = float(sim.config.task.map_margin)
+    return (x0 + edge, y0 + edge, x1 - edge, y1 - edge)

@@ -46,20 +46,24 @@ struct PlannerOutput {
 
 /// The goal g TERP steers by for a global plan (paper Sec. IV-D): starting from the plan point
 /// nearest to `robot`, the first point where the plan leaves `map` (the local cost-map's
-/// bounds), so that the goal lies beyond the window and the waypoint is chosen on the
-/// exploration arc towards the plan's direction (Eq. 13-15); or the plan's last point, the final
-/// goal, planned to directly, when the plan never leaves the map. All in the cost-map's frame
-/// [m]. Returns nullopt for an empty plan.
+/// bounds), so that the waypoint is chosen on the exploration arc towards the plan's direction
+/// (Eq. 13-15); or the plan's last point, the final goal, when the plan never leaves the map.
+/// With `lookahead` > 0 [m] (beyond the paper), the first point at least that far along the
+/// plan from the nearest one, if it comes before the map's edge, so that the robot keeps to a
+/// plan that bends round a hazard inside the window instead of heading for where the plan
+/// leaves it (LocalPlanner steers the arc by its direction). All in the cost-map's frame [m].
+/// Returns nullopt for an empty plan.
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
                                              const Eigen::Vector2d& robot,
-                                             const Eigen::AlignedBox2d& map);
+                                             const Eigen::AlignedBox2d& map, double lookahead = 0);
 /// The index of the plan point nearest to `robot` (the first of equals); 0 for an empty plan.
 /// planLocalGoal() and routeBlocked() look ahead of the robot from there.
 std::size_t nearestPlanPoint(const std::vector<Eigen::Vector2d>& plan,
                              const Eigen::Vector2d& robot);
 /// The same, the plan leaving the cells of `map` (whatever their orientation).
 std::optional<Eigen::Vector2d> planLocalGoal(const std::vector<Eigen::Vector2d>& plan,
-                                             const Eigen::Vector2d& robot, const CostMapView& map);
+                                             const Eigen::Vector2d& robot, const CostMapView& map,
+                                             double lookahead = 0);
 
 /// (v, omega) [m/s, rad/s] within what a robot may be commanded: v in [min(min_v, 0,
 /// -backoff_speed), max_v], |omega| <= max_omega; (0, 0) when either is not finite. Every
@@ -99,8 +103,9 @@ class LocalPlanner {
   void setGoal(const Eigen::Vector2d& goal);
   void clearGoal();
   /// Follows `plan` [m, the cost-map's frame]: a global plan, or a route (route.h). Each
-  /// computeVelocity() takes planLocalGoal() of it over the map it is given, and steers by it
-  /// when it lies more than local_goal_step from the goal in use, or is the plan's end; at an
+  /// computeVelocity() takes planLocalGoal() of it over the map it is given (plan_lookahead),
+  /// and steers by it when it lies more than local_goal_step from the goal in use, or is the
+  /// plan's end (a goal inside the map but not the end, by its direction: steeringGoal()); at an
   /// intermediate goal it heads for the next one instead of stopping, and only the plan's end
   /// is reached. A plan ending more than goal_tolerance from the last plan's end is a new goal:
   /// the progress history and the remembered spots are forgotten (clearGoal()); a plan sent
@@ -133,6 +138,11 @@ class LocalPlanner {
                      const std::vector<std::vector<Eigen::Vector2d>>& obstacles);
   /// Moves goal_ along plan_ (setPlan()) over `map`.
   void followPlan(const CostMapView& map, const RobotState& state);
+  /// The goal the waypoint search steers by, in `map`'s cell coordinates: goal_; or, for a
+  /// point of a plan inside the map that is not the plan's end (plan_lookahead), a point in its
+  /// direction from `robot` beyond the map, so that the waypoint is still chosen on the
+  /// exploration arc (Eq. 13-15), towards where the plan goes next.
+  Eigen::Vector2d steeringGoal(const CostMapView& map, const Cell& robot) const;
   PlannerOutput stop(PlannerStatus status, const std::string& why);
   void resetPlan();
   /// Records `here`; true when the robot made no progress over the recovery window.

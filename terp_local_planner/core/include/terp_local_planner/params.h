@@ -239,6 +239,9 @@ struct RouteParams {
   double route_period = 1.0;     ///< [s] the route is planned again at least this often
   double route_margin = 10.0;    ///< [m] the route's map: the robot-goal box grown by this
   double local_goal_step = 0.5;  ///< [m] the local goal moves when the plan's moved this far
+  /// [m] the local goal lies at most this far along the plan (planLocalGoal()); 0 = where the
+  /// plan leaves the map.
+  double plan_lookahead = 4.0;
   /// A route planned again replaces the one followed only where it costs less than (1 - this)
   /// times what the one followed costs over the same map (planRoute()); 0 = always replaced.
   double route_hysteresis = 0.0;
@@ -259,6 +262,10 @@ struct RouteParams {
                  "following a plan, the goal moves to the plan's newest local goal when that is "
                  "this far from it (or is the plan's end)"},
       s.local_goal_step);
+    f(ParamField{"plan_lookahead", "m", 0.0, 100.0,
+                 "following a plan, the local goal is its point this far along from the point "
+                 "nearest the robot, if that comes before the map's edge (0 = the edge)"},
+      s.plan_lookahead);
     f(ParamField{"route_hysteresis", "", 0.0, 0.9,
                  "a route planned again replaces the one followed only where it costs less than "
                  "(1 - this) times the one followed, over the same map (0 = always)"},
