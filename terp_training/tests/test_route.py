@@ -198,7 +198,7 @@ def test_the_route_stays_in_the_operating_area():
     # A wall across the line, 5 m long; the ground round its ends was never seen (unknown, which
     # the route admits at unknown_cost). Without bounds the route goes round an end; where the
     # terrain ends 0.5 m beyond the wall's ends it may not (the episode would end off the map):
-    # every point before the goal lies within the terrain less the map margin.
+    # every point before the goal lies within the terrain less the map margin and the inflation.
     from types import SimpleNamespace
 
     from terp_training.eval.route import RouteFollower, operating_area
@@ -225,3 +225,8 @@ def test_the_route_stays_in_the_operating_area():
         ends[name] = (np.abs(points[:-1, 1]).max(), follower.last["reaches_goal"])
     assert ends["unbounded"][0] > 2.5 and ends["unbounded"][1]  # round an end, over the unknown
     assert ends["terrain"][0] <= 2.5 and not ends["terrain"][1]
+    # The route's map ends inflation_radius (0.55 m) inside the area: its edge is kept as far
+    # away as a lethal cell is.
+    w = follower.window(sim, step, (10.0, 0.0))
+    centres = w["mapping"].centres(*w["cost"].shape)
+    assert np.abs(centres[..., 1]).max() <= 2.5 - 0.55

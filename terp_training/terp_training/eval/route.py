@@ -70,17 +70,19 @@ class RouteFollower:
 
     def window(self, sim, step, goal) -> dict[str, Any]:
         """The remembered ground in the box of the robot and the goal, grown by route_margin,
-        within the operating area (`operating_area()`)."""
+        within the operating area (`operating_area()`) less inflation_radius: the route keeps
+        the clearance from the area's edge that it keeps from a lethal cell."""
         m = float(self.params["route_margin"])
         x, y = step.state.x, step.state.y
         box = [min(x, goal[0]) - m, min(y, goal[1]) - m, max(x, goal[0]) + m, max(y, goal[1]) + m]
         area = operating_area(sim)
         if area is not None:
+            inside = float(self.params["inflation_radius"])
             box = [
-                max(box[0], area[0]),
-                max(box[1], area[1]),
-                min(box[2], area[2]),
-                min(box[3], area[3]),
+                max(box[0], area[0] + inside),
+                max(box[1], area[1] + inside),
+                min(box[2], area[2] - inside),
+                min(box[3], area[3] - inside),
             ]
         if self.memory is None:
             return sim.perception.costmap.memory_window(*box)
