@@ -1,10 +1,11 @@
-"""TERP's final 240-task run against each baseline's run on the hazard lines they share: arrivals
-per scenario, pooled, and the exact McNemar p of the paired arrivals (terp_training.stats).
+"""A TERP run against each baseline's run on the hazard lines they share: arrivals per scenario,
+pooled, and the exact McNemar p of the paired arrivals (terp_training.stats).
 
-    .venv/bin/python results/validation/probes/route_lookahead/pooled.py \
+    .venv/bin/python results/validation/probes/route_lookahead/pooled.py gt60_arc4_edge \
         baselines_dwa:dwa baselines_ego_graphs:ego_graph baselines_ego_graphs:ego_graph_plus
 
-FOLDER (relative to this probe) : METHOD.
+The TERP run's folder first, then FOLDER:METHOD for each baseline (folders relative to this
+probe).
 """
 
 from __future__ import annotations
@@ -27,8 +28,8 @@ def load(folder: str, method: str | None = None) -> dict[str, dict]:
 
 
 def main(argv: list[str]) -> None:
-    terp = load("gt60_arc4_edge")
-    for folder, method in (a.split(":") for a in argv):
+    terp = load(argv[0])
+    for folder, method in (a.split(":") for a in argv[1:]):
         other = load(folder, method)
         keys = [k for k, r in other.items() if r["line"]["kind"] == "hazard"]
         t = sum(terp[k]["success"] for k in keys)
