@@ -101,16 +101,20 @@ void LocalPlanner::setPlan(std::vector<Eigen::Vector2d> plan) {
 
 void LocalPlanner::followPlan(const CostMapView& map, const RobotState& state) {
   const auto local = planLocalGoal(plan_, {state.x, state.y}, map, params_.route.plan_lookahead);
-  const bool end = (*local - plan_.back()).norm() < 1e-9;
+  const bool end = isPlanEnd(*local);
   if (!goal_ || (*local - *goal_).norm() > (end ? 1e-9 : params_.route.local_goal_step)) {
     goal_ = *local;
     resetPlan();
   }
 }
 
+bool LocalPlanner::isPlanEnd(const Eigen::Vector2d& p) const {
+  return !plan_.empty() && (p - plan_.back()).norm() < 1e-9;
+}
+
 Eigen::Vector2d LocalPlanner::steeringGoal(const CostMapView& map, const Cell& robot) const {
   const Eigen::Vector2d goal = map.mapping.cellCoordinates(*goal_);
-  const bool end = plan_.empty() || (*goal_ - plan_.back()).norm() < 1e-9;
+  const bool end = plan_.empty() || isPlanEnd(*goal_);
   if (end || !map.contains(map.mapping.cellOf(*goal_))) return goal;
   const Eigen::Vector2d from(robot.row, robot.col);
   const Eigen::Vector2d towards = goal - from;

@@ -138,6 +138,8 @@ class LocalPlanner {
                      const std::vector<std::vector<Eigen::Vector2d>>& obstacles);
   /// Moves goal_ along plan_ (setPlan()) over `map`.
   void followPlan(const CostMapView& map, const RobotState& state);
+  /// Whether `p` is plan_'s last point (false without a plan).
+  bool isPlanEnd(const Eigen::Vector2d& p) const;
   /// The goal the waypoint search steers by, in `map`'s cell coordinates: goal_; or, for a
   /// point of a plan inside the map that is not the plan's end (plan_lookahead), a point in its
   /// direction from `robot` beyond the map, so that the waypoint is still chosen on the
