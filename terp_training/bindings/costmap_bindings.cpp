@@ -110,14 +110,18 @@ void bindCostmap(py::module_& m) {
       "Unobserved cells take the value of the nearest observed cell (Euclidean).");
   m.def(
       "step_cells",
-      [](const py::array& e, const py::array& observed, double max_step) {
+      [](const py::array& e, const py::array& observed, double max_step, double slope_reach,
+         double resolution) {
         const Grid grid = toGrid(e, "elevation");
-        return toNumpy<bool>(
-            stepCells(grid, toMask(observed, "observed", grid.rows(), grid.cols()), max_step));
+        return toNumpy<bool>(stepCells(grid, toMask(observed, "observed", grid.rows(), grid.cols()),
+                                       max_step, slope_reach, resolution));
       },
-      py::arg("elevation"), py::arg("observed"), py::arg("max_step"),
+      py::arg("elevation"), py::arg("observed"), py::arg("max_step"), py::arg("slope_reach") = 0.0,
+      py::arg("resolution") = 0.0,
       "Cells on a step higher than max_step [m] beyond what the ground on either side explains "
-      "(kerbs, walls, rocks, ditch edges; not slopes), as TerrainCostmap makes them lethal.");
+      "(kerbs, walls, rocks, ditch edges; not slopes), as TerrainCostmap makes them lethal; "
+      "slope_reach [m] > 0 (with the cell size `resolution` [m]) allows that much more times the "
+      "ground's slope, as for OctoMap heights (sqrt(2) x octree_resolution).");
   m.def(
       "compute_cost_map",
       [](const py::array& e_n, const py::array& a, const py::dict& params,

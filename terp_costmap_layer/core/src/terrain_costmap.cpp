@@ -1,6 +1,7 @@
 #include "terp_costmap_layer/terrain_costmap.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "terp_costmap_layer/terrain_features.h"
 
@@ -120,8 +121,17 @@ TerrainFrame TerrainCostmap::computeFromElevation(ElevationMap elevation) {
   frame.cost =
       computeCostMap(frame.normalized_elevation, frame.gradient, frame.attention, params_.cost);
   if (params_.cost.max_step > 0) {
-    frame.cost.lethal = frame.cost.lethal.array() ||
-                        stepCells(e, frame.elevation.observed, params_.cost.max_step).array();
+    // An OctoMap cell's height is the highest of its columns' points, and a column's highest
+    // point may lie anywhere along its diagonal: on a slope that moves the height by up to the
+    // diagonal times the slope, which the step rule allows for. Heights handed in (no column
+    // spans: sampled off a known surface) are taken as exact.
+    const bool from_octomap = frame.elevation.column_span.size() != 0;
+    const double slope_reach =
+        from_octomap ? std::sqrt(2.0) * params_.elevation.octree_resolution : 0.0;
+    frame.cost.lethal =
+        frame.cost.lethal.array() || stepCells(e, frame.elevation.observed, params_.cost.max_step,
+                                               slope_reach, params_.elevation.resolution)
+                                         .array();
   }
   if (params_.cost.max_face > 0) {
     frame.cost.lethal = frame.cost.lethal.array() ||

@@ -129,16 +129,22 @@ Grid elevationGradient(const Grid& elevation, double resolution) {
   return out;
 }
 
-MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step) {
+MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step,
+                   double slope_reach, double resolution) {
   if (elevation.rows() != observed.rows() || elevation.cols() != observed.cols()) {
     throw std::invalid_argument("stepCells: elevation and observed mask differ in shape");
+  }
+  if (!std::isfinite(slope_reach) || slope_reach < 0.0 ||
+      (slope_reach > 0.0 && !(std::isfinite(resolution) && resolution > 0.0))) {
+    throw std::invalid_argument("stepCells: slope_reach must be >= 0, and with it resolution > 0");
   }
   const int rows = static_cast<int>(elevation.rows()), cols = static_cast<int>(elevation.cols());
   MaskGrid out = MaskGrid::Zero(rows, cols);
   if (!(max_step > 0)) return out;
   // One line of cells at a time (a row or a column), read through its i-th cell's height and
-  // observed flag, marking through `mark(i)`.
-  const auto line = [&](int length, auto&& height, auto&& seen, auto&& mark) {
+  // observed flag, marking through `mark(i)`; `across(i)` is the cell's height change per cell
+  // across the line (0 where slope_reach is 0).
+  const auto line = [&](int length, auto&& height, auto&& seen, auto&& across, auto&& mark) {
     const auto difference = [&](int i, double& d) {  // edge (i, i + 1), if both cells are seen
       if (i < 0 || i + 1 >= length || !seen(i) || !seen(i + 1)) return false;
       d = double(height(i + 1)) - height(i);
@@ -151,21 +157,39 @@ MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_s
       const int count = int(has_before) + int(has_after);
       const double expected =
           count ? ((has_before ? before : 0.0) + (has_after ? after : 0.0)) / count : 0.0;
-      if (std::abs(d - expected) > max_step) {
+      double allowance = 0.0;
+      if (slope_reach > 0.0) {
+        const double per_cell = std::hypot(expected, 0.5 * (across(i) + across(i + 1)));
+        allowance = slope_reach * per_cell / resolution;
+      }
+      if (std::abs(d - expected) > max_step + allowance) {
         mark(i);
         mark(i + 1);
       }
     }
   };
+  // The height change per cell at (r, c) along the other axis, between observed neighbours:
+  // a central difference, one-sided beside an unobserved cell, 0 with neither.
+  const auto slopeAt = [&](int r, int c, int dr, int dc) -> double {
+    if (!(slope_reach > 0.0)) return 0.0;
+    const auto seenAt = [&](int rr, int cc) {
+      return rr >= 0 && rr < rows && cc >= 0 && cc < cols && observed(rr, cc);
+    };
+    const bool lo = seenAt(r - dr, c - dc), hi = seenAt(r + dr, c + dc);
+    if (lo && hi) return 0.5 * (double(elevation(r + dr, c + dc)) - elevation(r - dr, c - dc));
+    if (hi) return double(elevation(r + dr, c + dc)) - elevation(r, c);
+    if (lo) return double(elevation(r, c)) - elevation(r - dr, c - dc);
+    return 0.0;
+  };
   for (int r = 0; r < rows; ++r) {
     line(
         cols, [&](int i) { return elevation(r, i); }, [&](int i) { return observed(r, i); },
-        [&](int i) { out(r, i) = true; });
+        [&](int i) { return slopeAt(r, i, 1, 0); }, [&](int i) { out(r, i) = true; });
   }
   for (int c = 0; c < cols; ++c) {
     line(
         rows, [&](int i) { return elevation(i, c); }, [&](int i) { return observed(i, c); },
-        [&](int i) { out(i, c) = true; });
+        [&](int i) { return slopeAt(i, c, 0, 1); }, [&](int i) { out(i, c) = true; });
   }
   return out;
 }

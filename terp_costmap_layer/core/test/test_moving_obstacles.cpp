@@ -298,9 +298,10 @@ TEST(MovingObstacles, WithoutMotionTrackingTheTrailStaysLethal) {
   const WalkPast w = walkPast(CrossingScene{}, 120, off, 10);
   EXPECT_EQ(w.moving_since, -1);
   EXPECT_EQ(w.wall_lost, 0u);
-  // Clearing takes the cylinder's upper voxels, not its lowest: steps behind it.
-  EXPECT_GT(w.trail_lethal, w.trail_cells / 10) << w.trail_lethal << " of " << w.trail_cells;
-  EXPECT_GT(w.trail_lethal_memory, w.trail_cells / 10)
+  // Clearing takes the cylinder's upper voxels, not its lowest: steps behind it (with tracking,
+  // none of these cells is lethal).
+  EXPECT_GT(w.trail_lethal, w.trail_cells / 20) << w.trail_lethal << " of " << w.trail_cells;
+  EXPECT_GT(w.trail_lethal_memory, w.trail_cells / 20)
       << w.trail_lethal_memory << " of " << w.trail_cells;
 }
 

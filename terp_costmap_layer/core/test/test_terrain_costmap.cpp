@@ -6,6 +6,7 @@
 #include "golden_tolerance.h"
 #include "terp_costmap_layer/scan_simulator.h"
 #include "terp_costmap_layer/terrain_costmap.h"
+#include "terp_costmap_layer/terrain_features.h"
 #include "test_support.h"
 
 namespace terp_costmap_layer {
@@ -167,6 +168,57 @@ TEST(TerrainCostmap, ADitchWhoseFloorNoRayReachesIsLethalByItsFarWall) {
   for (int r = wall + 1; r < g.size; ++r) {
     for (int c = g.leftToCol(4.0); c <= g.leftToCol(-4.0); ++c) {
       EXPECT_FALSE(f.cost.lethal(r, c)) << "cell " << r << ", " << c;
+    }
+  }
+}
+
+TEST(TerrainCostmap, OnASteepSlopeScannedFromAMovingRobotStepsAreLeftOnlyAtTheFrontier) {
+  // A 30 deg plane rising ahead and to the left, scanned with a VLP-16 pattern (1.5 cm range
+  // noise) every 0.1 m over the last 2 m driven (10 Hz at 1 m/s), the robot turned 20 deg to
+  // the octree's axes. Each cell's height is the highest point its 0.2 m columns caught, which
+  // on the slope lies up to a column's diagonal times the slope off the cell's top: compared as
+  // exact, those heights make steps of a plane. The step rule allows for that in OctoMap maps.
+  // What it still marks lies at the edge of the measured ground, where a cell holds a ring's
+  // hits or two; the frontier moves on as the robot does.
+  const HeightField plane = [](double x, double y) { return 0.5 * x + 0.3 * y; };
+  TerrainCostmapParams p;
+  const double max_step = p.cost.max_step;
+  ASSERT_GT(max_step, 0.0);
+  TerrainCostmap with_steps(p);
+  p.cost.max_step = 0.0;
+  TerrainCostmap without(p);
+  ScanPattern pattern;
+  pattern.range_noise = 0.015;
+  const double yaw = 20.0 * M_PI / 180.0;
+  for (int i = 0; i <= 20; ++i) {
+    const double along = -2.0 + 0.1 * i;
+    const double x = along * std::cos(yaw), y = along * std::sin(yaw), z = plane(x, y);
+    pattern.seed = static_cast<std::uint32_t>(i);
+    const PointMatrix scan = simulateScan(plane, RobotPose{x, y, z + 0.6, yaw}, pattern);
+    const Eigen::Vector3d origin(x, y, z + 0.6);
+    with_steps.addCloud(scan, RobotPose{x, y, z, yaw}, origin);
+    without.addCloud(scan, RobotPose{x, y, z, yaw}, origin);
+  }
+  const TerrainFrame f = with_steps.compute(RobotPose{0, 0, 0, yaw});
+  const TerrainFrame base = without.compute(RobotPose{0, 0, 0, yaw});
+  const MaskGrid& seen = f.elevation.observed;
+  ASSERT_GT(seen.count(), 600);
+  const auto exact = stepCells(f.elevation.elevation, seen, max_step);
+  ASSERT_GT(exact.count(), 50) << "the heights taken as exact make steps of the plane";
+  const MaskGrid added = f.cost.lethal.array() && !base.cost.lethal.array();
+  EXPECT_LE(added.count() * 10, exact.count()) << added;
+  const int n = static_cast<int>(seen.rows());
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      if (!added(r, c)) continue;
+      bool frontier = false;
+      for (int dr = -2; dr <= 2; ++dr) {
+        for (int dc = -2; dc <= 2; ++dc) {
+          const int rr = r + dr, cc = c + dc;
+          frontier = frontier || (rr >= 0 && rr < n && cc >= 0 && cc < n && !seen(rr, cc));
+        }
+      }
+      EXPECT_TRUE(frontier) << "a step in the middle of the measured plane at " << r << ", " << c;
     }
   }
 }

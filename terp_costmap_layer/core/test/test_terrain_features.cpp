@@ -69,6 +69,36 @@ TEST(StepCells, ARockOnASlopeIsFoundAndUnseenCellsAreNotJudged) {
   EXPECT_THROW(stepCells(e, MaskGrid::Constant(3, 3, true), 0.2), std::invalid_argument);
 }
 
+TEST(StepCells, TheSlopeReachAllowsForHeightsOffOnASlopeButNotOnLevelGround) {
+  // A 30 deg plane rising along the rows (0.29 m per cell), with cell (10, 10) 0.1 m low: a
+  // height taken at a sparse point short of the cell's top. Its edges along the slope differ
+  // from their neighbours by 1.5 x 0.1 m.
+  Grid e = heightGrid(20, 0.5, [](double x, double) { return 0.577 * x; });
+  e(10, 10) -= 0.1f;
+  const MaskGrid seen = MaskGrid::Constant(20, 20, true);
+  EXPECT_TRUE(stepCells(e, seen, 0.13)(10, 10)) << "without the reach: a step";
+  // 0.283 m (a 0.2 m column's diagonal) x slope 0.577 allows 0.16 m more.
+  EXPECT_FALSE(stepCells(e, seen, 0.13, 0.283, 0.5).any());
+  // The slope across the line counts as well: the same plane turned to rise along the columns.
+  Grid across = heightGrid(20, 0.5, [](double, double y) { return 0.577 * y; });
+  across(10, 10) -= 0.1f;
+  EXPECT_TRUE(stepCells(across, seen, 0.13)(10, 10));
+  EXPECT_FALSE(stepCells(across, seen, 0.13, 0.283, 0.5).any());
+  // On level ground the reach allows nothing: a 0.2 m kerb is found cell for cell as without it.
+  Grid kerb = Grid::Zero(10, 10);
+  kerb.rightCols(5).setConstant(0.2f);
+  const MaskGrid level = MaskGrid::Constant(10, 10, true);
+  EXPECT_TRUE(stepCells(kerb, level, 0.13, 0.283, 0.5) == stepCells(kerb, level, 0.13));
+  EXPECT_EQ(stepCells(kerb, level, 0.13, 0.283, 0.5).count(), 20);
+  // A 0.3 m kerb across a 15 deg slope (0.134 m per cell): allowed 0.13 + 0.283 x 0.27 = 0.21 m.
+  Grid sloped = heightGrid(10, 0.5, [](double x, double) { return 0.268 * x; });
+  sloped.topRows(5).array() += 0.3f;
+  const MaskGrid on_slope = stepCells(sloped, level, 0.13, 0.283, 0.5);
+  EXPECT_TRUE(on_slope.row(4).all() && on_slope.row(5).all()) << on_slope;
+  EXPECT_THROW(stepCells(e, seen, 0.13, -0.1, 0.5), std::invalid_argument);
+  EXPECT_THROW(stepCells(e, seen, 0.13, 0.283, 0.0), std::invalid_argument);
+}
+
 TEST(FaceCells, ASpanAboveTheFaceHeightAndTheSlopesShareIsAFace) {
   // One cell per case: 0.2 m columns, max_face 0.15. On level ground (G 0) a 0.16 m span is a
   // face and a 0.14 m one is not; on a slope of G 0.5 the column's diagonal explains

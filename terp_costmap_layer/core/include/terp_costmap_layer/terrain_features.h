@@ -33,8 +33,17 @@ Grid elevationGradient(const Grid& elevation, double resolution);
 /// and at a 0.5 m cell a drivable 25 deg slope already differs by 0.23 m between neighbours).
 /// Both cells of a step edge are marked. Only edges between observed cells count, and only
 /// observed differences enter the mean (a filled region is not a measurement). max_step <= 0
-/// marks nothing. Throws std::invalid_argument if the shapes differ.
-MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step);
+/// marks nothing.
+///
+/// `slope_reach` [m] (0: none) is how far a cell's height may lie off its top along the ground,
+/// for heights measured by sparse points: an edge is a step only where it passes
+/// max_step + slope_reach s, s the ground's slope at the edge judged without the edge itself
+/// (the mean neighbouring difference along the line over `resolution` [m], and across it the
+/// mean of the two cells' differences between their observed neighbours). A kerb on level
+/// ground has s = 0 and stays a step of its height. Throws std::invalid_argument if the shapes
+/// differ, or if slope_reach is negative or not finite, or slope_reach > 0 without resolution > 0.
+MaskGrid stepCells(const Grid& elevation, const MaskGrid& observed, double max_step,
+                   double slope_reach = 0.0, double resolution = 0.0);
 
 /// Cells holding a face: an OctoMap column inside the cell whose points span more than
 /// `max_face` [m] in height beyond what the cell's slope explains across the column, i.e.
