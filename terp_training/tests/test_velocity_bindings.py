@@ -253,6 +253,15 @@ def test_step_cells_mark_a_kerb_not_a_slope():
         kerb, seen
     )
     assert frame.lethal[:, N // 2 - 1 : N // 2 + 1].all(), "lethal whatever the scaling"
+    # A height 0.1 m short of its cell's top on the 30 deg slope, as a sparse OctoMap column's
+    # can be: a step compared as exact, none with a 0.2 m column's diagonal of reach.
+    low = slope.astype(np.float32)
+    low[N // 2, N // 2] -= 0.1
+    assert core.step_cells(low, seen, 0.13)[N // 2, N // 2]
+    assert not core.step_cells(low, seen, 0.13, slope_reach=0.283, resolution=RES).any()
+    assert (core.step_cells(kerb, seen, 0.13, slope_reach=0.283, resolution=RES) == steps).all()
+    with pytest.raises(ValueError, match="slope_reach"):
+        core.step_cells(low, seen, 0.13, slope_reach=0.283)
 
 
 def test_bad_inputs_stop_with_a_status_or_raise_clearly():
