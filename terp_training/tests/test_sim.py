@@ -556,18 +556,23 @@ def test_metrics_report_how_close_the_moving_obstacles_came():
         clear.close()
 
 
-def _walk_past_a_wall(physics: str, tracking: bool) -> tuple[list[list[bool]], list, int]:
+def _walk_past_a_wall(
+    physics: str, tracking: bool, max_step: float | None = None
+) -> tuple[list[list[bool]], list, int]:
     """The Husky drives towards a wall (1 m high, x = 8-8.3 m) on flat ground while a cylinder
     (0.3 m, 1 m high) walks across in front of it at x = 5.5 m, 0.5 m/s; each frame from the
     simulated VLP-16 through the cost-map core, stamped with the clock. Returns, per frame from
     the second on, whether each cell of the wall was lethal; the trail cells found lethal (the
     cells the cylinder's edge left more than a second ago, beyond the 1.5 m the step rule marks
-    around any obstacle, from 2 s on); and how many trail cells were looked at."""
+    around any obstacle, from 2 s on); and how many trail cells were looked at. `max_step`
+    replaces the cost-map's step height."""
     heights = np.zeros((400, 400))
     xs = np.arange(400) * 0.1 - 20.0
     heights[np.ix_(np.abs(xs) < 3.0, (xs >= 8.0) & (xs < 8.3))] = 1.0
     terrain = Terrain(heights, 0.1, (-20.0, -20.0))
     costmap = {} if tracking else {"motion_min_travel": 0.0}
+    if max_step is not None:
+        costmap["max_step"] = max_step
     config = SimConfig(families=("flat",), perception="lidar", physics=physics, costmap=costmap)
     sim = NavigationSim(config)
     wall: list[list[bool]] = []
@@ -603,10 +608,18 @@ def _walk_past_a_wall(physics: str, tracking: bool) -> tuple[list[list[bool]], l
 @pytest.mark.parametrize("physics", PHYSICS)
 def test_a_wall_stays_lethal_while_a_cylinder_walks_past_and_its_trail_leaves(physics):
     wall, trail_lethal, trail = _walk_past_a_wall(physics, tracking=True)
-    kept_wall, kept_trail, _ = _walk_past_a_wall(physics, tracking=False)
+    kept_wall, _, _ = _walk_past_a_wall(physics, tracking=False)
     assert trail > 100
     assert not trail_lethal, f"{len(trail_lethal)} of {trail}, first {trail_lethal[:3]}"
-    assert len(kept_trail) > trail // 10, "without tracking the trail stays: the test can fail"
+    # Without tracking, what clearing leaves of the cylinder's foot (its lowest voxels) stays
+    # behind as low one-cell bumps: at 0.13 m the step rule's slope allowance in OctoMap maps
+    # (which counts a bump's far side as slope) lets them pass, at a lower max_step they are
+    # steps. There tracking still frees the trail, and without it the trail stays: the test
+    # can fail.
+    _, strict_trail, strict = _walk_past_a_wall(physics, tracking=True, max_step=0.08)
+    _, kept_trail, _ = _walk_past_a_wall(physics, tracking=False, max_step=0.08)
+    assert not strict_trail, f"{len(strict_trail)} of {strict}, first {strict_trail[:3]}"
+    assert len(kept_trail) > strict // 10, "without tracking the trail stays"
     # The wall is lethal wherever it is without tracking (its face, seen by a moving robot, is
     # not lethal in every cell of every frame, with or without).
     lost = [(k, i) for k, (a, b) in enumerate(zip(wall, kept_wall, strict=True))
