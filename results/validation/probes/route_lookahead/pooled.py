@@ -1,5 +1,6 @@
 """A TERP run against each baseline's run on the hazard lines they share: arrivals per scenario,
-pooled, and the exact McNemar p of the paired arrivals (terp_training.stats).
+pooled, and the exact McNemar p of the paired arrivals (terp_training.stats); and the CEG of
+the hazard lines both arrive on.
 
     .venv/bin/python results/validation/probes/route_lookahead/pooled.py gt60_arc4_edge \
         baselines_dwa:dwa baselines_ego_graphs:ego_graph baselines_ego_graphs:ego_graph_plus
@@ -11,6 +12,7 @@ probe).
 from __future__ import annotations
 
 import json
+import statistics
 import sys
 from pathlib import Path
 
@@ -47,6 +49,16 @@ def main(argv: list[str]) -> None:
             f"only TERP {only_t}, only {method} {only_o}, "
             f"exact McNemar p = {mcnemar(only_t, only_o):.2g}"
         )
+        both = [k for k in keys if terp[k]["success"] and other[k]["success"]]
+        if both:
+            ceg = [(terp[k]["ceg_m"], other[k]["ceg_m"]) for k in both]
+            print(
+                f"  CEG [m] over the {len(both)} hazard lines both arrive on: TERP mean "
+                f"{statistics.mean(a for a, _ in ceg):.3f} (median "
+                f"{statistics.median(a for a, _ in ceg):.3f}), {method} "
+                f"{statistics.mean(b for _, b in ceg):.3f} "
+                f"({statistics.median(b for _, b in ceg):.3f})"
+            )
 
 
 if __name__ == "__main__":
