@@ -157,8 +157,12 @@ def test_the_route_setting_is_recorded_and_refused_where_it_cannot_run():
     assert "route" not in Settings().method_kwargs("terp")
     with pytest.raises(ValueError, match="setting"):
         Settings(setting="global")
-    with pytest.raises(ValueError, match="route setting"):
+    # Through ROS the graph decides: the nodes plan to the goal, move_base follows its plan.
+    with pytest.raises(ValueError, match="runs the local setting"):
         Settings(setting="route", runner="ros")
+    with pytest.raises(ValueError, match="always follows its global plan"):
+        Settings(runner="move_base")
+    assert Settings(setting="route", runner="move_base").runner == "move_base"
 
 
 def test_a_route_that_cannot_reach_the_goal_still_ends_at_it():

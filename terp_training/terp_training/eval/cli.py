@@ -110,7 +110,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--setting", choices=SETTINGS, default="local",
                    help="local: the goal only (the paper's); route: each method follows a route "
                         "over the ground it has seen, in its own cost (move_base's; "
-                        "eval.route)")  # fmt: skip
+                        "eval.route); through ROS the graph's: local for --runner ros, route "
+                        "for --runner move_base (navfn's plan)")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",

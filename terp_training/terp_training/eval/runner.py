@@ -81,8 +81,15 @@ class Settings:
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
             raise ValueError(f"setting must be one of {', '.join(SETTINGS)}, not {self.setting!r}")
-        if self.setting != "local" and self.runner != "process":
-            raise ValueError(f"runner {self.runner}: the route setting runs in process only")
+        # Through ROS the setting is the graph's: the nodes plan to the goal alone (local);
+        # move_base always follows its global planner's plan, navfn's over the global costmap's
+        # memory of the ground seen (route; docs/ros.md).
+        through = {"ros": "local", "move_base": "route"}.get(self.runner)
+        if through is not None and self.setting != through:
+            raise ValueError(
+                f"runner {self.runner}: the graph runs the {through} setting, not {self.setting!r}"
+                + (" (move_base always follows its global plan)" if through == "route" else "")
+            )
         if self.split not in SPLITS:
             raise ValueError(f"split must be one of {', '.join(SPLITS)}, not {self.split!r}")
         if self.perception not in ("lidar", "ground_truth"):
