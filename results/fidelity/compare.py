@@ -67,6 +67,12 @@ def main() -> None:
         if k in same:
             continue
         print(f"| {k} | {a[k]['line']['kind']} | {cell(a[k])} | {cell(b[k])} |")
+    # A lockstep wait that timed out stepped the bridge on without a command. Through the nodes
+    # the episode then leaves the in-process one (rerun it: run4/ros_check/rerun.py); under
+    # move_base a wait also ends so while move_base sends nothing (planning, recovering).
+    waited = [f"{k} ({b[k]['lockstep_timeouts']})" for k in keys if b[k].get("lockstep_timeouts")]
+    if waited:
+        print(f"\nLockstep waits timed out (times): {', '.join(waited)}.")
     same_ok = "held" if share >= args.same else "NOT held"
     gap_ok = "held" if worst <= args.points else f"NOT held (worst {worst:.0f})"
     print(f"\nCriteria: same outcome >= {args.same:.0f} %: {same_ok}; success within "
