@@ -87,10 +87,10 @@ if(catkin_FOUND AND CATKIN_ENABLE_TESTING)
   # (up to 13 x its median in the committed hour, results/soak; on medium terrain the laser
   # ring's hits on slopes alone reached 6.9 x), and a 2-minute run not in lockstep meets them at
   # no fixed time. The memory bound is a runaway's, 500 MB/h (17 MB in the 2 minutes, 14 kB a
-  # 100 ms cycle, less than one 40 x 40 frame's cost, E, lethal and observed, 16 kB): a node's RSS moves by 2-3 MB
-  # within a minute as malloc takes and returns memory (137.1 -> 139.4 -> 137.8 MB in a local
-  # run; 138.9 -> 141.3 MB in CI at 4f18d77, read as 126 MB/h), so 2 minutes cannot resolve a
-  # slow leak. The hour (make soak, results/soak) holds the 20 MB/h bound.
+  # 100 ms cycle, less than one 40 x 40 frame's cost, E, lethal and observed, 16 kB): a node's
+  # RSS moves by 2-3 MB within a minute as malloc takes and returns memory (137.1 -> 139.4 ->
+  # 137.8 MB in a local run; 138.9 -> 141.3 MB in CI at 4f18d77, read as 126 MB/h), so 2
+  # minutes cannot resolve a slow leak. The hour (make soak, results/soak) holds 20 MB/h.
   # python3 of the venv on PATH, as for the bridge (make rostest activates it).
   add_test(NAME soak_short COMMAND python3 -m terp_training.ros.soak --duration 120 --sample 20
     --family flat --obstacles 0 --max-slope 500 --check --out ${CMAKE_BINARY_DIR}/soak_short)

@@ -525,6 +525,10 @@ def test_the_crossing_scenario_is_medium_terrain_with_two_cylinders_on_seeds_of_
     assert cli.parse(["--out", "x", "--scenarios", "all"]).scenarios[-1] == "crossing"
     with pytest.raises(SystemExit):
         cli.parse(["--out", "x", "--scenarios", "crossing", "--runner", "ros"])
+    # The setting defaults to the one the graph runs: move_base follows its global plan.
+    assert cli.parse(["--out", "x"]).setting == "local"
+    assert cli.parse(["--out", "x", "--runner", "move_base"]).setting == "route"
+    assert cli.parse(["--out", "x", "--runner", "ros"]).setting == "local"
 
 
 def test_a_collision_with_a_moving_obstacle_is_a_failure_of_its_own():

@@ -107,11 +107,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                         "robot runs TERP: the nodes (ros) or the plugins in move_base "
                         "(move_base; needs navigation built); LiDAR maps, terp and "
                         "terp_no_attention only, one episode at a time")  # fmt: skip
-    p.add_argument("--setting", choices=SETTINGS, default="local",
-                   help="local: the goal only (the paper's); route: each method follows a route "
-                        "over the ground it has seen, in its own cost (move_base's; "
-                        "eval.route); through ROS the graph's: local for --runner ros, route "
-                        "for --runner move_base (navfn's plan)")  # fmt: skip
+    p.add_argument("--setting", choices=SETTINGS,
+                   help="local (the default): the goal only (the paper's); route: each method "
+                        "follows a route over the ground it has seen, in its own cost "
+                        "(move_base's; eval.route); through ROS the graph's: local for "
+                        "--runner ros, route for --runner move_base (navfn's plan, its "
+                        "default)")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
@@ -119,6 +120,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     args = p.parse_args(argv)
     defaults = QUICK if args.quick else {"episodes": 50, "perception": "lidar",
                                          "time_limit": 120.0}  # fmt: skip
+    # The setting the graph runs (eval.runner.Settings): move_base always follows its plan.
+    defaults = {**defaults, "setting": "route" if args.runner == "move_base" else "local"}
     for key, value in defaults.items():
         if getattr(args, key) is None:
             setattr(args, key, value)
