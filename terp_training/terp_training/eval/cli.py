@@ -22,6 +22,7 @@ from terp_training.eval import figures, table
 from terp_training.eval.methods import METHODS, Terp, velocity_policy_file
 from terp_training.eval.route import SETTINGS
 from terp_training.eval.runner import (
+    RUNNER_SETTINGS,
     Settings,
     make_jobs,
     method_configuration,
@@ -120,8 +121,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     args = p.parse_args(argv)
     defaults = QUICK if args.quick else {"episodes": 50, "perception": "lidar",
                                          "time_limit": 120.0}  # fmt: skip
-    # The setting the graph runs (eval.runner.Settings): move_base always follows its plan.
-    defaults = {**defaults, "setting": "route" if args.runner == "move_base" else "local"}
+    defaults = {**defaults, "setting": RUNNER_SETTINGS.get(args.runner, "local")}
     for key, value in defaults.items():
         if getattr(args, key) is None:
             setattr(args, key, value)

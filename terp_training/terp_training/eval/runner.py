@@ -60,6 +60,12 @@ class Job:
         return f"{self.method}/{self.scenario}/{self.seed}"
 
 
+# The setting each ROS graph runs: the nodes plan to the goal alone (local); move_base always
+# follows its global planner's plan, navfn's over the global costmap's memory of the ground
+# seen (route; docs/ros.md). In process either setting runs.
+RUNNER_SETTINGS = {"ros": "local", "move_base": "route"}
+
+
 @dataclass(frozen=True)
 class Settings:
     """What every episode of one benchmark shares (stored beside the results)."""
@@ -81,10 +87,7 @@ class Settings:
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
             raise ValueError(f"setting must be one of {', '.join(SETTINGS)}, not {self.setting!r}")
-        # Through ROS the setting is the graph's: the nodes plan to the goal alone (local);
-        # move_base always follows its global planner's plan, navfn's over the global costmap's
-        # memory of the ground seen (route; docs/ros.md).
-        through = {"ros": "local", "move_base": "route"}.get(self.runner)
+        through = RUNNER_SETTINGS.get(self.runner)
         if through is not None and self.setting != through:
             raise ValueError(
                 f"runner {self.runner}: the graph runs the {through} setting, not {self.setting!r}"
