@@ -6,4 +6,12 @@
       exploration radius, and the DWA-RL velocity stage (classic DWA choice by default).
     </description>
   </class>
+  <class name="terp_local_planner/TerpGlobalPlanner" type="terp_local_planner::TerpGlobalPlanner"
+         base_class_type="nav_core::BaseGlobalPlanner">
+    <description>
+      TERP's route: the least-cost path over the TERP layer's memory of the ground seen (its
+      float cost, lethal cells and the tilt edge cost over E), planned again every route_period
+      and when blocked ahead, as the benchmark's route setting plans it.
+    </description>
+  </class>
 </library>

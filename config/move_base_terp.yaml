@@ -2,8 +2,12 @@
 # The terrain layer goes into both costmaps; TERP is the local planner. Every key of the layer and
 # the planner is listed in docs/parameters.md and docs/ros.md; unknown keys stop them at start-up.
 base_local_planner: terp_local_planner/TerpLocalPlannerROS
+# The route the benchmark's route setting follows: over the global costmap's TERP memory, planned
+# again every route_period (1 s) and when blocked ahead; planner_frequency is how often that is
+# checked, the control rate as in the benchmark (between re-plans the route kept is returned).
+base_global_planner: terp_local_planner/TerpGlobalPlanner
 controller_frequency: 10.0        # [Hz] TERP's velocity stage plans for a 0.1 s control period
-planner_frequency: 1.0
+planner_frequency: 10.0
 recovery_behavior_enabled: true
 # TERP backs off by itself when it makes no progress (recovery_window 5 s, within move_base's
 # controller_patience of 15 s): its back-off is judged by the cost-map and the tilt checks. The
@@ -39,7 +43,7 @@ global_costmap:                   # outdoors without a static map: a larger roll
   global_frame: odom
   robot_base_frame: base_footprint
   rolling_window: true
-  track_unknown_space: true       # as above; navfn plans through unknown cells (allow_unknown)
+  track_unknown_space: true       # as above (TERP's route reads the memory itself: unknown_cost)
   width: 60.0
   height: 60.0
   resolution: 0.5
@@ -52,8 +56,8 @@ global_costmap:                   # outdoors without a static map: a larger roll
     cloud_topic: /velodyne_points
     combination_method: max
     mode: memory                  # the ground seen so far (the core's TerrainMemory, 200 m), not
-                                  # the newest 20 m frame: a dead end stays, the global plan
-                                  # goes round it (docs/ros.md)
+                                  # the newest 20 m frame: a dead end stays, the route goes
+                                  # round it; TerpGlobalPlanner plans over it (docs/ros.md)
     publish_debug: false
 
 TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md); these are the defaults
@@ -64,3 +68,6 @@ TerpLocalPlannerROS:              # the planner core's keys (docs/parameters.md)
   odom_timeout: 0.5               # [s]
   scan_topic: scan                # sensor_msgs/LaserScan: the velocity stage's obstacle frames ("" for none)
   scan_timeout: 0.5               # [s] an older newest scan gives no frames
+
+TerpGlobalPlanner:                # terrain_layer: global_costmap/terp_terrain; the core's keys
+  planner_namespace: TerpLocalPlannerROS  # come from the local planner's: one set for both

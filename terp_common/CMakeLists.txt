@@ -27,13 +27,15 @@ if(TERP_BUILD_TESTS)
 endif()
 
 if(catkin_FOUND)
-  # The TERP layer's frames for the TERP planner inside move_base (terrain_frame_registry.h):
-  # shared, so that the two plugins, loaded apart by pluginlib, share its one registry.
+  # The TERP layer's frames and memory for the TERP planners inside move_base
+  # (terrain_frame_registry.h): shared, so that the plugins, loaded apart by pluginlib, share
+  # its one registry.
   add_library(terp_frame_registry SHARED ros/src/terrain_frame_registry.cpp)
   target_include_directories(terp_frame_registry PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/ros/include>
     ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
   target_include_directories(terp_frame_registry SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+  target_link_libraries(terp_frame_registry PUBLIC terp_common)  # memory_window.h
   target_compile_options(terp_frame_registry PRIVATE -Wall -Wextra)
   add_dependencies(terp_frame_registry ${PROJECT_NAME}_generate_messages_cpp)
   install(TARGETS terp_torchscript terp_frame_registry

@@ -21,14 +21,16 @@ install(TARGETS terp_planner_core terp_planner_ros
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS terp_planner_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# The nav_core local planner plugin, only where nav_core and costmap_2d are found (Debian 12
+# The nav_core planner plugins (local and global, one library), only where nav_core and costmap_2d are found (Debian 12
 # packages neither).
 find_package(nav_core QUIET)
 find_package(costmap_2d QUIET)
 find_package(pluginlib QUIET)
 if(nav_core_FOUND AND costmap_2d_FOUND AND pluginlib_FOUND)
-  message(STATUS "terp: nav_core found: building the TerpLocalPlannerROS plugin")
-  add_library(terp_local_planner_plugin src/terp_local_planner_ros.cpp)
+  message(STATUS "terp: nav_core found: building the TerpLocalPlannerROS and TerpGlobalPlanner "
+                 "plugins")
+  add_library(terp_local_planner_plugin src/terp_local_planner_ros.cpp
+    src/terp_global_planner.cpp)
   target_include_directories(terp_local_planner_plugin SYSTEM PUBLIC
     ${nav_core_INCLUDE_DIRS} ${costmap_2d_INCLUDE_DIRS} ${pluginlib_INCLUDE_DIRS})
   target_link_libraries(terp_local_planner_plugin PUBLIC terp_planner_ros

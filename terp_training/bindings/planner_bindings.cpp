@@ -448,6 +448,7 @@ void bindPlanner(py::module_& m) {
         d["reaches_goal"] = r.reaches_goal;
         d["message"] = r.message;
         d["points"] = pointsToNumpy(r.points);
+        d["follow"] = pointsToNumpy(tlp::routeToFollow(r, to));
         d["cost"] = r.cost;
         d["cells_settled"] = r.cells_settled;
         d["kept"] = r.kept;
@@ -461,7 +462,63 @@ void bindPlanner(py::module_& m) {
       "cells grown by inflation_radius, and, with `tilt`, the tilt edge cost over the given "
       "elevation; `current` (N x 2, ending at the goal): the route followed, kept unless the new "
       "one is cheaper by route_hysteresis. A dict: ok, reaches_goal, message, points (N x 2) "
-      "[m], cost, cells_settled, kept.");
+      "[m], follow (what a planner follows of it, routeToFollow: the points, then the goal "
+      "where they stop short of it), cost, cells_settled, kept.");
+  py::class_<tlp::RouteTracker>(
+      m, "RouteTracker",
+      "The route of one drive (RouteTracker): planned again every route_period, at once for a "
+      "new goal, and when the ground ahead on it turns blocked; what the TERP global planner "
+      "keeps inside move_base.")
+      .def(py::init([](const py::dict& params) {
+             return tlp::RouteTracker(paramsFromDict<tlp::PlannerParams>(params));
+           }),
+           py::arg("params") = py::dict())
+      .def("reset", &tlp::RouteTracker::reset)
+      .def(
+          "update",
+          [](tlp::RouteTracker& self, const py::array& cost, const py::array& lethal,
+             const tlp::CellMapping& mapping, const py::sequence& robot, const py::sequence& goal,
+             double t, const py::object& elevation, const py::object& observed,
+             bool tilt) -> py::object {
+            const tlp::PlannerMap map = plannerMap(cost, lethal, mapping, elevation, observed);
+            tlp::CostMapView view = map.view();
+            if (!tilt) view.elevation = nullptr;  // observed still marks the unknown ground
+            const Eigen::Vector2d from = toVec2(robot, "robot"), to = toVec2(goal, "goal");
+            std::vector<Eigen::Vector2d> follow;
+            {
+              py::gil_scoped_release release;
+              follow = self.update(view, from, to, t);
+            }
+            return follow.empty() ? py::object(py::none()) : py::object(pointsToNumpy(follow));
+          },
+          py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("robot"), py::arg("goal"),
+          py::arg("t"), py::arg("elevation") = py::none(), py::arg("observed") = py::none(),
+          py::arg("tilt") = true,
+          "What to follow (N x 2) [m] at time t [s], or None while no route could be planned.")
+      .def_property_readonly("last",
+                             [](const tlp::RouteTracker& self) {
+                               const tlp::Route& r = self.last();
+                               py::dict d;
+                               d["ok"] = r.ok;
+                               d["reaches_goal"] = r.reaches_goal;
+                               d["message"] = r.message;
+                               d["cost"] = r.cost;
+                               d["kept"] = r.kept;
+                               return d;
+                             })
+      .def_property_readonly("routes", &tlp::RouteTracker::routes)
+      .def_property_readonly("planned", &tlp::RouteTracker::planned);
+  m.def(
+      "route_box",
+      [](const py::sequence& robot, const py::sequence& goal, const py::dict& params) {
+        const auto p = paramsFromDict<tlp::PlannerParams>(params);
+        const Eigen::AlignedBox2d b =
+            tlp::routeBox(toVec2(robot, "robot"), toVec2(goal, "goal"), p.route);
+        return py::make_tuple(b.min().x(), b.min().y(), b.max().x(), b.max().y());
+      },
+      py::arg("robot"), py::arg("goal"), py::arg("params") = py::dict(),
+      "(x_min, y_min, x_max, y_max) [m]: the box the route is searched in (routeBox), the box "
+      "of the robot and the goal grown by route_margin.");
   m.def(
       "plan_local_goal",
       [](const py::object& plan, const py::sequence& robot, const tlp::CellMapping& mapping,

@@ -233,6 +233,22 @@ def test_move_base_config_never_reads_unknown_space_as_free():
         assert config[costmap]["track_unknown_space"] is True, costmap
 
 
+def test_shipped_move_base_follows_the_benchmarks_route():
+    """move_base's global plan is the route setting's route: TerpGlobalPlanner over the global
+    costmap's TERP layer in memory mode, with the local planner's core keys, checked as often
+    as the benchmark checks it (every control step: planner_frequency = controller_frequency)."""
+    import yaml
+
+    config = yaml.safe_load((paths.SOURCE_ROOT / "config" / "move_base_terp.yaml").read_text())
+    assert config["base_global_planner"] == "terp_local_planner/TerpGlobalPlanner"
+    assert config["planner_frequency"] == config["controller_frequency"]
+    layers = [p["name"] for p in config["global_costmap"]["plugins"]]
+    assert "terp_terrain" in layers
+    assert config["global_costmap"]["terp_terrain"]["mode"] == "memory"
+    assert config["TerpGlobalPlanner"]["planner_namespace"] == "TerpLocalPlannerROS"
+    assert "TerpLocalPlannerROS" in config
+
+
 def test_shipped_configs_set_the_benchmarks_parameters():
     """Every core key the shipped yaml files set (the standalone nodes', both move_base costmaps'
     layer and the move_base planner's) has the value the benchmark's TERP runs with: the core's

@@ -57,6 +57,11 @@ class SimClosedLoop(unittest.TestCase):
         statuses: list[str] = []
         if status_topic:
             rospy.Subscriber(status_topic, String, lambda m: statuses.append(m.data))
+        # Under move_base: the global planner's ~status, where its plan comes from TERP's route.
+        route_topic = rospy.get_param("~route_status_topic", "")
+        routes: list[str] = []
+        if route_topic:
+            rospy.Subscriber(route_topic, String, lambda m: routes.append(m.data))
         memory_topic = rospy.get_param("~memory_costmap", "")
         grids: list[OccupancyGrid] = []
         poses: list[tuple[float, float]] = []
@@ -124,6 +129,12 @@ class SimClosedLoop(unittest.TestCase):
                 recovering = sum(s.startswith("recovering") for s in statuses)
                 self.assertGreaterEqual(recovering, min_backoff, f"{len(statuses)} cycles")
                 self.assertTrue(any(v < -0.05 for v, _ in cmds), "no backwards command")
+        if route_topic:
+            # The route over the layer's memory, planned again (at least once a second) and kept
+            # between, as the benchmark's route setting plans it.
+            planned = [r for r in routes if r.startswith("planned")]
+            self.assertGreater(len(planned), 5, routes[-5:])
+            self.assertTrue(any(r.startswith("kept") for r in routes), routes[-5:])
         if memory_topic:
             self.assertTrue(grids and poses, f"no grid on {memory_topic} or no /odom")
             self.assertGreaterEqual(

@@ -2,6 +2,7 @@
 // classes that pluginlib can load from the built libraries, as costmap_2d and move_base do.
 #include <costmap_2d/layer.h>
 #include <gtest/gtest.h>
+#include <nav_core/base_global_planner.h>
 #include <nav_core/base_local_planner.h>
 #include <pluginlib/class_loader.hpp>
 
@@ -17,6 +18,14 @@ TEST(Plugins, LocalPlannerLoadsThroughPluginlib) {
                                                             "nav_core::BaseLocalPlanner");
   ASSERT_TRUE(loader.isClassAvailable("terp_local_planner/TerpLocalPlannerROS"));
   const auto planner = loader.createInstance("terp_local_planner/TerpLocalPlannerROS");
+  EXPECT_TRUE(planner != nullptr);
+}
+
+TEST(Plugins, GlobalPlannerLoadsThroughPluginlib) {
+  pluginlib::ClassLoader<nav_core::BaseGlobalPlanner> loader("nav_core",
+                                                             "nav_core::BaseGlobalPlanner");
+  ASSERT_TRUE(loader.isClassAvailable("terp_local_planner/TerpGlobalPlanner"));
+  const auto planner = loader.createInstance("terp_local_planner/TerpGlobalPlanner");
   EXPECT_TRUE(planner != nullptr);
 }
 

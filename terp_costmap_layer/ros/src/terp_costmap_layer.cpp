@@ -51,9 +51,19 @@ void TerpCostmapLayer::onInitialize() {
   if (memory_mode_ && terp_->coreParams().memory.memory_extent <= 0) {
     throw ParameterError("parameter 'mode' is \"memory\" but memory_extent is 0 (no memory)");
   }
+  lendMemory();
   current_ = true;
   default_value_ = costmap_2d::NO_INFORMATION;
   matchSize();
+}
+
+void TerpCostmapLayer::lendMemory() {
+  // The TERP global planner plans the route over this (docs/ros.md): the memory itself, in
+  // float cost with E and the observed mask, not the master grid's bytes.
+  if (!memory_mode_) return;
+  TerrainCostmapROS* terp = terp_.get();
+  terp_common::TerrainMemoryRegistry::lend(
+      registry_name_, [terp](const Eigen::AlignedBox2d& box) { return terp->memoryWindow(box); });
 }
 
 void TerpCostmapLayer::clearLastWindow() {
@@ -164,15 +174,19 @@ void TerpCostmapLayer::reset() {
 
 void TerpCostmapLayer::activate() {
   reset();
+  lendMemory();
 }
 
 void TerpCostmapLayer::deactivate() {
   terp_common::TerrainFrameRegistry::withdraw(registry_name_);
+  terp_common::TerrainMemoryRegistry::withdraw(registry_name_);
   has_last_ = false;
 }
 
 TerpCostmapLayer::~TerpCostmapLayer() {
-  if (!registry_name_.empty()) terp_common::TerrainFrameRegistry::withdraw(registry_name_);
+  if (registry_name_.empty()) return;
+  terp_common::TerrainFrameRegistry::withdraw(registry_name_);
+  terp_common::TerrainMemoryRegistry::withdraw(registry_name_);
 }
 
 }  // namespace terp_costmap_layer

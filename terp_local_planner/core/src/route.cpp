@@ -55,7 +55,7 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
   const Cell goal_cell = map.mapping.cellOf(goal);
   const bool goal_inside = map.contains(goal_cell);
   const DijkstraResult d = gridDijkstra(
-      cost, blocked, start, resolution, params.waypoint.distance_weight,
+      cost, blocked, start, resolution, params.route.route_distance_weight,
       goal_inside ? std::vector<Cell>{goal_cell} : std::vector<Cell>{}, 0.0, edge_cost);
   Route route;
   route.cells_settled = d.settled;
@@ -83,8 +83,8 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
       for (std::size_t i = nearest + 1; i < current.size(); ++i) {
         kept.push_back(map.mapping.cellOf(current[i]));
       }
-      const double kept_cost =
-          gridPathCost(cost, blocked, kept, resolution, params.waypoint.distance_weight, edge_cost);
+      const double kept_cost = gridPathCost(cost, blocked, kept, resolution,
+                                            params.route.route_distance_weight, edge_cost);
       if (std::isfinite(kept_cost) &&
           !(route.cost < (1.0 - params.route.route_hysteresis) * kept_cost)) {
         route.cells = std::move(kept);
@@ -112,6 +112,56 @@ bool routeBlocked(const Route& route, const CostMapView& map, const Eigen::Vecto
     if (map.contains(c) && blocked(c.row, c.col)) return true;
   }
   return false;
+}
+
+Eigen::AlignedBox2d routeBox(const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
+                             const RouteParams& params) {
+  const Eigen::Vector2d margin = Eigen::Vector2d::Constant(params.route_margin);
+  return Eigen::AlignedBox2d(robot.cwiseMin(goal) - margin, robot.cwiseMax(goal) + margin);
+}
+
+std::vector<Eigen::Vector2d> routeToFollow(const Route& route, const Eigen::Vector2d& goal) {
+  if (!route.ok || route.points.empty()) return {};
+  std::vector<Eigen::Vector2d> points = route.points;
+  if (!route.reaches_goal) points.push_back(goal);
+  return points;
+}
+
+RouteTracker::RouteTracker(const PlannerParams& params) : params_(params) {
+  params_.validate();
+}
+
+void RouteTracker::reset() {
+  last_ = Route{};
+  follow_.clear();
+  goal_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  planned_at_ = -std::numeric_limits<double>::infinity();
+  routes_ = 0;
+  planned_ = false;
+}
+
+const std::vector<Eigen::Vector2d>& RouteTracker::update(const CostMapView& map,
+                                                         const Eigen::Vector2d& robot,
+                                                         const Eigen::Vector2d& goal, double t) {
+  // A goal that is not the kept one's (NaN for none) makes the route due at once.
+  bool due =
+      !((goal - goal_).norm() <= 1e-9) || t - planned_at_ >= params_.route.route_period - 1e-9;
+  if (!due && !follow_.empty()) {
+    Route followed;
+    followed.ok = true;
+    followed.points = follow_;
+    due = routeBlocked(followed, map, robot, params_);
+  }
+  planned_ = due;
+  if (!due) return follow_;
+  // The route followed is offered for keeping (route_hysteresis) where it ends at the goal.
+  const bool keep = last_.reaches_goal && (goal - goal_).norm() <= 1e-9;
+  last_ = planRoute(map, robot, goal, params_, keep ? follow_ : std::vector<Eigen::Vector2d>{});
+  goal_ = goal;
+  planned_at_ = t;
+  ++routes_;
+  follow_ = routeToFollow(last_, goal);
+  return follow_;
 }
 
 }  // namespace terp_local_planner

@@ -83,6 +83,37 @@ TEST(Route, UnknownGroundCostsWhatUnknownCostSays) {
   EXPECT_LT(length(cheap), length(dear));
 }
 
+TEST(Route, RouteDistanceWeightTradesLengthForCost) {
+  // A band of dear ground (C 60 against 5) 4 m wide across the 30 m straight line, ending 15 m
+  // north of it. Crossing it costs 4 x 55 = 220 more; the way round its end adds ~12 m. At
+  // route_distance_weight 1 those cost (5 + 1) x 12 = 72 < 220 and the route goes round; at 20
+  // they cost (5 + 20) x 12 = 300 > 220 and the route crosses the band.
+  Ground g;
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) {
+      const Eigen::Vector2d q = g.mapping.centreOf({r, c});
+      if (q.x() > 23 && q.x() < 27 && q.y() < 40) g.cost(r, c) = 60.f;
+    }
+  }
+  PlannerParams p;
+  const Eigen::Vector2d robot(10, 25), goal(40, 25);
+  p.route.route_distance_weight = 1.0;
+  const Route round = planRoute(g.view(), robot, goal, p);
+  p.route.route_distance_weight = 20.0;
+  const Route across = planRoute(g.view(), robot, goal, p);
+  ASSERT_TRUE(round.reaches_goal && across.reaches_goal);
+  double north = -1e9, across_north = -1e9;
+  for (const auto& q : round.points) north = std::max(north, q.y());
+  for (const auto& q : across.points) across_north = std::max(across_north, q.y());
+  EXPECT_GT(north, 40.0) << "round the band's north end";
+  EXPECT_LT(across_north, 30.0) << "straight across the band";
+  EXPECT_LT(length(across), length(round) - 10.0);
+  // The waypoint search's distance_weight is not the route's.
+  p.waypoint.distance_weight = 20.0;
+  p.route.route_distance_weight = 1.0;
+  EXPECT_EQ(planRoute(g.view(), robot, goal, p).cells, round.cells);
+}
+
 TEST(Route, AGoalItCannotReachGivesTheWayToTheNearestReachableCell) {
   Ground g;
   const Eigen::Vector2d robot(5, 25);

@@ -9,9 +9,10 @@
   the ego-graphs' slope cost. Nothing here knows which method it serves.
 
 A `RouteFollower` keeps the method's memory (a `core.TerrainMemory`, the cost-map core's class)
-unless the method's cost-map keeps one, plans the route again every `route_period` and whenever
-the ground ahead on it turns lethal (`core.route_blocked`), within the operating area (the
-terrain less the task's map margin), and gives the local goal the way a plan gives one
+unless the method's cost-map keeps one, and the core's `RouteTracker` (the TERP global planner's
+inside move_base), which plans the route again every `route_period` and whenever the ground
+ahead on it turns lethal, within the operating area (the terrain less the task's map margin).
+It gives the local goal the way a plan gives one
 (`core.plan_local_goal`: plan_lookahead along the route, or where it leaves the method's window
 if sooner).
 """
@@ -40,18 +41,26 @@ class RouteFollower:
             if costmap_memory
             else core.TerrainMemory(self.resolution, float(defaults["memory_extent"]))
         )
+        # When the route is planned again, and what is followed of it: the core's RouteTracker,
+        # the one the TERP global planner keeps inside move_base.
+        self.tracker = core.RouteTracker(self.params)
         self.points: np.ndarray | None = None
-        self.last: dict[str, Any] = {}
-        self.planned_at = -np.inf
-        self.routes = 0
+
+    @property
+    def last(self) -> dict[str, Any]:
+        """The newest planned route: ok, reaches_goal, message, cost, kept."""
+        return self.tracker.last
+
+    @property
+    def routes(self) -> int:
+        """Routes planned since the episode began."""
+        return self.tracker.routes
 
     def reset(self) -> None:
         if self.memory is not None:
             self.memory.clear()
+        self.tracker.reset()
         self.points = None
-        self.last = {}
-        self.planned_at = -np.inf
-        self.routes = 0
 
     def remember(self, sim, step, cost, lethal) -> None:
         """Writes this step's grids of the method (heading-aligned, the frame's cells) into
@@ -72,9 +81,7 @@ class RouteFollower:
         """The remembered ground in the box of the robot and the goal, grown by route_margin,
         within the operating area (`operating_area()`) less inflation_radius: the route keeps
         the clearance from the area's edge that it keeps from a lethal cell."""
-        m = float(self.params["route_margin"])
-        x, y = step.state.x, step.state.y
-        box = [min(x, goal[0]) - m, min(y, goal[1]) - m, max(x, goal[0]) + m, max(y, goal[1]) + m]
+        box = list(core.route_box((step.state.x, step.state.y), goal, self.params))
         area = operating_area(sim)
         if area is not None:
             inside = float(self.params["inflation_radius"])
@@ -93,34 +100,19 @@ class RouteFollower:
         None while no route could be planned (the method steers by the goal itself).
         `tilt`: plan with the tilt edge cost over the memory's elevation (TERP's own rule)."""
         w = self.window(sim, step, goal)
-        robot = (step.state.x, step.state.y)
-        due = step.state.t - self.planned_at >= float(self.params["route_period"]) - 1e-9
-        if not due and self.points is not None:
-            due = core.route_blocked(
-                self.points, w["cost"], w["lethal"], w["mapping"], robot, self.params
-            )
-        if due:
-            r = core.plan_route(
-                w["cost"],
-                w["lethal"],
-                w["mapping"],
-                robot,
-                goal,
-                self.params,
-                w["elevation"],
-                w["observed"],
-                tilt,
-                current=self.points if self.last.get("reaches_goal") else None,
-            )
-            self.planned_at = step.state.t
-            self.routes += 1
-            self.last = {k: r[k] for k in ("ok", "reaches_goal", "message", "cost", "kept")}
-            self.points = r["points"] if r["ok"] and len(r["points"]) else None
-            if self.points is not None and not r["reaches_goal"]:
-                # Towards the goal as far as the ground seen allows, then the goal itself: the
-                # end of a plan is where a planner stops, and the remembered ground may be wrong
-                # (a kerb seen from afar); from near, the method's own window decides.
-                self.points = np.vstack([self.points, np.asarray(goal, float)[None]])
+        # Towards the goal as far as the ground seen allows, then the goal itself
+        # (routeToFollow); None while no route could be planned.
+        self.points = self.tracker.update(
+            w["cost"],
+            w["lethal"],
+            w["mapping"],
+            (step.state.x, step.state.y),
+            goal,
+            step.state.t,
+            w["elevation"],
+            w["observed"],
+            tilt,
+        )
         return self.points
 
     def local_goal(self, sim, step, goal) -> tuple[float, float]:

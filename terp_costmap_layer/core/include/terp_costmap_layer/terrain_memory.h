@@ -12,25 +12,14 @@
 #include <unordered_map>
 #include <vector>
 
+#include "terp_common/memory_window.h"
 #include "terp_costmap_layer/grid.h"
 
 namespace terp_costmap_layer {
 
 using terp_common::Cell;
 using terp_common::CellMapping;
-
-/// One window of the memory, world-aligned (CellMapping::worldAligned: row r along +y, column c
-/// along +x). Cells never observed have observed false, cost 0, lethal false and E 0 (read E
-/// with the mask, as the planner's tilt checks do).
-struct MemoryWindow {
-  CellMapping mapping;
-  Grid elevation;     ///< [m] world height of the ground (E + the frame's reference height)
-  Grid cost;          ///< the scaled cost 0..100 of the newest frame that observed the cell
-  MaskGrid lethal;    ///< lethal in that frame (or the centre of one of its lethal cells fell in)
-  MaskGrid observed;  ///< some frame observed the cell
-  int rows() const { return static_cast<int>(cost.rows()); }
-  int cols() const { return static_cast<int>(cost.cols()); }
-};
+using terp_common::MemoryWindow;
 
 class TerrainMemory {
  public:

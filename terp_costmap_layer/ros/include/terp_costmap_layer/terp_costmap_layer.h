@@ -41,6 +41,7 @@ class TerpCostmapLayer : public costmap_2d::CostmapLayer {
  private:
   /// Writes 255 over the cells of the last frame's window (before a new frame replaces it).
   void clearLastWindow();
+  void lendMemory();  ///< in memory mode: to the TERP global planner, by registry_name_
 
   /// Memory mode: the memory's cells over the layer's whole grid (NO_INFORMATION where never
   /// observed); returns the world box written [m] (empty when nothing was).

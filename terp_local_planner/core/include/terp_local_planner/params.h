@@ -235,7 +235,10 @@ struct LocalPlannerParams {
 /// The route over the ground seen so far (route.h; beyond the paper) and how the local planner
 /// follows a route or a global plan (LocalPlanner::setPlan).
 struct RouteParams {
-  double unknown_cost = 30.0;    ///< C of ground never observed, on the 0..100 scale
+  double unknown_cost = 30.0;  ///< C of ground never observed, on the 0..100 scale
+  /// [cost/m] the route's per-metre edge cost besides C (the waypoint search has its own,
+  /// WaypointParams::distance_weight): higher takes a shorter route over dearer ground.
+  double route_distance_weight = 1.0;
   double route_period = 1.0;     ///< [s] the route is planned again at least this often
   double route_margin = 10.0;    ///< [m] the route's map: the robot-goal box grown by this
   double local_goal_step = 0.5;  ///< [m] the local goal moves when the plan's moved this far
@@ -251,6 +254,9 @@ struct RouteParams {
     f(ParamField{"unknown_cost", "", 0.0, 100.0,
                  "cost of ground never observed, for the route (C is 0..100)"},
       s.unknown_cost);
+    f(ParamField{"route_distance_weight", "cost/m", 0.0, 1e6,
+                 "per-metre edge cost of the route besides C (higher: shorter over dearer ground)"},
+      s.route_distance_weight);
     f(ParamField{"route_period", "s", 0.1, 60.0,
                  "the route is planned again this often, and whenever the ground ahead on it "
                  "turns lethal"},

@@ -5,6 +5,8 @@
 // lethal, and so stays out of the route.
 #pragma once
 
+#include <Eigen/Geometry>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,12 +26,13 @@ struct Route {
   bool kept = false;                    ///< the route followed was kept (planRoute()'s `current`)
 };
 
-/// The route from `robot` to `goal` [m, the map's frame] over `map`: Dijkstra (gridDijkstra, the
-/// waypoint search's edge costs and blocking: blockedCells() with inflation_radius, the tilt
-/// edge cost where the map carries its elevation) on the cost where observed and unknown_cost
-/// where not (`map.observed`; null = all observed). A goal outside the map, in a blocked cell or
-/// walled off gives the route to the reachable cell nearest to it (ties: the cheaper), with
-/// reaches_goal false. Never throws for bad data: ok false with the reason.
+/// The route from `robot` to `goal` [m, the map's frame] over `map`: Dijkstra (gridDijkstra with
+/// the waypoint search's blocking, blockedCells() with inflation_radius, and the tilt edge cost
+/// where the map carries its elevation) on the cost where observed and unknown_cost where not
+/// (`map.observed`; null = all observed), plus route_distance_weight per metre. A goal outside
+/// the map, in a blocked cell or walled off gives the route to the reachable cell nearest to it
+/// (ties: the cheaper), with reaches_goal false. Never throws for bad data: ok false with the
+/// reason.
 ///
 /// `current`, if not empty, is the route being followed (its points [m], ending at `goal`). Two
 /// ways of near-equal cost make a route that is planned again every second swap between them,
@@ -47,5 +50,47 @@ Route planRoute(const CostMapView& map, const Eigen::Vector2d& robot, const Eige
 /// robot's cell. Then the route is planned again.
 bool routeBlocked(const Route& route, const CostMapView& map, const Eigen::Vector2d& robot,
                   const PlannerParams& params);
+
+/// The box [m] the route is searched in: the box of the robot and the goal grown by
+/// route_margin on every side.
+Eigen::AlignedBox2d routeBox(const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
+                             const RouteParams& params);
+
+/// What the local planner follows of `route` towards `goal`: its points, and where it stops
+/// short of the goal (reaches_goal false) the goal after them. The end of a plan is where a
+/// planner stops, and the ground seen may be wrong (a kerb seen from afar); from near, the local
+/// planner's own window decides. Empty where the route is not ok or has no points.
+std::vector<Eigen::Vector2d> routeToFollow(const Route& route, const Eigen::Vector2d& goal);
+
+/// The route of one drive to one goal, planned again when it is due: every route_period, at
+/// once for a new goal, and whenever the ground ahead on it turns blocked (routeBlocked()). The
+/// benchmark's route setting and the TERP global planner inside move_base both keep one, so a
+/// robot follows the route the benchmark measured.
+class RouteTracker {
+ public:
+  explicit RouteTracker(const PlannerParams& params);  ///< throws ParameterError for bad params
+
+  /// Forgets the route (a new drive).
+  void reset();
+  /// What to follow at time `t` [s] from `robot` to `goal` [m, the map's frame] over `map` (the
+  /// ground seen, in the box routeBox() gives): the route planned again if it is due, else the
+  /// one kept (routeToFollow()). Empty while no route could be planned. `map.elevation` set:
+  /// the route takes the tilt edge cost (TERP's own rule); null: not.
+  const std::vector<Eigen::Vector2d>& update(const CostMapView& map, const Eigen::Vector2d& robot,
+                                             const Eigen::Vector2d& goal, double t);
+  const Route& last() const { return last_; }     ///< the newest planned route
+  std::size_t routes() const { return routes_; }  ///< routes planned since reset()
+  /// Whether the newest update() planned a route (else it kept the one followed).
+  bool planned() const { return planned_; }
+
+ private:
+  PlannerParams params_;
+  Route last_;
+  std::vector<Eigen::Vector2d> follow_;
+  Eigen::Vector2d goal_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double planned_at_ = -std::numeric_limits<double>::infinity();
+  std::size_t routes_ = 0;
+  bool planned_ = false;
+};
 
 }  // namespace terp_local_planner
