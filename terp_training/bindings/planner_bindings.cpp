@@ -561,10 +561,12 @@ void bindPlanner(py::module_& m) {
         py::dict d;
         d["costmap"] = fieldsToList<terp_costmap_layer::CostmapRosParams>();
         d["planner"] = fieldsToList<tlp::PlannerRosParams>();
+        d["global_planner"] = fieldsToList<tlp::GlobalPlannerRosParams>();
         return d;
       },
       "The ROS side's own parameters (the nodes, the layer, the planner plugin), besides the "
-      "cores': {\"costmap\": CostmapRosParams' fields, \"planner\": PlannerRosParams'}.");
+      "cores': {\"costmap\": CostmapRosParams' fields, \"planner\": PlannerRosParams', "
+      "\"global_planner\": GlobalPlannerRosParams'}.");
 }
 
 }  // namespace terp_bindings

@@ -37,6 +37,7 @@ from terp_training.eval.runner import (
     run_benchmark,
     run_job,
     sim_config,
+    warm_up,
 )
 from terp_training.eval.scenarios import PAPER_SCENARIOS, scenario_family, scenario_obstacles
 from terp_training.eval.tasks import benchmark_episode
@@ -183,6 +184,26 @@ def test_same_seed_same_episode_for_a_deterministic_method():
     a, b = run_job(job, QUICK), run_job(job, QUICK)
     assert a["trajectory"] == b["trajectory"]
     assert a["ceg_m"] == b["ceg_m"] and a["steps"] == b["steps"] and a["outcome"] == b["outcome"]
+
+
+def test_the_warmup_scans_the_start_pose_while_the_robot_stands():
+    # The start-up look of standing (--warmup): scans of the start pose, the episode's clock not
+    # started, the robot where it was; the map knows more of the ground around the start.
+    sim = NavigationSim(SimConfig(families=("high",), perception="lidar"))
+    try:
+        rng = np.random.default_rng(3)
+        step = sim.reset(rng, family="high")
+        once = int(np.count_nonzero(step.frame.observed))
+        warm = warm_up(sim, step, 0.5, rng)  # 5 scans at 10 Hz
+        assert warm.state == step.state and len(sim.trajectory) == 1
+        assert int(np.count_nonzero(warm.frame.observed)) > once
+        assert warm_up(sim, warm, 0.0, rng) is warm
+    finally:
+        sim.close()
+    with pytest.raises(ValueError, match="warmup"):
+        Settings(warmup=-1.0)
+    with pytest.raises(ValueError, match="warmup"):
+        Settings(runner="ros", warmup=5.0)
 
 
 def test_results_resume_and_a_torn_line_is_redone(tmp_path):

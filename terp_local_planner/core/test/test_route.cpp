@@ -225,5 +225,67 @@ TEST(Route, KeepsTheRouteFollowedUnlessTheNewOneIsCheaperByTheHysteresis) {
   EXPECT_FALSE(elsewhere.kept) << "a route to another goal is not the one followed";
 }
 
+TEST(RouteTracker, PlansEveryPeriodAtOnceForANewGoalAndWhenBlockedAhead) {
+  Ground g;
+  PlannerParams p;  // route_period 1 s
+  RouteTracker tracker(p);
+  const Eigen::Vector2d robot(5, 25), goal(40, 25);
+  const auto first = tracker.update(g.view(), robot, goal, 10.0);
+  ASSERT_FALSE(first.empty());
+  EXPECT_TRUE(tracker.planned());
+  EXPECT_EQ(first.back(), goal);
+  EXPECT_EQ(tracker.routes(), 1u);
+  // Within the period on unchanged ground: the route kept, not planned again.
+  EXPECT_EQ(tracker.update(g.view(), robot, goal, 10.5), first);
+  EXPECT_FALSE(tracker.planned());
+  // The period over: planned again.
+  tracker.update(g.view(), robot, goal, 11.0);
+  EXPECT_TRUE(tracker.planned());
+  EXPECT_EQ(tracker.routes(), 2u);
+  // A new goal: at once.
+  const auto other = tracker.update(g.view(), robot, {40, 35}, 11.1);
+  EXPECT_TRUE(tracker.planned());
+  EXPECT_EQ(other.back(), Eigen::Vector2d(40, 35));
+  // A wall across the route ahead: at once, and round it.
+  tracker.update(g.view(), robot, goal, 11.2);
+  Ground walled = g;
+  walled.wall({20, 15}, {20, 35});
+  EXPECT_FALSE(tracker.update(walled.view(), robot, goal, 11.3).empty());
+  EXPECT_TRUE(tracker.planned());
+  EXPECT_EQ(tracker.routes(), 5u);
+  EXPECT_FALSE(walled.crossesLethal(tracker.last()));
+  // reset(): a new drive plans at once, whatever the time.
+  tracker.reset();
+  EXPECT_EQ(tracker.routes(), 0u);
+  tracker.update(walled.view(), robot, goal, 11.35);
+  EXPECT_TRUE(tracker.planned());
+  EXPECT_THROW(RouteTracker([] {
+                 PlannerParams bad;
+                 bad.route.route_period = 0.0;
+                 return bad;
+               }()),
+               ParameterError);
+}
+
+TEST(RouteTracker, FollowsTowardsAGoalItCannotReachThenTheGoal) {
+  Ground g;
+  for (int k = 0; k < 720; ++k) {  // the goal walled in
+    const double a = k * M_PI / 360;
+    const Cell c =
+        g.mapping.cellOf(Eigen::Vector2d(35, 25) + 3.0 * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    g.lethal(c.row, c.col) = true;
+  }
+  RouteTracker tracker{PlannerParams{}};
+  const auto follow = tracker.update(g.view(), {5, 25}, {35, 25}, 0.0);
+  ASSERT_FALSE(tracker.last().reaches_goal);
+  ASSERT_EQ(follow.size(), tracker.last().points.size() + 1);
+  EXPECT_EQ(follow.back(), Eigen::Vector2d(35, 25));
+  EXPECT_EQ(routeToFollow(tracker.last(), {35, 25}), follow);
+  EXPECT_TRUE(routeToFollow(Route{}, {35, 25}).empty());
+  const Eigen::AlignedBox2d box = routeBox({5, 25}, {35, 20}, RouteParams{});  // margin 10 m
+  EXPECT_EQ(box.min(), Eigen::Vector2d(-5, 10));
+  EXPECT_EQ(box.max(), Eigen::Vector2d(45, 35));
+}
+
 }  // namespace
 }  // namespace terp_local_planner

@@ -10,6 +10,7 @@
 
 #include "terp_common/ros_params.h"
 #include "terp_common/terrain_frame_registry.h"
+#include "terp_local_planner/planner_ros_params.h"
 
 PLUGINLIB_EXPORT_CLASS(terp_local_planner::TerpGlobalPlanner, nav_core::BaseGlobalPlanner)
 
@@ -33,14 +34,15 @@ void TerpGlobalPlanner::initialize(std::string name, costmap_2d::Costmap2DROS* c
   name_ = name;
   costmap_ros_ = costmap_ros;
   ros::NodeHandle pnh("~/" + name);
-  terp_common::rejectUnknownParams(pnh, {"terrain_layer", "planner_namespace"});
-  std::string layer, planner_ns;
-  pnh.param<std::string>("terrain_layer", layer, costmap_ros->getName() + "/terp_terrain");
-  pnh.param<std::string>("planner_namespace", planner_ns, "TerpLocalPlannerROS");
-  memory_name_ = resolved(layer);
+  terp_common::rejectUnknownParams(pnh, terp_common::fieldNames<GlobalPlannerRosParams>());
+  GlobalPlannerRosParams defaults;
+  defaults.terrain_layer = costmap_ros->getName() + "/terp_terrain";
+  const auto ros_params = terp_common::readParams<GlobalPlannerRosParams>(pnh, defaults);
+  memory_name_ = resolved(ros_params.terrain_layer);
   // The core's keys where the local planner reads them: one set for the route and the waypoints.
-  params_ = terp_common::readParams<PlannerParams>(
-      planner_ns.empty() ? pnh : ros::NodeHandle(resolved(planner_ns)));
+  const std::string& from = ros_params.planner_namespace;
+  params_ =
+      terp_common::readParams<PlannerParams>(from.empty() ? pnh : ros::NodeHandle(resolved(from)));
   tracker_ = std::make_unique<RouteTracker>(params_);
   plan_pub_ = pnh.advertise<nav_msgs::Path>("plan", 1);
   status_pub_ = pnh.advertise<std_msgs::String>("status", 1);

@@ -46,6 +46,11 @@ CPP_SECTIONS = {
         "`publish_markers`. Unset under ROS, `velocity_policy` is the shipped "
         "`models/dwa_rl_policy.pt`.",
     ),
+    "global_planner_ros": (
+        "Global planner ROS side (`GlobalPlannerRosParams`)",
+        "terp_local_planner/ros/include/terp_local_planner/planner_ros_params.h",
+        "`move_base/TerpGlobalPlanner`; the core's keys come from `planner_namespace`.",
+    ),
 }
 
 # Python dataclasses (module:class), in the order the reference lists them.

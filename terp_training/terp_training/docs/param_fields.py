@@ -28,13 +28,15 @@ def _portable(field: dict[str, Any]) -> dict[str, Any]:
 def param_fields() -> dict[str, list[dict[str, Any]]]:
     """The fields of every C++ parameter struct, in declaration order: "costmap"
     (TerrainCostmapParams), "planner" (PlannerParams), and the ROS sides' "costmap_ros"
-    (CostmapRosParams) and "planner_ros" (PlannerRosParams)."""
+    (CostmapRosParams), "planner_ros" (PlannerRosParams) and "global_planner_ros"
+    (GlobalPlannerRosParams)."""
     ros = core.ros_param_fields()
     return {
         "costmap": [_portable(f) for f in core.param_fields()],
         "planner": [_portable(f) for f in core.planner_param_fields()],
         "costmap_ros": [_portable(f) for f in ros["costmap"]],
         "planner_ros": [_portable(f) for f in ros["planner"]],
+        "global_planner_ros": [_portable(f) for f in ros["global_planner"]],
     }
 
 

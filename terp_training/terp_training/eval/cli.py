@@ -112,8 +112,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                    help="local (the default): the goal only (the paper's); route: each method "
                         "follows a route over the ground it has seen, in its own cost "
                         "(move_base's; eval.route); through ROS the graph's: local for "
-                        "--runner ros, route for --runner move_base (navfn's plan, its "
-                        "default)")  # fmt: skip
+                        "--runner ros, route for --runner move_base (TerpGlobalPlanner's "
+                        "route, its default)")  # fmt: skip
+    p.add_argument("--warmup", type=float, default=0.0, metavar="S",
+                   help="in process: the robot stands S seconds while its perception scans "
+                        "the start pose once a control period, before the episode's clock "
+                        "starts (under move_base the bridge stands 5 s; default 0)")  # fmt: skip
     p.add_argument("--ray", metavar="ADDRESS", help="run episodes on this Ray cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
@@ -214,6 +218,7 @@ def main(argv: list[str] | None = None) -> int:
             laser=args.laser,
             runner=args.runner,
             setting=args.setting,
+            warmup=args.warmup,
         )
         for method in method_params:
             method_configuration(method, settings)  # a bad parameter fails here, not in a worker

@@ -17,6 +17,7 @@ or as tasks on an existing Ray cluster (``ray_address``): same function, same re
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -83,6 +84,10 @@ class Settings:
     # eval.route.SETTINGS: "local" (the paper's: the goal only) or "route" (move_base's: each
     # method follows a route over the ground it has seen, in its own cost)
     setting: str = "local"
+    # [s] before the episode's clock starts, the robot stands while its perception scans the
+    # start pose once a control period (the start-up look of standing; under move_base the bridge
+    # stands 5 s while move_base makes its first plan); 0 = none. In process only.
+    warmup: float = 0.0
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -103,6 +108,13 @@ class Settings:
             raise ValueError(f"time_limit must lie in [1, 3600] s, got {self.time_limit}")
         if self.runner not in ("process", "ros", "move_base"):
             raise ValueError(f"runner must be process, ros or move_base, not {self.runner!r}")
+        if not 0.0 <= self.warmup <= 60.0:
+            raise ValueError(f"warmup must lie in [0, 60] s, got {self.warmup}")
+        if self.runner != "process" and self.warmup:
+            raise ValueError(
+                f"runner {self.runner}: the bridge's own warmup holds (none for the nodes, 5 s "
+                "under move_base); --warmup is for the in-process runner"
+            )
         if self.runner != "process" and (
             self.perception != "lidar" or self.velocity_policy != "shipped" or self.costmap
         ):
@@ -223,6 +235,7 @@ def run_job(job: Job, settings: Settings) -> dict[str, Any]:
     started = time.perf_counter()
     step = sim.reset(episode.rng, terrain=episode.terrain, task=episode.task.task)
     method.start(sim)
+    step = warm_up(sim, step, settings.warmup, episode.rng)
     plan_ms: list[float] = []
     map_ms: list[float] = []
     while not sim.done:
@@ -255,6 +268,18 @@ def run_job(job: Job, settings: Settings) -> dict[str, Any]:
             k: np.round(a[k][::TRAJECTORY_STRIDE], 3).tolist() for k in ("x", "y", "z")
         }
     return row
+
+
+def warm_up(sim: NavigationSim, step: Any, seconds: float, rng: np.random.Generator) -> Any:
+    """The start-up look of standing: `seconds` of scans of the start pose, one a control period
+    (from the episode's generator, as the bridge casts during its warmup), before the episode's
+    clock starts; the last frame replaces the reset's. Nothing moves meanwhile."""
+    scans = int(round(seconds * sim.config.husky.control_hz))
+    if scans <= 0 or sim.perception is None:
+        return step
+    for _ in range(scans):
+        frame = sim.perception.update(step.state, rng)
+    return dataclasses.replace(step, frame=frame)
 
 
 def _json_value(v: Any) -> Any:
@@ -348,6 +373,7 @@ def _check_settings(out: Path, settings: Settings, methods: list[str], adding: b
         recorded = stored.pop("methods", None)
         stored_code = stored.pop("code", None)
         stored.setdefault("split", "validation")  # older folders: the validation seeds
+        stored.setdefault("warmup", 0.0)  # older folders: no warmup
         if stored_code is None:
             if adding:
                 raise ValueError(

@@ -82,4 +82,31 @@ struct PlannerRosParams {
   }
 };
 
+/// Settings of the move_base global planner (TerpGlobalPlanner), under its own namespace; the
+/// core's keys it reads from planner_namespace.
+struct GlobalPlannerRosParams {
+  /// The TERP layer (mode memory) whose memory the route is planned over: its namespace,
+  /// relative to move_base's, or absolute. The plugin's default is "<its costmap>/terp_terrain".
+  std::string terrain_layer = "global_costmap/terp_terrain";
+  /// Where the core's keys (inflation_radius, the tilt limits, unknown_cost, route_*) are read,
+  /// relative to move_base's namespace or absolute; "" = the global planner's own namespace.
+  std::string planner_namespace = "TerpLocalPlannerROS";
+
+  template <class Self, class F>
+  static void forEachField(Self& s, F&& f) {
+    f(ParamField{"terrain_layer", "", 0, 0,
+                 "the TERP layer in mode memory whose memory the route is planned over "
+                 "(namespace under move_base's, or absolute; default '<costmap>/terp_terrain')"},
+      s.terrain_layer);
+    f(ParamField{"planner_namespace", "", 0, 0,
+                 "where the planner core's keys are read (under move_base's, or absolute): the "
+                 "local planner's, so both share one set; '' = this planner's own"},
+      s.planner_namespace);
+  }
+  void validate() const {
+    checkRanges(*this);
+    if (terrain_layer.empty()) throw ParameterError("parameter 'terrain_layer' must not be empty");
+  }
+};
+
 }  // namespace terp_local_planner
