@@ -274,7 +274,7 @@ def warm_up(sim: NavigationSim, step: Any, seconds: float, rng: np.random.Genera
     """The start-up look of standing: `seconds` of scans of the start pose, one a control period
     (from the episode's generator, as the bridge casts during its warmup), before the episode's
     clock starts; the last frame replaces the reset's. Nothing moves meanwhile."""
-    scans = int(round(seconds * sim.config.husky.control_hz))
+    scans = round(seconds * sim.config.husky.control_hz)
     if scans <= 0 or sim.perception is None:
         return step
     for _ in range(scans):
