@@ -131,6 +131,17 @@ py::dict commandToDict(const tlp::VelocityCommand& c) {
   return d;
 }
 
+// What a planned route says of itself (planRoute's result and RouteTracker.last).
+py::dict routeSummary(const tlp::Route& r) {
+  py::dict d;
+  d["ok"] = r.ok;
+  d["reaches_goal"] = r.reaches_goal;
+  d["message"] = r.message;
+  d["cost"] = r.cost;
+  d["kept"] = r.kept;
+  return d;
+}
+
 }  // namespace
 
 void bindPlanner(py::module_& m) {
@@ -443,15 +454,9 @@ void bindPlanner(py::module_& m) {
           py::gil_scoped_release release;
           r = tlp::planRoute(view, from, to, p, followed);
         }
-        py::dict d;
-        d["ok"] = r.ok;
-        d["reaches_goal"] = r.reaches_goal;
-        d["message"] = r.message;
+        py::dict d = routeSummary(r);
         d["points"] = pointsToNumpy(r.points);
-        d["follow"] = pointsToNumpy(tlp::routeToFollow(r, to));
-        d["cost"] = r.cost;
         d["cells_settled"] = r.cells_settled;
-        d["kept"] = r.kept;
         return d;
       },
       py::arg("cost"), py::arg("lethal"), py::arg("mapping"), py::arg("robot"), py::arg("goal"),
@@ -462,8 +467,7 @@ void bindPlanner(py::module_& m) {
       "cells grown by inflation_radius, and, with `tilt`, the tilt edge cost over the given "
       "elevation; `current` (N x 2, ending at the goal): the route followed, kept unless the new "
       "one is cheaper by route_hysteresis. A dict: ok, reaches_goal, message, points (N x 2) "
-      "[m], follow (what a planner follows of it, routeToFollow: the points, then the goal "
-      "where they stop short of it), cost, cells_settled, kept.");
+      "[m], cost, cells_settled, kept.");
   py::class_<tlp::RouteTracker>(
       m, "RouteTracker",
       "The route of one drive (RouteTracker): planned again every route_period, at once for a "
@@ -495,17 +499,9 @@ void bindPlanner(py::module_& m) {
           py::arg("t"), py::arg("elevation") = py::none(), py::arg("observed") = py::none(),
           py::arg("tilt") = true,
           "What to follow (N x 2) [m] at time t [s], or None while no route could be planned.")
-      .def_property_readonly("last",
-                             [](const tlp::RouteTracker& self) {
-                               const tlp::Route& r = self.last();
-                               py::dict d;
-                               d["ok"] = r.ok;
-                               d["reaches_goal"] = r.reaches_goal;
-                               d["message"] = r.message;
-                               d["cost"] = r.cost;
-                               d["kept"] = r.kept;
-                               return d;
-                             })
+      .def_property_readonly(
+          "last", [](const tlp::RouteTracker& self) { return routeSummary(self.last()); },
+          "The newest planned route: ok, reaches_goal, message, cost, kept.")
       .def_property_readonly("routes", &tlp::RouteTracker::routes)
       .def_property_readonly("planned", &tlp::RouteTracker::planned);
   m.def(
