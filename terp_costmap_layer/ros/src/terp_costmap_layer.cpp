@@ -46,7 +46,7 @@ void TerpCostmapLayer::onInitialize() {
   }
   memory_mode_ = mode == "memory";
   registry_name_ = nh.getNamespace();
-  terp_ = std::make_unique<TerrainCostmapROS>(
+  terp_ = std::make_shared<TerrainCostmapROS>(
       nh, *tf_, std::set<std::string>{"enabled", "combination_method", "mode"});
   if (memory_mode_ && terp_->coreParams().memory.memory_extent <= 0) {
     throw ParameterError("parameter 'mode' is \"memory\" but memory_extent is 0 (no memory)");
@@ -61,9 +61,15 @@ void TerpCostmapLayer::lendMemory() {
   // The TERP global planner plans the route over this (docs/ros.md): the memory itself, in
   // float cost with E and the observed mask, not the master grid's bytes.
   if (!memory_mode_) return;
-  TerrainCostmapROS* terp = terp_.get();
+  // The reader holds the pipeline weakly: once the layer is gone it reads nothing, and a read
+  // under way finishes on the pipeline it locked.
+  const std::weak_ptr<TerrainCostmapROS> weak = terp_;
   terp_common::TerrainMemoryRegistry::lend(
-      registry_name_, [terp](const Eigen::AlignedBox2d& box) { return terp->memoryWindow(box); });
+      registry_name_, [weak](const Eigen::AlignedBox2d& box) -> std::optional<MemoryWindow> {
+        const std::shared_ptr<TerrainCostmapROS> terp = weak.lock();
+        if (!terp) return std::nullopt;
+        return terp->memoryWindow(box);
+      });
 }
 
 void TerpCostmapLayer::clearLastWindow() {

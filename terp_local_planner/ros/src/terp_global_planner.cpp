@@ -16,16 +16,6 @@ PLUGINLIB_EXPORT_CLASS(terp_local_planner::TerpGlobalPlanner, nav_core::BaseGlob
 
 namespace terp_local_planner {
 
-namespace {
-
-// A name relative to move_base's namespace (what the layer's and the planner's namespaces are
-// relative to), or absolute.
-std::string resolved(const std::string& name) {
-  return name.empty() || name[0] == '/' ? name : ros::NodeHandle("~").getNamespace() + "/" + name;
-}
-
-}  // namespace
-
 void TerpGlobalPlanner::initialize(std::string name, costmap_2d::Costmap2DROS* costmap_ros) {
   if (initialized_) {
     ROS_WARN("%s: initialize() called twice; ignored", name.c_str());
@@ -38,11 +28,11 @@ void TerpGlobalPlanner::initialize(std::string name, costmap_2d::Costmap2DROS* c
   GlobalPlannerRosParams defaults;
   defaults.terrain_layer = costmap_ros->getName() + "/terp_terrain";
   const auto ros_params = terp_common::readParams<GlobalPlannerRosParams>(pnh, defaults);
-  memory_name_ = resolved(ros_params.terrain_layer);
+  memory_name_ = terp_common::inPrivateNamespace(ros_params.terrain_layer);
   // The core's keys where the local planner reads them: one set for the route and the waypoints.
   const std::string& from = ros_params.planner_namespace;
-  params_ =
-      terp_common::readParams<PlannerParams>(from.empty() ? pnh : ros::NodeHandle(resolved(from)));
+  params_ = terp_common::readParams<PlannerParams>(
+      from.empty() ? pnh : ros::NodeHandle(terp_common::inPrivateNamespace(from)));
   tracker_ = std::make_unique<RouteTracker>(params_);
   plan_pub_ = pnh.advertise<nav_msgs::Path>("plan", 1);
   status_pub_ = pnh.advertise<std_msgs::String>("status", 1);

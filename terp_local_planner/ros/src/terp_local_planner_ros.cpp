@@ -41,9 +41,7 @@ void TerpLocalPlannerROS::initialize(std::string name, tf2_ros::Buffer* tf,
   ros_params_ = terp_common::readParams<PlannerRosParams>(pnh, defaults);
   core_params_ = terp_common::readParams<PlannerParams>(pnh);
   planner_ = makeLocalPlanner(core_params_, ros_params_.velocity_policy);
-  const std::string& layer = ros_params_.terrain_layer;
-  terrain_layer_ =
-      layer.empty() || layer[0] == '/' ? layer : ros::NodeHandle("~").getNamespace() + "/" + layer;
+  terrain_layer_ = terp_common::inPrivateNamespace(ros_params_.terrain_layer);
   obstacles_ =
       std::make_unique<ScanObstacles>(ros::NodeHandle(), ros_params_, core_params_.velocity, *tf_);
   reconfigure_ =

@@ -29,6 +29,13 @@ inline std::string shippedModelFile(const std::string& file, const std::string& 
   return package + "/models/" + file;
 }
 
+/// A plugin's name for another plugin of its process (e.g. a planner's `terrain_layer`) as that
+/// plugin names itself: relative names are taken in the process's private namespace (inside
+/// move_base, /move_base), where costmap layers and planners live; absolute ones and "" as given.
+inline std::string inPrivateNamespace(const std::string& name) {
+  return name.empty() || name[0] == '/' ? name : ros::NodeHandle("~").getNamespace() + "/" + name;
+}
+
 /// A parameter-server value as a ParamValue. Throws ParameterError naming `name` for anything but
 /// a bool, an int, a double or a string.
 inline ParamValue fromXmlRpc(const std::string& name, XmlRpc::XmlRpcValue& v) {

@@ -47,7 +47,9 @@ class TerpCostmapLayer : public costmap_2d::CostmapLayer {
   /// observed); returns the world box written [m] (empty when nothing was).
   Eigen::AlignedBox2d writeMemory();
 
-  std::unique_ptr<TerrainCostmapROS> terp_;
+  // Shared with the memory reader lent to the registry (lendMemory()): a window being read on
+  // the planner's thread keeps the pipeline alive while the layer is destroyed.
+  std::shared_ptr<TerrainCostmapROS> terp_;
   bool overwrite_ = false;
   bool memory_mode_ = false;
   std::string registry_name_;  ///< the layer's namespace: its frames' name for the planner
