@@ -179,7 +179,7 @@ def test_outcome_detector_causes():
 
 
 # ---- metrics -----------------------------------------------------------------------------------
-def test_angles_of_floats_are_those_of_arrays_bit_for_bit():
+def test_angles_of_floats_are_those_of_arrays():
     from terp_training.sim.metrics import goal_angle, wrap_angle
 
     rng = np.random.default_rng(0)
@@ -191,8 +191,13 @@ def test_angles_of_floats_are_those_of_arrays_bit_for_bit():
         for *v, a, b in zip(x, y, yaw, gx, gy, strict=True)
     ]
     assert all(isinstance(f, float) for f in floats)
-    np.testing.assert_array_equal(floats, arrays)
+    # The wrap is subtraction and fmod, exact in IEEE arithmetic: bit for bit on any CPU.
     np.testing.assert_array_equal([wrap_angle(float(a)) for a in yaw], wrap_angle(yaw))
+    # atan2 is not: libm's (the float path) and numpy's SIMD loop (AVX-512 dispatches its own)
+    # may differ in the last bit or two, and the subtraction of yaw and the wrap round that at
+    # the largest magnitude they pass through, |atan2 - yaw| + pi <= 2 pi + 7 rad. Allowed: 4 ulp
+    # there (1.8e-15 rad each).
+    np.testing.assert_allclose(floats, arrays, rtol=0, atol=4 * np.spacing(2 * math.pi + 7.0))
     assert -math.pi < min(floats) and max(floats) <= math.pi
 
 

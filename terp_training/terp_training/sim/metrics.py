@@ -24,7 +24,7 @@ import numpy as np
 
 def wrap_angle(a):
     """Angle(s) [rad] wrapped to (-pi, pi]. A float gives a float (the same value as through
-    numpy, bit for bit: tested), anything else an array."""
+    numpy, bit for bit on any CPU: tested), anything else an array."""
     if isinstance(a, float):
         return -((-a + math.pi) % (2 * math.pi) - math.pi)
     return -((-np.asarray(a) + math.pi) % (2 * math.pi) - math.pi)
@@ -32,7 +32,8 @@ def wrap_angle(a):
 
 def goal_angle(x, y, yaw, goal: tuple[float, float]):
     """alpha_goal [rad]: from the heading `yaw` to the direction of `goal`, wrapped (floats in,
-    a float out; arrays broadcast)."""
+    a float out, through libm's atan2; arrays broadcast, through numpy's, which may differ from
+    libm's in the last bits where numpy runs its own SIMD loop, e.g. with AVX-512: tested)."""
     if isinstance(x, float) and isinstance(y, float) and isinstance(yaw, float):
         return wrap_angle(math.atan2(goal[1] - y, goal[0] - x) - yaw)
     return wrap_angle(np.arctan2(goal[1] - np.asarray(y), goal[0] - np.asarray(x)) - yaw)
