@@ -3,9 +3,10 @@ and clear (C) lines, the failures by kind, and each run paired against the first
 exact McNemar p (terp_training.stats).
 
     .venv/bin/python results/validation/probes/laser_ground_hits/compare.py \
-        NAME=FOLDER NAME=FOLDER ...
+        NAME=FOLDER NAME=FOLDER:METHOD ...
 
-The first run is the reference; every run must hold the same tasks (keys).
+FOLDER:METHOD takes that method's rows of a run of several methods. The first run is the
+reference; every run must hold the same tasks (keys).
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ SCENARIOS = ("low", "medium", "high", "curb")
 
 
 def load(folder: str) -> dict[str, dict]:
+    folder, _, method = folder.partition(":")
     rows = [json.loads(line) for line in (Path(folder) / "episodes.jsonl").read_text().splitlines()]
+    if method:
+        rows = [r for r in rows if r["method"] == method]
+        if not rows:
+            raise SystemExit(f"{folder} holds no rows of method {method}")
     return {r["key"].split("/", 1)[1]: r for r in rows}  # the task, whichever method
 
 
