@@ -11,7 +11,10 @@
        -1 draws it from seed. -->
   <arg name="held_out" default="-1"/>
   <arg name="real_time_factor" default="1.0"/>
-  <arg name="attention_model" default="$(find terp)/models/attention.pt"/>
+  <!-- TERP's default, uniform: no learned mask arrived more often on validation
+       (results/validation/probes/attention_ablation); the options are models/attention.pt (the
+       paper's DDPG attention) and models/attention_tilt.pt. -->
+  <arg name="attention_model" default="uniform"/>
   <arg name="rviz" default="false"/>
   <!-- Moving obstacles crossing the start-goal line. -->
   <arg name="obstacles" default="0"/>

@@ -25,8 +25,8 @@
   <arg name="benchmark_index" default="0"/>
   <arg name="benchmark_time_limit" default="120.0"/>
   <arg name="planner_params" default=""/>
-  <!-- sim.launch's attention model (the layer's in both costmaps) -->
-  <arg name="attention_model" default="$(find terp)/models/attention.pt"/>
+  <!-- sim.launch's attention model (the layer's in both costmaps; TERP's default, uniform) -->
+  <arg name="attention_model" default="uniform"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="terp" type="terp_sim_bridge" name="terp_sim_bridge" output="screen" required="true">

@@ -6,6 +6,8 @@
   <arg name="family" default="medium"/>
   <arg name="seed" default="0"/>
   <arg name="obstacles" default="2"/>
+  <!-- A learned mask, unlike sim.launch's default: the soak keeps libtorch's inference running
+       for its whole length. -->
   <arg name="attention_model" default="$(find terp)/models/attention.pt"/>
 
   <include file="$(find terp)/launch/sim.launch">

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: the parameters the cost-map and planner nodes run with (~in_force), with the shipped
-yaml and with none, are the ones the benchmark's TERP runs with (terp-eval, method terp)."""
+yaml and with none, are the ones the benchmark's TERP runs with by default: method
+terp_no_attention (terp-eval), since TERP's default attention is uniform (docs/ros.md)."""
 
 import time
 import unittest
@@ -42,7 +43,7 @@ class ParamsInForce(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("params_in_force", anonymous=True)
-        terp = method_configuration("terp", Settings())
+        terp = method_configuration("terp_no_attention", Settings())
         cls.expected = {
             "costmap": terp["costmap"],
             "planner": {

@@ -136,10 +136,6 @@ sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros
   return image;
 }
 
-std::string shippedModel() {
-  return terp_common::shippedModelFile("attention.pt", "attention_model");
-}
-
 TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
                                      const std::set<std::string>& extra_params)
     : nh_(nh), tf_(tf) {
@@ -149,9 +145,7 @@ TerrainCostmapROS::TerrainCostmapROS(ros::NodeHandle nh, tf2_ros::Buffer& tf,
   known.insert(extra_params.begin(), extra_params.end());
   terp_common::rejectUnknownParams(nh_, known);
   ros_params_ = terp_common::readParams<CostmapRosParams>(nh_);
-  TerrainCostmapParams defaults;
-  if (!nh_.hasParam("attention_model")) defaults.attention.attention_model = shippedModel();
-  core_params_ = terp_common::readParams<TerrainCostmapParams>(nh_, defaults);
+  core_params_ = terp_common::readParams<TerrainCostmapParams>(nh_);
   core_ = std::make_unique<TerrainCostmap>(core_params_);
   reconfigure_ = std::make_unique<
       terp_common::ParamsReconfigure<terp::TerpCostmapConfig, TerrainCostmapParams>>(

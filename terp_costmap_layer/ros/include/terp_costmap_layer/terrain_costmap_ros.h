@@ -55,11 +55,6 @@ terp::TerrainFrame toTerrainFrameMsg(const TerrainFrame& frame, const std::strin
 /// A heading-aligned grid as a 32FC1 image (row 0 = farthest ahead, column 0 = farthest left).
 sensor_msgs::Image toImage(const Grid& grid, const std::string& frame, const ros::Time& stamp);
 
-/// The attention model shipped with the package (models/attention.pt of the 'terp' package found
-/// through rospack): the default of the node and the layer. Throws ParameterError when the
-/// package cannot be found.
-std::string shippedModel();
-
 /// Counts of what happened to the clouds received so far.
 struct CloudCounters {
   std::size_t used = 0;            ///< inserted into the elevation map
@@ -74,7 +69,7 @@ struct CloudCounters {
 class TerrainCostmapROS {
  public:
   /// Reads TerrainCostmapParams and CostmapRosParams from `nh` (a private namespace), loads the
-  /// attention model (default: shippedModel()) and serves the core's parameters through
+  /// attention model (default: the core's, uniform) and serves the core's parameters through
   /// dynamic_reconfigure (a change rebuilds the core: the elevation map starts afresh). Throws
   /// ParameterError (a bad or unknown parameter) or ModelLoadError (the model's path) so that the
   /// caller fails at start-up. `extra_params`: other names the caller reads from the same
