@@ -528,6 +528,32 @@ def test_the_ros_runners_settings_and_launch_arguments():
         launch_args("process", "terp", "low", "validation", 0, False)
 
 
+def test_an_episode_whose_lockstep_wait_ran_out_is_driven_again_through_the_nodes(monkeypatch):
+    """--runner ros: an episode in which the bridge stepped on without the planner's command is
+    run again (at most LOCKSTEP_RETRIES times); under move_base the waits are the stack's own."""
+    from terp_training.eval import runner
+
+    waits = {"ros": [3, 1, 0], "move_base": [2, 0]}
+    calls = []
+
+    def fake(job, settings, log_dir=None):
+        calls.append(settings.runner)
+        return {"key": job.key, "lockstep_timeouts": waits[settings.runner][len(calls) - 1]}
+
+    monkeypatch.setattr(runner, "run_ros_job", fake)
+    job = make_jobs(["terp"], ["low"], 1, "validation")[0]
+    row = runner.run_ros_job_retrying(job, Settings(runner="ros"))
+    assert calls == ["ros"] * 3
+    assert row["lockstep_timeouts"] == 0 and row["attempts"] == 3
+    assert row["lockstep_timeouts_set_aside"] == 4
+    calls.clear()
+    row = runner.run_ros_job_retrying(job, Settings(runner="ros"), retries=1)
+    assert len(calls) == 2 and row["lockstep_timeouts"] == 1 and row["attempts"] == 2
+    calls.clear()
+    row = runner.run_ros_job_retrying(job, Settings(runner="move_base", setting="route"))
+    assert calls == ["move_base"] and row["lockstep_timeouts"] == 2 and row["attempts"] == 1
+
+
 # ---- the moving-obstacle scenario ---------------------------------------------------------------
 def test_the_crossing_scenario_is_medium_terrain_with_two_cylinders_on_seeds_of_its_own():
     assert scenario_family("crossing") == "medium" and scenario_obstacles("crossing") == 2

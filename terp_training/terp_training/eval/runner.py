@@ -476,6 +476,25 @@ def run_ros_job(job: Job, settings: Settings, log_dir: Path | None = None) -> di
     }  # fmt: skip
 
 
+# Through the nodes, more attempts at an episode in which the bridge's lockstep wait for the
+# planner's command ran out (the machine was too busy): the bridge then stepped on without the
+# planner, so the episode measured the load, not TERP. Under move_base such waits are the stack's
+# own (its threads), and count.
+LOCKSTEP_RETRIES = 2
+
+
+def run_ros_job_retrying(job: Job, settings: Settings, retries: int = LOCKSTEP_RETRIES,
+                         log_dir: Path | None = None) -> dict[str, Any]:  # fmt: skip
+    """run_ros_job, repeated up to `retries` times while a --runner ros episode reports
+    lockstep_timeouts; the row of the last attempt, with `attempts` and the waits that ran out
+    in the attempts set aside (`lockstep_timeouts_set_aside`)."""
+    row, attempts, set_aside = run_ros_job(job, settings, log_dir), 1, 0
+    while settings.runner == "ros" and row.get("lockstep_timeouts") and attempts <= retries:
+        set_aside += int(row["lockstep_timeouts"])
+        row, attempts = run_ros_job(job, settings, log_dir), attempts + 1
+    return row | {"attempts": attempts, "lockstep_timeouts_set_aside": set_aside}
+
+
 def _ros_results(
     jobs: list[Job], settings: Settings, _workers: int, _address: str | None
 ) -> Iterator[dict[str, Any]]:
@@ -485,7 +504,7 @@ def _ros_results(
     if unknown:
         raise ValueError(f"runner {settings.runner}: only {', '.join(ROS_METHODS)}, not {unknown}")
     for job in jobs:  # one at a time: an episode's nodes share the cores already
-        yield run_ros_job(job, settings)
+        yield run_ros_job_retrying(job, settings)
 
 
 def _ray_results(
