@@ -492,6 +492,25 @@ def test_a_crossing_run_reads_the_simulations_and_the_bridges_metrics():
     assert not run.hit_obstacle and run.lockstep_timeouts == 0 and run.obstacle_gap_m == 1.2
 
 
+def test_a_crossing_episode_runs_the_robots_attention_on_both_sides():
+    """Through ROS and in process the crossing probe runs one attention model: by default the
+    robot's, the cost-map core's default that the launch files and the nodes take."""
+    import xml.etree.ElementTree as ET
+
+    from terp_training.eval.crossing import robot_attention, ros_launch_args
+    from terp_training.paths import SOURCE_ROOT
+
+    assert robot_attention() == core.default_params()["attention_model"] == "uniform"
+    for launch in ("sim.launch", "sim_move_base.launch"):
+        arg = ET.parse(SOURCE_ROOT / "launch" / launch).find("arg[@name='attention_model']")
+        assert arg.get("default") == robot_attention(), launch
+    args = ros_launch_args(25, "flat", 1, True, 30025)
+    assert args[0] == "sim.launch" and {"attention_model:=uniform", "seed:=25"} <= set(args)
+    args = ros_launch_args(25, "flat", 1, False, 30025, move_base=True, attention="/m/a.pt")
+    assert args[0] == "sim_move_base.launch"
+    assert {"attention_model:=/m/a.pt", "laser:=false", "held_out:=30025"} <= set(args)
+
+
 def test_episode_seed_is_the_seed_make_jobs_gives():
     from terp_training.eval.runner import episode_seed
 

@@ -25,6 +25,11 @@ validation block's crossing episodes, protocol.py). --ros needs the catkin works
 --move-base runs it through sim_move_base.launch instead (TERP's plugins in move_base, where the
 navigation stack is built), whose lockstep paces the episode but does not make it repeat, so
 --repeat N drives each setting N times and the rule must hold in every run.
+
+Both sides run the same attention model: --attention, by default the one a robot runs (the
+cost-map core's default, which the ROS nodes and plugins take: uniform); a TorchScript file
+(models/attention.pt, the paper's DDPG mask) is passed to Terp in process and to the launch file
+through ROS.
 """
 
 from __future__ import annotations
@@ -40,10 +45,17 @@ from pathlib import Path
 
 import numpy as np
 
+from terp_training import core
 from terp_training.eval.methods import Terp
 from terp_training.ros.launching import free_port, roslaunched
 from terp_training.ros.sim_bridge import held_out_terrain
 from terp_training.sim.navigation import NavigationSim, ObstacleParams, SimConfig
+
+
+def robot_attention() -> str:
+    """The attention model a robot runs by default: the cost-map core's, which the ROS nodes
+    and plugins take when `attention_model` is not set."""
+    return str(core.default_params()["attention_model"])
 
 
 @dataclass(frozen=True)
@@ -78,12 +90,18 @@ class CrossingRun:
 
 
 def run_episode(
-    seed: int, family: str, obstacles: int, laser: bool, held_out: int = -1
+    seed: int,
+    family: str,
+    obstacles: int,
+    laser: bool,
+    held_out: int = -1,
+    attention: str | None = None,
 ) -> CrossingRun:
     """One bridge episode (the bridge's draws: default_rng(seed); its terrain that of held-out
-    seed HELD_OUT_BASE + held_out, or with -1 drawn from the generator) driven by TERP (shipped
-    models, Terp(laser=...)) on LiDAR cost-maps, with or without the laser's obstacle frames."""
-    method = Terp(laser=laser)
+    seed HELD_OUT_BASE + held_out, or with -1 drawn from the generator) driven by TERP (the
+    shipped DWA-RL policy, `attention` or robot_attention(), Terp(laser=...)) on LiDAR cost-maps,
+    with or without the laser's obstacle frames."""
+    method = Terp(attention=attention or robot_attention(), laser=laser)
     config = SimConfig(
         families=(family,),
         perception="lidar",
@@ -114,6 +132,24 @@ def parse_metrics(echoed: str) -> dict:
     return json.loads(doc["data"])
 
 
+def ros_launch_args(
+    seed: int,
+    family: str,
+    obstacles: int,
+    laser: bool,
+    held_out: int = -1,
+    move_base: bool = False,
+    attention: str | None = None,
+) -> list[str]:
+    """roslaunch arguments of run_ros_episode's episode."""
+    return [
+        "sim_move_base.launch" if move_base else "sim.launch",
+        f"family:={family}", f"seed:={seed}", f"held_out:={held_out}",
+        f"obstacles:={obstacles}", f"laser:={str(laser).lower()}", "lockstep:=true",
+        "real_time_factor:=0", f"attention_model:={attention or robot_attention()}",
+    ]  # fmt: skip
+
+
 def run_ros_episode(
     seed: int,
     family: str,
@@ -123,17 +159,14 @@ def run_ros_episode(
     timeout: float = 300.0,
     log_dir: Path | None = None,
     move_base: bool = False,
+    attention: str | None = None,
 ) -> CrossingRun:
     """The same episode through ROS: sim.launch (or, with `move_base`, sim_move_base.launch: TERP's
     plugins in move_base, which lockstep paces but does not make exactly repeatable) in lockstep
-    on a master of its own (a free port); the outcome from the bridge's ~metrics. RuntimeError when
-    the episode does not end within `timeout` seconds of wall time."""
-    launch = [
-        "sim_move_base.launch" if move_base else "sim.launch",
-        f"family:={family}", f"seed:={seed}", f"held_out:={held_out}",
-        f"obstacles:={obstacles}", f"laser:={str(laser).lower()}", "lockstep:=true",
-        "real_time_factor:=0",
-    ]  # fmt: skip
+    on a master of its own (a free port), with `attention` (robot_attention() when None); the
+    outcome from the bridge's ~metrics. RuntimeError when the episode does not end within
+    `timeout` seconds of wall time."""
+    launch = ros_launch_args(seed, family, obstacles, laser, held_out, move_base, attention)
     log_dir = log_dir or Path(tempfile.gettempdir())
     log_path = (
         log_dir / f"crossing_{seed}_{'on' if laser else 'off'}{'_mb' if move_base else ''}.log"
@@ -170,12 +203,21 @@ def main(argv: list[str] | None = None) -> None:
         "--laser", choices=("both", "on", "off"), default="both", help="the settings to drive"
     )
     ap.add_argument("--all", action="store_true", help="go on past the first seed that qualifies")
+    ap.add_argument(
+        "--attention",
+        default=None,
+        help="attention model of both sides: uniform (the default a robot runs) or a file",
+    )
     args = ap.parse_args(argv)
     first, last = (int(s) for s in args.seeds.split("-"))
+    attention = args.attention or robot_attention()
+    if attention != "uniform" and not Path(attention).exists():
+        ap.error(f"no attention model at {attention}")
     if args.ros or args.move_base:
-        run = functools.partial(run_ros_episode, move_base=args.move_base)
+        attention = str(Path(attention).resolve()) if attention != "uniform" else attention
+        run = functools.partial(run_ros_episode, move_base=args.move_base, attention=attention)
     else:
-        run = run_episode
+        run = functools.partial(run_episode, attention=attention)
     settings = {"both": (True, False), "on": (True,), "off": (False,)}[args.laser]
     tally: list[CrossingRun] = []
     for seed in range(first, last + 1):
