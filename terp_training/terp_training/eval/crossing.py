@@ -211,10 +211,11 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     first, last = (int(s) for s in args.seeds.split("-"))
     attention = args.attention or robot_attention()
-    if attention != "uniform" and not Path(attention).exists():
-        ap.error(f"no attention model at {attention}")
+    if attention != "uniform":
+        if not Path(attention).exists():
+            ap.error(f"no attention model at {attention}")
+        attention = str(Path(attention).resolve())  # roslaunch runs elsewhere
     if args.ros or args.move_base:
-        attention = str(Path(attention).resolve()) if attention != "uniform" else attention
         run = functools.partial(run_ros_episode, move_base=args.move_base, attention=attention)
     else:
         run = functools.partial(run_episode, attention=attention)
